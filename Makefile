@@ -1,0 +1,56 @@
+# siloflow — top-level commands. The two set-up commands of the README:
+#   make run    installs missing Debian packages, builds (Release), runs the default case
+#   make test   same set-up, then the whole CTest suite
+# Also: make bench, make validate (slow tier), make install, make fuzz, make test-asan.
+BUILD     ?= build
+JOBS      ?= $(shell nproc)
+PREFIX    ?= /usr/local
+CASE      ?= continuum-2d
+FUZZ_SECONDS ?= 60
+CMAKE_FLAGS ?=
+
+.PHONY: all deps build run test test-asan validate bench install fuzz clean
+
+all: build
+
+deps:
+	@./scripts/install-deps.sh
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSF_WERROR=ON -DCMAKE_INSTALL_PREFIX=$(PREFIX) $(CMAKE_FLAGS)
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+run: build
+	./scripts/run-default.sh $(BUILD)/siloflow $(CASE)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The fast tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer.
+test-asan: deps
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSF_WERROR=ON -DSF_SANITIZE=ON -DSF_BENCH=OFF
+	cmake --build build-asan -j $(JOBS)
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j $(JOBS) -L fast
+
+# The slow validation tier (Ghia Re = 1000, the 256-cell convergence run, ...).
+validate: deps
+	cmake -S . -B build-validate -DCMAKE_BUILD_TYPE=Release -DSF_WERROR=ON -DSF_SLOW_TESTS=ON
+	cmake --build build-validate -j $(JOBS)
+	cd build-validate && ctest --output-on-failure -L slow
+
+bench: build
+	./scripts/run-bench.sh $(BUILD)
+
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+fuzz:
+	SF_WITH_FUZZ=1 ./scripts/install-deps.sh
+	CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSF_FUZZ=ON -DSF_BENCH=OFF
+	cmake --build build-fuzz -j $(JOBS)
+	./scripts/run-fuzz.sh build-fuzz $(FUZZ_SECONDS)
+
+clean:
+	rm -rf $(BUILD) build-asan build-validate build-fuzz

@@ -1,0 +1,12 @@
+# Benchmarks (make bench): each area adds its executables in bench/<area>.cmake.
+function(sf_add_bench name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_options(${name} PRIVATE ${SF_WARNINGS})
+  target_link_libraries(${name} PRIVATE siloflow)
+endfunction()
+file(GLOB SF_BENCH_AREAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+list(SORT SF_BENCH_AREAS)
+foreach(area IN LISTS SF_BENCH_AREAS)
+  include(${area})
+endforeach()

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# install-deps.sh — installs the Debian packages siloflow needs, only those missing.
+# Idempotent: a second run installs nothing. Needs root (or sudo) only when something
+# is missing. Used by `make run`, `make test` and CI.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config   # compiler and build
+  libgsl-dev                         # fitting, special functions, RNG
+  libinih-dev                        # case files
+  libcjson-dev                       # summary.json
+  libhdf5-dev                        # checkpoints
+  libomp-dev                         # OpenMP runtime for clang builds (gcc brings libgomp)
+  gnuplot-nox                        # figures (pngcairo terminal)
+)
+if [ "${SF_WITH_FUZZ:-0}" = 1 ]; then
+  packages+=(clang libclang-rt-dev)  # libFuzzer and sanitizers for `make fuzz`
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "siloflow: installing missing Debian packages: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
+    echo "siloflow: need root to install ${missing[*]} (run as root or install sudo)" >&2
+    exit 1
+  fi
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,84 @@
+/* arena.c — a chained bump allocator with 64-byte alignment (see arena.h). */
+#include "siloflow/arena.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { SF_ARENA_ALIGN = 64 };
+
+typedef struct arena_block {
+  struct arena_block *next;
+  size_t capacity;
+  size_t used;
+  unsigned char *data; /* aligned start */
+  void *raw;
+} arena_block;
+
+struct sf_arena {
+  arena_block *head; /* current block; older ones chained behind */
+  size_t total_used;
+};
+
+static arena_block *block_create(size_t capacity) {
+  arena_block *b = calloc(1, sizeof *b);
+  if (!b) return NULL;
+  b->raw = aligned_alloc(SF_ARENA_ALIGN, (capacity + SF_ARENA_ALIGN - 1) / SF_ARENA_ALIGN *
+                                             SF_ARENA_ALIGN);
+  if (!b->raw) {
+    free(b);
+    return NULL;
+  }
+  b->data = b->raw;
+  b->capacity = capacity;
+  return b;
+}
+
+sf_arena *sf_arena_create(size_t initial_bytes) {
+  sf_arena *a = calloc(1, sizeof *a);
+  if (!a) return NULL;
+  a->head = block_create(initial_bytes < 4096 ? 4096 : initial_bytes);
+  if (!a->head) {
+    free(a);
+    return NULL;
+  }
+  return a;
+}
+
+void sf_arena_destroy(sf_arena **arena) {
+  if (!arena || !*arena) return;
+  arena_block *b = (*arena)->head;
+  while (b) {
+    arena_block *next = b->next;
+    free(b->raw);
+    free(b);
+    b = next;
+  }
+  free(*arena);
+  *arena = NULL;
+}
+
+void *sf_arena_alloc(sf_arena *arena, size_t bytes) {
+  size_t rounded = (bytes + SF_ARENA_ALIGN - 1) / SF_ARENA_ALIGN * SF_ARENA_ALIGN;
+  if (rounded == 0) rounded = SF_ARENA_ALIGN;
+  arena_block *b = arena->head;
+  if (b->used + rounded > b->capacity) {
+    size_t capacity = b->capacity * 2 > rounded ? b->capacity * 2 : rounded;
+    arena_block *nb = block_create(capacity);
+    if (!nb) return NULL;
+    nb->next = b;
+    arena->head = nb;
+    b = nb;
+  }
+  void *p = b->data + b->used;
+  b->used += rounded;
+  arena->total_used += rounded;
+  memset(p, 0, rounded);
+  return p;
+}
+
+double *sf_arena_doubles(sf_arena *arena, size_t n) {
+  return sf_arena_alloc(arena, n * sizeof(double));
+}
+
+size_t sf_arena_used(const sf_arena *arena) { return arena->total_used; }

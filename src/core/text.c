@@ -1,0 +1,42 @@
+/* text.c — edit distance (Wagner–Fischer, two rows) and trimming. */
+#include "core/text.h"
+
+#include <ctype.h>
+#include <stdlib.h>
+#include <string.h>
+
+size_t sf_edit_distance(const char *a, const char *b) {
+  size_t na = strlen(a), nb = strlen(b);
+  size_t *prev = malloc((nb + 1) * sizeof *prev), *cur = malloc((nb + 1) * sizeof *cur);
+  if (!prev || !cur) {
+    free(prev);
+    free(cur);
+    return (size_t)-1;
+  }
+  for (size_t j = 0; j <= nb; j++) prev[j] = j;
+  for (size_t i = 1; i <= na; i++) {
+    cur[0] = i;
+    for (size_t j = 1; j <= nb; j++) {
+      size_t sub = prev[j - 1] + (a[i - 1] != b[j - 1]);
+      size_t del = prev[j] + 1, ins = cur[j - 1] + 1;
+      size_t best = sub < del ? sub : del;
+      cur[j] = best < ins ? best : ins;
+    }
+    size_t *tmp = prev;
+    prev = cur;
+    cur = tmp;
+  }
+  size_t d = prev[nb];
+  free(prev);
+  free(cur);
+  return d;
+}
+
+void sf_trim_copy(char *dst, size_t n, const char *src) {
+  while (*src && isspace((unsigned char)*src)) src++;
+  size_t len = strlen(src);
+  while (len > 0 && isspace((unsigned char)src[len - 1])) len--;
+  if (len >= n) len = n - 1;
+  memcpy(dst, src, len);
+  dst[len] = '\0';
+}

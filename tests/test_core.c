@@ -1,0 +1,75 @@
+/* test_core.c — status list, arena alignment and growth, RNG determinism and state. */
+#include <stdint.h>
+#include <stdlib.h>
+
+#include "sf_test.h"
+#include "siloflow/arena.h"
+#include "siloflow/rng.h"
+#include "siloflow/status.h"
+
+static void status_codes_map_to_exit_codes(sf_test *t) {
+  SF_CHECK_INT(t, sf_status_exit_code(SF_OK), 0);
+  SF_CHECK_INT(t, sf_status_exit_code(SF_ERR_INPUT), 2);
+  SF_CHECK_INT(t, sf_status_exit_code(SF_ERR_USAGE), 2);
+  SF_CHECK_INT(t, sf_status_exit_code(SF_ERR_NUMERIC), 3);
+  SF_CHECK_INT(t, sf_status_exit_code(SF_ERR_IO), 4);
+  SF_CHECK(t, strcmp(sf_status_name(SF_ERR_IO), "SF_ERR_IO") == 0);
+  sf_error err;
+  sf_status s = sf_error_set(&err, SF_ERR_INPUT, "key %s out of range", "orifice.D");
+  SF_CHECK_INT(t, s, SF_ERR_INPUT);
+  SF_CHECK(t, strcmp(err.message, "key orifice.D out of range") == 0);
+}
+
+static void arena_aligns_and_grows(sf_test *t) {
+  sf_arena *a = sf_arena_create(1000);
+  SF_CHECK(t, a != NULL);
+  double *first = sf_arena_doubles(a, 10);
+  for (int i = 0; i < 10; i++) first[i] = i;
+  for (int k = 0; k < 100; k++) {
+    unsigned char *p = sf_arena_alloc(a, 1000 + (size_t)k);
+    SF_CHECK(t, ((uintptr_t)p % 64) == 0);
+    SF_CHECK(t, p[0] == 0 && p[999] == 0);
+    memset(p, 0xAB, 1000);
+  }
+  for (int i = 0; i < 10; i++) SF_CHECK_CLOSE(t, first[i], (double)i, 0.0);
+  SF_CHECK(t, sf_arena_used(a) >= 100 * 1000);
+  sf_arena_destroy(&a);
+  SF_CHECK(t, a == NULL);
+}
+
+static void rng_is_seeded_and_restorable(sf_test *t) {
+  sf_rng *a = sf_rng_create(42), *b = sf_rng_create(42), *c = sf_rng_create(43);
+  int same = 1, differs = 0;
+  for (int i = 0; i < 100; i++) {
+    double x = sf_rng_uniform(a), y = sf_rng_uniform(b), z = sf_rng_uniform(c);
+    same &= (x == y);
+    differs |= (x != z);
+    SF_CHECK(t, x >= 0 && x < 1);
+  }
+  SF_CHECK(t, same);
+  SF_CHECK(t, differs);
+  size_t n = sf_rng_state_size(a);
+  void *state = malloc(n);
+  sf_rng_state_save(a, state);
+  double next[5];
+  for (int i = 0; i < 5; i++) next[i] = sf_rng_uniform(a);
+  sf_rng_state_load(b, state);
+  for (int i = 0; i < 5; i++) SF_CHECK(t, sf_rng_uniform(b) == next[i]);
+  /* Mean of uniforms on [2,4) over 1e5 draws: 3 +- 3 sigma, sigma = (2/sqrt(12))/sqrt(1e5). */
+  double sum = 0;
+  for (int i = 0; i < 100000; i++) sum += sf_rng_uniform_range(c, 2.0, 4.0);
+  SF_CHECK_CLOSE(t, sum / 100000, 3.0, 3 * 0.57735 / sqrt(1e5));
+  free(state);
+  sf_rng_destroy(&a);
+  sf_rng_destroy(&b);
+  sf_rng_destroy(&c);
+}
+
+int main(int argc, char **argv) {
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(status_codes_map_to_exit_codes),
+      SF_TEST_ENTRY(arena_aligns_and_grows),
+      SF_TEST_ENTRY(rng_is_seeded_and_restorable),
+  };
+  return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
+}
