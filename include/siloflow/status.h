@@ -19,7 +19,7 @@
   X(SF_ERR_NUMERIC, 3, "numerical failure")                                      \
   X(SF_ERR_NOT_CONVERGED, 3, "iterative solver did not converge")                \
   X(SF_ERR_IO, 4, "input/output error")                                          \
-  X(SF_ERR_EXISTS, 4, "output exists and would be overwritten")                  \
+  X(SF_ERR_EXISTS, 2, "output exists and would be overwritten")                  \
   X(SF_ERR_NOMEM, 4, "out of memory")                                            \
   X(SF_ERR_INTERRUPTED, 130, "interrupted by a signal")
 
