@@ -89,6 +89,16 @@ typedef struct sf_output_params {
   bool figures;               /* render PNG figures with gnuplot */
 } sf_output_params;
 
+/* Upper bound on the number of keys in the table (case_keys.c checks it). */
+#define SF_CASE_MAX_KEYS 96
+
+/* Where the values came from, so that sf_case_validate can name the file and the line of
+ * the keys it complains about. Not a parameter: compare cases with sf_case_equal. */
+typedef struct sf_case_source {
+  char origin[512];           /* file path or "builtin:NAME" last loaded ("" = defaults only) */
+  int line[SF_CASE_MAX_KEYS]; /* per key of sf_case_keys(): line in origin, 0 default, -1 --set */
+} sf_case_source;
+
 typedef struct sf_case {
   sf_case_info info;
   sf_model_params model;
@@ -97,6 +107,7 @@ typedef struct sf_case {
   sf_material_params material;
   sf_numerics_params numerics;
   sf_output_params output;
+  sf_case_source source;
 } sf_case;
 
 /* ---- The key table --------------------------------------------------------------- */
@@ -127,19 +138,28 @@ typedef struct sf_key {
 const sf_key *sf_case_keys(void);
 /* The unit symbol of u ("m", "s", "", ...). */
 const char *sf_unit_symbol(sf_unit u);
+/* The entry of SECTION.NAME, or NULL when there is no such key. */
+const sf_key *sf_case_find_key(const char *section, const char *name);
+/* The value of key k in c as a case file writes it (reals round-trip exactly), into buf[n]. */
+void sf_case_value_text(const sf_case *c, const sf_key *k, char *buf, unsigned n);
 
 /* ---- Reading, overriding, validating, writing ------------------------------------ */
 
 /* Fills c with every key's default. */
 void sf_case_defaults(sf_case *c);
-/* Reads an INI file over c (defaults first, then the file). Errors name file, line, key. */
+/* Reads an INI file over c (defaults first, then the file). Errors name file, line, key.
+ * c is reset to the defaults, then the file's keys are applied; on error c is unchanged.
+ * Reading does not validate: apply the --set overrides, then call sf_case_validate. */
 sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err);
 /* Reads INI text over c; `origin` names it in messages (a file name or "builtin:NAME"). */
 sf_status sf_case_load_string(sf_case *c, const char *text, const char *origin, sf_error *err);
 /* Applies one override "SECTION.KEY=VALUE". */
 sf_status sf_case_set(sf_case *c, const char *assignment, sf_error *err);
-/* Checks cross-key consistency (orifice fits in the wall, fill below the top, ...). */
+/* Checks cross-key consistency (orifice fits in the wall, fill below the top, ...).
+ * origin names the case in messages; NULL means c->source.origin. */
 sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err);
+/* True when every key has the same value in a and b (sources are not compared). */
+bool sf_case_equal(const sf_case *a, const sf_case *b);
 /* Writes every key with its effective value (a complete, re-readable case file). */
 sf_status sf_case_write(const sf_case *c, const char *path, sf_error *err);
 /* The same into a malloc'ed string (caller frees). */

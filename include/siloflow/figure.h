@@ -3,7 +3,12 @@
  * Every figure is written as three files side by side: NAME.dat (the data, gnuplot
  * index blocks), NAME.gp (a script that redraws NAME.png from NAME.dat with
  * `gnuplot NAME.gp`) and NAME.png. If gnuplot is not installed the data and the
- * script are still written and the plotter warns once (through its logger). */
+ * script are still written and the plotter warns once (through its logger).
+ *
+ * Titles and labels are gnuplot enhanced text (`D^{1.5}`, `u_D`; `\_` for a literal
+ * underscore). In a series, a point with a NaN coordinate breaks the line, so several
+ * polylines (streamlines) can share one series; series with n = 0 are skipped.
+ * Implementation and file layout: src/io/figure.c, docs/outputs.md. */
 #ifndef SILOFLOW_FIGURE_H
 #define SILOFLOW_FIGURE_H
 
@@ -51,7 +56,10 @@ sf_plotter *sf_plotter_create(sf_logger *log);
 void sf_plotter_destroy(sf_plotter **p);
 /* True if gnuplot with the pngcairo terminal was found. */
 bool sf_plotter_can_render(const sf_plotter *p);
-/* Writes png_path's .dat and .gp siblings and renders png_path (when gnuplot exists). */
+/* Writes png_path's .dat and .gp siblings and renders png_path (when gnuplot exists).
+ * png_path must end in ".png" and its directory must exist. SF_ERR_INPUT: nothing to
+ * plot or an invalid heatmap; SF_ERR_IO: a file cannot be written, or gnuplot failed
+ * (the message carries gnuplot's; no stale NAME.png is left). */
 sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_path, sf_error *err);
 
 #endif

@@ -1,13 +1,203 @@
-/* cmd_run.c — placeholder until the command is written (replaced by its owner). */
+/* cmd_run.c — `siloflow run`: case -> run directory -> the model's driver.
+ *
+ * Order of work: load CASE (file or built-in), apply --set overrides, validate, apply
+ * the run-directory policy (never overwrite silently: --force or --resume), write the
+ * effective case.ini, open log.txt, install SIGINT/SIGTERM handlers that ask the driver
+ * to checkpoint and stop, then hand over to the continuum or discrete driver. The
+ * driver writes summary.json last; its status becomes the exit status (OUTPUTS.md). */
+#define _POSIX_C_SOURCE 200809L
+#include <omp.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+
 #include "cli/cli.h"
+#include "cli/run_env.h"
+#include "siloflow/case.h"
+#include "siloflow/rundir.h"
 
-static const sf_cli_option options[] = {{0, 0, 0}};
+enum { MAX_OVERRIDES = 256 };
 
-static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  fprintf(stderr, "siloflow %s: not available yet\n", self->name);
-  return 2;
+static const sf_cli_option options[] = {
+    {"-o", "DIR", "run directory (default runs/<case>-<timestamp>/)"},
+    {"--set", "SECTION.KEY=VALUE", "override one key of the case (repeatable)"},
+    {"--force", NULL, "empty an existing run directory first"},
+    {"--resume", NULL, "continue the run in DIR from its checkpoint.h5"},
+    {"--threads", "N", "OpenMP threads (overrides numerics.threads)"},
+    {"--quiet", NULL, "no progress display, warnings and errors only"},
+    {NULL, NULL, NULL},
+};
+
+static volatile sig_atomic_t stop_requested = 0;
+
+static void on_signal(int sig) {
+  (void)sig;
+  stop_requested = 1;
 }
 
-const sf_cli_command sf_cmd_run = {"run", "[options]", "(not available yet)", NULL, options, cmd_main};
+static void install_handlers(void) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+}
+
+static int fail(const char *context, const sf_error *err) {
+  fprintf(stderr, "siloflow run: %s%s%s\n", context ? context : "", context ? ": " : "",
+          err->message[0] ? err->message : sf_status_message(err->status));
+  return sf_status_exit_code(err->status);
+}
+
+/* On --resume the run's own case.ini is the case; a CASE given as well must agree with it. */
+static sf_status load_resumed_case(sf_case *c, const char *dir, const char *case_arg,
+                                   const char *const *overrides, int n_overrides, sf_error *err) {
+  char path[SF_PATH_MAX];
+  sf_status s = sf_path_join(path, sizeof path, dir, "case.ini", err);
+  if (s != SF_OK) return s;
+  s = sf_case_load_file(c, path, err);
+  if (s != SF_OK) return s;
+  if (case_arg || n_overrides > 0) {
+    sf_case given;
+    s = sf_case_load(&given, case_arg ? case_arg : path, err);
+    if (s != SF_OK) return s;
+    for (int i = 0; i < n_overrides; i++) {
+      s = sf_case_set(&given, overrides[i], err);
+      if (s != SF_OK) return s;
+    }
+    if (!sf_case_equal(&given, c))
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "the case given differs from %s; resume with the run's own case "
+                          "(give no CASE and no --set) or start a new run",
+                          path);
+  }
+  return SF_OK;
+}
+
+static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
+  const char *case_arg = NULL, *dir_arg = NULL, *threads_arg = NULL;
+  const char *overrides[MAX_OVERRIDES];
+  int n_overrides = 0;
+  bool force = false, resume = false, quiet = false, bad = false;
+  for (int i = 1; i < argc && !bad;) {
+    const char *value = NULL;
+    if (sf_cli_take(argc, argv, &i, "-o", &value, &bad)) dir_arg = value;
+    else if (sf_cli_take(argc, argv, &i, "--set", &value, &bad)) {
+      if (value && n_overrides < MAX_OVERRIDES) overrides[n_overrides++] = value;
+    } else if (sf_cli_take(argc, argv, &i, "--force", NULL, &bad)) force = true;
+    else if (sf_cli_take(argc, argv, &i, "--resume", NULL, &bad)) resume = true;
+    else if (sf_cli_take(argc, argv, &i, "--quiet", NULL, &bad)) quiet = true;
+    else if (sf_cli_take(argc, argv, &i, "--threads", &value, &bad)) threads_arg = value;
+    else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+      sf_cli_unknown_option(self, argv[i]);
+      return 2;
+    } else if (!case_arg) case_arg = argv[i++];
+    else {
+      fprintf(stderr, "siloflow run: more than one CASE given ('%s' and '%s')\n", case_arg, argv[i]);
+      return 2;
+    }
+  }
+  if (bad) return 2;
+  if (force && resume) {
+    fprintf(stderr, "siloflow run: --force and --resume exclude each other\n");
+    return 2;
+  }
+  if (resume && !dir_arg) {
+    fprintf(stderr, "siloflow run: --resume needs the run directory: -o DIR\n");
+    return 2;
+  }
+  int threads = 0;
+  if (threads_arg) {
+    char *end = NULL;
+    long t = strtol(threads_arg, &end, 10);
+    if (!end || *end != '\0' || t < 1 || t > 1024) {
+      fprintf(stderr, "siloflow run: --threads takes a whole number from 1 to 1024, not '%s'\n",
+              threads_arg);
+      return 2;
+    }
+    threads = (int)t;
+  }
+
+  sf_error err;
+  sf_error_clear(&err);
+  sf_case c;
+  sf_status s;
+  if (resume) {
+    s = sf_rundir_prepare(dir_arg, SF_RUNDIR_RESUME, &err);
+    if (s == SF_OK) s = load_resumed_case(&c, dir_arg, case_arg, overrides, n_overrides, &err);
+    if (s != SF_OK) return fail(NULL, &err);
+  } else {
+    s = sf_case_load(&c, case_arg ? case_arg : "continuum-2d", &err);
+    for (int i = 0; s == SF_OK && i < n_overrides; i++) s = sf_case_set(&c, overrides[i], &err);
+    if (s != SF_OK) return fail(NULL, &err);
+  }
+  s = sf_case_validate(&c, NULL, &err);
+  if (s != SF_OK) return fail(NULL, &err);
+
+  char dir[SF_PATH_MAX];
+  if (dir_arg) snprintf(dir, sizeof dir, "%s", dir_arg);
+  else if (sf_rundir_default_name(c.info.name[0] ? c.info.name : (case_arg ? case_arg : "run"), dir,
+                                  sizeof dir, &err) != SF_OK)
+    return fail(NULL, &err);
+  if (!resume) {
+    s = sf_rundir_prepare(dir, force ? SF_RUNDIR_FORCE : SF_RUNDIR_NEW, &err);
+    if (s != SF_OK) return fail(NULL, &err);
+    char path[SF_PATH_MAX];
+    s = sf_path_join(path, sizeof path, dir, "case.ini", &err);
+    if (s == SF_OK) s = sf_case_write(&c, path, &err);
+    if (s != SF_OK) return fail(NULL, &err);
+  }
+
+  if (threads == 0) threads = c.numerics.threads;
+  if (threads > 0) omp_set_num_threads(threads);
+
+  sf_logger log;
+  sf_logger_init(&log, quiet);
+  char log_path[SF_PATH_MAX];
+  if (sf_path_join(log_path, sizeof log_path, dir, "log.txt", &err) != SF_OK ||
+      sf_logger_open_file(&log, log_path) != 0) {
+    fprintf(stderr, "siloflow run: cannot open the log %s/log.txt\n", dir);
+    return 4;
+  }
+  sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s)", resume ? "resuming" : "running",
+              c.info.name, c.source.origin, dir, omp_get_max_threads());
+
+  install_handlers();
+  sf_run_env env = {
+      .dir = dir,
+      .case_origin = c.source.origin,
+      .resume = resume,
+      .quiet = quiet,
+      .log = &log,
+      .stop_requested = &stop_requested,
+  };
+  s = c.model.kind == SF_MODEL_DISCRETE ? sf_run_discrete(&c, &env, &err)
+                                        : sf_run_continuum(&c, &env, &err);
+  int code = 0;
+  if (s == SF_OK) {
+    sf_log_info(&log, "done: results in %s", dir);
+  } else {
+    sf_log_error(&log, "%s", err.message[0] ? err.message : sf_status_message(s));
+    if (s == SF_ERR_INTERRUPTED)
+      sf_log_info(&log, "the state is saved: continue with 'siloflow run --resume -o %s'", dir);
+    code = sf_status_exit_code(s);
+  }
+  sf_logger_close(&log);
+  return code;
+}
+
+const sf_cli_command sf_cmd_run = {
+    "run",
+    "[CASE] [-o DIR] [--set SECTION.KEY=VALUE ...] [--force|--resume] [--quiet]",
+    "run a case (a case file or a built-in case; default continuum-2d)",
+    "CASE is an INI case file or the name of a built-in case (see 'siloflow cases').\n"
+    "The run directory receives case.ini, summary.json, flow.csv, outlet.csv,\n"
+    "surface.csv, ParaView files, figures/, checkpoint.h5 and log.txt. An existing\n"
+    "non-empty directory is never overwritten: give --force to replace a previous run\n"
+    "or --resume to continue it from its checkpoint (SIGINT/SIGTERM save one).\n"
+    "Exit status: 0 done, 2 bad command line or case, 3 numerical failure (the last\n"
+    "good state is kept), 4 input/output error, 130 interrupted (resumable).",
+    options,
+    cmd_main,
+};

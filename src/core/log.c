@@ -1,4 +1,7 @@
 /* log.c — levelled logging to stderr and an optional log file (the run's log.txt). */
+/* gmtime_r, clock_gettime, fileno are POSIX: declare them under -std=c17 (gcc's -fopenmp
+ * happened to expose them, clang's does not). */
+#define _POSIX_C_SOURCE 200809L
 #include "siloflow/log.h"
 
 #include <stdarg.h>

@@ -1,4 +1,7 @@
 /* progress.c — a progress bar with ETA on terminals, periodic plain lines elsewhere. */
+/* gmtime_r, clock_gettime, fileno are POSIX: declare them under -std=c17 (gcc's -fopenmp
+ * happened to expose them, clang's does not). */
+#define _POSIX_C_SOURCE 200809L
 #include "siloflow/progress.h"
 
 #include <string.h>

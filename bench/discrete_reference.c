@@ -1,0 +1,164 @@
+/* discrete_reference.c — benchmark of the discrete solver (make bench; not a test).
+ *
+ * 1. The reference case (discrete-2d: d = 2 mm, D = 10 d, L = 3 D, 10000 disks, NLGS
+ *    tolerance 1e-4, cap 500 sweeps): the packing is deposited once (or read from the cache,
+ *    $SILOFLOW_CACHE...), the outlet opens, and `--steps` steps (default 200 of the 20000)
+ *    are timed at 1 and 2 threads from the same packing. Prints wall time, disk-steps per
+ *    second, mean NLGS sweeps and contacts per step, capped steps, and the projected time of
+ *    the full 20000 steps (wall / steps x 20000). `--steps 20000` times the real thing.
+ * 2. Scaling: N = 2500 ... 40000 disks on the deposition lattice of the same silo, 100 steps
+ *    with exactly 30 sweeps each (tolerance 0), so that the cost per step isolates the cost
+ *    of detection + sweeps, which must grow linearly with N (cost per disk-step constant).
+ *
+ * Output: human-readable lines and one CSV block (`csv,...`) per measurement. The machine
+ * may be shared: repeat with --repeat R and read the min and the median. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <time.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "siloflow/progress.h"
+#include "siloflow/silo_discrete.h"
+
+/* The built-in case discrete-2d, as `siloflow run discrete-2d` reads it (same packing key). */
+static sf_silo_params reference(int particles) {
+  sf_case c;
+  sf_error err;
+  if (sf_case_load(&c, "discrete-2d", &err) != SF_OK) {
+    fprintf(stderr, "%s\n", err.message);
+    exit(1);
+  }
+  sf_silo_params p = sf_silo_params_from_case(&c);
+  p.threads = 1;
+  p.particles = particles;
+  return p;
+}
+
+/* Process CPU time, s (all threads): the better measure on a shared machine. */
+static double cpu_time(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+int main(int argc, char **argv) {
+  int steps = 200, repeat = 1;
+  bool skip_reference = false, skip_scaling = false;
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--no-reference")) skip_reference = true;
+    else if (!strcmp(argv[i], "--no-scaling")) skip_scaling = true;
+    else {
+      fprintf(stderr, "usage: discrete_reference [--steps N] [--repeat R] [--no-reference] [--no-scaling]\n");
+      return 2;
+    }
+  }
+  sf_logger log;
+  sf_logger_init(&log, false);
+  sf_error err;
+  char cache[4096];
+  const char *cache_dir = sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
+
+  if (!skip_reference) {
+    printf("reference case: 10000 disks, D = 10 d, tolerance 1e-4 (cap 500), %d of 20000 steps, "
+           "%d repeat(s)\n", steps, repeat);
+    for (int threads = 1; threads <= 2; threads++) {
+      double *walls = malloc((size_t)repeat * sizeof(double)), *cpus = malloc((size_t)repeat * sizeof(double));
+      double it = 0, contacts = 0;
+      long capped = 0;
+      for (int rep = 0; rep < repeat; rep++) {
+        sf_silo_params p = reference(10000);
+        p.threads = threads;
+        sf_silo *s = NULL;
+        sf_deposit_info di;
+        if (sf_silo_create(&p, &s, &err) != SF_OK || sf_silo_deposit(s, cache_dir, &log, &di, &err) != SF_OK) {
+          fprintf(stderr, "%s\n", err.message);
+          return 1;
+        }
+        sf_silo_open(s);
+        it = contacts = 0;
+        capped = 0;
+        double t0 = sf_wall_time(), c0 = cpu_time();
+        for (int k = 0; k < steps; k++) {
+          sf_silo_step_info si;
+          if (sf_silo_step(s, &si, &err) != SF_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            return 1;
+          }
+          it += si.dem.nlgs.iterations;
+          contacts += si.dem.contacts;
+          capped += !si.dem.nlgs.converged;
+        }
+        walls[rep] = sf_wall_time() - t0;
+        cpus[rep] = cpu_time() - c0;
+        sf_silo_destroy(&s);
+      }
+      qsort(walls, (size_t)repeat, sizeof *walls, cmp);
+      qsort(cpus, (size_t)repeat, sizeof *cpus, cmp);
+      double wmin = walls[0], wmed = walls[repeat / 2];
+      printf("  %d thread(s): wall min %.2f s median %.2f s (CPU min %.2f s) for %d steps; %.3g disk-steps/s; "
+             "%.1f sweeps and %.0f contacts per step; %ld capped steps; projected 20000 steps: %.0f s wall\n",
+             threads, wmin, wmed, cpus[0], steps, 10000.0 * steps / wmin, it / steps, contacts / steps, capped,
+             wmin / steps * 20000);
+      printf("csv,reference,%d,%d,%.4f,%.4f,%.4f,%.2f,%.1f,%ld\n", threads, steps, wmin, wmed, cpus[0], it / steps,
+             contacts / steps, capped);
+      free(walls);
+      free(cpus);
+    }
+  }
+  if (!skip_scaling) {
+    printf("scaling: lattice in the closed silo, 100 steps of exactly 30 sweeps, 1 thread\n");
+    const int sizes[5] = {2500, 5000, 10000, 20000, 40000};
+    for (int q = 0; q < 5; q++) {
+      double *walls = malloc((size_t)repeat * sizeof(double)), *cpus = malloc((size_t)repeat * sizeof(double));
+      double contacts = 0;
+      for (int rep = 0; rep < repeat; rep++) {
+        sf_silo_params p = reference(sizes[q]);
+        p.nlgs_tolerance = 1e-300;
+        p.nlgs_max_iterations = 30;
+        p.settle_max_steps = 0; /* the lattice only: the disks are placed, not settled */
+        sf_silo *s = NULL;
+        if (sf_silo_create(&p, &s, &err) != SF_OK) {
+          fprintf(stderr, "%s\n", err.message);
+          return 1;
+        }
+        sf_deposit_info di;
+        if (sf_silo_deposit(s, NULL, NULL, &di, &err) != SF_OK) {
+          fprintf(stderr, "%s\n", err.message);
+          return 1;
+        }
+        sf_dem_set_numerics(sf_silo_world(s), 0.5, 1e-300, 30);
+        contacts = 0;
+        double t0 = sf_wall_time(), c0 = cpu_time();
+        for (int k = 0; k < 100; k++) {
+          sf_silo_step_info si;
+          if (sf_silo_step(s, &si, &err) != SF_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            return 1;
+          }
+          contacts += si.dem.contacts;
+        }
+        walls[rep] = sf_wall_time() - t0;
+        cpus[rep] = cpu_time() - c0;
+        sf_silo_destroy(&s);
+      }
+      qsort(walls, (size_t)repeat, sizeof *walls, cmp);
+      qsort(cpus, (size_t)repeat, sizeof *cpus, cmp);
+      double per_step = walls[0] / 100, cpu_step = cpus[0] / 100;
+      printf("  N = %5d: %.3f ms per step wall (min), %.3f ms CPU; %.1f ns CPU per disk-sweep, %.0f contacts per "
+             "step\n", sizes[q], per_step * 1e3, cpu_step * 1e3, cpu_step / 30 / sizes[q] * 1e9, contacts / 100);
+      printf("csv,scaling,%d,%.6f,%.6f,%.6f,%.1f\n", sizes[q], per_step, walls[repeat / 2] / 100, cpu_step,
+             contacts / 100);
+      free(walls);
+      free(cpus);
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,123 @@
+/* contact.h — one time step's frictional contact problem between rigid disks, and its solver.
+ *
+ * The problem (Moreau–Jean, one step; see docs/discrete.md): bodies b with inverse mass
+ * 1/m_b (kg^-1 m, per metre of thickness in 2D), inverse moment of inertia 1/I_b and
+ * radius r_b carry the *free* velocities (v_b, omega_b) (the end-of-step velocities
+ * without contact impulses). Each contact k joins body i to body j (or to a fixed wall,
+ * j < 0) along the unit normal n pointing from j to i, with tangent t = (-n_y, n_x). The
+ * local relative velocity at the contact is
+ *
+ *     u_n = (v_i - v_j) . n,     u_t = (v_i - v_j) . t - r_i omega_i - r_j omega_j,
+ *
+ * and the impulse r = r_n n + r_t t acts on i (and -r on j). Per contact the Delassus
+ * block is diagonal: W_nn = 1/m_i + 1/m_j, W_tt = W_nn + r_i^2/I_i + r_j^2/I_j. The laws:
+ *
+ *     Signorini   u_n + b >= 0,  r_n >= 0,  r_n (u_n + b) = 0
+ *     Coulomb     |r_t| <= mu r_n; |r_t| < mu r_n => u_t = 0; else r_t = -mu r_n sign(u_t)
+ *
+ * where the bias b (m/s) carries the predicted gap (see sf_dem_step). Solved by non-linear
+ * Gauss–Seidel over contacts with the exact local solution (normal projection then
+ * tangential projection onto [-mu r_n, mu r_n]).
+ *
+ * Sweep order: the contacts are stored in *groups* (each swept sequentially, in its stored
+ * order) and the groups in *phases* (colours of the group graph): two groups of the same
+ * phase share no body, so a phase's groups are swept in parallel and the result does not
+ * depend on the thread count. Two layouts are used (sf_dem_params.order): per-contact
+ * colouring (phase = colour, groups = blocks of contacts of that colour) and spatial bands
+ * (groups = horizontal bands of contacts, top first; phase 0 = even bands, 1 = odd bands).
+ *
+ * Convergence is measured on the impulses: after sweep k,
+ *     e_k = sum_c (|r_n^k - r_n^{k-1}| + |r_t^k - r_t^{k-1}|) / sum_c (|r_n^k| + |r_t^k|)
+ * (0 when every impulse is zero); the solver stops when e_k <= tolerance or after
+ * max_iterations sweeps (then converged = false; the caller counts it).
+ *
+ * A problem can be written to a text file (every number with 17 significant digits, so
+ * it reads back exactly) and replayed: a test solves it again and compares the impulses. */
+#ifndef SILOFLOW_CONTACT_H
+#define SILOFLOW_CONTACT_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "siloflow/status.h"
+#include "siloflow/types.h"
+
+/* The arrays of a contact problem. Arrays are owned by whoever filled the struct (the
+ * disk world, or sf_contact_problem_read). Phase p holds groups [phase_start[p],
+ * phase_start[p+1]); group g holds contacts [group_start[g], group_start[g+1]). */
+typedef struct sf_contact_problem {
+  int nbodies;
+  sf_real *vx, *vy, *w;      /* in: free velocities (m/s, rad/s); out: end-of-step velocities */
+  const sf_real *inv_m;      /* 1/m, m/kg (2D: per metre of thickness) */
+  const sf_real *inv_I;      /* 1/I, 1/(kg m) */
+  const sf_real *r;          /* radius, m */
+  int ncontacts;
+  int nphases, ngroups;
+  const int *phase_start;    /* nphases + 1 entries (group indices) */
+  const int *group_start;    /* ngroups + 1 entries (contact indices) */
+  const int *body_i;         /* index of body i */
+  const int *body_j;         /* index of body j, or -1 - wall for a fixed wall */
+  const sf_real *nx, *ny;    /* unit normal from j to i */
+  const sf_real *bias;       /* b of the Signorini condition, m/s */
+  const sf_real *mu;         /* Coulomb coefficient of the contact */
+  sf_real *rn, *rt;          /* in: initial guess (warm start); out: impulses, kg m/s per m */
+  sf_real *inv_wnn, *inv_wtt;/* scratch: 1/W_nn, 1/W_tt per contact (filled by the solver) */
+  sf_real *partial;          /* scratch: 2 * ngroups reals */
+} sf_contact_problem;
+
+/* The local solver: given the contact's current local velocity (u_n, u_t) (its own
+ * impulse (r_n0, r_t0) included), the bias, mu and the inverse Delassus diagonal, returns the
+ * exact local solution (r_n, r_t). With u_free = u - W r0 (the contact's own impulse
+ * removed): r_n = max(0, -(u_free,n + b)/W_nn) = max(0, r_n0 - (u_n + b)/W_nn) and
+ * r_t = clamp(r_t0 - u_t/W_tt, -mu r_n, mu r_n). Chosen once (sf_contact_local_solver)
+ * outside the Gauss–Seidel loop. */
+typedef void (*sf_contact_local_fn)(sf_real un, sf_real ut, sf_real rn0, sf_real rt0,
+                                    sf_real bias, sf_real mu, sf_real inv_wnn, sf_real inv_wtt,
+                                    sf_real *rn, sf_real *rt);
+
+typedef enum {
+  SF_LOCAL_COULOMB,     /* Signorini + Coulomb (the reference model) */
+  SF_LOCAL_FRICTIONLESS /* Signorini only (mu ignored) */
+} sf_contact_law;
+
+sf_contact_local_fn sf_contact_local_solver(sf_contact_law law);
+
+typedef struct sf_nlgs_options {
+  double tolerance;   /* relative change of the impulses (norm above), default 1e-4 */
+  int max_iterations; /* sweeps cap, default 1000 */
+  int threads;        /* OpenMP threads for the colour loops (1: serial), default 1 */
+  sf_contact_law law;
+  int parallel_min_contacts; /* fewer contacts: serial sweeps (barriers cost more), default 4000 */
+} sf_nlgs_options;
+
+typedef struct sf_nlgs_stats {
+  int iterations;     /* sweeps done */
+  double residual;    /* e_k of the last sweep */
+  bool converged;     /* residual <= tolerance */
+} sf_nlgs_stats;
+
+sf_nlgs_options sf_nlgs_default_options(void);
+/* Solves the problem in place: applies the warm-start impulses to the velocities, then
+ * sweeps. Deterministic, and identical for every thread count. */
+void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats);
+
+/* Greedy colouring of contacts in their given order: each contact takes the smallest
+ * colour not yet used by a contact on its disk(s) (walls do not conflict). Writes
+ * colour[k] (0-based) and returns the number of colours, or -1 if more than 64 would be
+ * needed. `used` is scratch of nbodies uint64 (zeroed by the function). */
+int sf_contact_colour(int ncontacts, const int *body_i, const int *body_j, int nbodies,
+                      unsigned long long *used, int *colour);
+
+/* ---- Files ------------------------------------------------------------------------------- */
+
+/* Writes the problem (free velocities, i.e. as given to sf_contact_solve, must be what the
+ * arrays hold) as text. */
+sf_status sf_contact_problem_write(const sf_contact_problem *p, const char *path, sf_error *err);
+
+/* A problem read from a file, owning its arrays. */
+typedef struct sf_contact_problem_file sf_contact_problem_file;
+sf_status sf_contact_problem_read(const char *path, sf_contact_problem_file **out, sf_error *err);
+sf_contact_problem *sf_contact_problem_file_problem(sf_contact_problem_file *f);
+void sf_contact_problem_file_destroy(sf_contact_problem_file **f);
+
+#endif

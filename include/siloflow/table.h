@@ -1,0 +1,49 @@
+/* table.h — a numeric table read from a CSV file with a header of column names.
+ *
+ * Format: the first line that is neither blank nor a comment holds the column names,
+ * separated by commas; every following line holds one number per column. Lines whose
+ * first non-blank character is '#' are comments and are skipped, as are blank lines.
+ * Cells are trimmed of white space (and of one pair of double quotes); an empty cell
+ * or "nan" (any case) is a NaN, "inf"/"-inf" are infinities. Column names are looked
+ * up exactly first, then without regard to case ("q" finds "Q"); two columns may differ
+ * only by case ("D" the orifice, "d" the grain size), and the _exact functions are for
+ * such names, where case carries meaning. Errors (SF_ERR_INPUT) name the file, the line and the
+ * column; a file that cannot be read is SF_ERR_IO.
+ *
+ * Values are stored column by column, so a column is one contiguous array of nrows
+ * doubles, in whatever unit the file uses (the table does not interpret them). */
+#ifndef SILOFLOW_TABLE_H
+#define SILOFLOW_TABLE_H
+
+#include <stddef.h>
+
+#include "siloflow/status.h"
+
+typedef struct sf_table {
+  size_t ncols, nrows;
+  char **names;     /* ncols column names, as written in the header (trimmed) */
+  double *values;   /* ncols * nrows: column c is values[c * nrows ... c * nrows + nrows - 1] */
+  char origin[256]; /* the file name (or the origin given to sf_table_parse) */
+} sf_table;
+
+/* Reads path into a new table (*out, destroy with sf_table_destroy). */
+sf_status sf_table_read(const char *path, sf_table **out, sf_error *err);
+/* Parses CSV text; `origin` names it in messages. */
+sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, sf_error *err);
+/* Frees the table and NULLs *table. */
+void sf_table_destroy(sf_table **table);
+/* Index of the column called name (exact match first, then case-insensitive), or -1. */
+int sf_table_find(const sf_table *table, const char *name);
+/* Index of the column called exactly name (case-sensitive), or -1. */
+int sf_table_find_exact(const sf_table *table, const char *name);
+/* The column called exactly name, or NULL. */
+const double *sf_table_column_exact(const sf_table *table, const char *name);
+/* The column called name (nrows values), or NULL when there is none. */
+const double *sf_table_column(const sf_table *table, const char *name);
+/* Like sf_table_column (case-insensitive fallback), but a missing column is an SF_ERR_INPUT error
+ * that names the file, the column wanted and the columns present; `purpose` says what needs it
+ * ("law 3.4"), may be NULL. */
+sf_status sf_table_require(const sf_table *table, const char *name, const char *purpose,
+                           const double **column, sf_error *err);
+
+#endif

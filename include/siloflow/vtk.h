@@ -1,0 +1,122 @@
+/* vtk.h — ParaView files: VTK XML ImageData (.vti) for continuum fields, PolyData
+ * (.vtp) for particles, and the .pvd collection that lists the snapshots in time.
+ *
+ * Format (VTK "XML file formats", VTKFile version 1.0, header_type UInt64, host byte
+ * order, no compression):
+ *   SF_VTK_RAW     (default) binary appended raw data: after `<AppendedData
+ *                  encoding="raw">` and a '_' come, per array, a UInt64 byte count and
+ *                  the raw bytes; each DataArray's offset counts from just after '_'.
+ *   SF_VTK_BASE64  inline binary: each DataArray holds base64(UInt64 byte count)
+ *                  followed by base64(raw bytes), encoded separately as VTK does.
+ * Values are Float64, so a write -> sf_vtk_read round trip is exact in both encodings.
+ * Files are replaced atomically (`<path>.tmp`, fsync, rename), so ParaView reloading
+ * during a run never sees a partial file.
+ *
+ * Arrays are passed as structure of arrays: one pointer per component. A 2-component
+ * vector (u, v) is written with 3 components (u, v, 0), as ParaView's glyph and
+ * stream tracer filters expect. */
+#ifndef SILOFLOW_VTK_H
+#define SILOFLOW_VTK_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "siloflow/status.h"
+#include "siloflow/types.h"
+
+typedef enum { SF_VTK_RAW, SF_VTK_BASE64 } sf_vtk_encoding;
+
+/* A data array: a scalar (components = 1) or a vector (2 or 3 components). */
+typedef struct sf_vtk_field {
+  const char *name;         /* ParaView's array name, e.g. "speed", "velocity" */
+  int components;           /* 1, 2 or 3 */
+  const sf_real *values[3]; /* values[c][k]: component c of cell (or point) k; unused entries NULL */
+} sf_vtk_field;
+
+/* A uniform 2D grid of nx * ny cells; cell (i, j) is [x0 + i dx, x0 + (i+1) dx] x
+ * [y0 + j dy, y0 + (j+1) dy] and cell arrays are indexed k = j nx + i (x fastest, the
+ * bottom row first) — VTK's own ImageData order. */
+typedef struct sf_vtk_grid {
+  int nx, ny;     /* cells */
+  double x0, y0;  /* lower-left corner of cell (0, 0) (m) */
+  double dx, dy;  /* cell size (m) */
+} sf_vtk_grid;
+
+/* Writes the cell arrays fields[0 .. nfields) on grid to path (.vti). */
+sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields, size_t nfields,
+                             sf_vtk_encoding encoding, sf_error *err);
+
+/* Disks (2D) or spheres as points with point data. A NULL array is left out (z and vz
+ * NULL: 0). The points also form one vertex cell each, so ParaView shows them with
+ * any representation; use the Point Gaussian representation or Glyph filter scaled
+ * by "radius" to draw the grains. */
+typedef struct sf_vtk_particles {
+  size_t n;                    /* number of particles */
+  const sf_real *x, *y, *z;    /* centres (m) */
+  const sf_real *radius;       /* written as "radius" (m) */
+  const sf_real *vx, *vy, *vz; /* written as "velocity", 3 components (m/s) */
+  const sf_real *spin;         /* written as "spin": angular velocity about z (rad/s) */
+  const sf_vtk_field *extra;   /* more point arrays (e.g. contact count, pressure) */
+  size_t nextra;
+} sf_vtk_particles;
+
+/* Writes the particles to path (.vtp). */
+sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *particles, sf_vtk_encoding encoding,
+                                 sf_error *err);
+
+/* ---- reading back (.vti and .vtp as written above; also inline "ascii" arrays) ---- */
+
+typedef enum { SF_VTK_IMAGE_DATA, SF_VTK_POLY_DATA } sf_vtk_kind;
+
+/* An array read from a file: ntuples * components values, interleaved (a 2-component
+ * vector written above comes back with 3 components, the third 0). */
+typedef struct sf_vtk_array {
+  char name[128];
+  bool on_cells;      /* CellData (true) or PointData (false) */
+  int components;
+  size_t ntuples;
+  double *values;     /* values[k * components + c]; owned by the dataset */
+} sf_vtk_array;
+
+typedef struct sf_vtk_dataset {
+  sf_vtk_kind kind;
+  /* ImageData: WholeExtent (point indices), Origin (m) and Spacing (m). */
+  int extent[6];
+  double origin[3], spacing[3];
+  /* PolyData: npoints points, points[3 k + c]. */
+  size_t npoints;
+  double *points;
+  size_t narrays;
+  sf_vtk_array *arrays;
+} sf_vtk_dataset;
+
+/* Reads path (.vti or .vtp, uncompressed: appended raw, inline base64 or ascii;
+ * Float32/64 and Int8..64/UInt8..64 arrays, converted to double). SF_ERR_IO for an
+ * unreadable file, malformed XML, inconsistent sizes; SF_ERR_UNSUPPORTED for
+ * compressed data or other dataset types. */
+sf_status sf_vtk_read(const char *path, sf_vtk_dataset **out, sf_error *err);
+/* The array named name (NULL if none). */
+const sf_vtk_array *sf_vtk_dataset_array(const sf_vtk_dataset *d, const char *name);
+void sf_vtk_dataset_destroy(sf_vtk_dataset **d);
+
+/* ---- .pvd collections ---- */
+
+/* A time series of files for ParaView: `<Collection>` of `<DataSet timestep=T
+ * file=F/>`. Every sf_pvd_add rewrites the file atomically, so it is always complete
+ * and loadable while the run goes on. */
+typedef struct sf_pvd sf_pvd;
+
+/* Starts the collection at path. keep_existing (resume) first loads the entries of an
+ * existing file (a missing file is an empty collection); otherwise it starts empty and
+ * the file is (re)written on the first sf_pvd_add. */
+sf_status sf_pvd_open(sf_pvd **out, const char *path, bool keep_existing, sf_error *err);
+/* Adds file (a path relative to the .pvd's directory, e.g. "fields/fields_000012.vti")
+ * at time (s) and rewrites the .pvd. Entries at times >= time are dropped first, so a
+ * resumed run replaces the snapshots it writes again and the list stays in time order. */
+sf_status sf_pvd_add(sf_pvd *pvd, double time, const char *file, sf_error *err);
+size_t sf_pvd_count(const sf_pvd *pvd);
+double sf_pvd_time(const sf_pvd *pvd, size_t i);      /* s */
+const char *sf_pvd_file(const sf_pvd *pvd, size_t i); /* owned by pvd */
+void sf_pvd_destroy(sf_pvd **pvd);
+
+#endif

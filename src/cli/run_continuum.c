@@ -1,0 +1,556 @@
+/* run_continuum.c — the continuum silo run: case -> solver -> diagnostics -> writers.
+ *
+ * Loop (docs/continuum.md, "Diagnostics, outputs, convergence"):
+ *   1. convert the case (sf_continuum_params_from_case), create the solver at rest;
+ *   2. every step: the grain area inside, sum f h^2, and the orifice outflow of the step from
+ *      the VOF face fluxes; the balance inside(t) + out(t) - dilation(t) = inside(0) (out
+ *      through every boundary, dilation the VOF term) is checked every step and its largest
+ *      relative drift reported; one flow.csv row t, inside, outflow, Q_i with
+ *      Q_i = (orifice outflow of the step) / dt, the instantaneous rate, not smoothed;
+ *   3. the time integrals of the outlet values (phi, u, v, |u| on every orifice face) and of
+ *      the fields (u, v, f per cell) are accumulated per interval (diagnostics.h), because the
+ *      steady window is only known at the end;
+ *   4. snapshots: fields for ParaView every output.field_interval, free-surface profiles
+ *      every output.surface_interval (steps are shortened to land on those times, so the
+ *      snapshot times are exact; a remainder of one to two steps is split into two equal
+ *      steps, so that no sliver of a step throttles the step growth afterwards);
+ *   5. checkpoints (checkpoint.h5: the solver state bytes, the series, the accumulators,
+ *      the schedule) every output.checkpoint_interval wall seconds, at the end, on
+ *      SIGINT/SIGTERM (then SF_ERR_INTERRUPTED) and before returning a numerical failure
+ *      (the solver leaves the last good state in place when a step fails);
+ *   6. the results (continuum_results.c), summary.json last.
+ *
+ * --resume loads checkpoint.h5 and rewrites flow.csv and surface.csv from the series it
+ * holds, so the continued run's files are bit-identical to those of an uninterrupted run
+ * (whatever rows a crash after the last checkpoint left behind are replaced).
+ *
+ * Testing hook: the environment variable SILOFLOW_STOP_AFTER_STEPS=N makes the driver act as
+ * if SIGINT arrived right after step N (checkpoint, exit status 130), so the resume test
+ * interrupts at a reproducible point. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/continuum_run.h"
+#include "siloflow/checkpoint.h"
+#include "siloflow/progress.h"
+#include "siloflow/rundir.h"
+
+#define SF_CR_FORMAT "siloflow-continuum-run-1"
+enum { SF_CR_OUTLET_INTERVALS = 64, SF_CR_FIELD_INTERVALS_MAX = 32, SF_CR_FIELD_INTERVALS_MIN = 8 };
+/* Memory allowed for the per-interval field integrals (bytes). */
+static const size_t SF_CR_FIELD_BYTES = (size_t)16 << 20;
+
+sf_status sf_cr_series_push(sf_cr_series *s, const double *row, sf_error *err) {
+  if (s->n == s->capacity) {
+    size_t cap = s->capacity ? 2 * s->capacity : 1024;
+    double *v = realloc(s->values, cap * s->width * sizeof(double));
+    if (!v) return sf_error_set(err, SF_ERR_NOMEM, "cannot grow a series to %zu rows", cap);
+    s->values = v;
+    s->capacity = cap;
+  }
+  memcpy(s->values + s->n * s->width, row, s->width * sizeof(double));
+  s->n++;
+  return SF_OK;
+}
+
+void sf_cr_series_free(sf_cr_series *s) {
+  free(s->values);
+  s->values = NULL;
+  s->n = s->capacity = 0;
+}
+
+/* ---- set-up ------------------------------------------------------------------------ */
+
+static sf_status setup(sf_cr *r, sf_error *err) {
+  const sf_case *c = r->c;
+  sf_status st = sf_continuum_params_from_case(c, &r->p, err);
+  if (st != SF_OK) return st;
+  double L = c->geometry.L, g = c->geometry.g, rho = c->material.rho_p;
+  r->sc.length = L;
+  r->sc.time = sqrt(L / g);
+  r->sc.velocity = sqrt(g * L);
+  r->sc.pressure = rho * g * L;
+  r->sc.viscosity = rho * sqrt(g) * pow(L, 1.5);
+  r->sc.mass = rho * L * L * (c->model.dimension == SF_DIM_2D ? 1.0 : c->geometry.W);
+  r->t_end = c->numerics.t_end / r->sc.time;
+
+  r->arena = sf_arena_create((size_t)1 << 20);
+  if (!r->arena) return sf_error_set(err, SF_ERR_NOMEM, "cannot create the run's arena");
+  st = sf_continuum_create(&r->p, r->arena, r->env->log, &r->solver, err);
+  if (st != SF_OK) return st;
+  r->nx = sf_continuum_nx(r->solver);
+  r->ny = sf_continuum_ny(r->solver);
+  r->h = sf_continuum_h(r->solver);
+  sf_continuum_set_stop_time(r->solver, r->t_end);
+
+  sf_vof_def def = sf_vof_default_def(r->nx, r->ny, r->h);
+  st = sf_vof_create(&def, r->arena, &r->probe, err);
+  if (st != SF_OK) return st;
+
+  r->j_lo = -1;
+  r->nof = 0;
+  for (int j = 0; j < r->ny; j++) {
+    if (!sf_continuum_is_orifice_face(r->solver, j)) continue;
+    if (r->j_lo < 0) r->j_lo = j;
+    r->nof = j - r->j_lo + 1; /* the opening is one contiguous run of faces */
+  }
+  if (r->j_lo < 0) r->j_lo = 0;
+
+  size_t ncells = (size_t)r->nx * (size_t)r->ny;
+  size_t per_interval = sf_window_acc_bytes(1, SF_CR_MEAN_COUNT * ncells);
+  int field_intervals = (int)(SF_CR_FIELD_BYTES / per_interval);
+  if (field_intervals > SF_CR_FIELD_INTERVALS_MAX) field_intervals = SF_CR_FIELD_INTERVALS_MAX;
+  if (field_intervals < SF_CR_FIELD_INTERVALS_MIN) field_intervals = SF_CR_FIELD_INTERVALS_MIN;
+  st = sf_window_acc_create(&r->fields, field_intervals, 0.0, r->t_end, SF_CR_MEAN_COUNT * ncells,
+                            err);
+  if (st == SF_OK && r->nof > 0)
+    st = sf_window_acc_create(&r->outlet, SF_CR_OUTLET_INTERVALS, 0.0, r->t_end,
+                              SF_CR_OUT_COUNT * (size_t)r->nof, err);
+  if (st != SF_OK) return st;
+
+  size_t nscratch = SF_CR_MEAN_COUNT * ncells;
+  if (SF_CR_OUT_COUNT * (size_t)r->nof > nscratch) nscratch = SF_CR_OUT_COUNT * (size_t)r->nof;
+  r->step_values = sf_arena_doubles(r->arena, nscratch);
+  r->heights = sf_arena_doubles(r->arena, (size_t)r->nx);
+  bool ok = r->step_values && r->heights;
+  for (int k = 0; k < 7; k++) {
+    r->snap[k] = sf_arena_doubles(r->arena, ncells);
+    ok = ok && r->snap[k];
+  }
+  if (!ok) return sf_error_set(err, SF_ERR_NOMEM, "cannot allocate the driver's scratch arrays");
+  r->flow.width = 4;
+  r->surface.width = 1 + (size_t)r->nx;
+  return SF_OK;
+}
+
+/* ---- per-step diagnostics ------------------------------------------------------------ */
+
+static double time_si(const sf_cr *r, double t) {
+  return t * r->sc.time;
+}
+
+static sf_status record_flow_row(sf_cr *r, double t, double inside, double q_i, sf_error *err) {
+  double row[4] = {time_si(r, t), inside * r->sc.mass, r->balance.out_orifice * r->sc.mass, q_i};
+  sf_status st = sf_cr_series_push(&r->flow, row, err);
+  if (st == SF_OK && r->flow_csv) st = sf_csv_write_row(r->flow_csv, row, 4, err);
+  return st;
+}
+
+/* Outlet values on the faces x = L of the opening: u is the projected face velocity; v and
+ * f are those of the last column of cells, which equal their face values under the
+ * orifice's zero-normal-gradient condition (ghost = last cell). */
+static void accumulate(sf_cr *r, double ta, double tb) {
+  int nx = r->nx, ny = r->ny;
+  const sf_real *u = sf_continuum_field(r->solver, SF_FIELD_U);
+  const sf_real *v = sf_continuum_field(r->solver, SF_FIELD_V);
+  const sf_real *f = sf_continuum_field(r->solver, SF_FIELD_F);
+  if (r->outlet) {
+    const sf_real *uf = sf_continuum_uf(r->solver);
+    for (int k = 0; k < r->nof; k++) {
+      int j = r->j_lo + k;
+      size_t c = sf_continuum_index(nx, nx - 1, j);
+      double uu = uf[(size_t)j * (size_t)(nx + 1) + (size_t)nx], vv = v[c];
+      double *row = r->step_values + (size_t)k * SF_CR_OUT_COUNT;
+      row[SF_CR_OUT_PHI] = f[c];
+      row[SF_CR_OUT_U] = uu;
+      row[SF_CR_OUT_V] = vv;
+      row[SF_CR_OUT_SPEED] = sqrt(uu * uu + vv * vv);
+    }
+    sf_window_acc_add(r->outlet, ta, tb, r->step_values);
+  }
+  for (int j = 0; j < ny; j++)
+    for (int i = 0; i < nx; i++) {
+      size_t c = sf_continuum_index(nx, i, j);
+      double *row = r->step_values + ((size_t)j * (size_t)nx + (size_t)i) * SF_CR_MEAN_COUNT;
+      row[SF_CR_MEAN_U] = u[c];
+      row[SF_CR_MEAN_V] = v[c];
+      row[SF_CR_MEAN_F] = f[c];
+    }
+  sf_window_acc_add(r->fields, ta, tb, r->step_values);
+}
+
+/* ---- snapshots ---------------------------------------------------------------------- */
+
+static double field_interval(const sf_cr *r) {
+  return r->c->output.field_interval / r->sc.time;
+}
+static double surface_interval(const sf_cr *r) {
+  return r->c->output.surface_interval / r->sc.time;
+}
+/* A step that was shortened to land on a time lands on it up to round-off. */
+static bool reached(double t, double target) {
+  return t >= target - 1e-9 * fmax(1.0, fabs(target));
+}
+
+static sf_status write_fields(sf_cr *r, double t, sf_error *err) {
+  int nx = r->nx, ny = r->ny;
+  static const sf_continuum_field_id which[6] = {SF_FIELD_U, SF_FIELD_V,   SF_FIELD_P,
+                                                 SF_FIELD_F, SF_FIELD_ETA, SF_FIELD_I};
+  const double scale[6] = {
+      r->sc.velocity, r->sc.velocity, r->sc.pressure, 1.0, r->sc.viscosity, 1.0};
+  for (int k = 0; k < 6; k++) {
+    const sf_real *src = sf_continuum_field(r->solver, which[k]);
+    for (int j = 0; j < ny; j++)
+      for (int i = 0; i < nx; i++)
+        r->snap[k][(size_t)j * (size_t)nx + (size_t)i] =
+            src[sf_continuum_index(nx, i, j)] * scale[k];
+  }
+  size_t ncells = (size_t)nx * (size_t)ny;
+  for (size_t q = 0; q < ncells; q++) r->snap[6][q] = hypot(r->snap[0][q], r->snap[1][q]);
+  const sf_vtk_field fields[8] = {
+      {"velocity", 2, {r->snap[0], r->snap[1], NULL}},
+      {"u", 1, {r->snap[0], NULL, NULL}},
+      {"v", 1, {r->snap[1], NULL, NULL}},
+      {"p", 1, {r->snap[2], NULL, NULL}},
+      {"f", 1, {r->snap[3], NULL, NULL}},
+      {"eta", 1, {r->snap[4], NULL, NULL}},
+      {"I", 1, {r->snap[5], NULL, NULL}},
+      {"speed", 1, {r->snap[6], NULL, NULL}},
+  };
+  double hs = r->h * r->sc.length;
+  sf_vtk_grid grid = {nx, ny, 0.0, 0.0, hs, hs};
+  char dir[SF_PATH_MAX], name[64], path[SF_PATH_MAX], rel[96];
+  sf_status st = sf_rundir_subdir(r->env->dir, "fields", dir, sizeof dir, err);
+  snprintf(name, sizeof name, "fields_%06ld.vti", r->field_index);
+  snprintf(rel, sizeof rel, "fields/%s", name);
+  if (st == SF_OK) st = sf_path_join(path, sizeof path, dir, name, err);
+  if (st == SF_OK) st = sf_vtk_write_image(path, &grid, fields, 8, SF_VTK_RAW, err);
+  if (st == SF_OK) st = sf_pvd_add(r->pvd, time_si(r, t), rel, err);
+  if (st == SF_OK) r->field_index++;
+  return st;
+}
+
+static sf_status write_surface(sf_cr *r, double t, sf_error *err) {
+  const sf_real *f = sf_continuum_field(r->solver, SF_FIELD_F);
+  sf_vof_surface_height(r->probe, f, r->heights);
+  double *row = r->step_values; /* free between steps */
+  row[0] = time_si(r, t);
+  for (int i = 0; i < r->nx; i++) row[1 + i] = r->heights[i] * r->sc.length;
+  sf_status st = sf_cr_series_push(&r->surface, row, err);
+  for (int i = 0; st == SF_OK && i < r->nx; i++) {
+    double line[3] = {row[0], (i + 0.5) * r->h * r->sc.length, row[1 + i]};
+    st = sf_csv_write_row(r->surface_csv, line, 3, err);
+  }
+  if (st == SF_OK) r->surface_index++;
+  return st;
+}
+
+/* Snapshots due at time t (after a step or at the start). */
+static sf_status snapshots(sf_cr *r, double t, sf_error *err) {
+  sf_status st = SF_OK;
+  if (field_interval(r) > 0 && reached(t, r->field_index * field_interval(r)))
+    st = write_fields(r, t, err);
+  if (st == SF_OK && surface_interval(r) > 0 && reached(t, r->surface_index * surface_interval(r)))
+    st = write_surface(r, t, err);
+  return st;
+}
+
+/* The next time a step must land on: the end or the next snapshot. */
+static double next_stop(const sf_cr *r) {
+  double stop = r->t_end;
+  if (field_interval(r) > 0) stop = fmin(stop, r->field_index * field_interval(r));
+  if (surface_interval(r) > 0) stop = fmin(stop, r->surface_index * surface_interval(r));
+  return stop;
+}
+
+/* ---- checkpoints --------------------------------------------------------------------- */
+
+static sf_status checkpoint_path(const sf_cr *r, char *path, sf_error *err) {
+  return sf_path_join(path, SF_PATH_MAX, r->env->dir, "checkpoint.h5", err);
+}
+
+static sf_status write_checkpoint(sf_cr *r, double wall_now, sf_error *err) {
+  char path[SF_PATH_MAX];
+  sf_status st = checkpoint_path(r, path, err);
+  if (st != SF_OK) return st;
+  if (r->flow_csv) sf_csv_flush(r->flow_csv, NULL);
+  if (r->surface_csv) sf_csv_flush(r->surface_csv, NULL);
+  size_t bytes = sf_continuum_state_size(r->solver);
+  void *state = malloc(bytes ? bytes : 1);
+  if (!state)
+    return sf_error_set(err, SF_ERR_NOMEM, "checkpoint: cannot allocate %zu bytes", bytes);
+  sf_continuum_state_save(r->solver, state);
+  sf_checkpoint_writer *w = NULL;
+  st = sf_checkpoint_create(&w, path, err);
+  const double balance[6] = {r->balance.inside0,        r->balance.out_orifice,
+                             r->balance.out_boundary,   r->balance.dilation,
+                             r->balance.last_imbalance, r->balance.max_drift};
+  const double mg[3] = {r->mg_viscous_cycles, r->mg_pressure_cycles, r->mg_solves_steps};
+  if (st == SF_OK) st = sf_checkpoint_set_string(w, "format", SF_CR_FORMAT, err);
+  if (st == SF_OK) st = sf_checkpoint_set_int64(w, "nx", r->nx, err);
+  if (st == SF_OK) st = sf_checkpoint_set_int64(w, "ny", r->ny, err);
+  if (st == SF_OK) st = sf_checkpoint_set_int64(w, "steps", sf_continuum_steps(r->solver), err);
+  if (st == SF_OK)
+    st = sf_checkpoint_set_double(w, "t", time_si(r, sf_continuum_time(r->solver)), err);
+  if (st == SF_OK) st = sf_checkpoint_set_int64(w, "field_index", r->field_index, err);
+  if (st == SF_OK) st = sf_checkpoint_set_int64(w, "surface_index", r->surface_index, err);
+  if (st == SF_OK) st = sf_checkpoint_set_double(w, "wall_seconds", r->wall_before + wall_now, err);
+  if (st == SF_OK) st = sf_checkpoint_set_double(w, "dt_last", r->dt_last, err);
+  if (st == SF_OK) st = sf_checkpoint_write_bytes(w, "solver/state", state, bytes, err);
+  if (st == SF_OK) st = sf_checkpoint_write_double(w, "driver/balance", balance, 6, err);
+  if (st == SF_OK) st = sf_checkpoint_write_double(w, "driver/mg", mg, 3, err);
+  if (st == SF_OK)
+    st = sf_checkpoint_write_double(w, "driver/flow", r->flow.values, r->flow.n * r->flow.width,
+                                    err);
+  if (st == SF_OK)
+    st = sf_checkpoint_write_double(w, "driver/surface", r->surface.values,
+                                    r->surface.n * r->surface.width, err);
+  if (st == SF_OK && r->outlet)
+    st = sf_checkpoint_write_double(w, "driver/outlet_sums", r->outlet->sums,
+                                    (size_t)r->outlet->intervals * r->outlet->width, err);
+  if (st == SF_OK && r->outlet)
+    st = sf_checkpoint_write_double(w, "driver/outlet_covered", r->outlet->covered,
+                                    (size_t)r->outlet->intervals, err);
+  if (st == SF_OK)
+    st = sf_checkpoint_write_double(w, "driver/field_sums", r->fields->sums,
+                                    (size_t)r->fields->intervals * r->fields->width, err);
+  if (st == SF_OK)
+    st = sf_checkpoint_write_double(w, "driver/field_covered", r->fields->covered,
+                                    (size_t)r->fields->intervals, err);
+  free(state);
+  if (st == SF_OK) return sf_checkpoint_commit(&w, err);
+  sf_checkpoint_abort(&w);
+  return st;
+}
+
+static sf_status read_rows(sf_checkpoint_reader *cr, const char *name, sf_cr_series *s,
+                           sf_error *err) {
+  size_t n = 0;
+  sf_status st = sf_checkpoint_length(cr, name, &n, err);
+  if (st != SF_OK) return st;
+  if (n % s->width != 0)
+    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: %s holds %zu values, not rows of %zu", name,
+                        n, s->width);
+  s->n = 0;
+  s->capacity = n / s->width + 1024;
+  s->values = malloc(s->capacity * s->width * sizeof(double));
+  if (!s->values) return sf_error_set(err, SF_ERR_NOMEM, "checkpoint: cannot allocate %s", name);
+  st = sf_checkpoint_read_double(cr, name, s->values, n, err);
+  if (st == SF_OK) s->n = n / s->width;
+  return st;
+}
+
+static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
+  char path[SF_PATH_MAX], format[64];
+  sf_status st = checkpoint_path(r, path, err);
+  if (st != SF_OK) return st;
+  sf_checkpoint_reader *cr = NULL;
+  st = sf_checkpoint_open(&cr, path, err);
+  if (st != SF_OK) return st;
+  int64_t nx = 0, ny = 0, field_index = 0, surface_index = 0;
+  void *state = NULL;
+  size_t bytes = 0;
+  double balance[6], mg[3];
+  st = sf_checkpoint_get_string(cr, "format", format, sizeof format, err);
+  if (st == SF_OK && strcmp(format, SF_CR_FORMAT) != 0)
+    st = sf_error_set(err, SF_ERR_INPUT, "%s is a '%s' checkpoint, not a continuum run's (%s)",
+                      path, format, SF_CR_FORMAT);
+  if (st == SF_OK) st = sf_checkpoint_get_int64(cr, "nx", &nx, err);
+  if (st == SF_OK) st = sf_checkpoint_get_int64(cr, "ny", &ny, err);
+  if (st == SF_OK && (nx != r->nx || ny != r->ny))
+    st = sf_error_set(err, SF_ERR_INPUT, "%s holds a %lld x %lld grid, the case gives %d x %d",
+                      path, (long long)nx, (long long)ny, r->nx, r->ny);
+  if (st == SF_OK) st = sf_checkpoint_get_int64(cr, "field_index", &field_index, err);
+  if (st == SF_OK) st = sf_checkpoint_get_int64(cr, "surface_index", &surface_index, err);
+  if (st == SF_OK) st = sf_checkpoint_get_double(cr, "wall_seconds", &r->wall_before, err);
+  if (st == SF_OK) st = sf_checkpoint_get_double(cr, "dt_last", &r->dt_last, err);
+  if (st == SF_OK) st = sf_checkpoint_length(cr, "solver/state", &bytes, err);
+  if (st == SF_OK) {
+    state = malloc(bytes ? bytes : 1);
+    if (!state)
+      st = sf_error_set(err, SF_ERR_NOMEM, "checkpoint: cannot allocate %zu bytes", bytes);
+  }
+  if (st == SF_OK) st = sf_checkpoint_read_bytes(cr, "solver/state", state, bytes, err);
+  if (st == SF_OK) st = sf_continuum_state_load(r->solver, state, bytes, err);
+  if (st == SF_OK) st = sf_checkpoint_read_double(cr, "driver/balance", balance, 6, err);
+  if (st == SF_OK) st = sf_checkpoint_read_double(cr, "driver/mg", mg, 3, err);
+  if (st == SF_OK) st = read_rows(cr, "driver/flow", &r->flow, err);
+  if (st == SF_OK) st = read_rows(cr, "driver/surface", &r->surface, err);
+  if (st == SF_OK && r->outlet)
+    st = sf_checkpoint_read_double(cr, "driver/outlet_sums", r->outlet->sums,
+                                   (size_t)r->outlet->intervals * r->outlet->width, err);
+  if (st == SF_OK && r->outlet)
+    st = sf_checkpoint_read_double(cr, "driver/outlet_covered", r->outlet->covered,
+                                   (size_t)r->outlet->intervals, err);
+  if (st == SF_OK)
+    st = sf_checkpoint_read_double(cr, "driver/field_sums", r->fields->sums,
+                                   (size_t)r->fields->intervals * r->fields->width, err);
+  if (st == SF_OK)
+    st = sf_checkpoint_read_double(cr, "driver/field_covered", r->fields->covered,
+                                   (size_t)r->fields->intervals, err);
+  free(state);
+  sf_checkpoint_close(&cr);
+  if (st != SF_OK) return st;
+  r->balance.inside0 = balance[0];
+  r->balance.out_orifice = balance[1];
+  r->balance.out_boundary = balance[2];
+  r->balance.dilation = balance[3];
+  r->balance.last_imbalance = balance[4];
+  r->balance.max_drift = balance[5];
+  r->mg_viscous_cycles = mg[0];
+  r->mg_pressure_cycles = mg[1];
+  r->mg_solves_steps = mg[2];
+  r->field_index = (long)field_index;
+  r->surface_index = (long)surface_index;
+  return SF_OK;
+}
+
+/* ---- writers ----------------------------------------------------------------------- */
+
+static sf_status open_writers(sf_cr *r, sf_error *err) {
+  char path[SF_PATH_MAX];
+  sf_status st = sf_path_join(path, sizeof path, r->env->dir, "flow.csv", err);
+  if (st == SF_OK) st = sf_csv_open(&r->flow_csv, path, "t,inside,outflow,Q_i", SF_CSV_CREATE, err);
+  /* On resume the series from the checkpoint replace whatever the files held. */
+  for (size_t k = 0; st == SF_OK && k < r->flow.n; k++)
+    st = sf_csv_write_row(r->flow_csv, r->flow.values + k * 4, 4, err);
+  if (st == SF_OK) st = sf_path_join(path, sizeof path, r->env->dir, "surface.csv", err);
+  if (st == SF_OK) st = sf_csv_open(&r->surface_csv, path, "t,x,h", SF_CSV_CREATE, err);
+  for (size_t k = 0; st == SF_OK && k < r->surface.n; k++) {
+    const double *row = r->surface.values + k * r->surface.width;
+    for (int i = 0; st == SF_OK && i < r->nx; i++) {
+      double line[3] = {row[0], (i + 0.5) * r->h * r->sc.length, row[1 + i]};
+      st = sf_csv_write_row(r->surface_csv, line, 3, err);
+    }
+  }
+  if (st == SF_OK) st = sf_path_join(path, sizeof path, r->env->dir, "fields.pvd", err);
+  if (st == SF_OK) st = sf_pvd_open(&r->pvd, path, r->env->resume, err);
+  return st;
+}
+
+static void close_all(sf_cr *r) {
+  sf_csv_close(&r->flow_csv, NULL);
+  sf_csv_close(&r->surface_csv, NULL);
+  sf_pvd_destroy(&r->pvd);
+  sf_window_acc_destroy(&r->outlet);
+  sf_window_acc_destroy(&r->fields);
+  sf_cr_series_free(&r->flow);
+  sf_cr_series_free(&r->surface);
+  sf_continuum_destroy(&r->solver);
+  sf_arena_destroy(&r->arena);
+}
+
+static long stop_after_steps(void) {
+  const char *text = getenv("SILOFLOW_STOP_AFTER_STEPS");
+  if (!text || !*text) return -1;
+  char *end = NULL;
+  long n = strtol(text, &end, 10);
+  return (end && *end == '\0' && n > 0) ? n : -1;
+}
+
+/* ---- the run ----------------------------------------------------------------------- */
+
+static sf_status run_loop(sf_cr *r, double wall0, sf_error *err) {
+  const sf_run_env *env = r->env;
+  long stop_after = stop_after_steps();
+  double last_checkpoint = sf_wall_time();
+  sf_progress progress;
+  sf_progress_begin(&progress, NULL, r->c->info.name, time_si(r, sf_continuum_time(r->solver)),
+                    time_si(r, r->t_end), env->quiet);
+  sf_status st = SF_OK;
+  while (!reached(sf_continuum_time(r->solver), r->t_end)) {
+    if (*env->stop_requested) {
+      sf_progress_end(&progress, time_si(r, sf_continuum_time(r->solver)));
+      st = write_checkpoint(r, sf_wall_time() - wall0, err);
+      if (st != SF_OK) return st;
+      return sf_error_set(err, SF_ERR_INTERRUPTED,
+                          "interrupted at t = %.6g s (step %ld); the state is in %s/checkpoint.h5",
+                          time_si(r, sf_continuum_time(r->solver)), sf_continuum_steps(r->solver),
+                          env->dir);
+    }
+    double ta = sf_continuum_time(r->solver);
+    /* Landing on a stop time: a remainder between one and two steps is split into two equal
+     * steps, so no step is a sliver (after a sliver the growth limit dt_growth would take
+     * tens of small steps to recover). */
+    double stop = next_stop(r), remain = stop - ta;
+    if (r->dt_last > 0 && remain > r->dt_last && remain < 2 * r->dt_last) stop = ta + 0.5 * remain;
+    sf_continuum_set_stop_time(r->solver, stop);
+    sf_continuum_stats stats;
+    sf_error step_err;
+    sf_error_clear(&step_err);
+    st = sf_continuum_step(r->solver, &stats, &step_err);
+    if (st != SF_OK) {
+      sf_progress_end(&progress, time_si(r, ta));
+      sf_error ck;
+      sf_status cs = write_checkpoint(r, sf_wall_time() - wall0, &ck);
+      return sf_error_set(
+          err, st, "the continuum solver failed at t = %.6g s (step %ld, %s): %s; %s",
+          time_si(r, ta), sf_continuum_steps(r->solver) + 1, sf_status_name(st), step_err.message,
+          cs == SF_OK ? "the last good state is in checkpoint.h5" : ck.message);
+    }
+    double tb = stats.t;
+    r->dt_last = stats.dt;
+    double inside = sf_continuum_grain_volume(r->solver);
+    sf_balance_update(&r->balance, inside, stats.outflow, stats.outflow_boundary, stats.dilation);
+    double q_i = stats.dt > 0 ? stats.outflow * r->sc.mass / (stats.dt * r->sc.time) : 0.0;
+    st = record_flow_row(r, tb, inside, q_i, err);
+    if (st != SF_OK) return st;
+    accumulate(r, ta, tb);
+    r->mg_viscous_cycles += stats.viscous.cycles;
+    r->mg_pressure_cycles += stats.pressure.cycles;
+    r->mg_solves_steps += 1;
+    st = snapshots(r, tb, err);
+    if (st != SF_OK) return st;
+    char extra[96];
+    snprintf(extra, sizeof extra, "step %ld  Q_i %.4g kg/s  drift %.1e", stats.step, q_i,
+             r->balance.max_drift);
+    sf_progress_update(&progress, time_si(r, tb), extra);
+    bool forced = stop_after > 0 && stats.step == stop_after;
+    if (forced) {
+      sf_log_info(env->log, "SILOFLOW_STOP_AFTER_STEPS=%ld: stopping as if interrupted",
+                  stop_after);
+      *env->stop_requested = 1;
+    }
+    double now = sf_wall_time();
+    if (!forced && r->c->output.checkpoint_interval > 0 &&
+        now - last_checkpoint >= r->c->output.checkpoint_interval) {
+      st = write_checkpoint(r, now - wall0, err);
+      if (st != SF_OK) return st;
+      last_checkpoint = sf_wall_time();
+    }
+  }
+  sf_progress_end(&progress, time_si(r, sf_continuum_time(r->solver)));
+  return SF_OK;
+}
+
+sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *err) {
+  double wall0 = sf_wall_time();
+  sf_cr run;
+  memset(&run, 0, sizeof run);
+  sf_cr *r = &run;
+  r->c = c;
+  r->env = env;
+  sf_status st = setup(r, err);
+  if (st == SF_OK && env->resume) {
+    st = read_checkpoint(r, err);
+    if (st == SF_OK)
+      sf_log_info(env->log, "resumed from checkpoint.h5 at t = %.6g s, step %ld",
+                  time_si(r, sf_continuum_time(r->solver)), sf_continuum_steps(r->solver));
+  } else if (st == SF_OK) {
+    sf_balance_init(&r->balance, sf_continuum_grain_volume(r->solver));
+  }
+  if (st == SF_OK) st = open_writers(r, err);
+  if (st == SF_OK) {
+    sf_log_info(env->log,
+                "continuum grid %d x %d cells (h = %.4g m), orifice faces %d, t_end %.6g s", r->nx,
+                r->ny, r->h * r->sc.length, r->nof, c->numerics.t_end);
+    if (!env->resume) {
+      st = record_flow_row(r, 0.0, sf_continuum_grain_volume(r->solver), 0.0, err);
+      if (st == SF_OK) st = snapshots(r, 0.0, err);
+    }
+  }
+  if (st == SF_OK) st = run_loop(r, wall0, err);
+  if (st == SF_OK) st = write_checkpoint(r, sf_wall_time() - wall0, err);
+  if (st == SF_OK) {
+    sf_log_info(env->log, "volume balance: largest relative drift %.3e over %ld steps",
+                r->balance.max_drift, sf_continuum_steps(r->solver));
+    st = sf_csv_close(&r->flow_csv, err);
+    if (st == SF_OK) st = sf_csv_close(&r->surface_csv, err);
+    if (st == SF_OK) st = sf_cr_write_results(r, r->wall_before + sf_wall_time() - wall0, err);
+  }
+  close_all(r);
+  return st;
+}

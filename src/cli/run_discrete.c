@@ -1,0 +1,718 @@
+/* run_discrete.c — the driver of the discrete model: 2D contact dynamics of disks in the
+ * lateral-orifice silo (solver: src/discrete; set-up and rules: silo_discrete.h).
+ *
+ * Stages: deposition (or the packing cache, or the checkpoint on --resume) -> opening ->
+ * time loop { silo step (world step, outlet crossings, re-insertion, count and mass check);
+ * outlet profile sample (every step) and coarse-grained field sample (every
+ * SF_FIELD_EVERY steps) into window accumulators (diagnostics.h); a flow.csv row every
+ * SF_ROW_EVERY steps; particle snapshots every output.field_interval; checkpoints every
+ * output.checkpoint_interval wall seconds and on SIGINT/SIGTERM; clogging check } ->
+ * steady window of the cumulative outflow (steady.h) -> outlet.csv, fields (.vti, the
+ * continuum's format), figures, summary.json (last).
+ *
+ * Definitions. Time t counts from the opening. Masses are per metre of thickness (rho_p
+ * times disk area, kg/m); Q is the steady slope of the cumulative net mass that crossed the
+ * outlet line x_out, in kg/(m s); Q_hb = Q / (rho_p phi_b sqrt(g) D^1.5) with phi_b measured
+ * after deposition. Outlet profiles on x = x_out in bins of y/R (R = D/2, y from the outlet
+ * centre): phi = time-mean covered fraction, u, v, |u| = coverage-weighted means; phi_mean =
+ * mean of phi over the bins, u_mean, v_mean = coverage-weighted means over the whole outlet
+ * (so that Q ~ rho_p phi_mean u_mean D). Clogging: no disk has crossed for
+ * max(0.5 s, 20 sqrt(D/g)): the run ends with status "clogged" (a result).
+ * Coarse-grained fields: cells of size d over [0, L] x [0, H] (H: top of the deposited
+ * column); solid fraction = disk area with centre in the cell / cell area; velocity =
+ * mass-weighted mean; kinetic stress = (sum m v v)/A - rho u u; contact stress =
+ * -(1/A) sum (r/dt) (x) l (Love–Weber, compression positive) over contacts whose point is in
+ * the cell; all time-averaged over the steady window. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli/run_discrete.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "siloflow/checkpoint.h"
+#include "siloflow/csv.h"
+#include "siloflow/diagnostics.h"
+#include "siloflow/figure.h"
+#include "siloflow/progress.h"
+#include "siloflow/rundir.h"
+#include "siloflow/silo_discrete.h"
+#include "siloflow/steady.h"
+#include "siloflow/summary.h"
+#include "siloflow/vtk.h"
+
+enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 };
+
+static const char *const flow_header =
+    "t,inside,outflow,Q_i,column_height,disks_inside,mean_iterations,max_residual,mean_contacts,"
+    "unconverged,reinserted";
+
+typedef struct run_state {
+  const sf_case *c;
+  const sf_run_env *env;
+  sf_silo *silo;
+  sf_dem *world;
+  int64_t steps, step;        /* target and done since opening */
+  double dt, phi_b, column_top;
+  int deposit_steps;
+  bool deposit_cached;
+  /* per-row accumulators */
+  double row_it, row_res, row_contacts;
+  int64_t row_unconverged, row_reinserted;
+  /* totals */
+  double it_sum, contacts_sum;
+  int64_t capped;
+  double t_last_flux;
+  /* flow rows */
+  int64_t nrows, rows_cap;
+  double *rows;
+  /* window accumulators */
+  int bins, fnx, fny;
+  double fH;
+  sf_window_acc *outlet_acc, *field_acc;
+  double *outlet_buf, *field_buf;
+  /* snapshots */
+  int64_t snap_index;
+  double next_snap;
+  int png_index;
+  /* outputs */
+  sf_csv *flow_csv;
+  sf_pvd *particles_pvd;
+  sf_plotter *plotter;
+  char dir[SF_PATH_MAX];
+} run_state;
+
+static sf_status join(char *out, const run_state *r, const char *name, sf_error *err) {
+  return sf_path_join(out, SF_PATH_MAX, r->dir, name, err);
+}
+
+/* ---- checkpoints ----------------------------------------------------------------------- */
+
+static sf_status write_checkpoint(run_state *r, sf_error *err) {
+  char path[SF_PATH_MAX];
+  sf_status s = join(path, r, "checkpoint.h5", err);
+  if (s != SF_OK) return s;
+  if (r->flow_csv && (s = sf_csv_flush(r->flow_csv, err)) != SF_OK) return s;
+  sf_checkpoint_writer *cw = NULL;
+  if ((s = sf_checkpoint_create(&cw, path, err)) != SF_OK) return s;
+  sf_silo_counters *k = sf_silo_get_counters(r->silo);
+  size_t nin = (size_t)SF_INTERVALS;
+  if ((s = sf_silo_write_state(r->silo, cw, err)) ||
+      (s = sf_checkpoint_set_string(cw, "model", "discrete", err)) ||
+      (s = sf_checkpoint_set_int64(cw, "run_step", r->step, err)) ||
+      (s = sf_checkpoint_set_double(cw, "mass_out", k->mass_out, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "disks_out", k->disks_out, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "reinserted", k->reinserted, err)) ||
+      (s = sf_checkpoint_set_double(cw, "phi_b", r->phi_b, err)) ||
+      (s = sf_checkpoint_set_double(cw, "column_top", r->column_top, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "deposit_steps", r->deposit_steps, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "deposit_cached", r->deposit_cached, err)) ||
+      (s = sf_checkpoint_set_double(cw, "row_it", r->row_it, err)) ||
+      (s = sf_checkpoint_set_double(cw, "row_res", r->row_res, err)) ||
+      (s = sf_checkpoint_set_double(cw, "row_contacts", r->row_contacts, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "row_unconverged", r->row_unconverged, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "row_reinserted", r->row_reinserted, err)) ||
+      (s = sf_checkpoint_set_double(cw, "it_sum", r->it_sum, err)) ||
+      (s = sf_checkpoint_set_double(cw, "contacts_sum", r->contacts_sum, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "capped", r->capped, err)) ||
+      (s = sf_checkpoint_set_double(cw, "t_last_flux", r->t_last_flux, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "snap_index", r->snap_index, err)) ||
+      (s = sf_checkpoint_set_double(cw, "next_snap", r->next_snap, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "png_index", r->png_index, err)) ||
+      (s = sf_checkpoint_write_double(cw, "flow_rows", r->rows, (size_t)r->nrows * SF_NCOLS, err)) ||
+      (s = sf_checkpoint_write_double(cw, "outlet/sums", r->outlet_acc->sums, nin * r->outlet_acc->width, err)) ||
+      (s = sf_checkpoint_write_double(cw, "outlet/covered", r->outlet_acc->covered, nin, err)) ||
+      (s = sf_checkpoint_write_double(cw, "fields/sums", r->field_acc->sums, nin * r->field_acc->width, err)) ||
+      (s = sf_checkpoint_write_double(cw, "fields/covered", r->field_acc->covered, nin, err))) {
+    sf_checkpoint_abort(&cw);
+    return s;
+  }
+  return sf_checkpoint_commit(&cw, err);
+}
+
+static sf_status read_checkpoint(run_state *r, sf_error *err) {
+  char path[SF_PATH_MAX];
+  sf_status s = join(path, r, "checkpoint.h5", err);
+  if (s != SF_OK) return s;
+  sf_checkpoint_reader *cr = NULL;
+  if ((s = sf_checkpoint_open(&cr, path, err)) != SF_OK) return s;
+  sf_silo_counters *k = sf_silo_get_counters(r->silo);
+  int64_t dep = 0, cached = 0, png = 0;
+  size_t nrows_len = 0, nin = (size_t)SF_INTERVALS;
+  if ((s = sf_silo_read_state(r->silo, cr, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "run_step", &r->step, err)) ||
+      (s = sf_checkpoint_get_double(cr, "mass_out", &k->mass_out, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "disks_out", &k->disks_out, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "reinserted", &k->reinserted, err)) ||
+      (s = sf_checkpoint_get_double(cr, "phi_b", &r->phi_b, err)) ||
+      (s = sf_checkpoint_get_double(cr, "column_top", &r->column_top, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "deposit_steps", &dep, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "deposit_cached", &cached, err)) ||
+      (s = sf_checkpoint_get_double(cr, "row_it", &r->row_it, err)) ||
+      (s = sf_checkpoint_get_double(cr, "row_res", &r->row_res, err)) ||
+      (s = sf_checkpoint_get_double(cr, "row_contacts", &r->row_contacts, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "row_unconverged", &r->row_unconverged, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "row_reinserted", &r->row_reinserted, err)) ||
+      (s = sf_checkpoint_get_double(cr, "it_sum", &r->it_sum, err)) ||
+      (s = sf_checkpoint_get_double(cr, "contacts_sum", &r->contacts_sum, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "capped", &r->capped, err)) ||
+      (s = sf_checkpoint_get_double(cr, "t_last_flux", &r->t_last_flux, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "snap_index", &r->snap_index, err)) ||
+      (s = sf_checkpoint_get_double(cr, "next_snap", &r->next_snap, err)) ||
+      (s = sf_checkpoint_get_int64(cr, "png_index", &png, err)) ||
+      (s = sf_checkpoint_length(cr, "flow_rows", &nrows_len, err))) {
+    sf_checkpoint_close(&cr);
+    return s;
+  }
+  r->deposit_steps = (int)dep;
+  r->deposit_cached = cached != 0;
+  r->png_index = (int)png;
+  if (nrows_len % SF_NCOLS != 0 || nrows_len / SF_NCOLS > (size_t)r->rows_cap) {
+    sf_checkpoint_close(&cr);
+    return sf_error_set(err, SF_ERR_INPUT, "%s: flow rows do not fit this case", path);
+  }
+  r->nrows = (int64_t)(nrows_len / SF_NCOLS);
+  if ((s = sf_checkpoint_read_double(cr, "flow_rows", r->rows, nrows_len, err)) ||
+      (s = sf_checkpoint_read_double(cr, "outlet/sums", r->outlet_acc->sums, nin * r->outlet_acc->width, err)) ||
+      (s = sf_checkpoint_read_double(cr, "outlet/covered", r->outlet_acc->covered, nin, err)) ||
+      (s = sf_checkpoint_read_double(cr, "fields/sums", r->field_acc->sums, nin * r->field_acc->width, err)) ||
+      (s = sf_checkpoint_read_double(cr, "fields/covered", r->field_acc->covered, nin, err))) {
+    sf_checkpoint_close(&cr);
+    return s;
+  }
+  sf_checkpoint_close(&cr);
+  k->open = 1;
+  sf_silo_open(r->silo);
+  return SF_OK;
+}
+
+/* ---- snapshots ----------------------------------------------------------------------- */
+
+static sf_status write_particles(run_state *r, double t, sf_error *err) {
+  char rel[64], path[SF_PATH_MAX];
+  snprintf(rel, sizeof rel, "particles/particles_%06lld.vtp", (long long)r->snap_index);
+  sf_status s = join(path, r, rel, err);
+  if (s != SF_OK) return s;
+  sf_dem_bodies b = sf_dem_get_bodies(r->world);
+  sf_vtk_particles vp = {.n = (size_t)b.n, .x = b.x, .y = b.y, .radius = b.r, .vx = b.vx, .vy = b.vy,
+                         .spin = b.w};
+  if ((s = sf_vtk_write_particles(path, &vp, SF_VTK_RAW, err)) != SF_OK) return s;
+  if ((s = sf_pvd_add(r->particles_pvd, t, rel, err)) != SF_OK) return s;
+  r->snap_index++;
+  return SF_OK;
+}
+
+/* A PNG of the silo with disks coloured by speed (gnuplot `with circles`). */
+static void write_png_snapshot(run_state *r, double t) {
+  if (!r->c->output.figures || !r->plotter || !sf_plotter_can_render(r->plotter)) return;
+  char dat[SF_PATH_MAX], gp[SF_PATH_MAX], png[SF_PATH_MAX], name[64];
+  sf_error e;
+  int idx = r->png_index++;
+  snprintf(name, sizeof name, "figures/snapshot_%02d.dat", idx);
+  if (join(dat, r, name, &e) != SF_OK) return;
+  snprintf(name, sizeof name, "figures/snapshot_%02d.gp", idx);
+  if (join(gp, r, name, &e) != SF_OK) return;
+  snprintf(name, sizeof name, "figures/snapshot_%02d.png", idx);
+  if (join(png, r, name, &e) != SF_OK) return;
+  FILE *f = fopen(dat, "w");
+  if (!f) return;
+  sf_dem_bodies b = sf_dem_get_bodies(r->world);
+  const sf_silo_geometry *g = sf_silo_get_geometry(r->silo);
+  fprintf(f, "# x y r speed (m, m, m, m/s) at t = %.6g s\n", t);
+  double vmax = 0.0;
+  for (int k = 0; k < b.n; k++) {
+    double sp = hypot(b.vx[k], b.vy[k]);
+    vmax = fmax(vmax, sp);
+    fprintf(f, "%.6g %.6g %.6g %.6g\n", b.x[k], b.y[k], b.r[k], sp);
+  }
+  fclose(f);
+  f = fopen(gp, "w");
+  if (!f) return;
+  double top = fmin(g->wall_top, r->column_top * 1.1);
+  double h_px = 900, w_px = fmax(300, h_px * (g->L + 6 * g->d_M) / top);
+  fprintf(f, "set terminal pngcairo size %d,%d\nset output '%s'\n", (int)w_px + 120, (int)h_px, png);
+  fprintf(f, "set size ratio -1\nset xrange [%g:%g]\nset yrange [%g:%g]\n", -g->d_M, g->L + 6 * g->d_M,
+          -g->d_M, top);
+  fprintf(f, "set title 'disks coloured by speed, t = %.3f s'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n", t);
+  fprintf(f, "set palette rgb 33,13,10\nset cbrange [0:%g]\nset cblabel 'speed (m/s)'\n", vmax > 0 ? vmax : 1.0);
+  fprintf(f, "set style fill solid noborder\n");
+  fprintf(f, "set object 1 rect from %g,%g to 0,%g fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M, g->wall_top);
+  fprintf(f, "set object 2 rect from %g,%g to %g,0 fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M, g->L + g->d_M);
+  fprintf(f, "set object 3 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->L, -g->d_M, g->L + g->d_M,
+          g->y0 - 0.5 * g->d_M);
+  fprintf(f, "set object 4 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->L, g->y0 + g->D + 0.5 * g->d_M,
+          g->L + g->d_M, g->wall_top);
+  fprintf(f, "plot '%s' using 1:2:3:4 with circles lc palette notitle\n", dat);
+  fclose(f);
+  char cmd[3 * SF_PATH_MAX];
+  snprintf(cmd, sizeof cmd, "gnuplot '%s' > /dev/null 2>&1", gp);
+  if (system(cmd) != 0) sf_log_warn(r->env->log, "gnuplot failed on %s", gp);
+}
+
+/* ---- results ------------------------------------------------------------------------- */
+
+static sf_status write_figure(run_state *r, const char *name, const char *title, const char *xl,
+                              const char *yl, const sf_series *series, size_t n, sf_error *err) {
+  if (!r->c->output.figures || !r->plotter) return SF_OK;
+  char path[SF_PATH_MAX];
+  sf_status s = join(path, r, name, err);
+  if (s != SF_OK) return s;
+  sf_figure fig = {.title = title, .xlabel = xl, .ylabel = yl, .series = series, .nseries = n};
+  return sf_figure_write(r->plotter, &fig, path, err);
+}
+
+static sf_status write_fields(run_state *r, double t0, double t1, double tmid, sf_error *err) {
+  const int nx = r->fnx, ny = r->fny;
+  const size_t nc = (size_t)nx * ny;
+  double *mean = malloc(nc * SF_SILO_FIELD_WIDTH * sizeof(double));
+  double *f = malloc(nc * 11 * sizeof(double));
+  sf_status s = SF_OK;
+  if (!mean || !f) {
+    free(mean);
+    free(f);
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory for the fields");
+  }
+  bool ok = sf_window_acc_mean(r->field_acc, t0, t1, mean, NULL, NULL);
+  if (!ok) {
+    sf_log_warn(r->env->log, "no field samples in the steady window: fields not written");
+    free(mean);
+    free(f);
+    return SF_OK;
+  }
+  const double dx = r->c->geometry.L / nx, dy = r->fH / ny, A = dx * dy, rho = r->c->material.rho_p;
+  double *phi = f, *u = f + nc, *v = f + 2 * nc, *speed = f + 3 * nc, *kxx = f + 4 * nc, *kxy = f + 5 * nc,
+         *kyy = f + 6 * nc, *cxx = f + 7 * nc, *cxy = f + 8 * nc, *cyy = f + 9 * nc, *p = f + 10 * nc;
+  for (size_t k = 0; k < nc; k++) {
+    const double *o = mean + SF_SILO_FIELD_WIDTH * k;
+    double M = rho * o[0];
+    phi[k] = o[0] / A;
+    u[k] = M > 0.0 ? o[1] / M : 0.0;
+    v[k] = M > 0.0 ? o[2] / M : 0.0;
+    speed[k] = hypot(u[k], v[k]);
+    kxx[k] = (o[3] - M * u[k] * u[k]) / A;
+    kxy[k] = (o[4] - M * u[k] * v[k]) / A;
+    kyy[k] = (o[5] - M * v[k] * v[k]) / A;
+    cxx[k] = o[6] / A;
+    cxy[k] = o[7] / A;
+    cyy[k] = o[8] / A;
+    p[k] = 0.5 * (cxx[k] + cyy[k] + kxx[k] + kyy[k]);
+  }
+  sf_vtk_grid grid = {nx, ny, 0.0, 0.0, dx, dy};
+  sf_vtk_field fields[] = {
+      {"phi", 1, {phi, NULL, NULL}},         {"f", 1, {phi, NULL, NULL}},
+      {"velocity", 2, {u, v, NULL}},         {"u", 1, {u, NULL, NULL}},
+      {"v", 1, {v, NULL, NULL}},             {"speed", 1, {speed, NULL, NULL}},
+      {"p", 1, {p, NULL, NULL}},
+      {"stress_kinetic", 3, {kxx, kxy, kyy}}, {"stress_contact", 3, {cxx, cxy, cyy}},
+  };
+  char path[SF_PATH_MAX];
+  sf_pvd *pvd = NULL;
+  if ((s = sf_rundir_subdir(r->dir, "fields", NULL, 0, err)) == SF_OK &&
+      (s = join(path, r, "fields/fields_steady.vti", err)) == SF_OK &&
+      (s = sf_vtk_write_image(path, &grid, fields, sizeof fields / sizeof fields[0], SF_VTK_RAW, err)) == SF_OK &&
+      (s = join(path, r, "fields.pvd", err)) == SF_OK && (s = sf_pvd_open(&pvd, path, false, err)) == SF_OK)
+    s = sf_pvd_add(pvd, tmid, "fields/fields_steady.vti", err);
+  sf_pvd_destroy(&pvd);
+  if (s == SF_OK && r->c->output.figures && r->plotter) {
+    sf_heatmap hm = {speed, nx, ny, 0.0, 0.0, dx, dy, "speed (m/s)", false};
+    sf_figure fig = {.title = "Coarse-grained speed, steady window", .xlabel = "x (m)", .ylabel = "y (m)",
+                     .equal_axes = true, .heatmap = &hm, .width_px = 500, .height_px = 1000};
+    if ((s = join(path, r, "figures/fields_speed.png", err)) == SF_OK) s = sf_figure_write(r->plotter, &fig, path, err);
+  }
+  free(mean);
+  free(f);
+  return s;
+}
+
+static sf_status write_results(run_state *r, const char *status_text, double wall, sf_error *err) {
+  const sf_case *c = r->c;
+  const int64_t n = r->nrows;
+  double *t = malloc(((size_t)n + 1) * sizeof(double)), *out = malloc(((size_t)n + 1) * sizeof(double));
+  double *qi = malloc(((size_t)n + 1) * sizeof(double)), *h = malloc(((size_t)n + 1) * sizeof(double));
+  if (!t || !out || !qi || !h) {
+    free(t); free(out); free(qi); free(h);
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  }
+  for (int64_t k = 0; k < n; k++) {
+    t[k] = r->rows[k * SF_NCOLS];
+    out[k] = r->rows[k * SF_NCOLS + 2];
+    qi[k] = r->rows[k * SF_NCOLS + 3];
+    h[k] = r->rows[k * SF_NCOLS + 4];
+  }
+  sf_steady_result sr;
+  memset(&sr, 0, sizeof sr);
+  snprintf(sr.reason, sizeof sr.reason, "fewer than 2 flow samples");
+  sf_status s = SF_OK;
+  if (n >= 2) {
+    sf_steady_options so = sf_steady_default_options();
+    s = sf_steady_window(t, out, (size_t)n, &so, &sr, err);
+    if (s != SF_OK) goto done;
+  }
+  char status[200];
+  if (status_text) snprintf(status, sizeof status, "%s", status_text);
+  else if (!sr.found) snprintf(status, sizeof status, "no steady window: %s", sr.reason);
+  else snprintf(status, sizeof status, "ok");
+
+  /* outlet profiles over the steady window (or the whole run when none) */
+  const int nb = r->bins;
+  double *om = malloc(4 * (size_t)nb * sizeof(double));
+  double y_over_R[4096], phi[4096], u[4096], v[4096], sp[4096];
+  if (!om || nb > 4096) {
+    free(om);
+    s = sf_error_set(err, SF_ERR_NOMEM, "outlet profiles: too many bins");
+    goto done;
+  }
+  double w0 = sr.found ? sr.t_start : 0.0, w1 = sr.found ? sr.t_end : r->step * r->dt;
+  bool have = sf_window_acc_mean(r->outlet_acc, w0, w1, om, NULL, NULL);
+  double cov_sum = 0.0, u_sum = 0.0, v_sum = 0.0, phi_sum = 0.0;
+  for (int k = 0; k < nb; k++) {
+    y_over_R[k] = -1.0 + (k + 0.5) * 2.0 / nb;
+    double cov = have ? om[4 * k] : NAN;
+    phi[k] = cov;
+    u[k] = cov > 0.0 ? om[4 * k + 1] / cov : NAN;
+    v[k] = cov > 0.0 ? om[4 * k + 2] / cov : NAN;
+    sp[k] = cov > 0.0 ? om[4 * k + 3] / cov : NAN;
+    if (have) {
+      cov_sum += om[4 * k];
+      u_sum += om[4 * k + 1];
+      v_sum += om[4 * k + 2];
+      phi_sum += om[4 * k];
+    }
+  }
+  double phi_mean = have ? phi_sum / nb : NAN;
+  double u_mean = cov_sum > 0.0 ? u_sum / cov_sum : NAN, v_mean = cov_sum > 0.0 ? v_sum / cov_sum : NAN;
+  /* centre: the middle bin, or the mean of the two middle bins */
+  int m0 = (nb - 1) / 2, m1 = nb / 2;
+  double uc = 0.5 * (u[m0] + u[m1]), vc = 0.5 * (v[m0] + v[m1]);
+  double speed_center = hypot(uc, vc), theta_center = sf_flow_angle_from_vertical_deg(uc, vc);
+  char path[SF_PATH_MAX];
+  sf_csv *csv = NULL;
+  if ((s = join(path, r, "outlet.csv", err)) != SF_OK ||
+      (s = sf_csv_open(&csv, path, "y_over_R,phi,u,v,speed", SF_CSV_CREATE, err)) != SF_OK) {
+    free(om);
+    goto done;
+  }
+  for (int k = 0; k < nb && s == SF_OK; k++) {
+    double row[5] = {y_over_R[k], phi[k], u[k], v[k], sp[k]};
+    s = sf_csv_write_row(csv, row, 5, err);
+  }
+  sf_status s2 = sf_csv_close(&csv, err);
+  free(om);
+  if (s == SF_OK) s = s2;
+  if (s != SF_OK) goto done;
+
+  /* fields */
+  if ((s = write_fields(r, w0, w1, 0.5 * (w0 + w1), err)) != SF_OK) goto done;
+
+  /* figures */
+  if (c->output.figures && r->plotter) {
+    double qx[2] = {w0, w1}, qy[2] = {sr.found ? sr.rate : NAN, sr.found ? sr.rate : NAN};
+    sf_series qs[2] = {{"Q_i(t)", t, qi, NULL, (size_t)n, SF_SERIES_LINES},
+                       {"steady mean Q", qx, qy, NULL, sr.found ? 2 : 0, SF_SERIES_LINES}};
+    if ((s = write_figure(r, "figures/flow_rate.png", "Instantaneous mass flow rate (per metre of thickness)",
+                          "t (s)", "Q_i (kg/(m s))", qs, sr.found ? 2 : 1, err)) != SF_OK) goto done;
+    sf_series hs[1] = {{"column height", t, h, NULL, (size_t)n, SF_SERIES_LINES}};
+    if ((s = write_figure(r, "figures/column_height.png", "Column height (area inside / (phi_b L))", "t (s)",
+                          "h (m)", hs, 1, err)) != SF_OK) goto done;
+    sf_series ps[1] = {{"phi(y)", y_over_R, phi, NULL, (size_t)nb, SF_SERIES_LINESPOINTS}};
+    if ((s = write_figure(r, "figures/outlet_phi.png", "Solid fraction on the outlet line (steady window)", "y/R",
+                          "phi", ps, 1, err)) != SF_OK) goto done;
+    sf_series vs[3] = {{"u(y)", y_over_R, u, NULL, (size_t)nb, SF_SERIES_LINESPOINTS},
+                       {"v(y)", y_over_R, v, NULL, (size_t)nb, SF_SERIES_LINESPOINTS},
+                       {"|u|(y)", y_over_R, sp, NULL, (size_t)nb, SF_SERIES_LINESPOINTS}};
+    if ((s = write_figure(r, "figures/outlet_velocity.png", "Velocity on the outlet line (steady window)", "y/R",
+                          "velocity (m/s)", vs, 3, err)) != SF_OK) goto done;
+  }
+
+  /* summary.json, last */
+  cJSON *j = cJSON_CreateObject();
+  if (!j) {
+    s = sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+    goto done;
+  }
+  double steps_done = (double)(r->step > 0 ? r->step : 1);
+  if (sf_summary_add_case(j, c) || sf_json_set_number(j, "phi_b", r->phi_b) ||
+      sf_summary_add_flow(j, c, r->phi_b, sr.found, sr.rate, sr.rate_stderr, sr.t_start, sr.t_end) ||
+      sf_json_set_number(j, "u_mean", u_mean) || sf_json_set_number(j, "v_mean", v_mean) ||
+      sf_json_set_number(j, "phi_mean", phi_mean) || sf_json_set_number(j, "speed_center", speed_center) ||
+      sf_json_set_number(j, "theta_center_deg", theta_center) || sf_json_set_int(j, "steps", r->step) ||
+      sf_json_set_int(j, "particles", c->numerics.particles) || sf_json_set_number(j, "wall_seconds", wall) ||
+      sf_json_set_string(j, "status", status) ||
+      sf_json_set_number(j, "solver_tolerance", c->numerics.nlgs_tolerance) ||
+      sf_json_set_int(j, "solver_max_iterations", c->numerics.nlgs_max_iterations) ||
+      sf_json_set_number(j, "mean_iterations", r->it_sum / steps_done) ||
+      sf_json_set_int(j, "max_iterations_hit", r->capped) ||
+      sf_json_set_number(j, "mean_contacts", r->contacts_sum / steps_done) ||
+      sf_json_set_number(j, "theta", c->numerics.theta) || sf_json_set_number(j, "dt", r->dt) ||
+      sf_json_set_int(j, "threads", sf_dem_get_params(r->world)->threads) ||
+      sf_json_set_int(j, "deposition_steps", r->deposit_steps) ||
+      sf_json_set_bool(j, "packing_from_cache", r->deposit_cached) ||
+      sf_json_set_int(j, "reinserted", sf_silo_get_counters(r->silo)->reinserted) ||
+      sf_json_set_int(j, "disks_out", sf_silo_get_counters(r->silo)->disks_out) ||
+      sf_json_set_number(j, "outlet_line_x", sf_silo_get_geometry(r->silo)->x_out)) {
+    cJSON_Delete(j);
+    s = sf_error_set(err, SF_ERR_NOMEM, "out of memory building summary.json");
+    goto done;
+  }
+  if ((s = join(path, r, "summary.json", err)) == SF_OK) s = sf_json_write_file(j, path, err);
+  cJSON_Delete(j);
+  if (s == SF_OK)
+    sf_log_info(r->env->log, "Q = %.5g +- %.2g kg/(m s), Q_hb = %.4g, phi_b = %.4f, phi_mean = %.3f, "
+                "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps: %s",
+                sr.found ? sr.rate : NAN, sr.found ? sr.rate_stderr : NAN,
+                sr.found ? sr.rate / (c->material.rho_p * r->phi_b * sqrt(c->geometry.g) * pow(c->orifice.D, 1.5)) : NAN,
+                r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, status);
+done:
+  free(t); free(out); free(qi); free(h);
+  return s;
+}
+
+/* ---- the run ------------------------------------------------------------------------- */
+
+static void run_free(run_state *r) {
+  sf_error e;
+  sf_csv_close(&r->flow_csv, &e);
+  sf_pvd_destroy(&r->particles_pvd);
+  sf_plotter_destroy(&r->plotter);
+  sf_window_acc_destroy(&r->outlet_acc);
+  sf_window_acc_destroy(&r->field_acc);
+  free(r->rows);
+  free(r->outlet_buf);
+  free(r->field_buf);
+  sf_silo_destroy(&r->silo);
+}
+
+static sf_status rewrite_flow_csv(run_state *r, sf_error *err) {
+  char path[SF_PATH_MAX];
+  sf_status s = join(path, r, "flow.csv", err);
+  if (s == SF_OK) s = sf_csv_open(&r->flow_csv, path, flow_header, SF_CSV_CREATE, err);
+  for (int64_t k = 0; k < r->nrows && s == SF_OK; k++)
+    s = sf_csv_write_row(r->flow_csv, r->rows + k * SF_NCOLS, SF_NCOLS, err);
+  return s;
+}
+
+sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t stop_at_step,
+                                sf_error *err) {
+  const double wall0 = sf_wall_time();
+  if (c->model.dimension != SF_DIM_2D)
+    return sf_error_set(err, SF_ERR_UNSUPPORTED, "the discrete model is 2D only (model.dimension = 2)");
+  run_state r;
+  memset(&r, 0, sizeof r);
+  r.c = c;
+  r.env = env;
+  snprintf(r.dir, sizeof r.dir, "%s", env->dir);
+  sf_silo_params sp = sf_silo_params_from_case(c);
+  sp.threads = omp_get_max_threads();
+  r.dt = c->numerics.dt;
+  r.steps = c->numerics.steps > 0 ? c->numerics.steps : (int64_t)llround(c->numerics.t_end / r.dt);
+  sf_status s = sf_silo_create(&sp, &r.silo, err);
+  if (s != SF_OK) return s;
+  r.world = sf_silo_world(r.silo);
+  r.plotter = c->output.figures ? sf_plotter_create(env->log) : NULL;
+  r.bins = c->output.outlet_bins;
+  r.rows_cap = r.steps / SF_ROW_EVERY + 2;
+  r.rows = calloc((size_t)r.rows_cap * SF_NCOLS, sizeof(double));
+  r.outlet_buf = malloc(4 * (size_t)r.bins * sizeof(double));
+  if (!r.rows || !r.outlet_buf) {
+    run_free(&r);
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  }
+  const double T = r.steps * r.dt;
+  const sf_silo_geometry *geo = sf_silo_get_geometry(r.silo);
+
+  /* state: checkpoint, or deposition (cache) and opening */
+  sf_deposit_info di;
+  memset(&di, 0, sizeof di);
+  if (!env->resume) {
+    char cache[SF_PATH_MAX];
+    sf_error ce;
+    const char *cache_dir = NULL;
+    if (sf_silo_cache_dir(cache, sizeof cache, &ce) == SF_OK) cache_dir = cache;
+    else sf_log_warn(env->log, "no packing cache: %s", ce.message);
+    if ((s = sf_silo_deposit_until(r.silo, cache_dir, env->log, env->stop_requested, &di, err)) != SF_OK) {
+      run_free(&r);
+      return s;
+    }
+    r.phi_b = di.phi_b;
+    r.column_top = di.column_height;
+    r.deposit_steps = di.steps;
+    r.deposit_cached = di.from_cache;
+    sf_silo_open(r.silo);
+  }
+  /* field grid: cells of size d over [0, L] x [0, H] */
+  r.fnx = (int)fmax(2.0, round(c->geometry.L / c->material.d));
+  double dxf = c->geometry.L / r.fnx;
+  if (env->resume) {
+    /* column_top comes from the checkpoint: read it first with the accumulators sized below */
+    char path[SF_PATH_MAX];
+    sf_checkpoint_reader *cr = NULL;
+    if ((s = join(path, &r, "checkpoint.h5", err)) != SF_OK ||
+        (s = sf_checkpoint_open(&cr, path, err)) != SF_OK ||
+        (s = sf_checkpoint_get_double(cr, "column_top", &r.column_top, err)) != SF_OK) {
+      sf_checkpoint_close(&cr);
+      run_free(&r);
+      return s;
+    }
+    sf_checkpoint_close(&cr);
+  }
+  r.fny = (int)fmax(2.0, ceil(r.column_top * 1.05 / dxf));
+  r.fH = r.fny * dxf;
+  r.field_buf = malloc((size_t)SF_SILO_FIELD_WIDTH * r.fnx * r.fny * sizeof(double));
+  if (!r.field_buf ||
+      (s = sf_window_acc_create(&r.outlet_acc, SF_INTERVALS, 0.0, T, 4 * (size_t)r.bins, err)) != SF_OK ||
+      (s = sf_window_acc_create(&r.field_acc, SF_INTERVALS, 0.0, T,
+                                (size_t)SF_SILO_FIELD_WIDTH * r.fnx * r.fny, err)) != SF_OK) {
+    run_free(&r);
+    return r.field_buf ? s : sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  }
+  if (env->resume) {
+    if ((s = read_checkpoint(&r, err)) != SF_OK) {
+      run_free(&r);
+      return s;
+    }
+    sf_log_info(env->log, "resumed at step %lld of %lld (t = %.4g s)", (long long)r.step, (long long)r.steps,
+                r.step * r.dt);
+  }
+  char path[SF_PATH_MAX];
+  if ((s = sf_rundir_subdir(r.dir, "particles", NULL, 0, err)) != SF_OK ||
+      (c->output.figures && (s = sf_rundir_subdir(r.dir, "figures", NULL, 0, err)) != SF_OK) ||
+      (s = join(path, &r, "particles.pvd", err)) != SF_OK ||
+      (s = sf_pvd_open(&r.particles_pvd, path, env->resume, err)) != SF_OK ||
+      (s = rewrite_flow_csv(&r, err)) != SF_OK) {
+    run_free(&r);
+    return s;
+  }
+  const double field_interval = c->output.field_interval;
+  const double t_clog = fmax(0.5, 20.0 * sqrt(c->orifice.D / c->geometry.g));
+  const double ck_interval = c->output.checkpoint_interval;
+  double last_ck = sf_wall_time();
+  if (!env->resume) {
+    sf_log_info(env->log, "discrete silo: %d disks, L = %g m, D = %g m, y0 = %g m, d_M = %g m, outlet line "
+                "x = %g m, %lld steps of %g s, theta = %g, NLGS tolerance %g (cap %d), %d thread(s)",
+                sp.particles, geo->L, geo->D, geo->y0, geo->d_M, geo->x_out, (long long)r.steps, r.dt,
+                sp.theta, sp.nlgs_tolerance, sp.nlgs_max_iterations, sp.threads);
+    if (field_interval > 0.0 && (s = write_particles(&r, 0.0, err)) != SF_OK) {
+      run_free(&r);
+      return s;
+    }
+    r.next_snap = field_interval;
+    write_png_snapshot(&r, 0.0);
+  }
+  sf_progress prog;
+  sf_progress_begin(&prog, NULL, "discrete", (double)r.step, (double)r.steps, env->quiet);
+  const char *status_text = NULL;
+  sf_silo_step_info si;
+  while (r.step < r.steps) {
+    if (*env->stop_requested || r.step == stop_at_step) {
+      sf_progress_end(&prog, (double)r.step);
+      s = write_checkpoint(&r, err);
+      if (s == SF_OK)
+        s = sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted at t = %.4g s (step %lld of %lld); checkpoint "
+                         "written", r.step * r.dt, (long long)r.step, (long long)r.steps);
+      run_free(&r);
+      return s;
+    }
+    const double t0 = r.step * r.dt;
+    s = sf_silo_step(r.silo, &si, err);
+    if (s != SF_OK) {
+      sf_progress_end(&prog, (double)r.step);
+      char msg[sizeof err->message];
+      snprintf(msg, sizeof msg, "%s", err->message);
+      sf_error_set(err, s, "%s (the last good state is the last checkpoint.h5)", msg);
+      run_free(&r);
+      return s;
+    }
+    r.step++;
+    const double t1 = r.step * r.dt;
+    r.it_sum += si.dem.nlgs.iterations;
+    r.contacts_sum += si.dem.contacts;
+    r.row_it += si.dem.nlgs.iterations;
+    r.row_contacts += si.dem.contacts;
+    r.row_res = fmax(r.row_res, si.dem.nlgs.residual);
+    r.row_reinserted += si.reinserted;
+    if (!si.dem.nlgs.converged) {
+      r.capped++;
+      r.row_unconverged++;
+    }
+    if (si.disks_crossed > 0) r.t_last_flux = t1;
+    sf_silo_outlet_sample(r.silo, r.bins, r.outlet_buf);
+    sf_window_acc_add(r.outlet_acc, t0, t1, r.outlet_buf);
+    if (r.step % SF_FIELD_EVERY == 0) {
+      sf_silo_field_sample(r.silo, r.fnx, r.fny, r.fH, r.field_buf);
+      sf_window_acc_add(r.field_acc, t1 - SF_FIELD_EVERY * r.dt, t1, r.field_buf);
+    }
+    bool clogged = t1 - r.t_last_flux > t_clog;
+    if (r.step % SF_ROW_EVERY == 0 || r.step == r.steps || clogged) {
+      int inside_n = 0;
+      double hcol = 0.0;
+      double inside = sf_silo_mass_inside(r.silo, &inside_n, r.phi_b, &hcol);
+      double out = sf_silo_get_counters(r.silo)->mass_out;
+      double prev_t = r.nrows > 0 ? r.rows[(r.nrows - 1) * SF_NCOLS] : 0.0;
+      double prev_out = r.nrows > 0 ? r.rows[(r.nrows - 1) * SF_NCOLS + 2] : 0.0;
+      int64_t nstep = (int64_t)llround((t1 - prev_t) / r.dt);
+      double *row = r.rows + r.nrows * SF_NCOLS;
+      row[0] = t1;
+      row[1] = inside;
+      row[2] = out;
+      row[3] = t1 > prev_t ? (out - prev_out) / (t1 - prev_t) : 0.0;
+      row[4] = hcol;
+      row[5] = inside_n;
+      row[6] = nstep > 0 ? r.row_it / nstep : 0.0;
+      row[7] = r.row_res;
+      row[8] = nstep > 0 ? r.row_contacts / nstep : 0.0;
+      row[9] = (double)r.row_unconverged;
+      row[10] = (double)r.row_reinserted;
+      if ((s = sf_csv_write_row(r.flow_csv, row, SF_NCOLS, err)) != SF_OK) {
+        run_free(&r);
+        return s;
+      }
+      r.nrows++;
+      r.row_it = r.row_contacts = r.row_res = 0.0;
+      r.row_unconverged = r.row_reinserted = 0;
+      char extra[96];
+      snprintf(extra, sizeof extra, "Q_i = %.3g kg/(m s), %.0f sweeps/step", row[3], row[6]);
+      sf_progress_update(&prog, (double)r.step, extra);
+    }
+    if (field_interval > 0.0 && t1 >= r.next_snap - 1e-9 * r.dt) {
+      if ((s = write_particles(&r, t1, err)) != SF_OK) {
+        run_free(&r);
+        return s;
+      }
+      r.next_snap += field_interval;
+    }
+    if (r.step == r.steps / 2) write_png_snapshot(&r, t1);
+    if (clogged) {
+      status_text = "clogged";
+      sf_log_info(env->log, "clogged: no disk crossed the outlet for %.3g s (t = %.4g s)", t_clog, t1);
+      break;
+    }
+    if (ck_interval > 0.0 && sf_wall_time() - last_ck > ck_interval) {
+      if ((s = write_checkpoint(&r, err)) != SF_OK) {
+        run_free(&r);
+        return s;
+      }
+      last_ck = sf_wall_time();
+    }
+  }
+  sf_progress_end(&prog, (double)r.step);
+  write_png_snapshot(&r, r.step * r.dt);
+  if (r.capped > 0)
+    sf_log_warn(env->log, "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
+                "tolerance %g", (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations,
+                sp.nlgs_tolerance);
+  if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK) {
+    run_free(&r);
+    return s;
+  }
+  double wall = sf_wall_time() - wall0;
+  s = write_results(&r, status_text, wall, err);
+  run_free(&r);
+  return s;
+}
+
+sf_status sf_run_discrete(const sf_case *c, const sf_run_env *env, sf_error *err) {
+  return sf_run_discrete_until(c, env, -1, err);
+}

@@ -1,0 +1,54 @@
+/* run_env.h — what `siloflow run` hands to a model's driver.
+ *
+ * cmd_run.c loads and validates the case, applies the run-directory policy, writes
+ * case.ini, opens log.txt, installs the SIGINT/SIGTERM handlers and then calls the
+ * driver of the case's model. A driver composes solver -> diagnostics -> writers: it
+ * steps its solver, feeds the diagnostics, writes flow.csv, outlet.csv, surface.csv,
+ * the ParaView files, figures/, checkpoint.h5 and finally summary.json (written last,
+ * so a run directory with a complete summary.json is a finished run).
+ *
+ * Drivers must: poll *stop_requested between steps and, when set, write a checkpoint
+ * and return SF_ERR_INTERRUPTED; on a numerical failure keep the last good state in
+ * checkpoint.h5 and return SF_ERR_NUMERIC with a message saying where and when;
+ * resume bit-identically from checkpoint.h5 when env->resume is true. */
+#ifndef SF_CLI_RUN_ENV_H
+#define SF_CLI_RUN_ENV_H
+
+#include <signal.h>
+#include <stdbool.h>
+
+#include "siloflow/case.h"
+#include "siloflow/log.h"
+#include "siloflow/status.h"
+
+typedef struct sf_run_env {
+  const char *dir;      /* the run directory (exists; policy applied) */
+  const char *case_origin; /* file path or "builtin:NAME" */
+  bool resume;          /* continue from dir/checkpoint.h5 */
+  bool quiet;           /* no progress bar */
+  sf_logger *log;       /* the run's logger (stderr + dir/log.txt) */
+  volatile sig_atomic_t *stop_requested; /* set by SIGINT/SIGTERM */
+} sf_run_env;
+
+/* The model drivers (src/cli/run_continuum.c, src/cli/run_discrete.c). */
+sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *err);
+sf_status sf_run_discrete(const sf_case *c, const sf_run_env *env, sf_error *err);
+
+#endif
+
+/* ---- Shared by both drivers (run_summary.c) ----------------------------------------- */
+#include <cjson/cJSON.h>
+
+/* The summary.json keys every run carries (OUTPUTS.md), from the case: model,
+ * dimension, L, W (null in pure 2D), D, d, y0, g, rho_p, phi_b (the value the case
+ * gives; a driver that measures phi_b overwrites it). */
+sf_status sf_summary_add_case(cJSON *summary, const sf_case *c);
+
+/* The flow-rate keys: mass_flow_rate and its stderr (kg/s; per metre of thickness in
+ * pure 2D), steady_window, and the dimensionless Q_hb = Q2D / (rho_p phi_b sqrt(g) D^1.5)
+ * and Q_A = Q / (rho_p phi_b sqrt(g W^5)) (null in pure 2D), where Q is the mass flow
+ * rate through the whole thickness W in pseudo-3D (Q = W Q2D). When found is false the
+ * numbers are null and status carries the reason. phi_b is the packing fraction used. */
+sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bool found,
+                              double mass_flow_rate, double mass_flow_rate_stderr,
+                              double t_start, double t_end);

@@ -1,0 +1,63 @@
+/* run_summary.c — the summary.json keys shared by every model's driver (OUTPUTS.md).
+ *
+ * Q_hb = Q_per_thickness / (rho_p phi_b sqrt(g) D^1.5)   (Hagen–Beverloo form, 2D)
+ * Q_A  = Q / (rho_p phi_b sqrt(g W^5))                   (pseudo-3D and 3D; MODEL.md §4)
+ * In pseudo-3D, Q = rho W Q2D is the mass rate through the whole thickness, so
+ * Q_per_thickness = Q / W. */
+#include <math.h>
+
+#include "cli/run_env.h"
+#include "siloflow/summary.h"
+
+static const char *dimension_name(sf_dimension d) {
+  switch (d) {
+    case SF_DIM_2D: return NULL;
+    case SF_DIM_PSEUDO3D: return "pseudo-3d";
+    case SF_DIM_3D: return NULL;
+  }
+  return NULL;
+}
+
+sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
+  sf_status s = sf_json_set_string(summary, "model",
+                                   c->model.kind == SF_MODEL_DISCRETE ? "discrete" : "continuum");
+  const char *dim = dimension_name(c->model.dimension);
+  if (s == SF_OK) {
+    if (dim) s = sf_json_set_string(summary, "dimension", dim);
+    else s = sf_json_set_int(summary, "dimension", c->model.dimension == SF_DIM_3D ? 3 : 2);
+  }
+  if (s == SF_OK) s = sf_json_set_string(summary, "case", c->info.name);
+  if (s == SF_OK) s = sf_json_set_number(summary, "L", c->geometry.L);
+  if (s == SF_OK) {
+    if (c->model.dimension == SF_DIM_2D) s = sf_json_set_null(summary, "W");
+    else s = sf_json_set_number(summary, "W", c->geometry.W);
+  }
+  if (s == SF_OK) s = sf_json_set_number(summary, "D", c->orifice.D);
+  if (s == SF_OK) s = sf_json_set_number(summary, "d", c->material.d);
+  if (s == SF_OK) s = sf_json_set_number(summary, "y0", c->orifice.y0);
+  if (s == SF_OK) s = sf_json_set_number(summary, "g", c->geometry.g);
+  if (s == SF_OK) s = sf_json_set_number(summary, "rho_p", c->material.rho_p);
+  if (s == SF_OK) s = sf_json_set_number(summary, "phi_b", c->material.phi_b);
+  return s;
+}
+
+sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bool found,
+                              double mass_flow_rate, double mass_flow_rate_stderr,
+                              double t_start, double t_end) {
+  double nan = NAN;
+  double Q = found ? mass_flow_rate : nan;
+  double Q_err = found ? mass_flow_rate_stderr : nan;
+  double rho = c->material.rho_p * phi_b, g = c->geometry.g, D = c->orifice.D,
+         W = c->geometry.W;
+  bool thick = c->model.dimension != SF_DIM_2D;
+  double Q_per_thickness = thick ? Q / W : Q;
+  double Q_hb = Q_per_thickness / (rho * sqrt(g) * pow(D, 1.5));
+  double Q_A = thick ? Q / (rho * sqrt(g * pow(W, 5))) : nan;
+  double window[2] = {found ? t_start : nan, found ? t_end : nan};
+  sf_status s = sf_json_set_number(summary, "mass_flow_rate", Q);
+  if (s == SF_OK) s = sf_json_set_number(summary, "mass_flow_rate_stderr", Q_err);
+  if (s == SF_OK) s = sf_json_set_numbers(summary, "steady_window", window, 2);
+  if (s == SF_OK) s = sf_json_set_number(summary, "Q_hb", Q_hb);
+  if (s == SF_OK) s = sf_json_set_number(summary, "Q_A", Q_A);
+  return s;
+}

@@ -1,0 +1,158 @@
+/* rundir.c — default run-directory names and the NEW / FORCE / RESUME policy of
+ * OUTPUTS.md ("an existing non-empty DIR is never overwritten silently").
+ *
+ * FORCE empties a directory only when it carries a siloflow marker file (case.ini,
+ * summary.json, log.txt) or is already empty, so a mistyped `-o ~` cannot wipe a home
+ * directory. Removal walks the tree with lstat(2) and never follows symbolic links. */
+#define _POSIX_C_SOURCE 200809L
+#include "siloflow/rundir.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "io/io_util.h"
+
+sf_status sf_path_join(char *out, size_t size, const char *dir, const char *name, sf_error *err) {
+  size_t n = strlen(dir);
+  const char *sep = (n > 0 && dir[n - 1] == '/') ? "" : "/";
+  int len = snprintf(out, size, "%s%s%s", dir, sep, name);
+  if (len < 0 || (size_t)len >= size)
+    return sf_error_set(err, SF_ERR_IO, "path too long: '%s%s%s'", dir, sep, name);
+  return SF_OK;
+}
+
+sf_status sf_rundir_name_at(const char *case_name, int64_t unix_seconds, char *buffer, size_t size,
+                            sf_error *err) {
+  const char *base = strrchr(case_name, '/');
+  base = base ? base + 1 : case_name;
+  size_t n = strlen(base);
+  if (n > 4 && strcmp(base + n - 4, ".ini") == 0) n -= 4;
+  if (n == 0) return sf_error_set(err, SF_ERR_INPUT, "cannot name a run directory after case '%s'", case_name);
+  char clean[256];
+  if (n >= sizeof clean) n = sizeof clean - 1;
+  for (size_t i = 0; i < n; i++) {
+    char c = base[i];
+    bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+              c == '_' || c == '-';
+    clean[i] = ok ? c : '_';
+  }
+  clean[n] = '\0';
+  time_t t = (time_t)unix_seconds;
+  struct tm tm_utc;
+  if (!gmtime_r(&t, &tm_utc)) return sf_error_set(err, SF_ERR_INPUT, "time %lld out of range", (long long)unix_seconds);
+  char stamp[32];
+  strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm_utc);
+  int len = snprintf(buffer, size, "runs/%s-%s", clean, stamp);
+  if (len < 0 || (size_t)len >= size)
+    return sf_error_set(err, SF_ERR_INPUT, "run directory name for case '%s' too long", case_name);
+  return SF_OK;
+}
+
+sf_status sf_rundir_default_name(const char *case_name, char *buffer, size_t size, sf_error *err) {
+  return sf_rundir_name_at(case_name, (int64_t)time(NULL), buffer, size, err);
+}
+
+/* 1 if the directory has no entries besides . and .., 0 if it has, -1 on error. */
+static int dir_is_empty(const char *path) {
+  DIR *d = opendir(path);
+  if (!d) return -1;
+  int empty = 1;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) {
+      empty = 0;
+      break;
+    }
+  }
+  closedir(d);
+  return empty;
+}
+
+static bool has_entry(const char *dir, const char *name) {
+  char p[SF_PATH_MAX];
+  struct stat st;
+  return sf_path_join(p, sizeof p, dir, name, NULL) == SF_OK && lstat(p, &st) == 0;
+}
+
+/* Removes everything inside dir (not dir itself), depth first, without following links. */
+static sf_status remove_contents(const char *dir, int depth, sf_error *err) {
+  if (depth > 64) return sf_error_set(err, SF_ERR_IO, "cannot empty '%s': directory tree too deep", dir);
+  DIR *d = opendir(dir);
+  if (!d) return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
+  sf_status s = SF_OK;
+  struct dirent *e;
+  char child[SF_PATH_MAX];
+  while (s == SF_OK && (e = readdir(d)) != NULL) {
+    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
+    s = sf_path_join(child, sizeof child, dir, e->d_name, err);
+    if (s != SF_OK) break;
+    struct stat st;
+    if (lstat(child, &st) != 0) {
+      s = sf_error_set(err, SF_ERR_IO, "cannot inspect '%s': %s", child, strerror(errno));
+    } else if (S_ISDIR(st.st_mode)) {
+      s = remove_contents(child, depth + 1, err);
+      if (s == SF_OK && rmdir(child) != 0)
+        s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child, strerror(errno));
+    } else if (unlink(child) != 0) {
+      s = sf_error_set(err, SF_ERR_IO, "cannot remove '%s': %s", child, strerror(errno));
+    }
+  }
+  closedir(d);
+  return s;
+}
+
+sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err) {
+  if (!path || !*path) return sf_error_set(err, SF_ERR_INPUT, "empty run directory name");
+  struct stat st;
+  bool exists = (stat(path, &st) == 0);
+  if (!exists && errno != ENOENT)
+    return sf_error_set(err, SF_ERR_IO, "cannot inspect run directory '%s': %s", path, strerror(errno));
+  if (exists && !S_ISDIR(st.st_mode))
+    return sf_error_set(err, SF_ERR_IO, "run directory '%s': %s", path, strerror(ENOTDIR));
+
+  if (mode == SF_RUNDIR_RESUME) {
+    if (!exists)
+      return sf_error_set(err, SF_ERR_INPUT, "nothing to resume: run directory '%s' does not exist", path);
+    char ck[SF_PATH_MAX];
+    sf_status s = sf_path_join(ck, sizeof ck, path, "checkpoint.h5", err);
+    if (s != SF_OK) return s;
+    if (stat(ck, &st) != 0 || !S_ISREG(st.st_mode))
+      return sf_error_set(err, SF_ERR_INPUT, "nothing to resume: '%s' has no checkpoint.h5", path);
+    return SF_OK;
+  }
+  if (!exists) return sf_io_mkdir_p(path, err);
+
+  int empty = dir_is_empty(path);
+  if (empty < 0) return sf_error_set(err, SF_ERR_IO, "cannot read run directory '%s': %s", path, strerror(errno));
+  if (empty) return SF_OK;
+  if (mode == SF_RUNDIR_NEW)
+    return sf_error_set(err, SF_ERR_EXISTS,
+                        "run directory '%s' exists and is not empty: use --force to overwrite it, "
+                        "--resume to continue its run, or -o to choose another directory",
+                        path);
+  if (!has_entry(path, "case.ini") && !has_entry(path, "summary.json") && !has_entry(path, "log.txt"))
+    return sf_error_set(err, SF_ERR_EXISTS,
+                        "refusing to empty '%s': it does not look like a siloflow run directory "
+                        "(no case.ini, summary.json or log.txt); choose another directory with -o",
+                        path);
+  return remove_contents(path, 0, err);
+}
+
+sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, size_t size, sf_error *err) {
+  char p[SF_PATH_MAX];
+  sf_status s = sf_path_join(p, sizeof p, run_dir, name, err);
+  if (s != SF_OK) return s;
+  s = sf_io_mkdir_p(p, err);
+  if (s != SF_OK) return s;
+  if (out) {
+    if (strlen(p) >= size) return sf_error_set(err, SF_ERR_IO, "path too long: '%s'", p);
+    memcpy(out, p, strlen(p) + 1);
+  }
+  return SF_OK;
+}

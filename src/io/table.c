@@ -1,0 +1,270 @@
+/* table.c — a CSV reader for numeric tables (header of names, '#' comments, NaN cells).
+ *
+ * One pass over the text, line by line: the first non-blank, non-comment line is the
+ * header; each later data line must have exactly as many cells as the header. Numbers
+ * are read with strtod and must use the whole cell; "", "nan" and "NaN" are NaN. Rows are
+ * gathered row-major in a growing buffer and transposed once at the end, so a column is
+ * a contiguous array (what the fits and the sweep collector want). */
+#include "siloflow/table.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "siloflow/assert.h"
+
+/* ASCII case-insensitive comparison (strcasecmp is POSIX, not C17). */
+static int compare_nocase(const char *a, const char *b) {
+  for (;; a++, b++) {
+    int ca = tolower((unsigned char)*a), cb = tolower((unsigned char)*b);
+    if (ca != cb || ca == 0) return ca - cb;
+  }
+}
+
+void sf_table_destroy(sf_table **table) {
+  if (!table || !*table) return;
+  sf_table *t = *table;
+  for (size_t c = 0; c < t->ncols; c++) free(t->names[c]);
+  free(t->names);
+  free(t->values);
+  free(t);
+  *table = NULL;
+}
+
+/* Copies the cell [begin, end) into buf, trimmed and unquoted; false if it did not fit. */
+static bool cell_text(const char *begin, const char *end, char *buf, size_t n) {
+  while (begin < end && isspace((unsigned char)*begin)) begin++;
+  while (end > begin && isspace((unsigned char)end[-1])) end--;
+  if (end - begin >= 2 && *begin == '"' && end[-1] == '"') {
+    begin++;
+    end--;
+  }
+  size_t len = (size_t)(end - begin);
+  bool fits = len < n;
+  if (!fits) len = n - 1;
+  memcpy(buf, begin, len);
+  buf[len] = '\0';
+  return fits;
+}
+
+static bool is_blank_or_comment(const char *begin, const char *end) {
+  while (begin < end && isspace((unsigned char)*begin)) begin++;
+  return begin == end || *begin == '#';
+}
+
+/* Number of cells of the line [begin, end). */
+static size_t count_cells(const char *begin, const char *end) {
+  size_t n = 1;
+  for (const char *p = begin; p < end; p++)
+    if (*p == ',') n++;
+  return n;
+}
+
+static bool parse_number(const char *cell, double *value) {
+  if (cell[0] == '\0' || compare_nocase(cell, "nan") == 0 || compare_nocase(cell, "-nan") == 0) {
+    *value = NAN;
+    return true;
+  }
+  char *end = NULL;
+  errno = 0;
+  double v = strtod(cell, &end);
+  if (end == cell || *end != '\0') return false;
+  if (errno == ERANGE && fabs(v) > 1.0) return false; /* overflow; underflow to 0 is fine */
+  *value = v;
+  return true;
+}
+
+static sf_status parse_header(sf_table *t, const char *begin, const char *end, size_t line,
+                              sf_error *err) {
+  t->ncols = count_cells(begin, end);
+  t->names = calloc(t->ncols, sizeof *t->names);
+  if (!t->names) return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+  const char *p = begin;
+  for (size_t c = 0; c < t->ncols; c++) {
+    const char *q = p;
+    while (q < end && *q != ',') q++;
+    char name[256];
+    (void)cell_text(p, q, name, sizeof name); /* names are cut at 255 characters */
+    if (name[0] == '\0') {
+      t->ncols = c;
+      return sf_error_set(err, SF_ERR_INPUT, "%s:%zu: column %zu of the header has no name",
+                          t->origin, line, c + 1);
+    }
+    for (size_t k = 0; k < c; k++)
+      if (strcmp(t->names[k], name) == 0) {
+        t->ncols = c;
+        return sf_error_set(err, SF_ERR_INPUT, "%s:%zu: column %zu ('%s') repeats column %zu",
+                            t->origin, line, c + 1, name, k + 1);
+      }
+    t->names[c] = malloc(strlen(name) + 1);
+    if (!t->names[c]) {
+      t->ncols = c;
+      return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+    }
+    strcpy(t->names[c], name);
+    p = q + 1;
+  }
+  return SF_OK;
+}
+
+sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, sf_error *err) {
+  SF_ASSERT(text && out);
+  *out = NULL;
+  sf_table *t = calloc(1, sizeof *t);
+  if (!t) return sf_error_set(err, SF_ERR_NOMEM, "out of memory reading %s", origin);
+  snprintf(t->origin, sizeof t->origin, "%s", origin ? origin : "(table)");
+  double *rows = NULL; /* row-major while reading */
+  size_t cap = 0;
+  sf_status s = SF_OK;
+  bool have_header = false;
+  size_t line = 0;
+  const char *p = text;
+  while (*p && s == SF_OK) {
+    const char *end = p;
+    while (*end && *end != '\n') end++;
+    const char *stop = end;
+    if (stop > p && stop[-1] == '\r') stop--;
+    line++;
+    if (!is_blank_or_comment(p, stop)) {
+      if (!have_header) {
+        s = parse_header(t, p, stop, line, err);
+        have_header = true;
+      } else {
+        size_t ncells = count_cells(p, stop);
+        if (ncells != t->ncols) {
+          s = sf_error_set(err, SF_ERR_INPUT, "%s:%zu: %zu cells, but the header has %zu columns",
+                           t->origin, line, ncells, t->ncols);
+          break;
+        }
+        if ((t->nrows + 1) * t->ncols > cap) {
+          size_t ncap = cap ? 2 * cap : 64 * t->ncols;
+          double *grown = realloc(rows, ncap * sizeof *rows);
+          if (!grown) {
+            s = sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+            break;
+          }
+          rows = grown;
+          cap = ncap;
+        }
+        const char *c0 = p;
+        for (size_t c = 0; c < t->ncols; c++) {
+          const char *c1 = c0;
+          while (c1 < stop && *c1 != ',') c1++;
+          char cell[128];
+          bool fits = cell_text(c0, c1, cell, sizeof cell);
+          double v;
+          if (!fits || !parse_number(cell, &v)) {
+            s = sf_error_set(err, SF_ERR_INPUT, "%s:%zu: column %zu ('%s'): '%s' is not a number",
+                             t->origin, line, c + 1, t->names[c], cell);
+            break;
+          }
+          rows[t->nrows * t->ncols + c] = v;
+          c0 = c1 + 1;
+        }
+        if (s == SF_OK) t->nrows++;
+      }
+    }
+    p = *end ? end + 1 : end;
+  }
+  if (s == SF_OK && !have_header)
+    s = sf_error_set(err, SF_ERR_INPUT, "%s: no header line (the file is empty or only comments)",
+                     t->origin);
+  if (s == SF_OK) {
+    size_t total = t->ncols * (t->nrows ? t->nrows : 1);
+    t->values = malloc(total * sizeof *t->values);
+    if (!t->values) s = sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+    for (size_t r = 0; s == SF_OK && r < t->nrows; r++)
+      for (size_t c = 0; c < t->ncols; c++) t->values[c * t->nrows + r] = rows[r * t->ncols + c];
+  }
+  free(rows);
+  if (s != SF_OK) {
+    sf_table_destroy(&t);
+    return s;
+  }
+  *out = t;
+  return SF_OK;
+}
+
+sf_status sf_table_read(const char *path, sf_table **out, sf_error *err) {
+  *out = NULL;
+  FILE *f = fopen(path, "rb");
+  if (!f) return sf_error_set(err, SF_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+  size_t cap = 4096, len = 0;
+  char *text = malloc(cap);
+  if (!text) {
+    fclose(f);
+    return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", path);
+  }
+  for (;;) {
+    if (len + 1 >= cap) {
+      char *grown = realloc(text, 2 * cap);
+      if (!grown) {
+        free(text);
+        fclose(f);
+        return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", path);
+      }
+      text = grown;
+      cap *= 2;
+    }
+    size_t got = fread(text + len, 1, cap - 1 - len, f);
+    len += got;
+    if (got == 0) break;
+  }
+  bool failed = ferror(f) != 0;
+  fclose(f);
+  if (failed) {
+    free(text);
+    return sf_error_set(err, SF_ERR_IO, "%s: read error", path);
+  }
+  text[len] = '\0';
+  if (memchr(text, '\0', len)) {
+    free(text);
+    return sf_error_set(err, SF_ERR_INPUT, "%s: contains a NUL byte: not a CSV text file", path);
+  }
+  sf_status s = sf_table_parse(text, path, out, err);
+  free(text);
+  return s;
+}
+
+int sf_table_find_exact(const sf_table *table, const char *name) {
+  for (size_t c = 0; c < table->ncols; c++)
+    if (strcmp(table->names[c], name) == 0) return (int)c;
+  return -1;
+}
+
+int sf_table_find(const sf_table *table, const char *name) {
+  int exact = sf_table_find_exact(table, name);
+  if (exact >= 0) return exact;
+  for (size_t c = 0; c < table->ncols; c++)
+    if (compare_nocase(table->names[c], name) == 0) return (int)c;
+  return -1;
+}
+
+const double *sf_table_column_exact(const sf_table *table, const char *name) {
+  int c = sf_table_find_exact(table, name);
+  return c < 0 ? NULL : table->values + (size_t)c * table->nrows;
+}
+
+const double *sf_table_column(const sf_table *table, const char *name) {
+  int c = sf_table_find(table, name);
+  return c < 0 ? NULL : table->values + (size_t)c * table->nrows;
+}
+
+sf_status sf_table_require(const sf_table *table, const char *name, const char *purpose,
+                           const double **column, sf_error *err) {
+  *column = sf_table_column(table, name);
+  if (*column) return SF_OK;
+  char present[512] = "";
+  size_t used = 0;
+  for (size_t c = 0; c < table->ncols && used + 1 < sizeof present; c++) {
+    int w = snprintf(present + used, sizeof present - used, "%s%s", c ? ", " : "", table->names[c]);
+    if (w < 0 || (size_t)w >= sizeof present - used) break;
+    used += (size_t)w;
+  }
+  return sf_error_set(err, SF_ERR_INPUT, "%s: no column '%s'%s%s (columns: %s)", table->origin,
+                      name, purpose ? " needed by " : "", purpose ? purpose : "", present);
+}

@@ -1,0 +1,4 @@
+# Grid: the generic multigrid driver on manufactured Poisson/Helmholtz problems.
+sf_add_test_exe(test_multigrid ${CMAKE_CURRENT_SOURCE_DIR}/test_multigrid.c)
+add_test(NAME multigrid COMMAND test_multigrid)
+set_tests_properties(multigrid PROPERTIES LABELS "fast")

@@ -1,0 +1,10 @@
+# I/O layer: run directories, summary.json, CSV, ParaView files, HDF5 checkpoints, figures.
+sf_add_test_exe(test_io ${CMAKE_CURRENT_SOURCE_DIR}/test_io.c)
+sf_add_test_exe(test_io_vtk ${CMAKE_CURRENT_SOURCE_DIR}/test_io_vtk.c)
+sf_add_test_exe(test_io_checkpoint ${CMAKE_CURRENT_SOURCE_DIR}/test_io_checkpoint.c)
+sf_add_test_exe(test_io_figure ${CMAKE_CURRENT_SOURCE_DIR}/test_io_figure.c)
+add_test(NAME io COMMAND test_io)
+add_test(NAME io_vtk COMMAND test_io_vtk)
+add_test(NAME io_checkpoint COMMAND test_io_checkpoint)
+add_test(NAME io_figure COMMAND test_io_figure)
+set_tests_properties(io io_vtk io_checkpoint io_figure PROPERTIES LABELS "fast")

@@ -1,0 +1,458 @@
+/* test_discrete.c — validation of the contact-dynamics core (dem.c, nlgs.c, contact_io.c)
+ * against exact answers: a disk dropped on the floor, a disk on an incline (sliding and
+ * rolling), a head-on impact, the exact local solver, cell list against brute force,
+ * determinism at 1 and 2 threads, restart from the state arrays, replay of a problem file,
+ * a settled column at rest and the repose angle of a pile. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sf_test.h"
+#include "siloflow/discrete.h"
+#include "siloflow/rng.h"
+
+static const double pi = 3.14159265358979323846;
+
+static sf_dem *make_world(double theta, double gx, double gy, int capacity) {
+  sf_dem_params p = sf_dem_default_params();
+  p.theta = theta;
+  p.gx = gx;
+  p.gy = gy;
+  p.capacity = capacity;
+  p.max_radius = 1.1e-3;
+  p.xmin = -0.1;
+  p.xmax = 0.1;
+  p.ymin = -0.05;
+  p.ymax = 0.15;
+  p.nlgs_tolerance = 1e-10;
+  sf_dem *w = NULL;
+  sf_error err;
+  if (sf_dem_create(&p, &w, &err) != SF_OK) {
+    fprintf(stderr, "%s\n", err.message);
+    exit(1);
+  }
+  return w;
+}
+
+static void step_or_die(sf_test *t, sf_dem *w, sf_dem_step_stats *st) {
+  sf_error err;
+  sf_status s = sf_dem_step(w, st, &err);
+  if (s != SF_OK) {
+    fprintf(stderr, "step failed: %s\n", err.message);
+    SF_CHECK(t, s == SF_OK);
+    exit(1);
+  }
+}
+
+/* A disk dropped from rest onto the floor stops at the first contact step: no rebound, and
+ * with theta = 1 the end-of-step gap is exactly 0 (the velocity-level Signorini condition
+ * with the gap term is exact for a single contact: u_n = -g/dt closes the gap), so the
+ * overlap is round-off (1e-12 m allows for the position sums over ~1000 steps). With
+ * theta = 1/2 the impact step moves the disk by dt/2 (v^n + v^{n+1}) with v^{n+1} = 0
+ * after a closing step, so the overlap is bounded by v_impact dt / 2. */
+static void disk_dropped_on_floor_stops(sf_test *t) {
+  const double thetas[2] = {1.0, 0.5};
+  for (int q = 0; q < 2; q++) {
+    sf_dem *w = make_world(thetas[q], 0.0, -9.81, 4);
+    sf_dem_add_segment(w, -0.05, 0.0, 0.05, 0.0, 0.5);
+    const double r = 1e-3, h0 = 0.01;
+    sf_dem_add_disk(w, 0.0, r + h0, r, NULL, NULL);
+    sf_dem_bodies b = sf_dem_get_bodies(w);
+    const double v_impact = sqrt(2.0 * 9.81 * h0);
+    const double dt = sf_dem_get_params(w)->dt;
+    double min_gap = 1.0, y_prev = b.y[0];
+    int rising = 0, landed_step = -1;
+    sf_dem_step_stats st;
+    for (int s = 0; s < 1000; s++) {
+      step_or_die(t, w, &st);
+      double gap = b.y[0] - r;
+      if (gap < min_gap) min_gap = gap;
+      if (b.y[0] > y_prev + 1e-15) rising++;
+      y_prev = b.y[0];
+      if (landed_step < 0 && st.active > 0) landed_step = s;
+    }
+    SF_CHECK_INT(t, rising, 0);
+    SF_CHECK(t, landed_step > 0);
+    SF_CHECK_CLOSE(t, b.vy[0], 0.0, 1e-12);
+    SF_CHECK_CLOSE(t, b.vx[0], 0.0, 1e-12);
+    if (thetas[q] == 1.0) {
+      SF_CHECK(t, min_gap > -1e-12);
+    } else {
+      SF_CHECK(t, min_gap > -(v_impact + 9.81 * dt) * dt / 2.0 - 1e-12);
+      SF_CHECK(t, min_gap < 0.0); /* the bound is reached, not vacuous */
+    }
+    SF_CHECK_CLOSE(t, b.y[0] - r, min_gap, 1e-12); /* stays where it stopped: no creep */
+    sf_dem_destroy(&w);
+  }
+}
+
+/* Incline by rotating gravity: g = 9.81 (sin a, -cos a) over a horizontal floor. For a disk
+ * (I = m r^2 / 2) rolling needs |f| = m g sin(a)/3 <= mu m g cos(a): tan a <= 3 mu. Above,
+ * it slides with a = g (sin a - mu cos a); below it rolls with a = (2/3) g sin a and
+ * v = -omega r. The scheme applies the exact impulses each step (one contact: the local
+ * solver is exact and the second sweep confirms it), so the velocities follow the exact
+ * accelerations to round-off: tolerance 1e-9 relative. */
+static void disk_on_incline_slides_or_rolls(sf_test *t) {
+  const double mu = 0.4, g = 9.81, r = 1e-3;
+  const double angles_deg[2] = {60.0, 20.0}; /* tan 60 = 1.73 > 1.2; tan 20 = 0.36 < 1.2 */
+  for (int q = 0; q < 2; q++) {
+    double a = angles_deg[q] * pi / 180.0;
+    sf_dem *w = make_world(0.5, g * sin(a), -g * cos(a), 4);
+    sf_dem_add_segment(w, -0.09, 0.0, 0.09, 0.0, mu);
+    sf_dem_add_disk(w, -0.08, r, r, NULL, NULL);
+    sf_dem_bodies b = sf_dem_get_bodies(w);
+    sf_dem_step_stats st;
+    const int steps = 200;
+    for (int s = 0; s < steps; s++) step_or_die(t, w, &st);
+    double T = steps * sf_dem_get_params(w)->dt;
+    double acc = b.vx[0] / T;
+    if (tan(a) > 3.0 * mu) {
+      SF_CHECK_REL(t, acc, g * (sin(a) - mu * cos(a)), 1e-9);
+      SF_CHECK(t, fabs(b.vx[0] + b.w[0] * r) > 0.1 * fabs(b.vx[0])); /* slipping */
+    } else {
+      SF_CHECK_REL(t, acc, 2.0 / 3.0 * g * sin(a), 1e-9);
+      SF_CHECK_CLOSE(t, b.vx[0] + b.w[0] * r, 0.0, 1e-9 * fabs(b.vx[0])); /* rolling */
+    }
+    SF_CHECK_CLOSE(t, b.vy[0], 0.0, 1e-12);
+    SF_CHECK(t, st.nlgs.converged);
+    sf_dem_destroy(&w);
+  }
+}
+
+/* Two disks of different sizes collide head on without gravity (theta = 1, e = 0): momentum
+ * is conserved to round-off and the normal relative velocity after the impact is zero
+ * (perfectly inelastic), both moving at (m1 v1 + m2 v2)/(m1 + m2). */
+static void head_on_impact_is_perfectly_inelastic(sf_test *t) {
+  sf_dem *w = make_world(1.0, 0.0, 0.0, 4);
+  const double r1 = 1e-3, r2 = 0.8e-3;
+  sf_dem_add_disk(w, -0.005, 0.02, r1, NULL, NULL);
+  sf_dem_add_disk(w, 0.005, 0.02, r2, NULL, NULL);
+  sf_dem_bodies b = sf_dem_get_bodies(w);
+  b.vx[0] = 0.3;
+  b.vx[1] = -0.5;
+  double p0 = b.m[0] * b.vx[0] + b.m[1] * b.vx[1];
+  double v_common = p0 / (b.m[0] + b.m[1]);
+  sf_dem_step_stats st;
+  for (int s = 0; s < 100; s++) step_or_die(t, w, &st);
+  double p1 = b.m[0] * b.vx[0] + b.m[1] * b.vx[1];
+  SF_CHECK_CLOSE(t, p1, p0, 1e-14 * fabs(b.m[0] * 0.3));
+  SF_CHECK_CLOSE(t, b.vx[0] - b.vx[1], 0.0, 1e-12);
+  SF_CHECK_REL(t, b.vx[0], v_common, 1e-10);
+  SF_CHECK_CLOSE(t, b.vy[0], 0.0, 1e-15);
+  double gap = (b.x[1] - b.x[0]) - r1 - r2;
+  SF_CHECK(t, gap > -1e-12 && gap < 1e-9);
+  sf_dem_destroy(&w);
+}
+
+/* The closed-form local solver: separation, sticking and sliding cases by hand. */
+static void local_solver_is_exact(sf_test *t) {
+  sf_contact_local_fn f = sf_contact_local_solver(SF_LOCAL_COULOMB);
+  sf_real rn, rt;
+  /* separating: u_n + b > 0 with no impulse */
+  f(0.1, 0.2, 0.0, 0.0, 0.0, 0.5, 2.0, 1.0, &rn, &rt);
+  SF_CHECK_CLOSE(t, rn, 0.0, 0.0);
+  SF_CHECK_CLOSE(t, rt, 0.0, 0.0);
+  /* approaching at -1 m/s, W_nn = 1/2: r_n = 2; tangential trial 0.2*1 = 0.2 < mu r_n = 1: stick */
+  f(-1.0, -0.2, 0.0, 0.0, 0.0, 0.5, 2.0, 1.0, &rn, &rt);
+  SF_CHECK_CLOSE(t, rn, 2.0, 1e-15);
+  SF_CHECK_CLOSE(t, rt, 0.2, 1e-15);
+  /* same with tangential trial 3 > 1: slide at r_t = -mu r_n sign(u_t) = -1 */
+  f(-1.0, 3.0, 0.0, 0.0, 0.0, 0.5, 2.0, 1.0, &rn, &rt);
+  SF_CHECK_CLOSE(t, rt, -1.0, 1e-15);
+  /* open gap: bias 2 m/s lets u_n = -1 through with no impulse */
+  f(-1.0, 0.0, 0.0, 0.0, 2.0, 0.5, 2.0, 1.0, &rn, &rt);
+  SF_CHECK_CLOSE(t, rn, 0.0, 0.0);
+  /* with its own impulse already applied (u includes W r0), the answer is the same */
+  f(-1.0 + 2.0 / 2.0, -0.2 + 0.2, 2.0, 0.2, 0.0, 0.5, 2.0, 1.0, &rn, &rt);
+  SF_CHECK_CLOSE(t, rn, 2.0, 1e-15);
+  SF_CHECK_CLOSE(t, rt, 0.2, 1e-15);
+  sf_contact_local_fn g = sf_contact_local_solver(SF_LOCAL_FRICTIONLESS);
+  g(-1.0, 3.0, 0.0, 0.0, 0.0, 0.5, 2.0, 1.0, &rn, &rt);
+  SF_CHECK_CLOSE(t, rn, 2.0, 1e-15);
+  SF_CHECK_CLOSE(t, rt, 0.0, 0.0);
+}
+
+/* Random configurations (overlaps allowed): the cell list finds exactly the pairs of the
+ * O(N^2) loop, for several alert distances, including disks on the domain's edges. */
+static void cell_list_equals_brute_force(sf_test *t) {
+  sf_rng *rng = sf_rng_create(12345);
+  const int n = 1500, maxp = 40 * n;
+  int *a = malloc(2 * (size_t)maxp * sizeof(int)), *b = malloc(2 * (size_t)maxp * sizeof(int));
+  for (int trial = 0; trial < 4; trial++) {
+    sf_dem_params p = sf_dem_default_params();
+    p.capacity = n;
+    p.max_radius = 1.1e-3;
+    p.xmin = 0.0; p.xmax = 0.12 + 0.04 * trial;
+    p.ymin = 0.0; p.ymax = 0.1;
+    p.alert = 1e-4;
+    sf_dem *w = NULL;
+    SF_CHECK(t, sf_dem_create(&p, &w, NULL) == SF_OK);
+    for (int k = 0; k < n; k++) {
+      double x = sf_rng_uniform_range(rng, p.xmin, p.xmax);
+      double y = sf_rng_uniform_range(rng, p.ymin, p.ymax);
+      if (k < 8) { x = (k & 1) ? p.xmax : p.xmin; y = (k & 2) ? p.ymax : p.ymin; }
+      sf_dem_add_disk(w, x, y, sf_rng_uniform_range(rng, 0.9e-3, 1.1e-3), NULL, NULL);
+    }
+    double alerts[3] = {1e-4, 5e-4, 2e-3};
+    for (int q = 0; q < 3; q++) {
+      int na = sf_dem_detect_pairs(w, SF_DETECT_CELLS, alerts[q], a, maxp);
+      int nb = sf_dem_detect_pairs(w, SF_DETECT_BRUTE, alerts[q], b, maxp);
+      SF_CHECK(t, na > 100);
+      SF_CHECK_INT(t, na, nb);
+      if (na == nb) SF_CHECK(t, memcmp(a, b, 2 * (size_t)na * sizeof(int)) == 0);
+    }
+    sf_dem_destroy(&w);
+  }
+  free(a);
+  free(b);
+  sf_rng_destroy(&rng);
+}
+
+/* A box of disks rained from a loose lattice (the test scene of several tests below). */
+static sf_dem *make_box(int n, double width_d, int threads, uint64_t seed, double tolerance) {
+  const double d = 2e-3, L = width_d * d;
+  sf_dem_params p = sf_dem_default_params();
+  p.capacity = n;
+  p.max_radius = 0.55 * d;
+  p.xmin = -0.01; p.xmax = L + 0.01;
+  p.ymin = -0.01; p.ymax = 0.6;
+  p.threads = threads;
+  p.parallel_min_contacts = 0; /* exercise the parallel sweeps even on small scenes */
+  p.nlgs_tolerance = tolerance;
+  p.nlgs_max_iterations = 2000;
+  sf_dem *w = NULL;
+  if (sf_dem_create(&p, &w, NULL) != SF_OK) exit(1);
+  sf_dem_add_segment(w, 0.0, 0.0, L, 0.0, 0.5);
+  sf_dem_add_segment(w, 0.0, 0.0, 0.0, 0.5, 0.5);
+  sf_dem_add_segment(w, L, 0.0, L, 0.5, 0.5);
+  sf_rng *rng = sf_rng_create(seed);
+  int per_row = (int)(L / (1.2 * d));
+  for (int k = 0; k < n; k++) {
+    int row = k / per_row, col = k % per_row;
+    double x = (col + 0.5) * L / per_row + sf_rng_uniform_range(rng, -0.05, 0.05) * d;
+    double y = (row + 0.6) * 1.2 * d;
+    sf_dem_add_disk(w, x, y, 0.5 * d * sf_rng_uniform_range(rng, 0.9, 1.1), NULL, NULL);
+  }
+  sf_rng_destroy(&rng);
+  return w;
+}
+
+/* Same seed, same bits: two runs at 1 thread and two at 2 threads give one hash (the colour
+ * sweep does not depend on the thread count, see nlgs.c); another seed gives another. */
+static void same_seed_same_hash(sf_test *t) {
+  uint64_t h[5];
+  const int threads[5] = {1, 1, 2, 2, 1};
+  const uint64_t seeds[5] = {7, 7, 7, 7, 8};
+  for (int q = 0; q < 5; q++) {
+    sf_dem *w = make_box(250, 20, threads[q], seeds[q], 1e-4);
+    sf_dem_step_stats st;
+    for (int s = 0; s < 80; s++) step_or_die(t, w, &st);
+    SF_CHECK(t, st.contacts > 250);
+    h[q] = sf_dem_state_hash(w);
+    sf_dem_destroy(&w);
+  }
+  SF_CHECK(t, h[0] == h[1]);
+  SF_CHECK(t, h[2] == h[3]);
+  SF_CHECK(t, h[0] == h[2]);
+  SF_CHECK(t, h[0] != h[4]);
+}
+
+/* Restarting from the state arrays (what a checkpoint stores) continues bit for bit. */
+static void restart_from_state_is_bit_identical(sf_test *t) {
+  sf_dem *a = make_box(300, 15, 1, 3, 1e-4), *b = make_box(300, 15, 1, 3, 1e-4);
+  sf_dem_step_stats st;
+  for (int s = 0; s < 200; s++) step_or_die(t, a, &st);
+  for (int s = 0; s < 120; s++) step_or_die(t, b, &st);
+  sf_dem *c = make_box(300, 15, 1, 99, 1e-4); /* different initial state, overwritten */
+  sf_dem_state_view vb = sf_dem_state(b), vc = sf_dem_state(c);
+  size_t bytes = (size_t)vb.n * sizeof(sf_real);
+  memcpy(vc.x, vb.x, bytes); memcpy(vc.y, vb.y, bytes);
+  memcpy(vc.vx, vb.vx, bytes); memcpy(vc.vy, vb.vy, bytes);
+  memcpy(vc.w, vb.w, bytes); memcpy(vc.r, vb.r, bytes);
+  memcpy(vc.body_i, vb.body_i, (size_t)vb.ncontacts * sizeof(int));
+  memcpy(vc.body_j, vb.body_j, (size_t)vb.ncontacts * sizeof(int));
+  memcpy(vc.rn, vb.rn, (size_t)vb.ncontacts * sizeof(sf_real));
+  memcpy(vc.rt, vb.rt, (size_t)vb.ncontacts * sizeof(sf_real));
+  SF_CHECK(t, sf_dem_restore(c, vb.n, vb.ncontacts, vb.t, vb.step, NULL) == SF_OK);
+  for (int s = 0; s < 80; s++) step_or_die(t, c, &st);
+  SF_CHECK(t, sf_dem_state_hash(a) == sf_dem_state_hash(c));
+  SF_CHECK_INT(t, sf_dem_step_count(c), 200);
+  sf_dem_destroy(&a);
+  sf_dem_destroy(&b);
+  sf_dem_destroy(&c);
+}
+
+/* A step's contact problem written to a file and solved again (1 and 2 threads) gives the
+ * same impulses, bit for bit: the file keeps 17 digits and the solver is deterministic. */
+static void contact_problem_replays(sf_test *t) {
+  sf_dem *w = make_box(500, 20, 1, 5, 1e-4);
+  sf_dem_step_stats st;
+  for (int s = 0; s < 250; s++) step_or_die(t, w, &st);
+  const char *path = "test_discrete_problem.txt";
+  sf_dem_record_next_problem(w, path);
+  step_or_die(t, w, &st);
+  sf_dem_contacts c = sf_dem_get_contacts(w);
+  SF_CHECK(t, c.n > 600);
+  for (int threads = 1; threads <= 2; threads++) {
+    sf_contact_problem_file *f = NULL;
+    sf_error err;
+    SF_CHECK(t, sf_contact_problem_read(path, &f, &err) == SF_OK);
+    if (!f) return;
+    sf_contact_problem *p = sf_contact_problem_file_problem(f);
+    SF_CHECK_INT(t, p->ncontacts, c.n);
+    sf_nlgs_options opt = sf_nlgs_default_options();
+    opt.tolerance = sf_dem_get_params(w)->nlgs_tolerance;
+    opt.max_iterations = sf_dem_get_params(w)->nlgs_max_iterations;
+    opt.threads = threads;
+    opt.parallel_min_contacts = 0;
+    sf_nlgs_stats ns;
+    sf_contact_solve(p, &opt, &ns);
+    SF_CHECK_INT(t, ns.iterations, st.nlgs.iterations);
+    int differ = 0;
+    for (int k = 0; k < c.n && k < p->ncontacts; k++)
+      differ += p->rn[k] != c.rn[k] || p->rt[k] != c.rt[k];
+    SF_CHECK_INT(t, differ, 0);
+    sf_contact_problem_file_destroy(&f);
+  }
+  remove(path);
+  sf_dem_destroy(&w);
+}
+
+/* Settle a box, then keep stepping: a static packing must not creep beyond what the
+ * solver's tolerance allows. An NLGS stopped at a relative impulse change e can leave
+ * velocity errors that let frictional contacts slip slowly; at rest the warm start keeps
+ * them far below that. Bound: 1e-3 d over 1 s (2000 steps) at the default tolerance 1e-4
+ * and at 1e-8 (a rearrangement would move disks by a sizeable fraction of d; measured:
+ * ~3e-10 d and ~4e-5 d in this box). */
+static double max_creep(sf_test *t, double tolerance) {
+  const int n = 200;
+  sf_dem *w = make_box(n, 10, 1, 11, tolerance);
+  sf_dem_step_stats st;
+  for (int s = 0; s < 4000; s++) step_or_die(t, w, &st);
+  sf_dem_bodies b = sf_dem_get_bodies(w);
+  double *x0 = malloc(2 * n * sizeof(double));
+  for (int k = 0; k < n; k++) { x0[k] = b.x[k]; x0[n + k] = b.y[k]; }
+  for (int s = 0; s < 2000; s++) step_or_die(t, w, &st);
+  double dmax = 0.0;
+  for (int k = 0; k < n; k++) {
+    double dx = b.x[k] - x0[k], dy = b.y[k] - x0[n + k];
+    dmax = fmax(dmax, sqrt(dx * dx + dy * dy));
+  }
+  printf("  settled box, tolerance %g: max displacement over 1 s = %.3g d, KE per disk %.3g J/m\n",
+         tolerance, dmax / 2e-3, sf_dem_kinetic_energy(w) / n);
+  free(x0);
+  sf_dem_destroy(&w);
+  return dmax / 2e-3;
+}
+
+static void settled_column_stays_at_rest(sf_test *t) {
+  double loose = max_creep(t, 1e-4), tight = max_creep(t, 1e-8);
+  SF_CHECK(t, loose < 1e-3);
+  SF_CHECK(t, tight < 1e-3);
+}
+
+/* A column of disks released against a left wall on a rough floor (a row of fixed
+ * half-disk bumps of diameter d) spreads into a heap; the angle of its free surface (a
+ * least-squares line through the surface heights between 15 % and 85 % of the highest) is
+ * the repose angle. Rigid disks without rolling resistance roll down a slope easily, so
+ * their 2D piles are low: contact-dynamics studies of disks (e.g. Estrada, Azema, Radjai &
+ * Taboada, Phys. Rev. E 84, 011306, 2011, where the angle grows with rolling resistance
+ * from a low value near 10 degrees without it) and a collapsing column ends a little lower
+ * than a slowly built pile. The check accepts 5 to 30 degrees (a frictionless pile would
+ * flatten to ~0, a stuck column would stay at 90) and prints the value. The NLGS tolerance is 1e-3 here: the final heap is static and its
+ * angle moves by far less than the range when the tolerance is changed (a speed trade for
+ * a fast test). */
+static void pile_has_a_repose_angle(sf_test *t) {
+  const double d = 2e-3;
+  const int n = 300, per_row = 8;
+  sf_dem_params p = sf_dem_default_params();
+  p.capacity = n;
+  p.max_radius = 0.55 * d;
+  p.xmin = -0.01; p.xmax = 0.25;
+  p.ymin = -0.01; p.ymax = 0.15;
+  p.nlgs_tolerance = 1e-3;
+  p.nlgs_max_iterations = 300;
+  p.wall_capacity = 200;
+  sf_dem *w = NULL;
+  SF_CHECK(t, sf_dem_create(&p, &w, NULL) == SF_OK);
+  if (!w) return;
+  sf_dem_add_segment(w, 0.0, 0.0, 0.0, 0.14, 0.5);
+  for (int k = 0; k < 120; k++) sf_dem_add_arc(w, (k + 0.5) * d, 0.0, 0.5 * d, 0.0, pi, 0.5);
+  const double gate_x = per_row * 1.15 * d;
+  int gate = sf_dem_add_segment(w, gate_x, 0.0, gate_x, 0.14, 0.5);
+  sf_rng *rng = sf_rng_create(21);
+  for (int k = 0; k < n; k++) {
+    int row = k / per_row, col = k % per_row;
+    double x = (col + 0.5) * gate_x / per_row + sf_rng_uniform_range(rng, -0.02, 0.02) * d;
+    double y = d + (row + 0.5) * 1.15 * d;
+    sf_dem_add_disk(w, x, y, 0.5 * d * sf_rng_uniform_range(rng, 0.9, 1.1), NULL, NULL);
+  }
+  sf_rng_destroy(&rng);
+  sf_dem_step_stats st;
+  for (int s = 0; s < 600; s++) step_or_die(t, w, &st);
+  sf_dem_wall_set_active(w, gate, false);
+  for (int s = 0; s < 3000; s++) step_or_die(t, w, &st);
+  sf_dem_bodies b = sf_dem_get_bodies(w);
+  enum { NB = 60 };
+  double h[NB];
+  for (int i = 0; i < NB; i++) h[i] = 0.0;
+  for (int k = 0; k < n; k++) {
+    int i = (int)(b.x[k] / (2.0 * d));
+    if (i >= 0 && i < NB) h[i] = fmax(h[i], b.y[k] + b.r[k]);
+  }
+  double hmax = 0.0;
+  for (int i = 0; i < NB; i++) hmax = fmax(hmax, h[i]);
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int m = 0;
+  for (int i = 1; i < NB; i++) {
+    if (h[i] < 0.15 * hmax || h[i] > 0.85 * hmax) continue;
+    double x = (i + 0.5) * 2.0 * d;
+    sx += x; sy += h[i]; sxx += x * x; sxy += x * h[i];
+    m++;
+  }
+  double slope = m >= 3 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : 0.0;
+  double angle = atan(-slope) * 180.0 / pi;
+  printf("  pile: repose angle %.1f degrees (mu = 0.4 disks, mu = 0.5 floor), %d surface bins, "
+         "height %.1f d, KE per disk %.2g J/m\n", angle, m, hmax / d, sf_dem_kinetic_energy(w) / n);
+  SF_CHECK(t, m >= 3);
+  SF_CHECK(t, angle > 5.0 && angle < 30.0);
+  sf_dem_destroy(&w);
+}
+
+/* A disk thrown out of the domain, and a non-finite velocity, stop the step with
+ * SF_ERR_NUMERIC (exit status 3) and a message naming the disk. */
+static void leaving_the_domain_is_a_numerical_failure(sf_test *t) {
+  sf_dem *w = make_world(0.5, 0.0, -9.81, 4);
+  sf_dem_add_disk(w, 0.0995, 0.05, 1e-3, NULL, NULL);
+  sf_dem_add_disk(w, 0.0, 0.05, 1e-3, NULL, NULL);
+  sf_dem_bodies b = sf_dem_get_bodies(w);
+  b.vx[0] = 1.5;
+  sf_dem_step_stats st;
+  sf_error err;
+  sf_status s = SF_OK;
+  for (int k = 0; k < 10 && s == SF_OK; k++) s = sf_dem_step(w, &st, &err);
+  SF_CHECK(t, s == SF_ERR_NUMERIC);
+  SF_CHECK_INT(t, sf_status_exit_code(s), 3);
+  SF_CHECK(t, strstr(err.message, "disk 0") != NULL);
+  sf_dem_place_disk(w, 0, 0.05, 0.05, NAN, 0.0, 0.0);
+  s = sf_dem_step(w, &st, &err);
+  SF_CHECK(t, s == SF_ERR_NUMERIC);
+  sf_dem_destroy(&w);
+}
+
+int main(int argc, char **argv) {
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(disk_dropped_on_floor_stops),
+      SF_TEST_ENTRY(disk_on_incline_slides_or_rolls),
+      SF_TEST_ENTRY(head_on_impact_is_perfectly_inelastic),
+      SF_TEST_ENTRY(local_solver_is_exact),
+      SF_TEST_ENTRY(cell_list_equals_brute_force),
+      SF_TEST_ENTRY(same_seed_same_hash),
+      SF_TEST_ENTRY(restart_from_state_is_bit_identical),
+      SF_TEST_ENTRY(contact_problem_replays),
+      SF_TEST_ENTRY(settled_column_stays_at_rest),
+      SF_TEST_ENTRY(pile_has_a_repose_angle),
+      SF_TEST_ENTRY(leaving_the_domain_is_a_numerical_failure),
+  };
+  return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
+}

@@ -1,0 +1,200 @@
+/* test_discrete_run.c — the discrete silo and its driver: a small silo run writes the
+ * outputs of OUTPUTS.md with the extra solver keys; the disk count and mass stay constant
+ * and the outlet crossings account for the disks that left; a run from the packing cache
+ * equals one that deposited; an interrupted run resumed from checkpoint.h5 ends bit for
+ * bit like an uninterrupted one. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "cli/run_discrete.h"
+#include "sf_test.h"
+#include "siloflow/checkpoint.h"
+#include "siloflow/rundir.h"
+#include "siloflow/silo_discrete.h"
+#include "siloflow/summary.h"
+
+/* A small silo: d = 2 mm, D = 6 d, L = 3 D, 500 disks (a column of about 5 D), a cap of 60
+ * sweeps (these tests check the driver, not the accuracy of the flow). */
+static void small_case(sf_case *c, int steps) {
+  sf_case_defaults(c);
+  snprintf(c->info.name, sizeof c->info.name, "discrete-test");
+  c->model.kind = SF_MODEL_DISCRETE;
+  c->model.dimension = SF_DIM_2D;
+  c->material.d = 2e-3;
+  c->orifice.D = 12e-3;
+  c->geometry.L = 36e-3;
+  c->orifice.y0 = 3.5 * 2.2e-3;
+  c->geometry.g = 9.81;
+  c->material.rho_p = 2500;
+  c->material.dispersion = 0.2;
+  c->material.friction_particle = 0.4;
+  c->material.friction_wall = 0.5;
+  c->material.restitution = 0.0;
+  c->numerics.dt = 5e-4;
+  c->numerics.theta = 0.5;
+  c->numerics.particles = 500;
+  c->numerics.steps = steps;
+  c->numerics.nlgs_tolerance = 1e-4;
+  c->numerics.nlgs_max_iterations = 60;
+  c->numerics.seed = 3;
+  c->output.field_interval = 0.05;
+  c->output.checkpoint_interval = 0;
+  c->output.outlet_bins = 8;
+  c->output.figures = false;
+}
+
+static volatile sig_atomic_t no_stop = 0;
+
+static sf_status run(const sf_case *c, const char *dir, bool resume, int64_t stop_at, sf_error *err) {
+  sf_logger log;
+  sf_logger_init(&log, true);
+  sf_run_env env = {.dir = dir, .case_origin = "test", .resume = resume, .quiet = true, .log = &log,
+                    .stop_requested = &no_stop};
+  if (!resume && sf_rundir_prepare(dir, SF_RUNDIR_FORCE, err) != SF_OK) return err->status;
+  return sf_run_discrete_until(c, &env, stop_at, err);
+}
+
+static void use_test_cache(void) { setenv("SILOFLOW_CACHE", "discrete_test_cache", 1); }
+
+static double *read_array(const char *path, const char *name, size_t *n) {
+  sf_checkpoint_reader *r = NULL;
+  if (sf_checkpoint_open(&r, path, NULL) != SF_OK) return NULL;
+  double *v = NULL;
+  if (sf_checkpoint_length(r, name, n, NULL) == SF_OK) {
+    v = malloc((*n + 1) * sizeof *v);
+    if (sf_checkpoint_read_double(r, name, v, *n, NULL) != SF_OK) {
+      free(v);
+      v = NULL;
+    }
+  }
+  sf_checkpoint_close(&r);
+  return v;
+}
+
+/* Same array in two checkpoints, bit for bit. */
+static bool same_array(const char *a, const char *b, const char *name) {
+  size_t na = 0, nb = 0;
+  double *x = read_array(a, name, &na), *y = read_array(b, name, &nb);
+  bool same = x && y && na == nb && memcmp(x, y, na * sizeof *x) == 0;
+  free(x);
+  free(y);
+  return same;
+}
+
+static void silo_run_writes_outputs(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 200);
+  sf_error err;
+  sf_status s = run(&c, "discrete_run_a", false, -1, &err);
+  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, s == SF_OK);
+  cJSON *j = NULL;
+  SF_CHECK(t, sf_json_read_file("discrete_run_a/summary.json", &j, NULL) == SF_OK);
+  if (!j) return;
+  SF_CHECK(t, strcmp(sf_json_string(j, "model"), "discrete") == 0);
+  SF_CHECK_CLOSE(t, sf_json_number(j, "particles"), 500, 0);
+  SF_CHECK_CLOSE(t, sf_json_number(j, "steps"), 200, 0);
+  SF_CHECK_CLOSE(t, sf_json_number(j, "solver_tolerance"), 1e-4, 0);
+  double it = sf_json_number(j, "mean_iterations"), hit = sf_json_number(j, "max_iterations_hit");
+  SF_CHECK(t, it >= 1 && it <= 60);
+  SF_CHECK(t, hit >= 0 && hit <= 200);
+  SF_CHECK(t, sf_json_number(j, "mean_contacts") > 500);
+  /* phi_b of a random 2D packing of disks of dispersion 0.2: 0.78 to 0.86 */
+  double phi_b = sf_json_number(j, "phi_b");
+  SF_CHECK(t, phi_b > 0.76 && phi_b < 0.87);
+  /* 0.1 s of discharge: disks have left through the outlet */
+  SF_CHECK(t, sf_json_number(j, "disks_out") > 5);
+  SF_CHECK(t, sf_json_string(j, "status") != NULL);
+  cJSON_Delete(j);
+  struct stat st;
+  SF_CHECK(t, stat("discrete_run_a/flow.csv", &st) == 0 && st.st_size > 100);
+  SF_CHECK(t, stat("discrete_run_a/outlet.csv", &st) == 0);
+  SF_CHECK(t, stat("discrete_run_a/particles.pvd", &st) == 0);
+  SF_CHECK(t, stat("discrete_run_a/particles/particles_000001.vtp", &st) == 0);
+  SF_CHECK(t, stat("discrete_run_a/checkpoint.h5", &st) == 0);
+  SF_CHECK(t, stat("discrete_run_a/fields/fields_steady.vti", &st) == 0 ||
+                  stat("discrete_run_a/fields.pvd", &st) != 0);
+}
+
+/* The second run reads the packing from the cache and must end exactly like the first. */
+static void cached_packing_gives_the_same_run(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 100);
+  sf_error err;
+  SF_CHECK(t, run(&c, "discrete_run_c1", false, -1, &err) == SF_OK);
+  SF_CHECK(t, run(&c, "discrete_run_c2", false, -1, &err) == SF_OK);
+  cJSON *j = NULL;
+  SF_CHECK(t, sf_json_read_file("discrete_run_c2/summary.json", &j, NULL) == SF_OK);
+  if (j) {
+    cJSON *b = cJSON_GetObjectItem(j, "packing_from_cache");
+    SF_CHECK(t, b && cJSON_IsTrue(b));
+    cJSON_Delete(j);
+  }
+  SF_CHECK(t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/x"));
+  SF_CHECK(t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/vy"));
+}
+
+/* Interrupt at step 120 of 240 (as SIGTERM would), resume: the final state, the flow rows
+ * and the accumulated outlet sums are bit-identical to an uninterrupted run. */
+static void resume_is_bit_identical(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 240);
+  sf_error err;
+  SF_CHECK(t, run(&c, "discrete_run_full", false, -1, &err) == SF_OK);
+  sf_status s = run(&c, "discrete_run_part", false, 120, &err);
+  SF_CHECK(t, s == SF_ERR_INTERRUPTED);
+  s = run(&c, "discrete_run_part", true, -1, &err);
+  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, s == SF_OK);
+  const char *a = "discrete_run_full/checkpoint.h5", *b = "discrete_run_part/checkpoint.h5";
+  SF_CHECK(t, same_array(a, b, "disks/x"));
+  SF_CHECK(t, same_array(a, b, "disks/y"));
+  SF_CHECK(t, same_array(a, b, "disks/w"));
+  SF_CHECK(t, same_array(a, b, "contacts/rn"));
+  SF_CHECK(t, same_array(a, b, "flow_rows"));
+  SF_CHECK(t, same_array(a, b, "outlet/sums"));
+  SF_CHECK(t, same_array(a, b, "fields/sums"));
+}
+
+/* An outlet of 2.5 d (D = 5 mm, L = 15 mm, 150 disks) arches almost at once: the run
+ * ends early with status "clogged" and SF_OK (a result, not a failure), after no disk has
+ * crossed for max(0.5 s, 20 sqrt(D/g)) = 0.5 s. */
+static void narrow_outlet_clogs(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 6000);
+  c.orifice.D = 5e-3;
+  c.geometry.L = 15e-3;
+  c.numerics.particles = 150;
+  c.numerics.nlgs_max_iterations = 40;
+  c.output.field_interval = 0.0;
+  sf_error err;
+  sf_status s = run(&c, "discrete_run_clog", false, -1, &err);
+  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, s == SF_OK);
+  cJSON *j = NULL;
+  SF_CHECK(t, sf_json_read_file("discrete_run_clog/summary.json", &j, NULL) == SF_OK);
+  if (!j) return;
+  const char *status = sf_json_string(j, "status");
+  printf("  narrow outlet: status %s after %g steps, %g disks out\n", status ? status : "(none)",
+         sf_json_number(j, "steps"), sf_json_number(j, "disks_out"));
+  SF_CHECK(t, status && strcmp(status, "clogged") == 0);
+  SF_CHECK(t, sf_json_number(j, "steps") < 6000);
+  cJSON_Delete(j);
+}
+
+int main(int argc, char **argv) {
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(silo_run_writes_outputs),
+      SF_TEST_ENTRY(cached_packing_gives_the_same_run),
+      SF_TEST_ENTRY(resume_is_bit_identical),
+      SF_TEST_ENTRY(narrow_outlet_clogs),
+  };
+  return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
+}

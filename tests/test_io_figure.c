@@ -1,0 +1,247 @@
+/* test_io_figure.c — figures through gnuplot: PNG files with the requested size (from
+ * the PNG signature and IHDR chunk, PNG spec section 11.2.2), heatmaps with series
+ * drawn over them, scripts that re-render on their own, the data file holding the
+ * exact values, and the path without gnuplot (PATH pointing at an empty directory). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <sys/wait.h>
+
+#include "sf_test.h"
+#include "siloflow/figure.h"
+#include "test_io_util.h"
+
+static char scratch[1024];
+
+/* Reads width and height from a PNG's IHDR; false unless the file is a PNG. */
+static bool png_size(const char *path, uint32_t *width, uint32_t *height, long *bytes) {
+  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  size_t size = 0;
+  unsigned char *data = (unsigned char *)tio_read(path, &size);
+  if (!data) return false;
+  bool ok = size > 33 && memcmp(data, signature, 8) == 0 && memcmp(data + 12, "IHDR", 4) == 0;
+  if (ok) {
+    *width = (uint32_t)data[16] << 24 | (uint32_t)data[17] << 16 | (uint32_t)data[18] << 8 | data[19];
+    *height = (uint32_t)data[20] << 24 | (uint32_t)data[21] << 16 | (uint32_t)data[22] << 8 | data[23];
+    *bytes = (long)size;
+  }
+  free(data);
+  return ok;
+}
+
+/* Runs `gnuplot NAME` in dir (no shell); returns its exit status. */
+static int run_gnuplot(const char *dir, const char *script) {
+  fflush(NULL);
+  pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(dir) != 0) _exit(126);
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execlp("gnuplot", "gnuplot", script, (char *)NULL);
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+enum { N = 40 };
+static double xs[N], ys[N], ys2[N], errs[N];
+
+static void make_series(void) {
+  for (int i = 0; i < N; i++) {
+    xs[i] = 0.01 * pow(10.0, i / 10.0);           /* 0.01 .. ~80, log axes */
+    ys[i] = 2.0 * pow(xs[i], 1.5);
+    ys2[i] = 1.5 * pow(xs[i], 1.5) * (1 + 0.1 * sin(i));
+    errs[i] = 0.1 * ys2[i];
+  }
+}
+
+static void figure_with_two_series_renders_png(sf_test *t) {
+  sf_logger log;
+  sf_logger_init(&log, true);
+  sf_plotter *p = sf_plotter_create(&log);
+  SF_CHECK(t, p != NULL);
+  SF_CHECK(t, sf_plotter_can_render(p)); /* gnuplot is a dependency of the project */
+  make_series();
+  const sf_series series[] = {
+      {"Q = 2 D^{1.5}", xs, ys, NULL, N, SF_SERIES_LINES},
+      {"runs (it's ok)", xs, ys2, errs, N, SF_SERIES_ERRORBARS},
+  };
+  sf_figure fig = {.title = "flow rate", .xlabel = "D (m)", .ylabel = "Q (kg/s)", .logx = true, .logy = true,
+                   .series = series, .nseries = 2, .width_px = 640, .height_px = 480};
+  char png[2048], dat[2048], gp[2048];
+  sf_error err;
+  tio_path(png, sizeof png, scratch, "flow.png");
+  tio_path(dat, sizeof dat, scratch, "flow.dat");
+  tio_path(gp, sizeof gp, scratch, "flow.gp");
+  SF_CHECK_INT(t, sf_figure_write(p, &fig, png, &err), SF_OK);
+  uint32_t w = 0, h = 0;
+  long bytes = 0;
+  SF_CHECK(t, png_size(png, &w, &h, &bytes));
+  SF_CHECK_INT(t, w, 640);
+  SF_CHECK_INT(t, h, 480);
+  SF_CHECK(t, bytes > 5000); /* axes, text and two curves: tens of kB; an empty PNG is ~2 kB */
+  SF_CHECK(t, tio_exists(dat) && tio_exists(gp));
+
+  /* The data file holds the second series exactly (index 1: x y yerr rows). */
+  char *text = tio_read(dat, NULL);
+  int block = 0, row = 0, exact = 0;
+  char *save = NULL;
+  for (char *line = text ? strtok_r(text, "\n", &save) : NULL; line; line = strtok_r(NULL, "\n", &save)) {
+    if (strncmp(line, "# index", 7) == 0) {
+      block = atoi(line + 8);
+      row = 0;
+      continue;
+    }
+    if (block != 1 || line[0] == '#') continue;
+    double x, y, e;
+    if (sscanf(line, "%lf %lf %lf", &x, &y, &e) == 3 && row < N)
+      exact += x == xs[row] && y == ys2[row] && e == errs[row];
+    row++;
+  }
+  SF_CHECK_INT(t, exact, N);
+  free(text);
+
+  /* The script alone draws the picture again. */
+  SF_CHECK(t, unlink(png) == 0);
+  SF_CHECK_INT(t, run_gnuplot(scratch, "flow.gp"), 0);
+  SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 640 && h == 480);
+  sf_plotter_destroy(&p);
+  SF_CHECK(t, p == NULL);
+}
+
+static void heatmap_with_streamlines_renders_png(sf_test *t) {
+  sf_plotter *p = sf_plotter_create(NULL);
+  enum { NXH = 24, NYH = 36 };
+  double speed[NXH * NYH];
+  for (int j = 0; j < NYH; j++)
+    for (int i = 0; i < NXH; i++) speed[j * NXH + i] = exp(-((i - 12.0) * (i - 12.0) + j * j / 4.0) / 60.0);
+  speed[5] = NAN;  /* outside the material: no colour */
+  speed[6] = 0.0;  /* not drawn on the log colour scale */
+  /* Two streamlines in one series, separated by a NaN point. */
+  double sx[21], sy[21];
+  for (int k = 0; k < 10; k++) {
+    sx[k] = 0.2 + 0.01 * k;
+    sy[k] = 0.9 - 0.08 * k;
+  }
+  sx[10] = sy[10] = NAN;
+  for (int k = 11; k < 21; k++) {
+    sx[k] = 0.5 - 0.01 * (k - 11);
+    sy[k] = 0.9 - 0.08 * (k - 11);
+  }
+  double hx[2] = {0.0, 0.6}, hy[2] = {0.85, 0.85};
+  const sf_series series[] = {{"streamlines", sx, sy, NULL, 21, SF_SERIES_LINES},
+                              {"free surface", hx, hy, NULL, 2, SF_SERIES_LINESPOINTS},
+                              {"empty", NULL, NULL, NULL, 0, SF_SERIES_POINTS}};
+  const sf_heatmap heat = {speed, NXH, NYH, 0.0, 0.0, 0.025, 0.025, "|u| (m/s)", true};
+  sf_figure fig = {.title = "speed", .xlabel = "x (m)", .ylabel = "y (m)", .equal_axes = true, .series = series,
+                   .nseries = 3, .heatmap = &heat};
+  char png[2048];
+  sf_error err;
+  tio_path(png, sizeof png, scratch, "speed.png");
+  SF_CHECK_INT(t, sf_figure_write(p, &fig, png, &err), SF_OK);
+  uint32_t w = 0, h = 0;
+  long bytes = 0;
+  SF_CHECK(t, png_size(png, &w, &h, &bytes));
+  SF_CHECK_INT(t, w, 800); /* default size */
+  SF_CHECK_INT(t, h, 600);
+  SF_CHECK(t, bytes > 5000);
+  SF_CHECK(t, unlink(png) == 0);
+  SF_CHECK_INT(t, run_gnuplot(scratch, "speed.gp"), 0);
+  SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 800);
+  sf_plotter_destroy(&p);
+}
+
+static void figure_errors_are_reported(sf_test *t) {
+  sf_plotter *p = sf_plotter_create(NULL);
+  make_series();
+  char png[2048];
+  sf_error err;
+  const sf_series one[] = {{"a", xs, ys, NULL, N, SF_SERIES_POINTS}};
+  sf_figure fig = {.series = one, .nseries = 1};
+  tio_path(png, sizeof png, scratch, "bad.svg");
+  SF_CHECK_INT(t, sf_figure_write(p, &fig, png, &err), SF_ERR_INPUT);
+  tio_path(png, sizeof png, scratch, "nothing.png");
+  sf_figure empty = {.title = "empty"};
+  SF_CHECK_INT(t, sf_figure_write(p, &empty, png, &err), SF_ERR_INPUT);
+  tio_path(png, sizeof png, scratch, "no/such/dir/a.png");
+  SF_CHECK_INT(t, sf_figure_write(p, &fig, png, &err), SF_ERR_IO);
+  /* gnuplot itself fails (a log axis with only negative values): an I/O error with its
+   * message, and no stale picture left behind. */
+  double neg[3] = {-1, -2, -3};
+  const sf_series bad[] = {{"neg", neg, neg, NULL, 3, SF_SERIES_POINTS}};
+  sf_figure fails = {.logx = true, .logy = true, .series = bad, .nseries = 1};
+  tio_path(png, sizeof png, scratch, "fails.png");
+  SF_CHECK(t, tio_write(png, "old", 3));
+  SF_CHECK_INT(t, sf_figure_write(p, &fails, png, &err), SF_ERR_IO);
+  SF_CHECK(t, strstr(err.message, "gnuplot") != NULL);
+  SF_CHECK(t, !tio_exists(png));
+  sf_plotter_destroy(&p);
+}
+
+static void figures_without_gnuplot_keep_data_and_script(sf_test *t) {
+  char empty_dir[2048], logpath[2048], png[2048], dat[2048], gp[2048];
+  tio_path(empty_dir, sizeof empty_dir, scratch, "empty-bin");
+  SF_CHECK(t, mkdir(empty_dir, 0777) == 0);
+  const char *old = getenv("PATH");
+  char *saved = old ? strdup(old) : NULL;
+  setenv("PATH", empty_dir, 1);
+  sf_logger log;
+  sf_logger_init(&log, true);
+  log.stderr_level = SF_LOG_ERROR; /* the warning goes to the log file only */
+  tio_path(logpath, sizeof logpath, scratch, "log.txt");
+  SF_CHECK_INT(t, sf_logger_open_file(&log, logpath), 0);
+  sf_plotter *p = sf_plotter_create(&log);
+  SF_CHECK(t, p && !sf_plotter_can_render(p));
+  make_series();
+  const sf_series one[] = {{"a", xs, ys, NULL, N, SF_SERIES_LINES}};
+  sf_figure fig = {.series = one, .nseries = 1};
+  sf_error err;
+  for (int k = 0; k < 2; k++) {
+    char name[32];
+    snprintf(name, sizeof name, "nognuplot%d.png", k);
+    tio_path(png, sizeof png, scratch, name);
+    SF_CHECK_INT(t, sf_figure_write(p, &fig, png, &err), SF_OK);
+    SF_CHECK(t, !tio_exists(png));
+    snprintf(name, sizeof name, "nognuplot%d.dat", k);
+    tio_path(dat, sizeof dat, scratch, name);
+    snprintf(name, sizeof name, "nognuplot%d.gp", k);
+    tio_path(gp, sizeof gp, scratch, name);
+    SF_CHECK(t, tio_file_size(dat) > 0 && tio_file_size(gp) > 0);
+  }
+  sf_plotter_destroy(&p);
+  sf_logger_close(&log);
+  if (saved) {
+    setenv("PATH", saved, 1);
+    free(saved);
+  }
+  /* Warned exactly once for the two figures. */
+  char *text = tio_read(logpath, NULL);
+  int warnings = 0;
+  for (char *c = text; c && (c = strstr(c, "[warning]")) != NULL; c++) warnings++;
+  SF_CHECK_INT(t, warnings, 1);
+  SF_CHECK(t, text && strstr(text, "gnuplot") != NULL);
+  free(text);
+  /* With gnuplot back, the kept script draws the figure. */
+  SF_CHECK_INT(t, run_gnuplot(scratch, "nognuplot1.gp"), 0);
+  uint32_t w = 0, h = 0;
+  long bytes = 0;
+  tio_path(png, sizeof png, scratch, "nognuplot1.png");
+  SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 800 && h == 600);
+}
+
+int main(int argc, char **argv) {
+  if (!tio_scratch("sf_test_io_figure", scratch, sizeof scratch)) return 1;
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(figure_with_two_series_renders_png),
+      SF_TEST_ENTRY(heatmap_with_streamlines_renders_png),
+      SF_TEST_ENTRY(figure_errors_are_reported),
+      SF_TEST_ENTRY(figures_without_gnuplot_keep_data_and_script),
+  };
+  int rc = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
+  if (getenv("SF_KEEP_SCRATCH")) printf("scratch kept in %s\n", scratch);
+  else tio_remove_tree(scratch);
+  return rc;
+}

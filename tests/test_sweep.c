@@ -1,0 +1,639 @@
+/* test_sweep.c — sweep files: parsing, expansion, run names, errors (file/line/key),
+ * shell quoting of the emitted commands, run states and results.csv from run
+ * directories written by the test, and the built-in sweeps against CASES.md. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "sf_test.h"
+#include "siloflow/sweep.h"
+
+static sf_sweep *load(sf_test *t, const char *text) {
+  sf_sweep *s = NULL;
+  sf_error err;
+  sf_error_clear(&err);
+  sf_status st = sf_sweep_load_string(&s, text, "test.ini", NULL, &err);
+  if (st != SF_OK) fprintf(stderr, "  unexpected error: %s\n", err.message);
+  SF_CHECK(t, st == SF_OK && s != NULL);
+  return s;
+}
+
+/* Loads text that must fail; checks the status and that the message holds each needle. */
+static void expect_error(sf_test *t, const char *text, const char *n1, const char *n2, const char *n3) {
+  sf_sweep *s = NULL;
+  sf_error err;
+  sf_error_clear(&err);
+  sf_status st = sf_sweep_load_string(&s, text, "bad.ini", NULL, &err);
+  SF_CHECK_INT(t, st, SF_ERR_INPUT);
+  SF_CHECK(t, s == NULL);
+  const char *needles[] = {n1, n2, n3};
+  for (int k = 0; k < 3; k++)
+    if (needles[k] && !strstr(err.message, needles[k])) {
+      fprintf(stderr, "  message '%s' lacks '%s'\n", err.message, needles[k]);
+      SF_CHECK(t, strstr(err.message, needles[k]) != NULL);
+    }
+}
+
+static const char *find_set(const sf_sweep_run *run, const char *key) {
+  size_t n = strlen(key);
+  for (size_t k = 0; k < run->nsets; k++)
+    if (strncmp(run->sets[k], key, n) == 0 && run->sets[k][n] == '=') return run->sets[k] + n + 1;
+  return NULL;
+}
+
+static void product_expands_in_file_order(sf_test *t) {
+  sf_sweep *s = load(t,
+                     "[sweep]\nname = demo\nbase = continuum-2d\n"
+                     "[vary]\norifice.D = 0.4375, 0.5 ,0.75\ngeometry.W = 0.1:0.3:3\n"
+                     "[set]\nnumerics.cells = 16\n");
+  if (!s) return;
+  SF_CHECK_INT(t, s->nruns, 9);
+  SF_CHECK(t, strcmp(s->output, "runs/sweeps/demo") == 0);
+  SF_CHECK(t, strcmp(s->base, "continuum-2d") == 0);
+  /* The first axis varies slowest, like nested loops in file order. */
+  const char *expect[9] = {"D=0.4375_W=0.1", "D=0.4375_W=0.2", "D=0.4375_W=0.3",
+                           "D=0.5_W=0.1",    "D=0.5_W=0.2",    "D=0.5_W=0.3",
+                           "D=0.75_W=0.1",   "D=0.75_W=0.2",   "D=0.75_W=0.3"};
+  for (size_t r = 0; r < s->nruns && r < 9; r++) {
+    if (strcmp(s->runs[r].name, expect[r]) != 0) fprintf(stderr, "  run %zu: %s\n", r, s->runs[r].name);
+    SF_CHECK(t, strcmp(s->runs[r].name, expect[r]) == 0);
+    char dir[512];
+    snprintf(dir, sizeof dir, "runs/sweeps/demo/%s", expect[r]);
+    SF_CHECK(t, strcmp(s->runs[r].dir, dir) == 0);
+    /* Fixed overrides first, then the varied values. */
+    SF_CHECK_INT(t, s->runs[r].nsets, 3);
+    SF_CHECK(t, strcmp(s->runs[r].sets[0], "numerics.cells=16") == 0);
+  }
+  SF_CHECK(t, strcmp(find_set(&s->runs[4], "orifice.D"), "0.5") == 0);
+  SF_CHECK(t, strcmp(find_set(&s->runs[4], "geometry.W"), "0.2") == 0);
+  sf_error err;
+  SF_CHECK_INT(t, sf_sweep_set_output(s, "/tmp/elsewhere", &err), SF_OK);
+  SF_CHECK(t, strcmp(s->runs[8].dir, "/tmp/elsewhere/D=0.75_W=0.3") == 0);
+  sf_sweep_destroy(&s);
+  SF_CHECK(t, s == NULL);
+}
+
+static void ranges_are_linear_and_keep_units(sf_test *t) {
+  sf_sweep *s = load(t, "[sweep]\nbase = discrete-2d\n[vary]\nnumerics.theta = 0:1:5\norifice.D = 5mm:40mm:8\n"
+                        "material.d = 2mm:2mm:1\n");
+  if (!s) return;
+  SF_CHECK_INT(t, s->axes[0].nvalues, 5);
+  /* a + (b - a) i/(n - 1), written with 10 significant digits: exact for these values. */
+  for (size_t i = 0; i < 5; i++) SF_CHECK_CLOSE(t, strtod(s->axes[0].values[i], NULL), 0.25 * (double)i, 1e-12);
+  SF_CHECK_INT(t, s->axes[1].nvalues, 8);
+  SF_CHECK(t, strcmp(s->axes[1].values[0], "5mm") == 0);
+  SF_CHECK(t, strcmp(s->axes[1].values[1], "10mm") == 0);
+  SF_CHECK(t, strcmp(s->axes[1].values[7], "40mm") == 0);
+  SF_CHECK_INT(t, s->axes[2].nvalues, 1);
+  SF_CHECK_INT(t, s->nruns, 40);
+  /* The default name is the origin's stem. */
+  SF_CHECK(t, strcmp(s->name, "test") == 0);
+  sf_sweep_destroy(&s);
+}
+
+static void zip_pairs_values_and_name_keys_choose_names(sf_test *t) {
+  sf_sweep *s = load(t,
+                     "[sweep]\nname = z\nbase = discrete-2d\nmode = zip\nname_keys = d, D\n"
+                     "[vary]\nmaterial.d = 2mm, 2mm,\n  6mm\norifice.D = 12mm, 16mm, 36mm\n"
+                     "numerics.particles = 100, 200, 300\n");
+  if (!s) return;
+  SF_CHECK_INT(t, s->nruns, 3);
+  SF_CHECK(t, strcmp(s->runs[0].name, "d=2mm_D=12mm") == 0);
+  SF_CHECK(t, strcmp(s->runs[2].name, "d=6mm_D=36mm") == 0);
+  SF_CHECK(t, strcmp(find_set(&s->runs[1], "numerics.particles"), "200") == 0);
+  SF_CHECK(t, strcmp(find_set(&s->runs[2], "material.d"), "6mm") == 0);
+  sf_sweep_destroy(&s);
+  /* Two keys with the same name after the dot are labelled by their full key. */
+  s = load(t, "[sweep]\nbase = x\n[vary]\ngeometry.W = 1, 2\nother.W = 3\n");
+  if (!s) return;
+  SF_CHECK(t, strcmp(s->runs[1].name, "geometry.W=2_other.W=3") == 0);
+  sf_sweep_destroy(&s);
+  /* Characters outside [A-Za-z0-9.+-] become '-'. */
+  s = load(t, "[sweep]\nbase = x\n[vary]\ncase.description = a b/c\n");
+  if (!s) return;
+  SF_CHECK(t, strcmp(s->runs[0].name, "description=a-b-c") == 0);
+  sf_sweep_destroy(&s);
+}
+
+static void errors_name_file_line_and_key(sf_test *t) {
+  expect_error(t, "[sweep]\nbase = x\nmodee = zip\n", "bad.ini:3", "modee", "did you mean 'mode'");
+  expect_error(t, "[sweep]\nbase = x\nmode = diagonal\n", "bad.ini:3", "mode", "product|zip");
+  expect_error(t, "[sweep]\nbase = x\nmode = zip\n[vary]\norifice.D = 1, 2\ngeometry.W = 1, 2, 3\n",
+               "bad.ini:6", "geometry.W", "orifice.D");
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2\n", "bad.ini:4", "orifice.D", "start:stop:count");
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1mm:2m:3\n", "bad.ini:4", "different units", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:zero\n", "bad.ini:4", "count", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1,,2\n", "bad.ini:4", "empty value", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\nD = 1, 2\n", "bad.ini:4", "SECTION.KEY", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1\n\norifice.D = 2\n", "bad.ini:6", "duplicate",
+               "line 4");
+  expect_error(t, "[sweep]\nbase = x\n[vayr]\norifice.D = 1\n", "bad.ini:4", "[vayr]", "[vary]");
+  expect_error(t, "[sweep]\nname = q\n", "bad.ini", "base", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1, 1\n", "both get the name", "D=1", NULL);
+  expect_error(t, "[sweep]\nbase = x\nname_keys = W\n[vary]\norifice.D = 1\n", "bad.ini:3", "name_keys", "'W'");
+  expect_error(t, "[sweep]\nbase = x\nbase = y\n", "bad.ini:3", "duplicate", NULL);
+  expect_error(t, "[sweep]\nbase = no/such/case.ini\n", "bad.ini:2", "no case file", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[set]\nnumerics.cells = 1\nnumerics.cells = 2\n", "bad.ini:5",
+               "duplicate", NULL);
+  sf_sweep *s = NULL;
+  sf_error err;
+  SF_CHECK_INT(t, sf_sweep_load(&s, "no-such-sweep", &err), SF_ERR_INPUT);
+  SF_CHECK(t, strstr(err.message, "table1-continuum-2d") != NULL); /* lists the built-in ones */
+}
+
+/* Runs `printf '[%s]' WORDS` through /bin/sh and returns what it printed. */
+static void through_shell(const char *words, char *out, size_t n) {
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "printf '[%%s]' %s", words);
+  FILE *p = popen(cmd, "r");
+  size_t k = p ? fread(out, 1, n - 1, p) : 0;
+  out[k] = '\0';
+  if (p) pclose(p);
+}
+
+static void shell_quoting_round_trips(sf_test *t) {
+  const char *words[] = {"plain", "two words", "it's", "$HOME `id` \\ \"q\"", "a=b", "", "*?[x]"};
+  for (size_t i = 0; i < sizeof words / sizeof words[0]; i++) {
+    char q[512], got[512], want[512];
+    sf_shell_quote(q, sizeof q, words[i]);
+    through_shell(q, got, sizeof got);
+    snprintf(want, sizeof want, "[%s]", words[i]);
+    if (strcmp(got, want) != 0) fprintf(stderr, "  %s -> %s -> %s\n", words[i], q, got);
+    SF_CHECK(t, strcmp(got, want) == 0);
+  }
+}
+
+static void command_lines_reproduce_the_overrides(sf_test *t) {
+  sf_sweep *s = load(t, "[sweep]\nname = c\nbase = continuum-2d\noutput = out dir\n"
+                        "[vary]\ncase.description = it's here\n[set]\nnumerics.cells = 16\n");
+  if (!s) return;
+  sf_emit_options opt = {"/opt/sf/bin/siloflow", "/work", NULL, NULL, 0, 1};
+  char *line = sf_sweep_command(s, 0, &opt);
+  SF_CHECK(t, line != NULL);
+  if (!line) return;
+  char got[2048];
+  through_shell(line, got, sizeof got);
+  const char *want = "[/opt/sf/bin/siloflow][run][continuum-2d][-o][/work/out dir/description=it-s-here]"
+                     "[--set][numerics.cells=16][--set][case.description=it's here][--quiet]";
+  if (strcmp(got, want) != 0) fprintf(stderr, "  %s\n  -> %s\n", line, got);
+  SF_CHECK(t, strcmp(got, want) == 0);
+  free(line);
+  sf_sweep_destroy(&s);
+}
+
+/* ---- Run states and results.csv --------------------------------------------------------- */
+
+static void write_text(const char *path, const char *text) {
+  FILE *f = fopen(path, "w");
+  if (!f) return;
+  fputs(text, f);
+  fclose(f);
+}
+
+/* Splits one CSV line (quotes as written by results.csv) into at most max cells. */
+static int split_csv(char *line, char **cells, int max) {
+  int n = 0;
+  char *p = line;
+  while (n < max) {
+    cells[n++] = p;
+    char *w = p;
+    bool quoted = *p == '"';
+    if (quoted) p++;
+    while (*p) {
+      if (quoted && *p == '"' && p[1] == '"') {
+        *w++ = '"';
+        p += 2;
+      } else if (quoted && *p == '"') {
+        quoted = false;
+        p++;
+      } else if (!quoted && (*p == ',' || *p == '\n')) {
+        break;
+      } else {
+        *w++ = *p++;
+      }
+    }
+    char c = *p;
+    *w = '\0';
+    if (c != ',') break;
+    p++;
+  }
+  return n;
+}
+
+static int column(char **header, int n, const char *name) {
+  for (int k = 0; k < n; k++)
+    if (strcmp(header[k], name) == 0) return k;
+  return -1;
+}
+
+static void results_csv_has_one_row_per_run(sf_test *t) {
+  char root[] = "/tmp/sf_test_sweep_XXXXXX";
+  if (!mkdtemp(root)) {
+    SF_CHECK(t, false);
+    return;
+  }
+  char text[1024];
+  snprintf(text, sizeof text,
+           "[sweep]\nname = r\nbase = discrete-2d\noutput = %s\n[vary]\nmaterial.d = 2mm, 6mm\n"
+           "orifice.D = 12mm, 36mm\n",
+           root);
+  sf_sweep *s = load(t, text);
+  if (!s) return;
+  SF_CHECK_INT(t, s->nruns, 4);
+  char path[1400];
+  /* Run 0 finished: a summary with numbers, an array, a null, strings and a bool. */
+  mkdir(s->runs[0].dir, 0755);
+  snprintf(path, sizeof path, "%s/summary.json", s->runs[0].dir);
+  write_text(path, "{\"model\": \"discrete\", \"dimension\": 2, \"W\": null, \"D\": 0.012,"
+                   " \"mass_flow_rate\": 0.125, \"steady_window\": [1.5, 4.25], \"converged\": true,"
+                   " \"status\": \"ok\"}");
+  /* Run 1 finished with a failure status. */
+  mkdir(s->runs[1].dir, 0755);
+  snprintf(path, sizeof path, "%s/summary.json", s->runs[1].dir);
+  write_text(path, "{\"model\": \"discrete\", \"mass_flow_rate\": null, \"status\": \"diverged at t = 3 s\"}");
+  /* Run 2: a directory without summary, and the runner's record of exit 3. */
+  mkdir(s->runs[2].dir, 0755);
+  snprintf(path, sizeof path, "%s/logs", root);
+  mkdir(path, 0755);
+  char log_path[1400], exit_path[1400];
+  sf_sweep_log_paths(s, 2, log_path, exit_path, sizeof log_path);
+  write_text(log_path, "starting\nstep 10\nsiloflow: error: NaN in the velocity at t = 0.3 s, step 12\n\n");
+  write_text(exit_path, "exit 3\nwall_seconds 1.5\n");
+  /* Run 3: never started. */
+  char reason[256];
+  SF_CHECK_INT(t, sf_sweep_run_state(s->runs[0].dir, reason, sizeof reason), SF_RUN_DONE);
+  SF_CHECK_INT(t, sf_sweep_run_state(s->runs[1].dir, reason, sizeof reason), SF_RUN_FAILED);
+  SF_CHECK(t, strstr(reason, "diverged") != NULL);
+  SF_CHECK_INT(t, sf_sweep_run_state(s->runs[2].dir, NULL, 0), SF_RUN_INCOMPLETE);
+  SF_CHECK_INT(t, sf_sweep_run_state(s->runs[3].dir, NULL, 0), SF_RUN_PENDING);
+  /* A truncated summary is not complete. */
+  char trunc_dir[1200];
+  snprintf(trunc_dir, sizeof trunc_dir, "%s/truncated", root);
+  mkdir(trunc_dir, 0755);
+  snprintf(path, sizeof path, "%s/summary.json", trunc_dir);
+  write_text(path, "{\"model\": \"discrete\", \"status\": \"o");
+  SF_CHECK_INT(t, sf_sweep_run_state(trunc_dir, NULL, 0), SF_RUN_INCOMPLETE);
+
+  sf_sweep_results *res = NULL;
+  sf_error err;
+  SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
+  if (!res) return;
+  SF_CHECK_INT(t, res->state[2], SF_RUN_FAILED);
+  SF_CHECK(t, strstr(res->reason[2], "exit 3") && strstr(res->reason[2], "NaN in the velocity"));
+  SF_CHECK_CLOSE(t, sf_sweep_results_number(res, 0, "mass_flow_rate"), 0.125, 0);
+  SF_CHECK(t, isnan(sf_sweep_results_number(res, 1, "mass_flow_rate")));
+  snprintf(path, sizeof path, "%s/results.csv", root);
+  SF_CHECK_INT(t, sf_sweep_write_results_csv(s, res, path, &err), SF_OK);
+  sf_sweep_results_destroy(&res);
+
+  FILE *f = fopen(path, "r");
+  SF_CHECK(t, f != NULL);
+  if (!f) return;
+  char lines[6][2048];
+  int nlines = 0;
+  while (nlines < 6 && fgets(lines[nlines], sizeof lines[nlines], f)) nlines++;
+  fclose(f);
+  SF_CHECK_INT(t, nlines, 5); /* header + one row per run */
+  char *h[64], *row[64];
+  int nh = split_csv(lines[0], h, 64);
+  int c_run = column(h, nh, "run"), c_state = column(h, nh, "state"), c_d = column(h, nh, "material.d");
+  int c_q = column(h, nh, "mass_flow_rate"), c_ws = column(h, nh, "steady_window_start");
+  int c_we = column(h, nh, "steady_window_end"), c_w = column(h, nh, "W"), c_fail = column(h, nh, "failure");
+  int c_model = column(h, nh, "model"), c_conv = column(h, nh, "converged");
+  SF_CHECK(t, c_run == 0 && c_state == 1 && c_d >= 0 && c_q >= 0 && c_ws >= 0 && c_we >= 0 && c_w >= 0 &&
+                  c_fail == nh - 1 && c_model >= 0 && c_conv >= 0);
+  if (c_d < 0 || c_q < 0 || c_ws < 0 || c_we < 0 || c_w < 0 || c_fail < 0 || c_model < 0 || c_conv < 0) return;
+  const char *states[4] = {"done", "failed", "failed", "pending"};
+  for (int r = 0; r < 4; r++) {
+    int n = split_csv(lines[r + 1], row, 64);
+    SF_CHECK_INT(t, n, nh);
+    if (n != nh) continue;
+    SF_CHECK(t, strcmp(row[c_run], s->runs[r].name) == 0);
+    SF_CHECK(t, strcmp(row[c_state], states[r]) == 0);
+    /* The varied value in SI: 2mm -> 0.002 (r = 0, 1), 6mm -> 0.006. */
+    SF_CHECK_CLOSE(t, strtod(row[c_d], NULL), r < 2 ? 0.002 : 0.006, 1e-15);
+    if (r == 0) {
+      SF_CHECK_CLOSE(t, strtod(row[c_q], NULL), 0.125, 0);
+      SF_CHECK_CLOSE(t, strtod(row[c_ws], NULL), 1.5, 0);
+      SF_CHECK_CLOSE(t, strtod(row[c_we], NULL), 4.25, 0);
+      SF_CHECK(t, row[c_w][0] == '\0'); /* null -> empty */
+      SF_CHECK(t, strcmp(row[c_model], "discrete") == 0);
+      SF_CHECK(t, strcmp(row[c_conv], "1") == 0);
+      SF_CHECK(t, row[c_fail][0] == '\0');
+    }
+    if (r == 1) SF_CHECK(t, strstr(row[c_fail], "diverged at t = 3 s") != NULL);
+    if (r == 2) SF_CHECK(t, strstr(row[c_fail], "exit 3") != NULL);
+    if (r == 3) SF_CHECK(t, row[c_q][0] == '\0');
+  }
+  sf_sweep_destroy(&s);
+  char cmd[1200];
+  snprintf(cmd, sizeof cmd, "rm -rf '%s'", root);
+  SF_CHECK_INT(t, system(cmd), 0);
+}
+
+/* ---- The built-in sweeps ---------------------------------------------------------------- */
+
+static sf_sweep *builtin(sf_test *t, const char *name) {
+  sf_sweep *s = NULL;
+  sf_error err;
+  sf_status st = sf_sweep_load(&s, name, &err);
+  if (st != SF_OK) fprintf(stderr, "  %s: %s\n", name, err.message);
+  SF_CHECK(t, st == SF_OK);
+  return s;
+}
+
+static void builtin_sweeps_load_and_every_run_validates(sf_test *t) {
+  int count = 0;
+  for (const sf_builtin_text *b = sf_builtin_sweeps(); b->name; b++, count++) {
+    sf_sweep *s = builtin(t, b->name);
+    if (!s) continue;
+    SF_CHECK(t, strcmp(s->name, b->name) == 0);
+    for (size_t i = 0; i < s->nruns; i++) {
+      sf_case c;
+      sf_error err;
+      sf_status st = sf_sweep_run_case(s, i, &c, &err);
+      if (st != SF_OK) fprintf(stderr, "  %s\n", err.message);
+      SF_CHECK_INT(t, st, SF_OK);
+    }
+    sf_sweep_destroy(&s);
+  }
+  SF_CHECK_INT(t, count, 6);
+}
+
+/* The matrix of CASES.md, checked on the effective cases (not on the sweep text). */
+static void builtin_sweeps_reproduce_the_published_matrix(sf_test *t) {
+  sf_sweep *s = builtin(t, "table1-continuum-2d");
+  if (s) {
+    SF_CHECK_INT(t, s->nruns, 7 * 2);
+    sf_case c;
+    sf_error err;
+    int n30 = 0, n90 = 0;
+    for (size_t i = 0; i < s->nruns; i++) {
+      if (sf_sweep_run_case(s, i, &c, &err) != SF_OK) continue;
+      SF_CHECK_INT(t, c.numerics.cells, 64);
+      SF_CHECK(t, c.model.dimension == SF_DIM_2D);
+      /* d = L/30 or L/90 to the 10 digits written. */
+      if (fabs(c.material.d - c.geometry.L / 30) < 1e-10) n30++;
+      if (fabs(c.material.d - c.geometry.L / 90) < 1e-10) n90++;
+    }
+    SF_CHECK(t, n30 == 7 && n90 == 7);
+    sf_sweep_destroy(&s);
+  }
+  s = builtin(t, "table1-pseudo3d");
+  if (s) {
+    SF_CHECK_INT(t, s->nruns, 8 * 6 * 2);
+    sf_case c;
+    sf_error err;
+    if (sf_sweep_run_case(s, 0, &c, &err) == SF_OK) SF_CHECK(t, c.model.dimension == SF_DIM_PSEUDO3D);
+    sf_sweep_destroy(&s);
+  }
+  s = builtin(t, "table1-discrete-2d");
+  if (s) {
+    SF_CHECK_INT(t, s->nruns, 7 + 8);
+    /* CASES.md's N_p and N_t by D/d. */
+    static const int np2[] = {5000, 7500, 10000, 11290, 13500, 15500, 20000};
+    static const int nt2[] = {30000, 20000, 20000, 16000, 15000, 10000, 5200};
+    static const int np6[] = {4000, 5400, 8400, 12000, 14000, 16000, 18000, 20000};
+    static const int nt6[] = {30600, 22000, 20000, 20000, 16000, 9200, 8000, 6000};
+    for (size_t i = 0; i < s->nruns; i++) {
+      sf_case c;
+      sf_error err;
+      if (sf_sweep_run_case(s, i, &c, &err) != SF_OK) continue;
+      SF_CHECK(t, c.model.kind == SF_MODEL_DISCRETE);
+      double ratio = c.orifice.D / c.material.d;
+      int k = (int)lround(ratio / 2) - 3; /* D/d = 6, 8, ... -> 0, 1, ... */
+      SF_CHECK_CLOSE(t, ratio, 6 + 2 * k, 1e-9);
+      bool small = fabs(c.material.d - 0.002) < 1e-12;
+      SF_CHECK(t, small || fabs(c.material.d - 0.006) < 1e-12);
+      if (k < 0 || k > 7 || (small && k > 6)) {
+        SF_CHECK(t, false);
+        continue;
+      }
+      SF_CHECK_INT(t, c.numerics.particles, small ? np2[k] : np6[k]);
+      SF_CHECK_INT(t, c.numerics.steps, small ? nt2[k] : nt6[k]);
+      /* MODEL.md §3: L = 3 D, y0 = 3.5 d_M with d_M = 1.1 d (the dispersion 0.2). */
+      SF_CHECK_CLOSE(t, c.geometry.L, 3 * c.orifice.D, 1e-12);
+      SF_CHECK_CLOSE(t, c.orifice.y0, 3.5 * (1 + c.material.dispersion / 2) * c.material.d, 1e-12);
+    }
+    sf_sweep_destroy(&s);
+  }
+}
+
+
+/* ---- Analysis on run directories written by the test ---------------------------------------- */
+
+/* The outlet profile normalisation (2/sqrt(pi)) Gamma(nu+3/2)/Gamma(nu+1), coded here
+ * independently of fit.h. */
+static double profile_gamma(double nu) { return 2.0 / sqrt(acos(-1.0)) * tgamma(nu + 1.5) / tgamma(nu + 1.0); }
+
+static void write_outlet(const char *dir, double phi_mean, double nu_phi, double u_mean, double nu_u) {
+  char path[1300];
+  snprintf(path, sizeof path, "%s/outlet.csv", dir);
+  FILE *f = fopen(path, "w");
+  if (!f) return;
+  fprintf(f, "y_over_R,phi,u,v,speed\n");
+  for (int k = 0; k < 21; k++) {
+    double y = -0.95 + 0.095 * k, w = 1 - y * y;
+    double phi = phi_mean * profile_gamma(nu_phi) * pow(w, nu_phi), u = u_mean * profile_gamma(nu_u) * pow(w, nu_u);
+    fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g\n", y, phi, u, -0.1 * u, 1.005 * u);
+  }
+  fclose(f);
+}
+
+static bool png_ok(const char *path, unsigned *width, unsigned *height) {
+  unsigned char h[24];
+  FILE *f = fopen(path, "rb");
+  if (!f) return false;
+  size_t n = fread(h, 1, sizeof h, f);
+  fclose(f);
+  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n != sizeof h || memcmp(h, sig, 8) != 0 || memcmp(h + 12, "IHDR", 4) != 0) return false;
+  *width = (unsigned)h[16] << 24 | (unsigned)h[17] << 16 | (unsigned)h[18] << 8 | h[19];
+  *height = (unsigned)h[20] << 24 | (unsigned)h[21] << 16 | (unsigned)h[22] << 8 | h[23];
+  return *width > 0 && *height > 0;
+}
+
+static char *slurp(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *text = malloc((size_t)n + 1);
+  if (text) {
+    size_t got = fread(text, 1, (size_t)n, f);
+    text[got] = '\0';
+  }
+  fclose(f);
+  return text;
+}
+
+/* Pseudo-3D runs whose summaries follow eq. 3.4, 3.8 and 3.10 exactly, with outlet
+ * profiles of known exponents, and discrete runs following A5-A8: the analysis must
+ * recover the constants, draw valid PNG figures and put the values in the reports. The
+ * data are noise-free, so the only error left is the least-squares solver's tolerance
+ * (its steps stop below ~1e-8 relative): 1e-5 relative is a safe bound that still
+ * catches any plumbing error (a wrong column, unit or group gives O(1) errors). */
+static void analysis_recovers_known_constants(sf_test *t) {
+  char root[] = "/tmp/sf_test_analysis_XXXXXX";
+  if (!mkdtemp(root)) {
+    SF_CHECK(t, false);
+    return;
+  }
+  const double g = 9.81, rho = 1500, cD = 0.5123, cW = 0.7071, cU = 1.137, g1 = 0.6180, g2 = 0.8333;
+  const double nu_phi = 0.35, nu_u = 0.62;
+  char text[4096];
+  snprintf(text, sizeof text,
+           "[sweep]\nname = synthetic\nbase = continuum-pseudo3d\noutput = %s/p3d\n"
+           "[vary]\ngeometry.W = 0.2, 0.5, 2\norifice.D = 0.4375, 0.625, 0.75\n", root);
+  sf_sweep *s = load(t, text);
+  if (!s) return;
+  char path[1400];
+  snprintf(path, sizeof path, "%s/p3d", root);
+  mkdir(path, 0755);
+  for (size_t i = 0; i < s->nruns; i++) {
+    double W = strtod(s->axes[0].values[s->runs[i].value_index[0]], NULL);
+    double D = strtod(s->axes[1].values[s->runs[i].value_index[1]], NULL), A = D / W;
+    double QA = cD * pow(A, 1.5) / sqrt(1 + (cD / cW) * (cD / cW) * A);
+    double Q = rho * 1.0 * sqrt(g * pow(W, 5)) * QA;
+    double U0 = cU * sqrt(g * D), theta = asin(sqrt(g1 / (1 + g2 * A))) * 180 / acos(-1.0);
+    mkdir(s->runs[i].dir, 0755);
+    snprintf(path, sizeof path, "%s/summary.json", s->runs[i].dir);
+    snprintf(text, sizeof text,
+             "{\"model\": \"continuum\", \"dimension\": \"pseudo-3d\", \"L\": 1, \"W\": %.17g, \"D\": %.17g,"
+             " \"d\": 0.0333333333, \"y0\": 0.1, \"g\": %g, \"rho_p\": %g, \"phi_b\": 1, \"mass_flow_rate\": %.17g,"
+             " \"mass_flow_rate_stderr\": %.17g, \"steady_window\": [1, 2], \"speed_center\": %.17g,"
+             " \"theta_center_deg\": %.17g, \"wall_seconds\": 1.5, \"status\": \"ok\"}",
+             W, D, g, rho, Q, 0.01 * Q, U0, theta);
+    write_text(path, text);
+    write_outlet(s->runs[i].dir, 1.0, nu_phi, U0, nu_u);
+  }
+  sf_sweep_results *res = NULL;
+  sf_sweep_analysis *a = NULL;
+  sf_error err;
+  SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
+  sf_status st = res ? sf_sweep_analyse(s, res, NULL, &a, &err) : SF_ERR_IO;
+  if (st != SF_OK) fprintf(stderr, "  analyse: %s\n", err.message);
+  SF_CHECK_INT(t, st, SF_OK);
+  if (a) {
+    SF_CHECK_INT(t, a->count[SF_GROUP_PSEUDO3D], 9);
+    double e;
+    SF_CHECK_REL(t, sf_sweep_analysis_param(a, SF_GROUP_PSEUDO3D, "3.4", "c_D", &e), cD, 1e-5);
+    SF_CHECK_REL(t, sf_sweep_analysis_param(a, SF_GROUP_PSEUDO3D, "3.4", "c_W", &e), cW, 1e-5);
+    SF_CHECK_REL(t, sf_sweep_analysis_param(a, SF_GROUP_PSEUDO3D, "3.8", "c_U", &e), cU, 1e-5);
+    SF_CHECK_REL(t, sf_sweep_analysis_param(a, SF_GROUP_PSEUDO3D, "3.10", "gamma_1", &e), g1, 1e-5);
+    SF_CHECK_REL(t, sf_sweep_analysis_param(a, SF_GROUP_PSEUDO3D, "3.10", "gamma_2", &e), g2, 1e-5);
+    for (size_t k = 0; k < a->npoints; k++) {
+      SF_CHECK(t, a->points[k].has_profile);
+      SF_CHECK_REL(t, a->points[k].nu_phi, nu_phi, 1e-5);
+      SF_CHECK_REL(t, a->points[k].nu_u, nu_u, 1e-5);
+      /* Q_hb of the predictor: independently from MODEL.md §5 (rect: c_D 0.51, c_W 0.68,
+       * alpha 1.0 / 0.46, beta 0.1). */
+      const sf_sweep_point *p = &a->points[k];
+      double A = p->D / p->W, GD = 1 - 1.0 * exp(-0.1 * p->D / p->d), GW = 1 - 0.46 * exp(-0.1 * p->W / p->d);
+      double Qp = sqrt(g * pow(p->W, 5)) * GD * GW * 0.51 * pow(A, 1.5) / sqrt(1 + pow(0.51 / 0.68, 2) * A);
+      SF_CHECK_REL(t, p->Q_hb_predicted, Qp / p->W / (sqrt(g) * pow(p->D, 1.5)), 1e-12);
+    }
+    SF_CHECK(t, a->nfigures >= 5);
+    for (size_t k = 0; k < a->nfigures; k++) {
+      unsigned w = 0, h = 0;
+      bool ok = png_ok(a->figures[k].path, &w, &h);
+      if (!ok) fprintf(stderr, "  not a PNG: %s\n", a->figures[k].path);
+      SF_CHECK(t, ok);
+      char gp[1300];
+      snprintf(gp, sizeof gp, "%.*s.gp", (int)(strlen(a->figures[k].path) - 4), a->figures[k].path);
+      struct stat sb;
+      SF_CHECK(t, stat(gp, &sb) == 0);
+    }
+    sf_sweep_provenance prov = {12.5, 2, 1};
+    SF_CHECK_INT(t, sf_sweep_write_report(s, res, a, &prov, &err), SF_OK);
+    snprintf(path, sizeof path, "%s/report.md", s->output);
+    char *md = slurp(path);
+    snprintf(path, sizeof path, "%s/report.html", s->output);
+    char *html = slurp(path);
+    SF_CHECK(t, md && html);
+    if (md && html) {
+      /* The fitted values as the report prints them (%.4g). */
+      const char *values[] = {"0.5123", "0.7071", "1.137", "0.618", "0.8333"};
+      for (int k = 0; k < 5; k++) SF_CHECK(t, strstr(md, values[k]) && strstr(html, values[k]));
+      SF_CHECK(t, strstr(html, "<img alt=\"QA_vs_A\" src=\"data:image/png;base64,iVBORw0KGgo") != NULL);
+      SF_CHECK(t, strstr(md, "siloflow ") && strstr(md, "cores online") && strstr(md, "12.5 s"));
+      SF_CHECK(t, strstr(md, "orifice.D = 0.4375, 0.625, 0.75") != NULL); /* the sweep file */
+    }
+    free(md);
+    free(html);
+    snprintf(path, sizeof path, "%s/analysis/fits.json", s->output);
+    char *json = slurp(path);
+    SF_CHECK(t, json && strstr(json, "\"c_D\"") && strstr(json, "standard_errors"));
+    free(json);
+  }
+  sf_sweep_analysis_destroy(&a);
+  sf_sweep_results_destroy(&res);
+  sf_sweep_destroy(&s);
+
+  /* Discrete runs following A5-A8 with one beta. */
+  const double xi[4] = {0.9, 0.6, 0.2, 0.7}, alpha[4] = {0.3, 0.4, 0.5, 0.45}, beta = 0.25, phi_b = 0.82;
+  snprintf(text, sizeof text,
+           "[sweep]\nname = disc\nbase = discrete-2d\noutput = %s/disc\n"
+           "[vary]\norifice.D = 12mm, 16mm, 20mm, 24mm, 28mm, 32mm\n", root);
+  s = load(t, text);
+  if (!s) return;
+  snprintf(path, sizeof path, "%s/disc", root);
+  mkdir(path, 0755);
+  for (size_t i = 0; i < s->nruns; i++) {
+    double d = 0.002, D = 0.012 + 0.004 * (double)i, x = D / d, sg = sqrt(g * D), G[4];
+    for (int k = 0; k < 4; k++) G[k] = xi[k] * (1 - alpha[k] * exp(-beta * x));
+    mkdir(s->runs[i].dir, 0755);
+    snprintf(path, sizeof path, "%s/summary.json", s->runs[i].dir);
+    snprintf(text, sizeof text,
+             "{\"model\": \"discrete\", \"dimension\": 2, \"W\": null, \"D\": %.17g, \"d\": %g, \"g\": %g,"
+             " \"rho_p\": 2500, \"phi_b\": %g, \"phi_mean\": %.17g, \"u_mean\": %.17g, \"v_mean\": %.17g,"
+             " \"mass_flow_rate\": %.17g, \"status\": \"ok\"}",
+             D, d, g, phi_b, G[0] * phi_b, G[1] * sg, G[2] * sg, G[3] * 2500 * phi_b * D * sg);
+    write_text(path, text);
+  }
+  SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
+  st = res ? sf_sweep_analyse(s, res, NULL, &a, &err) : SF_ERR_IO;
+  SF_CHECK_INT(t, st, SF_OK);
+  if (a) {
+    const char *laws[4] = {"A5", "A6", "A7", "A8"};
+    const char *xi_names[4] = {"xi_phi", "xi_u", "xi_v", "C'"};
+    for (int k = 0; k < 4; k++) {
+      const sf_sweep_fit *f = sf_sweep_analysis_fit(a, SF_GROUP_DISCRETE, laws[k]);
+      SF_CHECK(t, f != NULL);
+      if (!f) continue;
+      /* The parameters in order: xi_k (or C'), alpha_k, beta. */
+      SF_CHECK(t, f->result.nparams == 3);
+      if (f->result.nparams != 3) continue;
+      (void)xi_names;
+      SF_CHECK_REL(t, f->result.value[0], xi[k], 1e-5);
+      SF_CHECK_REL(t, f->result.value[1], alpha[k], 1e-5);
+      SF_CHECK_REL(t, f->result.value[2], beta, 1e-5);
+    }
+  }
+  sf_sweep_analysis_destroy(&a);
+  sf_sweep_results_destroy(&res);
+  sf_sweep_destroy(&s);
+  char cmd[1200];
+  snprintf(cmd, sizeof cmd, "rm -rf '%s'", root);
+  if (getenv("SF_TEST_KEEP")) fprintf(stderr, "  kept %s\n", root); /* to look at the report */
+  else SF_CHECK_INT(t, system(cmd), 0);
+}
+
+int main(int argc, char **argv) {
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(product_expands_in_file_order),
+      SF_TEST_ENTRY(ranges_are_linear_and_keep_units),
+      SF_TEST_ENTRY(zip_pairs_values_and_name_keys_choose_names),
+      SF_TEST_ENTRY(errors_name_file_line_and_key),
+      SF_TEST_ENTRY(shell_quoting_round_trips),
+      SF_TEST_ENTRY(command_lines_reproduce_the_overrides),
+      SF_TEST_ENTRY(results_csv_has_one_row_per_run),
+      SF_TEST_ENTRY(builtin_sweeps_load_and_every_run_validates),
+      SF_TEST_ENTRY(builtin_sweeps_reproduce_the_published_matrix),
+      SF_TEST_ENTRY(analysis_recovers_known_constants),
+  };
+  return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
+}
