@@ -25,6 +25,10 @@ build: deps $(BUILD)/CMakeCache.txt
 run: build
 	./scripts/run-default.sh $(BUILD)/siloflow $(CASE)
 
+# Tests run two at a time on two cores: OpenMP threads that spin while they wait would
+# steal the other test's core (passive waiting costs nothing when the machine is idle).
+test test-asan validate: export OMP_WAIT_POLICY = passive
+
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
@@ -44,7 +48,9 @@ bench: build
 	./scripts/run-bench.sh $(BUILD)
 
 install: build
-	cmake --install $(BUILD) --prefix $(PREFIX)
+	cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX)
+	cmake --build $(BUILD) -j $(JOBS)
+	cmake --install $(BUILD)
 
 fuzz:
 	SF_WITH_FUZZ=1 ./scripts/install-deps.sh

@@ -6,6 +6,8 @@
  *    are timed at 1 and 2 threads from the same packing. Prints wall time, disk-steps per
  *    second, mean NLGS sweeps and contacts per step, capped steps, and the projected time of
  *    the full 20000 steps (wall / steps x 20000). `--steps 20000` times the real thing.
+ *    `--relaxation W` sets the NLGS over-relaxation omega and `--cap N` the sweep cap of the
+ *    discharge (both after the deposition: the cached packing is the same).
  * 2. Scaling: N = 2500 ... 40000 disks on the deposition lattice of the same silo, 100 steps
  *    with exactly 30 sweeps each (tolerance 0), so that the cost per step isolates the cost
  *    of detection + sweeps, which must grow linearly with N (cost per disk-step constant).
@@ -48,15 +50,19 @@ static int cmp(const void *a, const void *b) {
 }
 
 int main(int argc, char **argv) {
-  int steps = 200, repeat = 1;
+  int steps = 200, repeat = 1, cap = 0;
+  double omega = 1.0;
   bool skip_reference = false, skip_scaling = false;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--relaxation") && i + 1 < argc) omega = atof(argv[++i]);
+    else if (!strcmp(argv[i], "--cap") && i + 1 < argc) cap = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--no-reference")) skip_reference = true;
     else if (!strcmp(argv[i], "--no-scaling")) skip_scaling = true;
     else {
-      fprintf(stderr, "usage: discrete_reference [--steps N] [--repeat R] [--no-reference] [--no-scaling]\n");
+      fprintf(stderr, "usage: discrete_reference [--steps N] [--repeat R] [--relaxation W] [--cap N] "
+                      "[--no-reference] [--no-scaling]\n");
       return 2;
     }
   }
@@ -67,8 +73,8 @@ int main(int argc, char **argv) {
   const char *cache_dir = sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
 
   if (!skip_reference) {
-    printf("reference case: 10000 disks, D = 10 d, tolerance 1e-4 (cap 500), %d of 20000 steps, "
-           "%d repeat(s)\n", steps, repeat);
+    printf("reference case: 10000 disks, D = 10 d, tolerance 1e-4 (cap %d), relaxation %g, %d of 20000 "
+           "steps, %d repeat(s)\n", cap > 0 ? cap : 500, omega, steps, repeat);
     for (int threads = 1; threads <= 2; threads++) {
       double *walls = malloc((size_t)repeat * sizeof(double)), *cpus = malloc((size_t)repeat * sizeof(double));
       double it = 0, contacts = 0;
@@ -83,6 +89,9 @@ int main(int argc, char **argv) {
           return 1;
         }
         sf_silo_open(s);
+        /* after the deposition, so that the cached (plain NLGS, cap 500) packing is used */
+        sf_dem_set_relaxation(sf_silo_world(s), omega);
+        if (cap > 0) sf_dem_set_numerics(sf_silo_world(s), p.theta, p.nlgs_tolerance, cap);
         it = contacts = 0;
         capped = 0;
         double t0 = sf_wall_time(), c0 = cpu_time();

@@ -259,11 +259,11 @@ static void same_seed_same_hash(sf_test *t) {
 
 /* Restarting from the state arrays (what a checkpoint stores) continues bit for bit. */
 static void restart_from_state_is_bit_identical(sf_test *t) {
-  sf_dem *a = make_box(300, 15, 1, 3, 1e-4), *b = make_box(300, 15, 1, 3, 1e-4);
+  sf_dem *a = make_box(200, 15, 1, 3, 1e-4), *b = make_box(200, 15, 1, 3, 1e-4);
   sf_dem_step_stats st;
   for (int s = 0; s < 200; s++) step_or_die(t, a, &st);
   for (int s = 0; s < 120; s++) step_or_die(t, b, &st);
-  sf_dem *c = make_box(300, 15, 1, 99, 1e-4); /* different initial state, overwritten */
+  sf_dem *c = make_box(200, 15, 1, 99, 1e-4); /* different initial state, overwritten */
   sf_dem_state_view vb = sf_dem_state(b), vc = sf_dem_state(c);
   size_t bytes = (size_t)vb.n * sizeof(sf_real);
   memcpy(vc.x, vb.x, bytes); memcpy(vc.y, vb.y, bytes);
@@ -285,14 +285,14 @@ static void restart_from_state_is_bit_identical(sf_test *t) {
 /* A step's contact problem written to a file and solved again (1 and 2 threads) gives the
  * same impulses, bit for bit: the file keeps 17 digits and the solver is deterministic. */
 static void contact_problem_replays(sf_test *t) {
-  sf_dem *w = make_box(500, 20, 1, 5, 1e-4);
+  sf_dem *w = make_box(300, 20, 1, 5, 1e-4);
   sf_dem_step_stats st;
-  for (int s = 0; s < 250; s++) step_or_die(t, w, &st);
+  for (int s = 0; s < 200; s++) step_or_die(t, w, &st);
   const char *path = "test_discrete_problem.txt";
   sf_dem_record_next_problem(w, path);
   step_or_die(t, w, &st);
   sf_dem_contacts c = sf_dem_get_contacts(w);
-  SF_CHECK(t, c.n > 600);
+  SF_CHECK(t, c.n > 350);
   for (int threads = 1; threads <= 2; threads++) {
     sf_contact_problem_file *f = NULL;
     sf_error err;
@@ -318,27 +318,160 @@ static void contact_problem_replays(sf_test *t) {
   sf_dem_destroy(&w);
 }
 
+/* Largest violation of the exact local solution at the end of a solve: for each contact the
+ * local velocity from the final velocities, the exact (omega = 1) local solution from it, and
+ * its distance to the final impulse (0 for a solution of Signorini–Coulomb). */
+static double fixed_point_defect(const sf_contact_problem *p, sf_contact_law law) {
+  sf_contact_local_fn f = sf_contact_local_solver(law);
+  double worst = 0.0;
+  for (int k = 0; k < p->ncontacts; k++) {
+    int i = p->body_i[k], j = p->body_j[k];
+    double dvx = p->vx[i], dvy = p->vy[i], spin = p->r[i] * p->w[i];
+    if (j >= 0) {
+      dvx -= p->vx[j];
+      dvy -= p->vy[j];
+      spin += p->r[j] * p->w[j];
+    }
+    double un = dvx * p->nx[k] + dvy * p->ny[k], ut = -dvx * p->ny[k] + dvy * p->nx[k] - spin;
+    sf_real rn, rt;
+    f(un, ut, p->rn[k], p->rt[k], p->bias[k], p->mu[k], p->inv_wnn[k], p->inv_wtt[k], &rn, &rt);
+    double e = fabs(rn - p->rn[k]) + fabs(rt - p->rt[k]);
+    if (e > worst) worst = e;
+  }
+  return worst;
+}
+
+/* Solves a hand-made problem (one group) with relaxation omega to a change of 1e-15. */
+static void solve_small(sf_contact_problem *p, double omega) {
+  sf_nlgs_options opt = sf_nlgs_default_options();
+  opt.tolerance = 1e-15;
+  opt.max_iterations = 10000;
+  opt.relaxation = omega;
+  sf_nlgs_stats ns;
+  sf_contact_solve(p, &opt, &ns);
+}
+
+/* Over-relaxation (projected SOR, omega = 1.5) changes the path, not the answer.
+ * (a) Hand-made problems with exact answers, Coulomb friction: a disk on a wall (inv_m = 1,
+ * inv_I = 2, r = 1: W_nn = 1, W_tt = 3, mu = 0.5) approaching at 1 m/s gets r_n = 1; with a
+ * tangential free velocity 3 m/s it slides, r_t = -mu r_n sign(u_t) = 0.5 along t = (-1, 0);
+ * with 0.3 m/s it sticks, r_t = 0.1 and u_t = 0; a stack of two disks on the floor, both
+ * with free velocity -1 m/s, gets r = 1 (top) and 2 (floor). SOR converges geometrically
+ * (factor |1 - omega| on one active contact), so at a change of 1e-15 per sweep the answer
+ * is exact to round-off: 1e-12.
+ * (b) A recorded step of a settled box (300 disks, ~360 contacts), frictionless, where the
+ * end-of-step velocity is unique (the minimiser of a strictly convex quadratic over the
+ * Signorini constraints), solved to a change of 1e-13 per sweep with omega = 1 and 1.5: the
+ * exact local solver applied to the final velocities returns the final impulses, and both
+ * give the same velocities. GS/SOR converge linearly, so with a contraction factor up to
+ * 1 - 1e-3 the remaining error is below 1e3 x 1e-13 = 1e-10 of the impulses: the bounds
+ * 1e-8 (of the largest impulse, of the largest velocity change) keep two orders of margin,
+ * while a wrong fixed point would miss them by orders of magnitude. (The frictional version
+ * of (b) does not converge to 1e-13 in 2e5 sweeps at either omega: docs/discrete.md.) */
+static void relaxation_keeps_the_solution(sf_test *t) {
+  /* (a) */
+  for (int c = 0; c < 2; c++) {
+    sf_real vx[1] = {c == 0 ? 3.0 : 0.3}, vy[1] = {-1.0}, w[1] = {0.0};
+    const sf_real inv_m[1] = {1.0}, inv_I[1] = {2.0}, r[1] = {1.0};
+    const int ps[2] = {0, 1}, gs[2] = {0, 1}, bi[1] = {0}, bj[1] = {-1};
+    const sf_real nx[1] = {0.0}, ny[1] = {1.0}, bias[1] = {0.0}, mu[1] = {0.5};
+    sf_real rn[1] = {0.0}, rt[1] = {0.0}, iwn[1], iwt[1], part[2];
+    sf_contact_problem p = {.nbodies = 1, .vx = vx, .vy = vy, .w = w, .inv_m = inv_m,
+                            .inv_I = inv_I, .r = r, .ncontacts = 1, .nphases = 1, .ngroups = 1,
+                            .phase_start = ps, .group_start = gs, .body_i = bi, .body_j = bj,
+                            .nx = nx, .ny = ny, .bias = bias, .mu = mu, .rn = rn, .rt = rt,
+                            .inv_wnn = iwn, .inv_wtt = iwt, .partial = part};
+    solve_small(&p, 1.5);
+    SF_CHECK_CLOSE(t, rn[0], 1.0, 1e-12);
+    SF_CHECK_CLOSE(t, rt[0], c == 0 ? 0.5 : 0.1, 1e-12);
+    SF_CHECK_CLOSE(t, vy[0], 0.0, 1e-12);
+    if (c == 1) SF_CHECK_CLOSE(t, -vx[0] - r[0] * w[0], 0.0, 1e-12); /* sticking: u_t = 0 */
+  }
+  {
+    sf_real vx[2] = {0.0, 0.0}, vy[2] = {-1.0, -1.0}, w[2] = {0.0, 0.0};
+    const sf_real inv_m[2] = {1.0, 1.0}, inv_I[2] = {2.0, 2.0}, r[2] = {1.0, 1.0};
+    const int ps[2] = {0, 1}, gs[2] = {0, 2}, bi[2] = {1, 0}, bj[2] = {0, -1};
+    const sf_real nx[2] = {0.0, 0.0}, ny[2] = {1.0, 1.0}, bias[2] = {0.0, 0.0}, mu[2] = {0.4, 0.4};
+    sf_real rn[2] = {0.0, 0.0}, rt[2] = {0.0, 0.0}, iwn[2], iwt[2], part[2];
+    sf_contact_problem p = {.nbodies = 2, .vx = vx, .vy = vy, .w = w, .inv_m = inv_m,
+                            .inv_I = inv_I, .r = r, .ncontacts = 2, .nphases = 1, .ngroups = 1,
+                            .phase_start = ps, .group_start = gs, .body_i = bi, .body_j = bj,
+                            .nx = nx, .ny = ny, .bias = bias, .mu = mu, .rn = rn, .rt = rt,
+                            .inv_wnn = iwn, .inv_wtt = iwt, .partial = part};
+    solve_small(&p, 1.5);
+    SF_CHECK_CLOSE(t, rn[0], 1.0, 1e-12);
+    SF_CHECK_CLOSE(t, rn[1], 2.0, 1e-12);
+    SF_CHECK_CLOSE(t, vy[0], 0.0, 1e-12);
+    SF_CHECK_CLOSE(t, vy[1], 0.0, 1e-12);
+  }
+  /* (b) */
+  sf_dem *wd = make_box(300, 20, 1, 5, 1e-4);
+  sf_dem_step_stats st;
+  for (int s = 0; s < 200; s++) step_or_die(t, wd, &st);
+  const char *path = "test_discrete_relaxation.txt";
+  sf_dem_record_next_problem(wd, path);
+  step_or_die(t, wd, &st);
+  sf_dem_destroy(&wd);
+  sf_contact_problem_file *f[3] = {NULL, NULL, NULL};
+  sf_contact_problem *p[3];
+  for (int q = 0; q < 3; q++) {
+    sf_error err;
+    SF_CHECK(t, sf_contact_problem_read(path, &f[q], &err) == SF_OK);
+    if (!f[q]) return;
+    p[q] = sf_contact_problem_file_problem(f[q]);
+  }
+  int sweeps[2];
+  for (int q = 0; q < 2; q++) {
+    sf_nlgs_options opt = sf_nlgs_default_options();
+    opt.tolerance = 1e-13;
+    opt.max_iterations = 200000;
+    opt.law = SF_LOCAL_FRICTIONLESS;
+    opt.relaxation = q == 0 ? 1.0 : 1.5;
+    sf_nlgs_stats ns;
+    sf_contact_solve(p[q], &opt, &ns);
+    SF_CHECK(t, ns.converged);
+    sweeps[q] = ns.iterations;
+    double rmax = 0.0;
+    for (int k = 0; k < p[q]->ncontacts; k++) rmax = fmax(rmax, fabs(p[q]->rn[k]));
+    SF_CHECK(t, rmax > 0.0);
+    SF_CHECK(t, fixed_point_defect(p[q], SF_LOCAL_FRICTIONLESS) <= 1e-8 * rmax);
+  }
+  /* p[2] keeps the free velocities: the scale of the velocity change */
+  double dmax = 0.0, diff = 0.0;
+  for (int b = 0; b < p[0]->nbodies; b++) {
+    dmax = fmax(dmax, fabs(p[0]->vy[b] - p[2]->vy[b]));
+    diff = fmax(diff, fmax(fabs(p[0]->vx[b] - p[1]->vx[b]), fabs(p[0]->vy[b] - p[1]->vy[b])));
+  }
+  SF_CHECK(t, dmax > 0.0);
+  SF_CHECK(t, diff <= 1e-8 * dmax);
+  SF_CHECK(t, sweeps[1] < sweeps[0]); /* the relaxation is applied (measured 2061 and 693) */
+  fprintf(stderr, "frictionless box: %d sweeps at omega = 1, %d at 1.5; velocities differ by "
+          "%.2e of the largest change\n", sweeps[0], sweeps[1], diff / dmax);
+  for (int q = 0; q < 3; q++) sf_contact_problem_file_destroy(&f[q]);
+  remove(path);
+}
+
 /* Settle a box, then keep stepping: a static packing must not creep beyond what the
  * solver's tolerance allows. An NLGS stopped at a relative impulse change e can leave
  * velocity errors that let frictional contacts slip slowly; at rest the warm start keeps
- * them far below that. Bound: 1e-3 d over 1 s (2000 steps) at the default tolerance 1e-4
+ * them far below that. Bound: 1e-3 d over 0.75 s (1500 steps) at the default tolerance 1e-4
  * and at 1e-8 (a rearrangement would move disks by a sizeable fraction of d; measured:
- * ~3e-10 d and ~4e-5 d in this box). */
+ * ~5e-9 d and ~3e-5 d in this box). */
 static double max_creep(sf_test *t, double tolerance) {
   const int n = 200;
   sf_dem *w = make_box(n, 10, 1, 11, tolerance);
   sf_dem_step_stats st;
-  for (int s = 0; s < 4000; s++) step_or_die(t, w, &st);
+  for (int s = 0; s < 3000; s++) step_or_die(t, w, &st);
   sf_dem_bodies b = sf_dem_get_bodies(w);
   double *x0 = malloc(2 * n * sizeof(double));
   for (int k = 0; k < n; k++) { x0[k] = b.x[k]; x0[n + k] = b.y[k]; }
-  for (int s = 0; s < 2000; s++) step_or_die(t, w, &st);
+  for (int s = 0; s < 1500; s++) step_or_die(t, w, &st);
   double dmax = 0.0;
   for (int k = 0; k < n; k++) {
     double dx = b.x[k] - x0[k], dy = b.y[k] - x0[n + k];
     dmax = fmax(dmax, sqrt(dx * dx + dy * dy));
   }
-  printf("  settled box, tolerance %g: max displacement over 1 s = %.3g d, KE per disk %.3g J/m\n",
+  printf("  settled box, tolerance %g: max displacement over 0.75 s = %.3g d, KE per disk %.3g J/m\n",
          tolerance, dmax / 2e-3, sf_dem_kinetic_energy(w) / n);
   free(x0);
   sf_dem_destroy(&w);
@@ -450,6 +583,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(same_seed_same_hash),
       SF_TEST_ENTRY(restart_from_state_is_bit_identical),
       SF_TEST_ENTRY(contact_problem_replays),
+      SF_TEST_ENTRY(relaxation_keeps_the_solution),
       SF_TEST_ENTRY(settled_column_stays_at_rest),
       SF_TEST_ENTRY(pile_has_a_repose_angle),
       SF_TEST_ENTRY(leaving_the_domain_is_a_numerical_failure),

@@ -40,12 +40,24 @@ static void parses_header_comments_and_nan(sf_test *t) {
 static void errors_name_file_line_and_column(sf_test *t) {
   sf_table *tab = NULL;
   sf_error err;
-  SF_CHECK_INT(t, sf_table_parse("a,b\n1,2\n3,x7\n", "runs.csv", &tab, &err), SF_ERR_INPUT);
+  /* A text cell makes a text column: the table reads, the column cannot be used. */
+  SF_CHECK_INT(t, sf_table_parse("a,b\n1,2\n3,x7\n", "runs.csv", &tab, &err), SF_OK);
+  const double *col = NULL;
+  if (tab) {
+    SF_CHECK(t, sf_table_column(tab, "b") == NULL);
+    SF_CHECK(t, sf_table_column(tab, "a") != NULL);
+    SF_CHECK_INT(t, sf_table_require(tab, "b", "law 3.4", &col, &err), SF_ERR_INPUT);
+    SF_CHECK(t, strstr(err.message, "runs.csv:3") != NULL);
+    SF_CHECK(t, strstr(err.message, "column 2") != NULL);
+    SF_CHECK(t, strstr(err.message, "'b'") != NULL);
+    SF_CHECK(t, strstr(err.message, "x7") != NULL);
+    SF_CHECK(t, strstr(err.message, "law 3.4") != NULL);
+    sf_table_destroy(&tab);
+  }
+  /* A malformed number is an error when the file is read. */
+  SF_CHECK_INT(t, sf_table_parse("a,b\n1,2\n3,3.2.1\n", "runs.csv", &tab, &err), SF_ERR_INPUT);
   SF_CHECK(t, tab == NULL);
-  SF_CHECK(t, strstr(err.message, "runs.csv:3") != NULL);
-  SF_CHECK(t, strstr(err.message, "column 2") != NULL);
-  SF_CHECK(t, strstr(err.message, "'b'") != NULL);
-  SF_CHECK(t, strstr(err.message, "x7") != NULL);
+  SF_CHECK(t, strstr(err.message, "runs.csv:3") != NULL && strstr(err.message, "3.2.1") != NULL);
   SF_CHECK_INT(t, sf_table_parse("a,b\n1,2,3\n", "runs.csv", &tab, &err), SF_ERR_INPUT);
   SF_CHECK(t, strstr(err.message, "runs.csv:2") != NULL && strstr(err.message, "3 cells") != NULL);
   SF_CHECK_INT(t, sf_table_parse("# only a comment\n", "c.csv", &tab, &err), SF_ERR_INPUT);

@@ -31,6 +31,13 @@
  * (0 when every impulse is zero); the solver stops when e_k <= tolerance or after
  * max_iterations sweeps (then converged = false; the caller counts it).
  *
+ * Relaxation (sf_nlgs_options.relaxation = omega, LMGC90's RELAX; projected SOR): the local
+ * solver is called with omega / W_nn and omega / W_tt instead of 1 / W, i.e.
+ *     r_n = max(0, r_n0 - omega (u_n + b) / W_nn),  r_t = clamp(r_t0 - omega u_t / W_tt, +-mu r_n).
+ * For any omega > 0 its fixed points are exactly the Signorini–Coulomb solutions (r_n = max(0,
+ * r_n - omega x) <=> r_n >= 0, x >= 0, r_n x = 0, and the same for the clamp), so it changes
+ * the path, not the answer; omega = 1 is the exact local solution of plain NLGS.
+ *
  * A problem can be written to a text file (every number with 17 significant digits, so
  * it reads back exactly) and replayed: a test solves it again and compares the impulses. */
 #ifndef SILOFLOW_CONTACT_H
@@ -88,6 +95,8 @@ typedef struct sf_nlgs_options {
   int threads;        /* OpenMP threads for the colour loops (1: serial), default 1 */
   sf_contact_law law;
   int parallel_min_contacts; /* fewer contacts: serial sweeps (barriers cost more), default 4000 */
+  double relaxation;  /* omega in (0, 2) of the projected over-relaxation below, default 1
+                       * (plain non-linear Gauss–Seidel, bit-identical to the unrelaxed code) */
 } sf_nlgs_options;
 
 typedef struct sf_nlgs_stats {

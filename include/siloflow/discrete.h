@@ -49,6 +49,8 @@ typedef struct sf_dem_params {
   double restitution;     /* Newton normal restitution (default 0) */
   double nlgs_tolerance;  /* see contact.h (default 1e-4) */
   int nlgs_max_iterations;/* default 1000 */
+  double nlgs_relaxation; /* omega of the projected over-relaxation, in (0, 2); 0 or 1: plain
+                           * NLGS (default 1; see contact.h) */
   int threads;            /* OpenMP threads (default 1) */
   int parallel_min_contacts; /* serial sweeps below this many contacts (default 4000) */
   double alert;           /* minimum alert distance, m (0: 0.1 of the largest diameter) */
@@ -109,6 +111,8 @@ double sf_dem_wall_distance(const sf_dem *world, int wall, double px, double py,
 
 /* Changes theta and the NLGS tolerance and cap between steps (deposition uses its own). */
 void sf_dem_set_numerics(sf_dem *world, double theta, double nlgs_tolerance, int nlgs_max_iterations);
+/* Sets the NLGS relaxation omega in (0, 2) for the next steps (1: plain NLGS; contact.h). */
+void sf_dem_set_relaxation(sf_dem *world, double omega);
 
 /* Moves disk k (re-insertion); its velocity and spin are set to (vx, vy, w). */
 void sf_dem_place_disk(sf_dem *world, int k, double x, double y, double vx, double vy, double w);

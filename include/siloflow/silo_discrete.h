@@ -40,9 +40,11 @@ typedef struct sf_silo_params {
   double g;                   /* m/s^2 */
   double dt, theta, nlgs_tolerance;
   int nlgs_max_iterations, threads;
+  double nlgs_relaxation;     /* projected over-relaxation omega in (0, 2) (contact.h); default 1:
+                               * plain NLGS; 0 is read as 1 */
   int particles;
   uint64_t seed;
-  double settle_energy;       /* settled when KE per disk < settle_energy * m g d (default 1e-6) */
+  double settle_energy;       /* settled when KE per disk < settle_energy * m g d (default 1e-4) */
   int settle_max_steps;       /* deposition cap (default 60000) */
   sf_contact_order order;
 } sf_silo_params;

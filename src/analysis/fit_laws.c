@@ -191,6 +191,12 @@ static sf_status need(const sf_table *t, const char *const *names, const char *l
                       const double **col, sf_error *err) {
   *col = column_any(t, names);
   if (*col) return SF_OK;
+  for (const char *const *n = names; *n; n++) {
+    const char *text = sf_table_text_column(t, *n);
+    if (text)
+      return sf_error_set(err, SF_ERR_INPUT, "%s, needed by law %s: a text column, not numbers",
+                          text, law);
+  }
   char purpose[128];
   size_t used = (size_t)snprintf(purpose, sizeof purpose, "law %s", law);
   for (int k = 1; names[k] && used < sizeof purpose; k++)

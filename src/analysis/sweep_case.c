@@ -134,7 +134,8 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
           "extra=()\n"
           "if [ -f \"$dir/checkpoint.h5\" ]; then extra=(--resume); elif [ -d \"$dir\" ]; then "
           "extra=(--force); fi\n"
-          "\"${cmd[@]}\" ${extra[@]+\"${extra[@]}\"} > \"$logs/$name.log\" 2>&1\n"
+          "echo \"=== $(date -u +%%Y-%%m-%%dT%%H:%%M:%%SZ) SLURM task $task: ${cmd[*]} ${extra[*]+${extra[*]}}\" >> \"$logs/$name.log\"\n"
+          "\"${cmd[@]}\" ${extra[@]+\"${extra[@]}\"} >> \"$logs/$name.log\" 2>&1\n"
           "status=$?\n"
           "echo \"exit $status\" > \"$logs/$name.exit\"\n"
           "exit $status\n",

@@ -178,9 +178,13 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   if (s == SF_OK) {
     sf_log_info(&log, "done: results in %s", dir);
   } else {
-    sf_log_error(&log, "%s", err.message[0] ? err.message : sf_status_message(s));
-    if (s == SF_ERR_INTERRUPTED)
-      sf_log_info(&log, "the state is saved: continue with 'siloflow run --resume -o %s'", dir);
+    const char *message = err.message[0] ? err.message : sf_status_message(s);
+    if (s == SF_ERR_INTERRUPTED) {
+      sf_log_warn(&log, "%s", message);
+      sf_log_warn(&log, "the state is saved: continue with 'siloflow run --resume -o %s'", dir);
+    } else {
+      sf_log_error(&log, "%s", message);
+    }
     code = sf_status_exit_code(s);
   }
   sf_logger_close(&log);

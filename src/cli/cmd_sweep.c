@@ -139,6 +139,32 @@ static int collect(const sf_sweep *s, bool analyse, bool quiet, bool print_state
   return status;
 }
 
+/* The provenance of the last invocation that finished runs, from the summary line it
+ * appended to OUTPUT/sweep-log.txt ("# N runs: S skipped, D done, ...; wall T s, jobs J,
+ * threads H"); NaN/0 when there is none. */
+static sf_sweep_provenance last_provenance(const sf_sweep *s) {
+  sf_sweep_provenance prov = {NAN, 0, 0};
+  char path[1200], line[512];
+  snprintf(path, sizeof path, "%s/sweep-log.txt", s->output);
+  FILE *f = fopen(path, "r");
+  if (!f) return prov;
+  while (fgets(line, sizeof line, f)) {
+    const char *w = line[0] == '#' ? strstr(line, "wall ") : NULL;
+    double t;
+    int j, h;
+    unsigned long total, skipped, done;
+    /* Invocations that ran nothing (everything finished earlier) do not count. */
+    if (w && sscanf(line, "# %lu runs: %lu skipped, %lu done", &total, &skipped, &done) == 3 && done > 0 &&
+        sscanf(w, "wall %lf s, jobs %d, threads %d", &t, &j, &h) == 3) {
+      prov.sweep_wall_seconds = t;
+      prov.jobs = j;
+      prov.threads = h;
+    }
+  }
+  fclose(f);
+  return prov;
+}
+
 static int list_runs(const sf_sweep *s) {
   printf("# sweep %s (%s): %zu runs of %s, mode %s, output %s\n", s->name, s->origin, s->nruns, s->base,
          s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->output);
@@ -263,7 +289,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
       fprintf(stderr, "siloflow sweep: %s: %zu runs -> %s\n", s->name, s->nruns, path);
     }
   } else if (do_collect || do_analyse) {
-    sf_sweep_provenance prov = {NAN, 0, 0};
+    sf_sweep_provenance prov = last_provenance(s);
     status = collect(s, true, quiet, do_collect, &prov);
   } else {
     if (mkdir_p(s->output) != 0) {
@@ -296,8 +322,9 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
     if (log) {
-      fprintf(log, "# %zu runs: %zu skipped, %zu done, %zu failed, %zu interrupted, %.1f s\n", tally.total,
-              tally.skipped, tally.done, tally.failed, tally.interrupted, tally.wall_seconds);
+      fprintf(log, "# %zu runs: %zu skipped, %zu done, %zu failed, %zu interrupted; wall %.1f s, jobs %d, threads %d\n",
+              tally.total, tally.skipped, tally.done, tally.failed, tally.interrupted, tally.wall_seconds, jobs,
+              threads);
       fclose(log);
     }
     if (st != SF_OK) {

@@ -169,10 +169,22 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
   argv[argc++] = "--quiet";
   if (extra) argv[argc++] = (char *)extra;
   argv[argc] = NULL;
+  /* The log keeps every attempt (a resumed run appends), each after a header line. */
+  FILE *lf = fopen(log_path, "a");
+  if (lf) {
+    char stamp[32];
+    time_t now = time(NULL);
+    struct tm tm;
+    gmtime_r(&now, &tm);
+    strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    fprintf(lf, "=== %s siloflow sweep: %s run %s -o %s (%zu overrides)%s%s\n", stamp, r->opt->exe, s->base, run->dir,
+            run->nsets, extra ? " " : "", extra ? extra : "");
+    fclose(lf);
+  }
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path, O_WRONLY | O_CREAT | O_APPEND, 0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   pid_t pid;
   int rc = posix_spawn(&pid, r->opt->exe, &fa, NULL, argv, r->env);

@@ -1,7 +1,7 @@
 /* sweep_runner.h — runs the runs of a sweep as separate `siloflow run` processes, N at a time.
  *
- * Each run is `EXE run BASE -o DIR --set ... --quiet` with its stdout and stderr in
- * <output>/logs/<run>.log; when it ends the runner writes <output>/logs/<run>.exit
+ * Each run is `EXE run BASE -o DIR --set ... --quiet` with its stdout and stderr appended to
+ * <output>/logs/<run>.log (after a header line per attempt); when it ends the runner writes <output>/logs/<run>.exit
  * ("exit N" or "signal N", then "wall_seconds T"). Before launching, the state of the
  * run directory decides (docs/sweep.md):
  *   complete summary.json, status ok/clogged    skipped (counted as done)

@@ -96,7 +96,7 @@ struct sf_dem {
 sf_dem_params sf_dem_default_params(void) {
   sf_dem_params p = {
       .dt = 5e-4, .theta = 0.5, .gx = 0.0, .gy = -9.81, .rho = 2500.0, .friction = 0.4,
-      .restitution = 0.0, .nlgs_tolerance = 1e-4, .nlgs_max_iterations = 1000, .threads = 1, .parallel_min_contacts = 4000,
+      .restitution = 0.0, .nlgs_tolerance = 1e-4, .nlgs_max_iterations = 1000, .nlgs_relaxation = 1.0, .threads = 1, .parallel_min_contacts = 4000,
       .alert = 0.0, .max_radius = 1e-3, .xmin = -1.0, .xmax = 1.0, .ymin = -1.0, .ymax = 1.0,
       .capacity = 1000, .wall_capacity = 64, .detect = SF_DETECT_CELLS, .order = SF_ORDER_BANDS};
   return p;
@@ -113,11 +113,13 @@ sf_status sf_dem_create(const sf_dem_params *p, sf_dem **out, sf_error *err) {
   if (!(p->dt > 0.0) || !(p->theta >= 0.5 && p->theta <= 1.0) || !(p->rho > 0.0) ||
       !(p->max_radius > 0.0) || p->capacity < 1 || !(p->xmax > p->xmin) || !(p->ymax > p->ymin) ||
       !(p->friction >= 0.0) || !(p->restitution >= 0.0 && p->restitution <= 1.0) ||
-      !(p->nlgs_tolerance > 0.0) || p->nlgs_max_iterations < 1 || p->wall_capacity < 1)
+      !(p->nlgs_tolerance > 0.0) || p->nlgs_max_iterations < 1 || p->wall_capacity < 1 ||
+      !(p->nlgs_relaxation >= 0.0 && p->nlgs_relaxation < 2.0))
     return sf_error_set(err, SF_ERR_INPUT,
                         "disk world: invalid parameters (dt > 0, theta in [0.5, 1], rho > 0, "
                         "max_radius > 0, capacity >= 1, a non-empty domain, friction >= 0, "
-                        "restitution in [0, 1], tolerance > 0 and max_iterations >= 1)");
+                        "restitution in [0, 1], tolerance > 0, max_iterations >= 1 and a relaxation in "
+                        "[0, 2))");
   sf_dem *w = calloc(1, sizeof *w);
   if (!w) return sf_error_set(err, SF_ERR_NOMEM, "disk world: out of memory");
   w->p = *p;
@@ -202,6 +204,11 @@ sf_status sf_dem_add_disk(sf_dem *w, double x, double y, double r, int *index, s
   set_mass(w, k);
   if (index) *index = k;
   return SF_OK;
+}
+
+void sf_dem_set_relaxation(sf_dem *w, double omega) {
+  SF_ASSERT(omega > 0.0 && omega < 2.0);
+  w->p.nlgs_relaxation = omega;
 }
 
 void sf_dem_set_numerics(sf_dem *w, double theta, double nlgs_tolerance, int nlgs_max_iterations) {
@@ -676,6 +683,7 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
   opt.max_iterations = p->nlgs_max_iterations;
   opt.threads = p->threads;
   opt.parallel_min_contacts = p->parallel_min_contacts;
+  opt.relaxation = p->nlgs_relaxation > 0.0 ? p->nlgs_relaxation : 1.0;
   sf_contact_solve(&cp, &opt, &stats->nlgs);
 
   /* 6. positions */

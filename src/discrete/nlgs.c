@@ -15,7 +15,10 @@
  * sequentially in its stored order. Groups of one phase share no disk (walls are fixed and
  * carry no velocity), so their updates commute: the result has the same bits for any
  * thread count. The convergence sums are accumulated per group and then added in group
- * order, again independent of the thread count. */
+ * order, again independent of the thread count.
+ *
+ * Relaxation (projected SOR, LMGC90's RELAX): each local update uses omega / W instead of 1 / W
+ * (contact.h); same fixed points for any omega > 0, omega = 1 is plain NLGS. */
 #include "siloflow/contact.h"
 
 #include <math.h>
@@ -57,7 +60,8 @@ sf_contact_local_fn sf_contact_local_solver(sf_contact_law law) {
 
 sf_nlgs_options sf_nlgs_default_options(void) {
   sf_nlgs_options o = {.tolerance = 1e-4, .max_iterations = 1000, .threads = 1,
-                       .law = SF_LOCAL_COULOMB, .parallel_min_contacts = 4000};
+                       .law = SF_LOCAL_COULOMB, .parallel_min_contacts = 4000,
+                       .relaxation = 1.0};
   return o;
 }
 
@@ -97,7 +101,7 @@ static inline void apply_impulse(sf_contact_problem *p, int k, sf_real dn, sf_re
 
 /* One contact's Gauss–Seidel update; returns |dr| and adds |r| to *rsum. */
 static inline sf_real update_contact(sf_contact_problem *p, int k, sf_contact_local_fn local,
-                                     sf_real *rsum) {
+                                     sf_real omega, sf_real *rsum) {
   const int i = p->body_i[k], j = p->body_j[k];
   const sf_real nx = p->nx[k], ny = p->ny[k];
   sf_real dvx = p->vx[i], dvy = p->vy[i], spin = p->r[i] * p->w[i];
@@ -110,7 +114,9 @@ static inline sf_real update_contact(sf_contact_problem *p, int k, sf_contact_lo
   const sf_real ut = -dvx * ny + dvy * nx - spin;
   const sf_real rn0 = p->rn[k], rt0 = p->rt[k];
   sf_real rn1, rt1;
-  local(un, ut, rn0, rt0, p->bias[k], p->mu[k], p->inv_wnn[k], p->inv_wtt[k], &rn1, &rt1);
+  /* omega = 1: omega * x == x exactly, so plain NLGS keeps its bits */
+  local(un, ut, rn0, rt0, p->bias[k], p->mu[k], omega * p->inv_wnn[k], omega * p->inv_wtt[k], &rn1,
+        &rt1);
   const sf_real dn = rn1 - rn0, dt = rt1 - rt0;
   if (dn != 0.0 || dt != 0.0) apply_impulse(p, k, dn, dt);
   p->rn[k] = rn1;
@@ -122,6 +128,8 @@ static inline sf_real update_contact(sf_contact_problem *p, int k, sf_contact_lo
 void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats) {
   const sf_contact_local_fn local = sf_contact_local_solver(opt->law);
   const int nc = p->ncontacts;
+  const sf_real omega = opt->relaxation > 0.0 ? opt->relaxation : 1.0;
+  SF_ASSERT(omega < 2.0);
   stats->iterations = 0;
   stats->residual = 0.0;
   stats->converged = true;
@@ -157,7 +165,7 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
         for (int g = p->phase_start[ph]; g < p->phase_start[ph + 1]; g++) {
           sf_real d = 0.0, r = 0.0;
           for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++)
-            d += update_contact(p, k, local, &r);
+            d += update_contact(p, k, local, omega, &r);
           dsum[g] = d;
           rsum[g] = r;
         }

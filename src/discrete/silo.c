@@ -5,7 +5,7 @@
  * Deposition: the disks start on a square lattice of pitch 1.05 d_M (a loose packing of
  * solid fraction ~0.7) with a small random jitter and fall into the closed silo; the world
  * is stepped until the kinetic energy per disk drops below settle_energy * m g d, with m the
- * mean disk mass (the default 1e-6 means a mean speed of about 1.4e-3 sqrt(g d)), after at
+ * mean disk mass (the default 1e-4 means a mean speed of about 0.014 sqrt(g d)), after at
  * least the free-fall time of the lattice's height. The packing (full world state and RNG
  * state) is cached, so that a run from the cache is bit-identical to one that deposited. */
 #define _POSIX_C_SOURCE 200809L
@@ -52,6 +52,7 @@ sf_silo_params sf_silo_params_from_case(const sf_case *c) {
   p.theta = c->numerics.theta;
   p.nlgs_tolerance = c->numerics.nlgs_tolerance;
   p.nlgs_max_iterations = c->numerics.nlgs_max_iterations;
+  p.nlgs_relaxation = 1.0;
   p.threads = c->numerics.threads > 0 ? c->numerics.threads : omp_get_max_threads();
   p.particles = c->numerics.particles;
   p.seed = c->numerics.seed;
@@ -112,6 +113,7 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
   dp.restitution = p->restitution;
   dp.nlgs_tolerance = p->nlgs_tolerance;
   dp.nlgs_max_iterations = p->nlgs_max_iterations;
+  dp.nlgs_relaxation = p->nlgs_relaxation > 0.0 ? p->nlgs_relaxation : 1.0;
   dp.threads = p->threads;
   dp.max_radius = s->geo.r_max;
   dp.capacity = p->particles;
@@ -216,6 +218,13 @@ static uint64_t packing_key(const sf_silo *s) {
            p->restitution, p->g, p->dt, p->theta, p->nlgs_tolerance, p->nlgs_max_iterations,
            p->particles, (unsigned long long)p->seed, p->settle_energy, p->settle_max_steps,
            (int)p->order);
+  /* the relaxation enters the key only when it is not plain NLGS, so that the packings cached
+   * before it existed keep their keys */
+  const double omega = p->nlgs_relaxation > 0.0 ? p->nlgs_relaxation : 1.0;
+  if (omega != 1.0) {
+    size_t len = strlen(text);
+    snprintf(text + len, sizeof text - len, "|relax=%.17g", omega);
+  }
   uint64_t h = 1469598103934665603ULL;
   for (const char *c = text; *c; c++) {
     h ^= (unsigned char)*c;

@@ -5,6 +5,7 @@
  * are read with strtod and must use the whole cell; "", "nan" and "NaN" are NaN. Rows are
  * gathered row-major in a growing buffer and transposed once at the end, so a column is
  * a contiguous array (what the fits and the sweep collector want). */
+#define _POSIX_C_SOURCE 200809L
 #include "siloflow/table.h"
 
 #include <ctype.h>
@@ -28,8 +29,12 @@ static int compare_nocase(const char *a, const char *b) {
 void sf_table_destroy(sf_table **table) {
   if (!table || !*table) return;
   sf_table *t = *table;
-  for (size_t c = 0; c < t->ncols; c++) free(t->names[c]);
+  for (size_t c = 0; c < t->ncols; c++) {
+    free(t->names[c]);
+    if (t->text_cell) free(t->text_cell[c]);
+  }
   free(t->names);
+  free(t->text_cell);
   free(t->values);
   free(t);
   *table = NULL;
@@ -78,11 +83,18 @@ static bool parse_number(const char *cell, double *value) {
   return true;
 }
 
+/* True when a cell starts like a number (digit, sign or point): such a cell that does not
+ * parse is a malformed number, an error; any other text makes a text column. */
+static bool looks_numeric(const char *cell) {
+  return isdigit((unsigned char)cell[0]) || cell[0] == '+' || cell[0] == '-' || cell[0] == '.';
+}
+
 static sf_status parse_header(sf_table *t, const char *begin, const char *end, size_t line,
                               sf_error *err) {
   t->ncols = count_cells(begin, end);
   t->names = calloc(t->ncols, sizeof *t->names);
-  if (!t->names) return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+  t->text_cell = calloc(t->ncols, sizeof *t->text_cell);
+  if (!t->names || !t->text_cell) return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
   const char *p = begin;
   for (size_t c = 0; c < t->ncols; c++) {
     const char *q = p;
@@ -158,9 +170,19 @@ sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, s
           bool fits = cell_text(c0, c1, cell, sizeof cell);
           double v;
           if (!fits || !parse_number(cell, &v)) {
-            s = sf_error_set(err, SF_ERR_INPUT, "%s:%zu: column %zu ('%s'): '%s' is not a number",
-                             t->origin, line, c + 1, t->names[c], cell);
-            break;
+            char message[sizeof err->message];
+            snprintf(message, sizeof message, "%s:%zu: column %zu ('%s'): '%s' is not a number",
+                     t->origin, line, c + 1, t->names[c], cell);
+            if (looks_numeric(cell)) {
+              s = sf_error_set(err, SF_ERR_INPUT, "%s", message);
+              break;
+            }
+            /* A text cell: the column becomes a text column (see table.h). */
+            v = NAN;
+            if (!t->text_cell[c] && !(t->text_cell[c] = strdup(message))) {
+              s = sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+              break;
+            }
           }
           rows[t->nrows * t->ncols + c] = v;
           c0 = c1 + 1;
@@ -246,18 +268,27 @@ int sf_table_find(const sf_table *table, const char *name) {
 
 const double *sf_table_column_exact(const sf_table *table, const char *name) {
   int c = sf_table_find_exact(table, name);
-  return c < 0 ? NULL : table->values + (size_t)c * table->nrows;
+  return c < 0 || table->text_cell[c] ? NULL : table->values + (size_t)c * table->nrows;
 }
 
 const double *sf_table_column(const sf_table *table, const char *name) {
   int c = sf_table_find(table, name);
-  return c < 0 ? NULL : table->values + (size_t)c * table->nrows;
+  return c < 0 || table->text_cell[c] ? NULL : table->values + (size_t)c * table->nrows;
+}
+
+const char *sf_table_text_column(const sf_table *table, const char *name) {
+  int c = sf_table_find(table, name);
+  return c < 0 ? NULL : table->text_cell[c];
 }
 
 sf_status sf_table_require(const sf_table *table, const char *name, const char *purpose,
                            const double **column, sf_error *err) {
   *column = sf_table_column(table, name);
   if (*column) return SF_OK;
+  const char *text = sf_table_text_column(table, name);
+  if (text)
+    return sf_error_set(err, SF_ERR_INPUT, "%s%s%s: a text column, not numbers", text,
+                        purpose ? ", needed by " : "", purpose ? purpose : "");
   char present[512] = "";
   size_t used = 0;
   for (size_t c = 0; c < table->ncols && used + 1 < sizeof present; c++) {
