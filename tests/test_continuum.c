@@ -368,6 +368,39 @@ static void closed_silo_at_rest(sf_test *t) {
   sf_arena_destroy(&a);
 }
 
+/* Pseudo-3D silo, closed (D = 0), 2 L mu_w / W = 2: the initial state is Janssen's (solver.c),
+ *   p(z) = rho g lambda (1 - exp(-z / lambda)),  lambda = W / (2 mu_w) = 0.5 L,  z the depth,
+ * in which the side walls carry the weight that the pressure gradient does not. Checks: the
+ * initial pressure at the bottom against the formula (trapezoidal rule, error (h^2/12) |p''| z
+ * ~ 3e-4 plus the interface cell, O(h) times exp(-z/lambda) ~ 1e-3 relative: we require 1 %,
+ * the lithostatic value being 3.6 times larger); then the column must stay held by friction:
+ * after t = 1 max|u| < 3 u_eps (friction stops a cell within a step to speed u_eps, as in
+ * hele_shaw_sliding_layer). The pressure of the held column is not checked after t = 0: the
+ * regularised friction (beta u, no static friction at u = 0) lets it creep at up to u_eps and
+ * incompressibility turns that creep into pressure, back towards lithostatic (measured: +155 %
+ * at t = 1; docs/continuum.md §12). */
+static void janssen_silo_at_rest(sf_test *t) {
+  sf_continuum_params p = small_silo(32);
+  p.orifice_D = 0.0;
+  p.dt_max = 0.01;
+  p.W = 0.1;
+  p.mu_w = 0.1;
+  sf_arena *a;
+  sf_continuum *s = make(&p, &a);
+  const sf_real lam = p.W / (2.0 * p.mu_w), h = sf_continuum_h(s);
+  const sf_real z = p.fill_height - 0.5 * h, pj = lam * (1.0 - exp(-z / lam));
+  const size_t c0 = sf_continuum_index(32, 16, 0);
+  sf_real e0 = fabs(sf_continuum_field(s, SF_FIELD_P)[c0] / pj - 1.0);
+  sf_continuum_stats st;
+  run_until(t, s, 1.0, &st);
+  sf_real e1 = fabs(sf_continuum_field(s, SF_FIELD_P)[c0] / pj - 1.0);
+  printf("    Janssen silo: bottom pressure deviation %.2e at t = 0, %.2e at t = 1 (%ld steps), "
+         "max speed %.2e (u_eps %.0e)\n", e0, e1, sf_continuum_steps(s), st.u_max, p.u_eps);
+  SF_CHECK(t, e0 < 0.01);
+  SF_CHECK(t, st.u_max < 3.0 * p.u_eps);
+  sf_arena_destroy(&a);
+}
+
 /* Discharging silo: grain area inside + cumulative outflow through the orifice - cumulative
  * dilation (VOF's c div u term, from the projection tolerance) must equal the initial area to
  * round-off (1e-12 relative: a few hundred steps of sums of O(1) areas); outflow must be
@@ -599,6 +632,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(cavity_re1000_ghia),
       SF_TEST_ENTRY(bagnold_profile),          SF_TEST_ENTRY(bagnold_rest_below_mu_s),
       SF_TEST_ENTRY(hele_shaw_sliding_layer),  SF_TEST_ENTRY(closed_silo_at_rest),
+      SF_TEST_ENTRY(janssen_silo_at_rest),
       SF_TEST_ENTRY(silo_volume_balance_and_restart), SF_TEST_ENTRY(silo_thread_independent),
       SF_TEST_ENTRY(viscous_operator_second_order), SF_TEST_ENTRY(viscous_solver_contrast_1e7),
       SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};
@@ -608,6 +642,7 @@ int main(int argc, char **argv) {
         SF_TEST_ENTRY(poiseuille_second_order), SF_TEST_ENTRY(cavity_re100_ghia),
         SF_TEST_ENTRY(bagnold_profile),         SF_TEST_ENTRY(bagnold_rest_below_mu_s),
         SF_TEST_ENTRY(hele_shaw_sliding_layer), SF_TEST_ENTRY(closed_silo_at_rest),
+      SF_TEST_ENTRY(janssen_silo_at_rest),
         SF_TEST_ENTRY(silo_volume_balance_and_restart), SF_TEST_ENTRY(silo_thread_independent),
         SF_TEST_ENTRY(viscous_operator_second_order), SF_TEST_ENTRY(viscous_solver_contrast_1e7),
         SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};

@@ -44,6 +44,10 @@ sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err
  * is not NULL, writes its path into out (size bytes). */
 sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, size_t size, sf_error *err);
 
+/* Creates directory path and its missing parents (like `mkdir -p`); SF_ERR_IO with the
+ * path and strerror on failure. */
+sf_status sf_mkdir_p(const char *path, sf_error *err);
+
 /* Writes "dir/name" into out (size bytes); SF_ERR_IO if it does not fit. */
 sf_status sf_path_join(char *out, size_t size, const char *dir, const char *name, sf_error *err);
 

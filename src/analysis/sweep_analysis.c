@@ -34,6 +34,7 @@
 #include "siloflow/predict.h"
 #include "siloflow/streamline.h"
 #include "siloflow/sweep.h"
+#include "siloflow/rundir.h"
 #include "siloflow/table.h"
 #include "siloflow/vtk.h"
 
@@ -991,21 +992,6 @@ static void figures_surfaces(figure_ctx *fc) {
 
 /* ---- Entry points ------------------------------------------------------------------------------ */
 
-static int mkdir_p(const char *path) {
-  char buf[1200];
-  snprintf(buf, sizeof buf, "%s", path);
-  for (char *p = buf + 1;; p++) {
-    if (*p == '/' || *p == '\0') {
-      char c = *p;
-      *p = '\0';
-      if (mkdir(buf, 0755) != 0 && errno != EEXIST) return -1;
-      if (c == '\0') break;
-      *p = c;
-    }
-  }
-  return 0;
-}
-
 /* Removes the figures of an earlier analysis (NAME.png, .gp, .dat) from our own folder, so that
  * the folder holds exactly the figures of the report. */
 static void clear_figures(const char *dir) {
@@ -1046,8 +1032,9 @@ sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logg
   snprintf(a->dir, sizeof a->dir, "%s/analysis", s->output);
   char figdir[1200];
   snprintf(figdir, sizeof figdir, "%s/figures", a->dir);
-  if (mkdir_p(figdir) != 0) {
-    sf_status st = sf_error_set(err, SF_ERR_IO, "cannot create %s: %s", figdir, strerror(errno));
+  sf_status made = sf_mkdir_p(figdir, err);
+  if (made != SF_OK) {
+    sf_status st = made;
     sf_sweep_analysis_destroy(&a);
     return st;
   }

@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "siloflow/rundir.h"
 #include "cli/sweep_runner.h"
 #include "siloflow/sweep.h"
 
@@ -58,21 +59,6 @@ static bool parse_int(const char *text, int lo, int hi, int *out) {
   return true;
 }
 
-static int mkdir_p(const char *path) {
-  char buf[1100];
-  snprintf(buf, sizeof buf, "%s", path);
-  for (char *p = buf + 1;; p++) {
-    if (*p == '/' || *p == '\0') {
-      char c = *p;
-      *p = '\0';
-      if (mkdir(buf, 0755) != 0 && errno != EEXIST) return -1;
-      if (c == '\0') break;
-      *p = c;
-    }
-  }
-  return 0;
-}
-
 /* Prints the fitted constants, one line per parameter. */
 static void print_fits(const sf_sweep_analysis *a) {
   for (size_t k = 0; k < a->nfits; k++) {
@@ -92,8 +78,8 @@ static void print_fits(const sf_sweep_analysis *a) {
 static int collect(const sf_sweep *s, bool analyse, bool quiet, bool print_states, const sf_sweep_provenance *prov) {
   sf_error err;
   sf_sweep_results *res = NULL;
-  if (mkdir_p(s->output) != 0) {
-    fprintf(stderr, "siloflow sweep: cannot create %s: %s\n", s->output, strerror(errno));
+  if (sf_mkdir_p(s->output, &err) != SF_OK) {
+    fprintf(stderr, "siloflow sweep: %s\n", err.message);
     return 4;
   }
   if (sf_sweep_collect(s, &res, &err) != SF_OK) {
@@ -275,8 +261,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     bool slurm = strcmp(emit, "slurm") == 0;
     if (emit_file) snprintf(path, sizeof path, "%s", emit_file);
     else snprintf(path, sizeof path, "%s/%s", s->output, slurm ? "sweep.slurm" : "commands.txt");
-    if (!emit_file && mkdir_p(s->output) != 0) {
-      fprintf(stderr, "siloflow sweep: cannot create %s: %s\n", s->output, strerror(errno));
+    if (!emit_file && sf_mkdir_p(s->output, &err) != SF_OK) {
+      fprintf(stderr, "siloflow sweep: %s\n", err.message);
       sf_sweep_destroy(&s);
       return 4;
     }
@@ -292,8 +278,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     sf_sweep_provenance prov = last_provenance(s);
     status = collect(s, true, quiet, do_collect, &prov);
   } else {
-    if (mkdir_p(s->output) != 0) {
-      fprintf(stderr, "siloflow sweep: cannot create %s: %s\n", s->output, strerror(errno));
+    if (sf_mkdir_p(s->output, &err) != SF_OK) {
+      fprintf(stderr, "siloflow sweep: %s\n", err.message);
       sf_sweep_destroy(&s);
       return 4;
     }

@@ -293,16 +293,36 @@ void sf_continuum_destroy(sf_continuum **s) {
 }
 
 /* Discrete hydrostatic pressure for the current rho: a_f - alpha_f grad_f p = 0 on every
- * vertical face, p = 0 on the open top (or p = rho g h/2 in the top cell of a closed domain). */
+ * vertical face, p = 0 on the open top (or p = rho g h/2 in the top cell of a closed domain).
+ * A pseudo-3D silo (wall friction) starts instead in the Janssen state, in which the side-wall
+ * friction carries the part of the weight that the pressure does not:
+ *   dp/dz = rho g - k p,   k = f 2 mu_w / W   (z the depth),
+ * discretised by the trapezoidal rule on each vertical face,
+ *   p_a (1 + h k_a / 2) = p_b (1 - h k_b / 2) + g h (rho_a + rho_b) / 2,
+ * which saturates exactly at p = rho g / k (p = rho g W / (2 mu_w) below a few Janssen lengths
+ * W / (2 mu_w)). This is the state of a column poured between walls; the lithostatic pressure
+ * instead over-loads the walls (friction 2 L mu_w / W times the weight at depth L) and locks
+ * the column, so that the discharge began only after a grid- and dt-dependent creep. The
+ * Janssen state is at the Coulomb limit everywhere: the column is held at rest and starts to
+ * slide as soon as the orifice lowers the pressure. (The regularised friction has no static
+ * part, so a held column drifts back towards lithostatic pressure: docs/continuum.md §12.) */
 static void hydrostatic(sf_continuum *s) {
   const int nx = s->nx, ny = s->ny;
   const sf_real g = -s->prm.gy, h = s->h;
+  const bool janssen = s->prm.setup == SF_SETUP_SILO && s->prm.W > 0 && s->prm.mu_w > 0;
+  const sf_real kw = janssen ? 2.0 * s->prm.mu_w / s->prm.W : 0.0;
   for (int i = 0; i < nx; i++) {
     size_t c = sf_continuum_index(nx, i, ny - 1);
     s->p[c] = g * s->rho[c] * 0.5 * h;
     for (int j = ny - 2; j >= 0; j--) {
       size_t a = sf_continuum_index(nx, i, j), b = sf_continuum_index(nx, i, j + 1);
-      s->p[a] = s->p[b] + g * h * 0.5 * (s->rho[a] + s->rho[b]);
+      if (janssen) {
+        sf_real fa = fmin(fmax(s->f[a], 0.0), 1.0), fb = fmin(fmax(s->f[b], 0.0), 1.0);
+        sf_real ka = 0.5 * h * kw * fa, kb = fmax(1.0 - 0.5 * h * kw * fb, 0.0);
+        s->p[a] = (s->p[b] * kb + g * h * 0.5 * (s->rho[a] + s->rho[b])) / (1.0 + ka);
+      } else {
+        s->p[a] = s->p[b] + g * h * 0.5 * (s->rho[a] + s->rho[b]);
+      }
     }
   }
   sf_fill_scalar_ghosts(s, s->p);

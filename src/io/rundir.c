@@ -156,3 +156,5 @@ sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, siz
   }
   return SF_OK;
 }
+
+sf_status sf_mkdir_p(const char *path, sf_error *err) { return sf_io_mkdir_p(path, err); }
