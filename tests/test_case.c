@@ -299,6 +299,11 @@ static void file_errors_name_file_and_line(sf_test *t) {
   SF_CHECK_INT(t, sf_case_load_file(&c, missing, &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, missing);
   SF_CHECK_MSG(t, err, "does not exist");
+  /* A CASE argument that looks like a path is a missing file, not an unknown built-in. */
+  SF_CHECK_INT(t, sf_case_load(&c, missing, &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "does not exist");
+  SF_CHECK_INT(t, sf_case_load(&c, "no-such-case.ini", &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "does not exist");
   SF_CHECK_INT(t, sf_case_load_file(&c, SF_TEST_DATA_DIR, &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "is a directory");
   SF_CHECK_INT(t, sf_case_load(&c, SF_TEST_DATA_DIR, &err), SF_ERR_INPUT);

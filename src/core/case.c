@@ -738,6 +738,10 @@ sf_status sf_case_load(sf_case *c, const char *name_or_path, sf_error *err) {
     used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", used ? ", " : "", b->name);
   }
   if (exists) return sf_case_load_file(c, name_or_path, err); /* says "is a directory" */
+  size_t len = strlen(name_or_path);
+  bool looks_like_path = strchr(name_or_path, '/') != NULL ||
+                         (len > 4 && strcmp(name_or_path + len - 4, ".ini") == 0);
+  if (looks_like_path) return sf_case_load_file(c, name_or_path, err); /* "does not exist" */
   return sf_error_set(err, SF_ERR_INPUT,
                       "no case file or built-in case named '%.200s' (built-in: %s)", name_or_path,
                       used ? list : "none");
