@@ -281,6 +281,34 @@ static sf_status keep_plot_data(sf_fit_result *res, const double *x, const doubl
   return SF_OK;
 }
 
+/* The common tail of the single-curve laws: fits y = model(x; params) on the points (the model
+ * sees only the abscissae) and keeps the points for the plot of the law. */
+typedef struct {
+  const char *xlabel, *ylabel;
+  bool logx, logy;
+} plot_axes;
+
+static sf_status solve_curve(const points *pts, size_t p, sf_fit_model_fn model,
+                             const char *const *names, const double *init, plot_axes axes,
+                             sf_fit_result *res, sf_error *err) {
+  model_data md = {pts->x, NULL, 0};
+  sf_fit_problem prob = {0};
+  prob.n = pts->n;
+  prob.p = p;
+  prob.y = pts->y;
+  prob.model = model;
+  prob.data = &md;
+  prob.names = names;
+  prob.initial = init;
+  sf_status s = sf_fit_solve(&prob, res, err);
+  if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
+    sf_status k = keep_plot_data(res, pts->x, pts->y, pts->n, axes.xlabel, axes.ylabel, axes.logx,
+                                 axes.logy, err);
+    if (k != SF_OK) s = k;
+  }
+  return s;
+}
+
 /* ---- Starting points --------------------------------------------------------------------- */
 
 /* y ~ xi (1 - alpha exp(-beta x)) (with_xi) or 1 - alpha exp(-beta x): a grid over beta
@@ -529,21 +557,9 @@ static sf_status fit_size_law(sf_fit_law law, const sf_table *t, const sf_fit_op
   }
   double xi, init[2];
   guess_saturating(pts.x, pts.y, pts.n, false, &xi, &init[0], &init[1]);
-  model_data md = {pts.x, NULL, 0};
-  sf_fit_problem prob = {0};
-  prob.n = pts.n;
-  prob.p = 2;
-  prob.y = pts.y;
-  prob.model = model_sat;
-  prob.data = &md;
-  prob.names = is_D ? namesD : namesW;
-  prob.initial = init;
-  s = sf_fit_solve(&prob, res, err);
-  if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
-    sf_status kp = keep_plot_data(res, pts.x, pts.y, pts.n, is_D ? "D/d" : "W/d",
-                                  is_D ? "Q / (Q_3.4 G_W)" : "Q / (Q_3.4 G_D)", true, false, err);
-    if (kp != SF_OK) s = kp;
-  }
+  plot_axes axes = {is_D ? "D/d" : "W/d", is_D ? "Q / (Q_3.4 G_W)" : "Q / (Q_3.4 G_D)", true,
+                    false};
+  s = solve_curve(&pts, 2, model_sat, is_D ? namesD : namesW, init, axes, res, err);
   points_free(&pts);
   return s;
 }
@@ -579,21 +595,8 @@ static sf_status fit_profile_law(sf_fit_law law, const sf_table *t, sf_fit_resul
   }
   double init[2];
   guess_profile(pts.x, pts.y, pts.n, &init[0], &init[1]);
-  model_data md = {pts.x, NULL, 0};
-  sf_fit_problem prob = {0};
-  prob.n = pts.n;
-  prob.p = 2;
-  prob.y = pts.y;
-  prob.model = model_profile;
-  prob.data = &md;
-  prob.names = is_phi ? names_phi : names_u;
-  prob.initial = init;
-  s = sf_fit_solve(&prob, res, err);
-  if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
-    sf_status k = keep_plot_data(res, pts.x, pts.y, pts.n, "y/R", is_phi ? "phi" : "u (m/s)", false,
-                                 false, err);
-    if (k != SF_OK) s = k;
-  }
+  plot_axes axes = {"y/R", is_phi ? "phi" : "u (m/s)", false, false};
+  s = solve_curve(&pts, 2, model_profile, is_phi ? names_phi : names_u, init, axes, res, err);
   points_free(&pts);
   return s;
 }
@@ -813,21 +816,8 @@ static sf_status fit_38(const sf_table *t, const sf_fit_options *opt, sf_fit_res
     pts.n++;
   }
   double init[1] = {sxx > 0 ? sxy / sxx : 1.0};
-  model_data md = {pts.x, NULL, 0};
-  sf_fit_problem prob = {0};
-  prob.n = pts.n;
-  prob.p = 1;
-  prob.y = pts.y;
-  prob.model = model_38;
-  prob.data = &md;
-  prob.names = names;
-  prob.initial = init;
-  s = sf_fit_solve(&prob, res, err);
-  if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
-    sf_status k =
-        keep_plot_data(res, pts.x, pts.y, pts.n, "sqrt(g D) (m/s)", "U_0 (m/s)", false, false, err);
-    if (k != SF_OK) s = k;
-  }
+  plot_axes axes = {"sqrt(g D) (m/s)", "U_0 (m/s)", false, false};
+  s = solve_curve(&pts, 1, model_38, names, init, axes, res, err);
   points_free(&pts);
   return s;
 }
@@ -882,21 +872,8 @@ static sf_status fit_310(const sf_table *t, const sf_fit_options *opt, sf_fit_re
     init[0] = 1.0 / a0;
     init[1] = b0 / a0;
   }
-  model_data md = {pts.x, NULL, 0};
-  sf_fit_problem prob = {0};
-  prob.n = pts.n;
-  prob.p = 2;
-  prob.y = pts.y;
-  prob.model = model_310;
-  prob.data = &md;
-  prob.names = names;
-  prob.initial = init;
-  s = sf_fit_solve(&prob, res, err);
-  if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
-    sf_status k =
-        keep_plot_data(res, pts.x, pts.y, pts.n, "A = D/W", "sin(theta)", true, false, err);
-    if (k != SF_OK) s = k;
-  }
+  plot_axes axes = {"A = D/W", "sin(theta)", true, false};
+  s = solve_curve(&pts, 2, model_310, names, init, axes, res, err);
   points_free(&pts);
   return s;
 }
