@@ -10,6 +10,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli/cli.h"
 #include "cli/run_env.h"
@@ -181,7 +182,15 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     const char *message = err.message[0] ? err.message : sf_status_message(s);
     if (s == SF_ERR_INTERRUPTED) {
       sf_log_warn(&log, "%s", message);
-      sf_log_warn(&log, "the state is saved: continue with 'siloflow run --resume -o %s'", dir);
+      /* A run stopped before its first checkpoint (e.g. during the discrete deposition) has
+       * nothing to resume: say so rather than promise a saved state. */
+      char checkpoint[SF_PATH_MAX];
+      struct stat st;
+      if (sf_path_join(checkpoint, sizeof checkpoint, dir, "checkpoint.h5", NULL) == SF_OK &&
+          stat(checkpoint, &st) == 0)
+        sf_log_warn(&log, "the state is saved: continue with 'siloflow run --resume -o %s'", dir);
+      else
+        sf_log_warn(&log, "stopped before the first checkpoint: nothing to resume, run it again");
     } else {
       sf_log_error(&log, "%s", message);
     }
