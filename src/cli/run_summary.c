@@ -9,21 +9,12 @@
 #include "cli/run_env.h"
 #include "siloflow/summary.h"
 
-static const char *dimension_name(sf_dimension d) {
-  switch (d) {
-    case SF_DIM_2D: return NULL;
-    case SF_DIM_PSEUDO3D: return "pseudo-3d";
-    case SF_DIM_3D: return NULL;
-  }
-  return NULL;
-}
-
 sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
   sf_status s = sf_json_set_string(summary, "model",
                                    c->model.kind == SF_MODEL_DISCRETE ? "discrete" : "continuum");
-  const char *dim = dimension_name(c->model.dimension);
+  /* OUTPUTS.md: 2 (pure 2D), "pseudo-3d", or 3. */
   if (s == SF_OK) {
-    if (dim) s = sf_json_set_string(summary, "dimension", dim);
+    if (c->model.dimension == SF_DIM_PSEUDO3D) s = sf_json_set_string(summary, "dimension", "pseudo-3d");
     else s = sf_json_set_int(summary, "dimension", c->model.dimension == SF_DIM_3D ? 3 : 2);
   }
   if (s == SF_OK) s = sf_json_set_string(summary, "case", c->info.name);
