@@ -1,10 +1,16 @@
 /* test_streamline.c — RK4 streamlines (circles of a solid-body rotation, fourth-order
  * closure error; straight lines of a uniform flow), seeding, the speed contour of a
- * radial field (a circle) and the stagnant floor layer. */
+ * radial field (a circle), the stagnant floor layer, and the flow-field writer shared by
+ * the two solvers (stagnant.csv with the empty cells masked, the streamline figure). */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 
 #include "sf_test.h"
+#include "siloflow/flow_field.h"
 #include "siloflow/streamline.h"
+#include "siloflow/table.h"
 
 #define PI 3.14159265358979323846
 
@@ -193,10 +199,67 @@ static void open_contour_and_stagnant_floor(sf_test *t) {
   SF_CHECK_CLOSE(t, height[1], 1.0, 1e-12);
 }
 
+/* A silo-like field on [0, 1] x [0, 2] (10 x 20 cells of 0.1): grains below y = 1.5 except in
+ * the last column (empty); downward speed s(y) = clamp((y - 0.5) / 0.5, 0, 1) in the grains,
+ * zero velocity in the empty cells. With the threshold 0.2 the stagnant floor is y = 0.6
+ * exactly (linear between the centres 0.55 and 0.65); the empty column has no stagnant
+ * layer (masked as moving), where the unmasked zero speed would make it all stagnant (2.0). */
+static void flow_field_writes_the_stagnant_floor(sf_test *t) {
+  enum { NX = 10, NY = 20 };
+  static double u[NX * NY], v[NX * NY], speed[NX * NY], frac[NX * NY];
+  for (int j = 0; j < NY; j++)
+    for (int i = 0; i < NX; i++) {
+      double y = (j + 0.5) * 0.1, sy = fmin(1.0, fmax(0.0, (y - 0.5) / 0.5));
+      bool grains = y < 1.5 && i < NX - 1;
+      frac[j * NX + i] = grains ? 0.8 : 0.0;
+      u[j * NX + i] = 0.0;
+      v[j * NX + i] = grains ? -sy : 0.0;
+      speed[j * NX + i] = grains ? sy : 0.0;
+    }
+  char dir[] = "/tmp/sf_test_flow_field_XXXXXX";
+  if (!mkdtemp(dir)) {
+    SF_CHECK(t, false);
+    return;
+  }
+  sf_flow_field ff = {.nx = NX, .ny = NY, .dx = 0.1, .dy = 0.1, .u = u, .v = v, .speed = speed,
+                      .fraction = frac, .fraction_min = 0.4, .seed_x = 0.85, .seed_y0 = 1.0,
+                      .seed_y1 = 1.4, .nlines = 4, .stagnant_threshold = 0.2};
+  sf_plotter *plotter = sf_plotter_create(NULL);
+  sf_error err;
+  SF_CHECK_INT(t, sf_flow_field_write(&ff, dir, plotter, &err), SF_OK);
+  char path[512];
+  snprintf(path, sizeof path, "%s/stagnant.csv", dir);
+  sf_table *tab = NULL;
+  SF_CHECK_INT(t, sf_table_read(path, &tab, &err), SF_OK);
+  if (tab) {
+    const double *x = sf_table_column(tab, "x"), *h = sf_table_column(tab, "h_stagnant");
+    SF_CHECK_INT(t, (int)tab->nrows, NX);
+    for (int i = 0; x && h && i < NX && i < (int)tab->nrows; i++) {
+      SF_CHECK_CLOSE(t, x[i], (i + 0.5) * 0.1, 1e-15);
+      SF_CHECK_CLOSE(t, h[i], i < NX - 1 ? 0.6 : 0.0, 1e-12);
+    }
+    sf_table_destroy(&tab);
+  }
+  /* the figure's data and script always, the PNG when gnuplot renders */
+  struct stat sb;
+  snprintf(path, sizeof path, "%s/figures/speed_streamlines.dat", dir);
+  SF_CHECK(t, stat(path, &sb) == 0 && sb.st_size > 0);
+  snprintf(path, sizeof path, "%s/figures/speed_streamlines.png", dir);
+  if (sf_plotter_can_render(plotter)) SF_CHECK(t, stat(path, &sb) == 0 && sb.st_size > 0);
+  sf_plotter_destroy(&plotter);
+  /* bad input is refused */
+  ff.stagnant_threshold = 0.0;
+  SF_CHECK_INT(t, sf_flow_field_write(&ff, dir, NULL, &err), SF_ERR_INPUT);
+  char cmd[600];
+  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+  SF_CHECK_INT(t, system(cmd), 0);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {SF_TEST_ENTRY(rotation_gives_circles_fourth_order),
                                         SF_TEST_ENTRY(uniform_flow_gives_straight_lines),
                                         SF_TEST_ENTRY(radial_speed_contour_is_a_circle),
-                                        SF_TEST_ENTRY(open_contour_and_stagnant_floor)};
+                                        SF_TEST_ENTRY(open_contour_and_stagnant_floor),
+                                        SF_TEST_ENTRY(flow_field_writes_the_stagnant_floor)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

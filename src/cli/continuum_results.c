@@ -30,9 +30,9 @@
 
 #include "cli/continuum_run.h"
 #include "siloflow/figure.h"
+#include "siloflow/flow_field.h"
 #include "siloflow/rundir.h"
 #include "siloflow/steady.h"
-#include "siloflow/streamline.h"
 #include "siloflow/summary.h"
 
 enum { SF_CR_STREAMLINES = 14, SF_CR_SURFACES_DRAWN = 12 };
@@ -143,46 +143,6 @@ static sf_status write_outlet_csv(const sf_cr *r, const results *res, sf_error *
   return st == SF_OK ? cs : st;
 }
 
-/* Mean velocity masked to the grains (mean f >= 1/2), for streamlines and the contour. */
-static void grain_masked(const sf_cr *r, const results *res, double *u, double *v,
-                         double *speed_contour) {
-  size_t ncells = (size_t)r->nx * (size_t)r->ny;
-  for (size_t q = 0; q < ncells; q++) {
-    bool grains = res->mf[q] >= 0.5;
-    u[q] = grains ? res->mu[q] : 0.0;
-    v[q] = grains ? res->mv[q] : 0.0;
-    /* Light fluid is not stagnant grains: above the level, so the contour stays in the grains. */
-    speed_contour[q] = grains ? res->mspeed[q] : 2.0 * res->stagnant_threshold;
-  }
-}
-
-/* Appends the polylines to (x, y) separated by NaN (one figure series). */
-static sf_status append_lines(sf_polyline *lines, int n, double **x, double **y, size_t *len,
-                              sf_error *err) {
-  size_t total = *len;
-  for (int k = 0; k < n; k++) total += lines[k].n + 1 + (lines[k].closed ? 1 : 0);
-  double *nx_ = realloc(*x, (total ? total : 1) * sizeof(double));
-  if (nx_) *x = nx_;
-  double *ny_ = realloc(*y, (total ? total : 1) * sizeof(double));
-  if (ny_) *y = ny_;
-  if (!nx_ || !ny_) return sf_error_set(err, SF_ERR_NOMEM, "figure: out of memory");
-  size_t m = *len;
-  for (int k = 0; k < n; k++) {
-    for (size_t i = 0; i < lines[k].n; i++) {
-      (*x)[m] = lines[k].x[i];
-      (*y)[m++] = lines[k].y[i];
-    }
-    if (lines[k].closed && lines[k].n > 0) {
-      (*x)[m] = lines[k].x[0];
-      (*y)[m++] = lines[k].y[0];
-    }
-    (*x)[m] = NAN;
-    (*y)[m++] = NAN;
-  }
-  *len = m;
-  return SF_OK;
-}
-
 static sf_status figure_path(const sf_cr *r, const char *name, char *path, sf_error *err) {
   char dir[SF_PATH_MAX];
   sf_status st = sf_rundir_subdir(r->env->dir, "figures", dir, sizeof dir, err);
@@ -190,77 +150,21 @@ static sf_status figure_path(const sf_cr *r, const char *name, char *path, sf_er
   return st;
 }
 
-/* Mean speed field with streamlines and the stagnant limit; stagnant.csv; fields/mean.vti. */
+/* Mean speed field with streamlines and the stagnant limit, stagnant.csv (flow_field.h);
+ * fields/mean.vti. */
 static sf_status field_outputs(const sf_cr *r, const results *res, sf_plotter *plotter,
                                sf_error *err) {
   if (!res->averaged || !(res->stagnant_threshold > 0)) return SF_OK;
-  int nx = r->nx, ny = r->ny;
-  size_t ncells = (size_t)nx * (size_t)ny;
-  double hs = r->h * r->sc.length, Ls = r->sc.length;
-  double *u = malloc(4 * ncells * sizeof(double)), *heights = malloc((size_t)nx * sizeof(double));
-  if (!u || !heights) {
-    free(u);
-    free(heights);
-    return sf_error_set(err, SF_ERR_NOMEM, "mean fields: out of memory");
-  }
-  double *v = u + ncells, *sc = v + ncells, *shown = sc + ncells;
-  grain_masked(r, res, u, v, sc);
-  /* The figure shows the grains only: the light fluid's speed (NaN: not drawn) says nothing. */
-  for (size_t q = 0; q < ncells; q++) shown[q] = res->mf[q] >= 0.5 ? res->mspeed[q] : NAN;
-  sf_vfield2 field = {nx, ny, 0.0, 0.0, hs, hs, u, v};
-  sf_polyline lines[SF_CR_STREAMLINES];
-  for (int k = 0; k < SF_CR_STREAMLINES; k++) sf_polyline_init(&lines[k]);
-  sf_streamline_options opt = sf_streamline_default_options(&field);
-  opt.backward = true;
-  opt.min_speed = res->stagnant_threshold;
-  opt.max_steps = 40 * (nx + ny) * 10;
-  double xs = (r->nx - 0.5) * hs;
-  double ya = r->p.orifice_y0 * Ls, yb = (r->p.orifice_y0 + r->p.orifice_D) * Ls;
-  sf_status st =
-      sf_streamlines_from_line(&field, xs, ya, xs, yb, SF_CR_STREAMLINES, &opt, lines, err);
-  sf_polyline *contour = NULL;
-  int ncontour = 0;
-  if (st == SF_OK)
-    st = sf_speed_contour(sc, nx, ny, 0.0, 0.0, hs, hs, res->stagnant_threshold, &contour,
-                          &ncontour, err);
-  double *sx = NULL, *sy = NULL, *cx = NULL, *cy = NULL;
-  size_t ns = 0, nc = 0;
-  if (st == SF_OK) st = append_lines(lines, SF_CR_STREAMLINES, &sx, &sy, &ns, err);
-  if (st == SF_OK && ncontour > 0) st = append_lines(contour, ncontour, &cx, &cy, &nc, err);
-  if (st == SF_OK && plotter) {
-    sf_heatmap map = {shown, nx, ny, 0.0, 0.0, hs, hs, "mean speed of the grains (m/s)", false};
-    sf_series series[2] = {
-        {"streamlines", sx, sy, NULL, ns, SF_SERIES_LINES},
-        {"stagnant limit (1% of outlet speed)", cx, cy, NULL, nc, SF_SERIES_LINES}};
-    sf_figure fig = {0};
-    fig.title = "mean speed over the steady window";
-    fig.xlabel = "x (m)";
-    fig.ylabel = "y (m)";
-    fig.equal_axes = true;
-    fig.series = series;
-    fig.nseries = nc > 0 ? 2 : 1;
-    fig.heatmap = &map;
-    fig.width_px = 600;
-    fig.height_px = 1000;
-    char path[SF_PATH_MAX];
-    st = figure_path(r, "speed_streamlines.png", path, err);
-    if (st == SF_OK) st = sf_figure_write(plotter, &fig, path, err);
-  }
-  /* stagnant.csv: height of the stagnant floor layer per column. */
-  if (st == SF_OK) {
-    sf_stagnant_height(sc, nx, ny, 0.0, hs, res->stagnant_threshold, heights);
-    char path[SF_PATH_MAX];
-    sf_csv *csv = NULL;
-    st = sf_path_join(path, sizeof path, r->env->dir, "stagnant.csv", err);
-    if (st == SF_OK) st = sf_csv_open(&csv, path, "x,h_stagnant", SF_CSV_CREATE, err);
-    for (int i = 0; st == SF_OK && i < nx; i++) {
-      double row[2] = {(i + 0.5) * hs, heights[i]};
-      st = sf_csv_write_row(csv, row, 2, err);
-    }
-    sf_status cs = sf_csv_close(&csv, st == SF_OK ? err : NULL);
-    if (st == SF_OK) st = cs;
-  }
-  /* fields/mean.vti */
+  const int nx = r->nx, ny = r->ny;
+  const double hs = r->h * r->sc.length, Ls = r->sc.length;
+  const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = hs, .dy = hs,
+                            .u = res->mu, .v = res->mv, .speed = res->mspeed, .fraction = res->mf,
+                            .fraction_min = 0.5,
+                            .seed_x = (nx - 0.5) * hs, .seed_y0 = r->p.orifice_y0 * Ls,
+                            .seed_y1 = (r->p.orifice_y0 + r->p.orifice_D) * Ls,
+                            .nlines = SF_CR_STREAMLINES,
+                            .stagnant_threshold = res->stagnant_threshold};
+  sf_status st = sf_flow_field_write(&ff, r->env->dir, plotter, err);
   if (st == SF_OK) {
     char dir[SF_PATH_MAX], path[SF_PATH_MAX];
     const sf_vtk_field f[5] = {{"velocity", 2, {res->mu, res->mv, NULL}},
@@ -273,15 +177,6 @@ static sf_status field_outputs(const sf_cr *r, const results *res, sf_plotter *p
     if (st == SF_OK) st = sf_path_join(path, sizeof path, dir, "mean.vti", err);
     if (st == SF_OK) st = sf_vtk_write_image(path, &grid, f, 5, SF_VTK_RAW, err);
   }
-  for (int k = 0; k < SF_CR_STREAMLINES; k++) sf_polyline_free(&lines[k]);
-  for (int k = 0; k < ncontour; k++) sf_polyline_free(&contour[k]);
-  free(contour);
-  free(sx);
-  free(sy);
-  free(cx);
-  free(cy);
-  free(u);
-  free(heights);
   return st;
 }
 

@@ -22,7 +22,9 @@
  * column); solid fraction = disk area with centre in the cell / cell area; velocity =
  * mass-weighted mean; kinetic stress = (sum m v v)/A - rho u u; contact stress =
  * -(1/A) sum (r/dt) (x) l (Love–Weber, compression positive) over contacts whose point is in
- * the cell; all time-averaged over the steady window. */
+ * the cell; all time-averaged over the steady window. Streamlines and the stagnant zone
+ * (speed below 1 % of the coverage-weighted mean outlet speed) of those mean fields, with
+ * the continuum's analysis (flow_field.h; cells with phi >= phi_b / 2 hold grains). */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/run_discrete.h"
 
@@ -37,6 +39,7 @@
 #include "siloflow/csv.h"
 #include "siloflow/diagnostics.h"
 #include "siloflow/figure.h"
+#include "siloflow/flow_field.h"
 #include "siloflow/progress.h"
 #include "siloflow/rundir.h"
 #include "siloflow/silo_discrete.h"
@@ -264,7 +267,11 @@ static sf_status write_figure(run_state *r, const char *name, const char *title,
   return sf_figure_write(r->plotter, &fig, path, err);
 }
 
-static sf_status write_fields(run_state *r, double t0, double t1, double tmid, sf_error *err) {
+/* The coarse-grained fields over [t0, t1] (fields/fields_steady.vti, figures/fields_speed.png)
+ * and, when stagnant_threshold > 0, the streamlines and the stagnant zone (flow_field.h:
+ * figures/speed_streamlines.png, stagnant.csv), with the continuum's analysis. */
+static sf_status write_fields(run_state *r, double t0, double t1, double tmid, double stagnant_threshold,
+                              sf_error *err) {
   const int nx = r->fnx, ny = r->fny;
   const size_t nc = (size_t)nx * ny;
   double *mean = malloc(nc * SF_SILO_FIELD_WIDTH * sizeof(double));
@@ -322,6 +329,14 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid, s
                      .equal_axes = true, .heatmap = &hm, .width_px = 500, .height_px = 1000};
     if ((s = join(path, r, "figures/fields_speed.png", err)) == SF_OK) s = sf_figure_write(r->plotter, &fig, path, err);
   }
+  if (s == SF_OK && stagnant_threshold > 0.0) {
+    const sf_silo_geometry *g = sf_silo_get_geometry(r->silo);
+    const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = dx, .dy = dy, .u = u, .v = v, .speed = speed,
+                              .fraction = phi, .fraction_min = 0.5 * r->phi_b,
+                              .seed_x = (nx - 0.5) * dx, .seed_y0 = g->y0, .seed_y1 = g->y0 + g->D,
+                              .nlines = 14, .stagnant_threshold = stagnant_threshold};
+    s = sf_flow_field_write(&ff, r->dir, r->c->output.figures ? r->plotter : NULL, err);
+  }
   free(mean);
   free(f);
   return s;
@@ -367,7 +382,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   }
   double w0 = sr.found ? sr.t_start : 0.0, w1 = sr.found ? sr.t_end : r->step * r->dt;
   bool have = sf_window_acc_mean(r->outlet_acc, w0, w1, om, NULL, NULL);
-  double cov_sum = 0.0, u_sum = 0.0, v_sum = 0.0, phi_sum = 0.0;
+  double cov_sum = 0.0, u_sum = 0.0, v_sum = 0.0, phi_sum = 0.0, sp_sum = 0.0;
   for (int k = 0; k < nb; k++) {
     y_over_R[k] = -1.0 + (k + 0.5) * 2.0 / nb;
     double cov = have ? om[4 * k] : NAN;
@@ -379,11 +394,15 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
       cov_sum += om[4 * k];
       u_sum += om[4 * k + 1];
       v_sum += om[4 * k + 2];
+      sp_sum += om[4 * k + 3];
       phi_sum += om[4 * k];
     }
   }
   double phi_mean = have ? phi_sum / nb : NAN;
   double u_mean = cov_sum > 0.0 ? u_sum / cov_sum : NAN, v_mean = cov_sum > 0.0 ? v_sum / cov_sum : NAN;
+  /* stagnant zone: mean speed below 1 % of the mean outlet speed (coverage-weighted), as in the
+   * continuum; only over a steady window */
+  double stagnant_threshold = sr.found && cov_sum > 0.0 ? 0.01 * sp_sum / cov_sum : NAN;
   /* centre: the middle bin, or the mean of the two middle bins */
   int m0 = (nb - 1) / 2, m1 = nb / 2;
   double uc = 0.5 * (u[m0] + u[m1]), vc = 0.5 * (v[m0] + v[m1]);
@@ -405,7 +424,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   if (s != SF_OK) goto done;
 
   /* fields */
-  if ((s = write_fields(r, w0, w1, 0.5 * (w0 + w1), err)) != SF_OK) goto done;
+  if ((s = write_fields(r, w0, w1, 0.5 * (w0 + w1), stagnant_threshold, err)) != SF_OK) goto done;
 
   /* figures */
   if (c->output.figures && r->plotter) {
@@ -439,6 +458,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
       sf_json_set_number(j, "u_mean", u_mean) || sf_json_set_number(j, "v_mean", v_mean) ||
       sf_json_set_number(j, "phi_mean", phi_mean) || sf_json_set_number(j, "speed_center", speed_center) ||
       sf_json_set_number(j, "theta_center_deg", theta_center) || sf_json_set_int(j, "steps", r->step) ||
+      sf_json_set_number(j, "stagnant_threshold", stagnant_threshold) ||
       sf_json_set_int(j, "particles", c->numerics.particles) || sf_json_set_number(j, "wall_seconds", wall) ||
       sf_json_set_string(j, "status", status) ||
       sf_json_set_number(j, "solver_tolerance", c->numerics.nlgs_tolerance) ||
