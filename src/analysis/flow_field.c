@@ -83,16 +83,10 @@ static sf_status write_figure(const sf_flow_field *ff, const double *u, const do
     sf_series series[2] = {
         {"streamlines", sx, sy, NULL, ns, SF_SERIES_LINES},
         {"stagnant limit (1% of outlet speed)", cx, cy, NULL, nc, SF_SERIES_LINES}};
-    sf_figure fig = {0};
-    fig.title = "mean speed over the steady window";
-    fig.xlabel = "x (m)";
-    fig.ylabel = "y (m)";
-    fig.equal_axes = true;
-    fig.series = series;
-    fig.nseries = nc > 0 ? 2 : 1;
-    fig.heatmap = &map;
-    fig.width_px = 600;
-    fig.height_px = 1000;
+    const sf_figure fig = {.title = "mean speed over the steady window", .xlabel = "x (m)",
+                           .ylabel = "y (m)", .equal_axes = true, .series = series,
+                           .nseries = nc > 0 ? 2 : 1, .heatmap = &map, .width_px = 600,
+                           .height_px = 1000};
     char fdir[SF_PATH_MAX], path[SF_PATH_MAX];
     st = sf_rundir_subdir(dir, "figures", fdir, sizeof fdir, err);
     if (st == SF_OK) st = sf_path_join(path, sizeof path, fdir, "speed_streamlines.png", err);
