@@ -470,6 +470,9 @@ static char *slurp(const char *path) {
   return text;
 }
 
+/* The stagnant height written into run i's stagnant.csv at its k-th column. */
+static double stagnant_h(size_t i, int k) { return 0.0101 + 0.001 * (double)i + 0.0001 * k; }
+
 /* Pseudo-3D runs whose summaries follow eq. 3.4, 3.8 and 3.10 exactly, with outlet
  * profiles of known exponents, and discrete runs following A5-A8: the analysis must
  * recover the constants, draw valid PNG figures and put the values in the reports. The
@@ -593,6 +596,11 @@ static void analysis_recovers_known_constants(sf_test *t) {
              " \"mass_flow_rate\": %.17g, \"status\": \"ok\"}",
              D, d, g, phi_b, G[0] * phi_b, G[1] * sg, G[2] * sg, G[3] * 2500 * phi_b * D * sg);
     write_text(path, text);
+    /* the run's own stagnant limit, which the stagnant_limits figure must draw as written */
+    snprintf(path, sizeof path, "%s/stagnant.csv", s->runs[i].dir);
+    snprintf(text, sizeof text, "x,h_stagnant\n0.001,%.17g\n0.002,%.17g\n0.003,%.17g\n", stagnant_h(i, 0),
+             stagnant_h(i, 1), stagnant_h(i, 2));
+    write_text(path, text);
   }
   SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
   st = res ? sf_sweep_analyse(s, res, NULL, &a, &err) : SF_ERR_IO;
@@ -612,6 +620,24 @@ static void analysis_recovers_known_constants(sf_test *t) {
       SF_CHECK_REL(t, f->result.value[1], alpha[k], 1e-5);
       SF_CHECK_REL(t, f->result.value[2], beta, 1e-5);
     }
+    /* stagnant_limits.dat: every (x, h) of every run's stagnant.csv, and nothing else */
+    snprintf(path, sizeof path, "%s/analysis/figures/stagnant_limits.dat", s->output);
+    FILE *f = fopen(path, "r");
+    SF_CHECK(t, f != NULL);
+    int found = 0, other = 0;
+    char line[256];
+    while (f && fgets(line, sizeof line, f)) {
+      double x, h;
+      if (line[0] == '#' || sscanf(line, "%lf %lf", &x, &h) != 2) continue;
+      bool match = false;
+      for (size_t i = 0; i < s->nruns; i++)
+        for (int k = 0; k < 3; k++) match |= fabs(x - 0.001 * (k + 1)) < 1e-15 && fabs(h - stagnant_h(i, k)) < 1e-15;
+      if (match) found++;
+      else other++;
+    }
+    if (f) fclose(f);
+    SF_CHECK_INT(t, found, 3 * (int)s->nruns);
+    SF_CHECK_INT(t, other, 0);
   }
   sf_sweep_analysis_destroy(&a);
   sf_sweep_results_destroy(&res);

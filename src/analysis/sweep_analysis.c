@@ -808,12 +808,17 @@ static void figures_profiles(figure_ctx *fc) {
   }
 }
 
+/* path = dir/name; whether that file exists. */
+static bool run_file(const char *dir, const char *name, char *path, size_t size) {
+  snprintf(path, size, "%s/%s", dir, name);
+  struct stat st;
+  return stat(path, &st) == 0;
+}
+
 /* The last snapshot of a run's fields.pvd, read as a velocity field (u, v or velocity). */
 static sf_vtk_dataset *last_fields(const char *dir, sf_logger *log) {
   char path[1200];
-  snprintf(path, sizeof path, "%s/fields.pvd", dir);
-  struct stat st;
-  if (stat(path, &st) != 0) return NULL;
+  if (!run_file(dir, "fields.pvd", path, sizeof path)) return NULL;
   sf_pvd *pvd = NULL;
   sf_error err;
   if (sf_pvd_open(&pvd, path, true, &err) != SF_OK) return NULL;
@@ -829,6 +834,35 @@ static sf_vtk_dataset *last_fields(const char *dir, sf_logger *log) {
   }
   sf_pvd_destroy(&pvd);
   return ds;
+}
+
+/* The run's time-averaged fields over its steady window (continuum fields/mean.vti, discrete
+ * fields/fields_steady.vti); else its last field snapshot (*mean = false). */
+static sf_vtk_dataset *run_fields(const char *dir, sf_logger *log, bool *mean) {
+  static const char *const names[] = {"fields/mean.vti", "fields/fields_steady.vti"};
+  *mean = true;
+  for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
+    char path[1200];
+    if (!run_file(dir, names[k], path, sizeof path)) continue;
+    sf_vtk_dataset *ds = NULL;
+    sf_error err;
+    if (sf_vtk_read(path, &ds, &err) == SF_OK) return ds;
+    sf_log_warn(log, "sweep analysis: %s", err.message);
+  }
+  *mean = false;
+  return last_fields(dir, log);
+}
+
+/* The run's stagnant.csv (x, h_stagnant), written by the run with its own threshold; NULL if
+ * absent. */
+static sf_table *run_stagnant(const char *dir) {
+  char path[1200];
+  if (!run_file(dir, "stagnant.csv", path, sizeof path)) return NULL;
+  sf_table *t = NULL;
+  sf_error err;
+  if (sf_table_read(path, &t, &err) != SF_OK) return NULL;
+  if (!sf_table_column(t, "x") || !sf_table_column(t, "h_stagnant")) sf_table_destroy(&t);
+  return t;
 }
 
 /* Velocity components of a dataset into u, v (nx*ny each, malloc'ed). */
@@ -863,7 +897,11 @@ fail:
 }
 
 /* Speed fields with streamlines (one PNG per W, shown side by side in the report) and the
- * stagnant-zone limits for several D. */
+ * stagnant-zone limits for several D. Fields: the run's mean over its steady window where it
+ * wrote one (else its last snapshot, said in the caption), the velocity masked outside the
+ * grains (fraction f below 1/2, discrete phi below phi_b / 2, as the runs do). Stagnant
+ * limits: the run's own stagnant.csv (threshold 1 % of its mean outlet speed); a run without
+ * one gets the floor layer of its field below 1 % of speed_center. */
 static void figures_fields(figure_ctx *fc) {
   sf_sweep_analysis *a = fc->a;
   selection fields, stagnant;
@@ -873,8 +911,22 @@ static void figures_fields(figure_ctx *fc) {
   for (size_t k = 0; k < a->npoints; k++) {
     const sf_sweep_point *p = &a->points[k];
     bool want_field = selected(&fields, k), want_stagnant = selected(&stagnant, k);
-    if (p->group == SF_GROUP_DISCRETE || (!want_field && !want_stagnant)) continue;
-    sf_vtk_dataset *ds = last_fields(a->run_dirs[p->run], fc->log);
+    if (!want_field && !want_stagnant) continue;
+    const char *dir = a->run_dirs[p->run];
+    char title[96];
+    if (isfinite(p->W)) snprintf(title, sizeof title, "D = %.4g, W = %.4g", p->D, p->W);
+    else snprintf(title, sizeof title, "D = %.4g", p->D);
+    sf_table *st = want_stagnant ? run_stagnant(dir) : NULL;
+    if (st) {
+      const double *x = sf_table_column(st, "x"), *h = sf_table_column(st, "h_stagnant");
+      sf_series *s = series_new(&stag, title, SF_SERIES_LINES);
+      for (size_t i = 0; s && i < st->nrows; i++) series_push(&stag, s, x[i], h[i], 0);
+      sf_table_destroy(&st);
+      want_stagnant = false;
+    }
+    if (!want_field && !want_stagnant) continue;
+    bool mean = false;
+    sf_vtk_dataset *ds = run_fields(dir, fc->log, &mean);
     if (!ds) continue;
     int nx, ny;
     double *u = NULL, *v = NULL;
@@ -887,18 +939,24 @@ static void figures_fields(figure_ctx *fc) {
     double *speed = malloc(n * sizeof *speed);
     double *height = malloc((size_t)nx * sizeof *height);
     if (speed && height) {
+      const sf_vtk_array *f = sf_vtk_dataset_array(ds, "f");
+      double fmin = p->group == SF_GROUP_DISCRETE && isfinite(p->phi_b) ? 0.5 * p->phi_b : 0.5;
+      bool masked = f && f->ntuples == n && f->components == 1;
+      for (size_t q = 0; masked && q < n; q++)
+        if (!(f->values[q] >= fmin)) u[q] = v[q] = 0.0;
       sf_vfield2_speed(&field, speed);
       double ref = isfinite(p->U0) && p->U0 > 0 ? p->U0 : 0;
       if (ref == 0)
         for (size_t q = 0; q < n; q++) ref = fmax(ref, speed[q]);
-      sf_stagnant_height(speed, nx, ny, field.y0, field.dy, 0.01 * ref, height);
-      char title[96];
-      if (isfinite(p->W)) snprintf(title, sizeof title, "D = %.4g, W = %.4g", p->D, p->W);
-      else snprintf(title, sizeof title, "D = %.4g", p->D);
-      sf_series *s = want_stagnant ? series_new(&stag, title, SF_SERIES_LINES) : NULL;
-      for (int i = 0; s && i < nx; i++) series_push(&stag, s, field.x0 + (i + 0.5) * field.dx, height[i], 0);
+      if (want_stagnant) {
+        sf_stagnant_height(speed, nx, ny, field.y0, field.dy, 0.01 * ref, height);
+        sf_series *s = series_new(&stag, title, SF_SERIES_LINES);
+        for (int i = 0; s && i < nx; i++) series_push(&stag, s, field.x0 + (i + 0.5) * field.dx, height[i], 0);
+      }
       /* Speed map with streamlines traced back from the orifice (the right wall). */
       if (want_field) {
+        for (size_t q = 0; masked && q < n; q++)
+          if (!(f->values[q] >= fmin)) speed[q] = NAN; /* not grains: not drawn */
         series_set ss = {.cap = 4000};
         double xr = field.x0 + nx * field.dx - 0.5 * field.dx;
         double D = p->D, y0 = a->run_y0[p->run];
@@ -918,22 +976,15 @@ static void figures_fields(figure_ctx *fc) {
         }
         for (int q = 0; q < 9; q++) sf_polyline_free(&lines[q]);
         sf_heatmap hm = {speed, nx, ny, field.x0, field.y0, field.dx, field.dy, "speed (m/s)", false};
-        sf_figure fig = {0};
-        char name[64], ftitle[256], caption[256];
+        char name[64], ftitle[256], caption[320], pn[160];
         snprintf(name, sizeof name, "field_%zu", p->run);
-        char pn[160];
         snprintf(ftitle, sizeof ftitle, "Speed and streamlines: %s", pretty(a->run_names[p->run], pn, sizeof pn));
-        snprintf(caption, sizeof caption, "Speed (last snapshot) with streamlines traced back from the orifice: %s.",
+        snprintf(caption, sizeof caption, "Speed (%s) with streamlines traced back from the orifice: %s.",
+                 mean ? "mean over the steady window" : "last snapshot: the run has no steady mean",
                  a->run_names[p->run]);
-        fig.title = ftitle;
-        fig.xlabel = "x (m)";
-        fig.ylabel = "y (m)";
-        fig.equal_axes = true;
-        fig.heatmap = &hm;
-        fig.series = ss.s;
-        fig.nseries = series_used(&ss);
-        fig.width_px = 500;
-        fig.height_px = 900;
+        const sf_figure fig = {.title = ftitle, .xlabel = "x (m)", .ylabel = "y (m)", .equal_axes = true,
+                               .heatmap = &hm, .series = ss.s, .nseries = series_used(&ss),
+                               .width_px = 500, .height_px = 900};
         add_figure(fc, &fig, name, caption);
         series_free(&ss);
       }
