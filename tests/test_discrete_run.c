@@ -189,12 +189,102 @@ static void narrow_outlet_clogs(sf_test *t) {
   cJSON_Delete(j);
 }
 
+/* Re-insertion puts a disk back on top of the *column*: the disks still falling from earlier
+ * re-insertions are not a floor to stack on. Under the former rule a re-inserted disk was put
+ * above every disk under it, falling ones included; at a high re-insertion rate each new disk
+ * then landed on the previous one still in the air and the rain of re-inserted disks climbed
+ * (about 0.16 m/s in the 5100-disk D = 10 d sweep run) until it reached the top of the walls:
+ * exit 3, "the column has dilated unexpectedly", with the column itself 0.14 m lower.
+ * Here a 1000-disk D = 10 d silo (L = 3 D, a column of about 3.4 D) discharges for 0.5 s
+ * (about 400 re-insertions). Checked for every re-inserted disk: it touches no disk; its top
+ * is at most 1.5 d above the highest disk that carries load (a contact with r_n > 0 in the
+ * step: a disk laid on the column is at most d_M + 0.05 d = 1.15 d above its support, the
+ * fall-back for a width covered by falling disks took the lowest of 64 places: measured
+ * 1.13 d); and at most 4 d above the top h0 of the settled packing (the flowing column
+ * dilates and heaps by a few d: measured 1.95 d). The former rule fails here: after 292
+ * re-insertions, up to 13.6 d above h0 and 15.2 d above the highest loaded disk, exit 3 at
+ * step 746 (the disk would have been above the walls). */
+static void reinserted_disks_land_on_the_column(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 1000);
+  c.orifice.D = 20e-3;
+  c.geometry.L = 60e-3;
+  c.numerics.particles = 1000;
+  sf_silo_params p = sf_silo_params_from_case(&c);
+  p.threads = 1;
+  sf_silo *s = NULL;
+  sf_error err;
+  SF_CHECK(t, sf_silo_create(&p, &s, &err) == SF_OK);
+  if (!s) return;
+  char cache[4096];
+  sf_deposit_info di;
+  SF_CHECK(t, sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK);
+  sf_status st = sf_silo_deposit(s, cache, NULL, &di, &err);
+  SF_CHECK(t, st == SF_OK);
+  if (st != SF_OK) {
+    sf_silo_destroy(&s);
+    return;
+  }
+  const sf_silo_geometry *g = sf_silo_get_geometry(s);
+  const double h0 = di.column_height, d = p.d;
+  sf_dem_bodies b = sf_dem_get_bodies(sf_silo_world(s));
+  sf_real *xb = malloc((size_t)b.n * sizeof *xb);
+  char *loaded = malloc((size_t)b.n);
+  int reinserted = 0, overlaps = 0;
+  double highest = -1e9, above_load = -1e9;
+  sf_silo_open(s);
+  for (int step = 0; step < c.numerics.steps && xb && loaded; step++) {
+    memcpy(xb, b.x, (size_t)b.n * sizeof *xb);
+    sf_silo_step_info si;
+    st = sf_silo_step(s, &si, &err);
+    if (st != SF_OK) {
+      fprintf(stderr, "step %d: %s\n", step, err.message);
+      break;
+    }
+    if (si.reinserted == 0) continue;
+    sf_dem_contacts cc = sf_dem_get_contacts(sf_silo_world(s));
+    memset(loaded, 0, (size_t)b.n);
+    for (int q = 0; q < cc.n; q++)
+      if (cc.rn[q] > 0.0) {
+        loaded[cc.body_i[q]] = 1;
+        if (cc.body_j[q] >= 0) loaded[cc.body_j[q]] = 1;
+      }
+    double top = 0.0;
+    for (int q = 0; q < b.n; q++)
+      if (loaded[q] && b.x[q] < g->L && !(xb[q] > g->L + g->d_M && b.x[q] < g->L))
+        top = fmax(top, b.y[q] + b.r[q]);
+    for (int k = 0; k < b.n; k++) {
+      if (!(xb[k] > g->L + g->d_M && b.x[k] < g->L)) continue; /* not re-inserted now */
+      reinserted++;
+      highest = fmax(highest, (b.y[k] + b.r[k] - h0) / d);
+      above_load = fmax(above_load, (b.y[k] + b.r[k] - top) / d);
+      for (int q = 0; q < b.n; q++) {
+        double dx = b.x[q] - b.x[k], dy = b.y[q] - b.y[k];
+        if (q != k && dx * dx + dy * dy < (b.r[q] + b.r[k]) * (b.r[q] + b.r[k])) overlaps++;
+      }
+    }
+  }
+  printf("  re-insertion: %d disks re-inserted, the highest %.2f d above the settled top (%.4f m) "
+         "and %.2f d above the highest loaded disk, %d overlaps\n", reinserted, highest, h0,
+         above_load, overlaps);
+  SF_CHECK(t, st == SF_OK);
+  SF_CHECK(t, reinserted >= 200);
+  SF_CHECK(t, above_load <= 1.5);
+  SF_CHECK(t, highest <= 4.0);
+  SF_CHECK(t, overlaps == 0);
+  free(xb);
+  free(loaded);
+  sf_silo_destroy(&s);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(silo_run_writes_outputs),
       SF_TEST_ENTRY(cached_packing_gives_the_same_run),
       SF_TEST_ENTRY(resume_is_bit_identical),
       SF_TEST_ENTRY(narrow_outlet_clogs),
+      SF_TEST_ENTRY(reinserted_disks_land_on_the_column),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -410,6 +410,37 @@ static void outlet_means_shared_beta(sf_test *t) {
   sf_table_destroy(&tab);
 }
 
+/* Regression (2026-12-12): on the five runs of the quick discrete sweep (tests/data), A5 fitted
+ * alone does not converge (its beta drifts towards 0 with only D/d = 6, 8, 10), and that used to
+ * stop A5-A8 after A5: no A6-A8, no joint fit. Now the four laws are fitted together with one
+ * beta, the joint fit converges, and each law explains most of its data (R^2 > 0.8; the sweep
+ * gave 0.85 - 0.95). */
+static void outlet_means_survive_one_unconverged_law(sf_test *t) {
+  sf_table *tab = NULL;
+  sf_error err;
+  SF_CHECK_INT(t, sf_table_read(SF_TEST_DATA_DIR "/fit-discrete-quick.csv", &tab, &err), SF_OK);
+  if (!tab) return;
+  sf_fit_options o = sf_fit_default_options();
+  sf_fit_result one;
+  sf_status alone = fit1(SF_LAW_A5, tab, &o, &one);
+  fprintf(stderr, "  A5 alone: %s\n", alone == SF_OK ? "converged" : "not converged");
+  if (alone == SF_OK || alone == SF_ERR_NOT_CONVERGED) sf_fit_result_release(&one);
+  sf_fit_result r[4];
+  int nres = 0;
+  SF_CHECK_INT(t, sf_fit_law_table(SF_LAW_A5_A8, tab, &o, r, 4, &nres, &err), SF_OK);
+  SF_CHECK_INT(t, nres, 4);
+  for (int k = 0; k < nres; k++) {
+    SF_CHECK_INT(t, r[k].law, SF_LAW_A5 + k);
+    SF_CHECK(t, r[k].converged);
+    SF_CHECK(t, r[k].r2 > 0.8);
+    SF_CHECK_CLOSE(t, r[k].value[2], r[0].value[2], 0.0); /* one beta */
+    fprintf(stderr, "  law %d: %.4g %.4g beta %.4g, R^2 %.3f\n", k, r[k].value[0], r[k].value[1], r[k].value[2],
+            r[k].r2);
+  }
+  for (int k = 0; k < nres; k++) sf_fit_result_release(&r[k]);
+  sf_table_destroy(&tab);
+}
+
 static void streamline_laws_recovered(sf_test *t) {
   /* 3.8: U_0 = 0.9 sqrt(g D), 2 % noise; 3.10: gamma_1 = 0.8, gamma_2 = 0.35, noise 0.005
    * on sin(theta), theta given in degrees. */
@@ -459,6 +490,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(profile_gamma_normalises),
       SF_TEST_ENTRY(profiles_recover_exponents_and_errors),
       SF_TEST_ENTRY(outlet_means_shared_beta),
+      SF_TEST_ENTRY(outlet_means_survive_one_unconverged_law),
       SF_TEST_ENTRY(streamline_laws_recovered),
       SF_TEST_ENTRY(law_names_parse)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);

@@ -12,10 +12,16 @@
  * fall freely; one whose centre is below the floor level (y < 0) there has "fallen clear"
  * and is re-inserted on top of the column.
  *
- * Re-insertion rule: x uniform in [r, L - r] from the run's RNG; y the lowest height at
- * which the disk, lowered from above at that x, touches no other disk (the maximum over
- * disks k with |x - x_k| < r + r_k of y_k + sqrt((r + r_k)^2 - (x - x_k)^2), or r on an
- * empty floor), plus a clearance of 0.05 d; at rest. It never overlaps anything.
+ * Re-insertion rule (docs/discrete.md, "Re-insertion"): on top of the *column*, the disks
+ * connected to the walls (floor included) through contacts with a positive normal impulse in
+ * the step just taken (disks re-inserted earlier and still falling are not supports). x is
+ * uniform in [r, L - r] from the run's RNG; y the lowest height at which the disk, lowered
+ * from above at that x, touches no disk of the column (the maximum over column disks k with
+ * |x - x_k| < r + r_k of y_k + sqrt((r + r_k)^2 - (x - x_k)^2), or r on an empty floor), plus
+ * a clearance of 0.05 d; at rest. A draw is kept when the disk is at least 0.05 d from every
+ * disk outside the column, else x is drawn again (64 draws at most; then the draw where the
+ * disk, lowered onto every disk, stops lowest). It never overlaps anything; a height above
+ * the walls is a numerical failure.
  *
  * Masses are per metre of thickness (kg/m): rho_p times the disk area. */
 #ifndef SILOFLOW_SILO_DISCRETE_H

@@ -677,6 +677,13 @@ static sf_status fit_xi_laws(sf_fit_law law, const sf_table *t, const sf_fit_opt
   points pts[4] = {{0}};
   int present[4], npresent = 0;
   sf_status s = SF_OK;
+  /* A law whose own fit stops without converging (SF_ERR_NOT_CONVERGED, result filled) does
+   * not end the loop: the other laws and the joint fit are still made, and the status says
+   * whether the returned results converged. (Stopping there left A6-A8 and the joint fit
+   * undone whenever A5 alone did not converge: the table1-discrete-2d-quick sweep of
+   * 2026-12-12, where A5 alone drifts to beta -> 0 on D/d = 6, 8, 10 only.) */
+  bool unconverged = false;
+  char first_failure[600] = "";
   for (int k = first; k <= last && s == SF_OK; k++) {
     s = points_alloc(&pts[k], t->nrows, err);
     size_t skipped = 0;
@@ -692,9 +699,12 @@ static sf_status fit_xi_laws(sf_fit_law law, const sf_table *t, const sf_fit_opt
       present[npresent++] = k;
       s = fit_xi_single(k, &pts[k], res, err);
       if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
-        sf_status kp =
-            keep_plot_data(res, pts[k].x, pts[k].y, pts[k].n, "D/d", L->ylabel, false, false, err);
-        if (kp != SF_OK) s = kp;
+        if (s == SF_ERR_NOT_CONVERGED && !unconverged && err)
+          snprintf(first_failure, sizeof first_failure, "%s%s%.500s",
+                   law == SF_LAW_A5_A8 ? sf_fit_law_name(L->law) : "",
+                   law == SF_LAW_A5_A8 ? ": " : "", err->message);
+        if (s == SF_ERR_NOT_CONVERGED) unconverged = true;
+        s = keep_plot_data(res, pts[k].x, pts[k].y, pts[k].n, "D/d", L->ylabel, false, false, err);
       }
     }
   }
@@ -753,7 +763,13 @@ static sf_status fit_xi_laws(sf_fit_law law, const sf_table *t, const sf_fit_opt
       sf_fit_result joint;
       memset(&joint, 0, sizeof joint);
       s = sf_fit_solve(&prob, &joint, err);
+      /* the results are now the joint fit's: its convergence is theirs (a single fit that
+       * stopped early only gave the weight 1/s_k, its residual where it stopped) */
+      unconverged = s == SF_ERR_NOT_CONVERGED;
+      if (unconverged && err)
+        snprintf(first_failure, sizeof first_failure, "joint fit: %.500s", err->message);
       if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
+        s = SF_OK;
         for (int j = 0; j < npresent; j++) {
           sf_fit_result *res = &results[j];
           const points *pk = &pts[present[j]];
@@ -784,6 +800,9 @@ static sf_status fit_xi_laws(sf_fit_law law, const sf_table *t, const sf_fit_opt
     points_free(&all);
   }
   for (int k = 0; k < 4; k++) points_free(&pts[k]);
+  if (s == SF_OK && unconverged)
+    s = sf_error_set(err, SF_ERR_NOT_CONVERGED, "%.700s", first_failure[0] ? first_failure
+                     : "a fit did not converge");
   return s;
 }
 

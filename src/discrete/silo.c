@@ -33,6 +33,7 @@ struct sf_silo {
   sf_silo_counters counters;
   double total_mass;
   double *xprev;
+  int *root; /* re-insertion: union-find over the loaded contacts, particles + 1 (last: walls) */
 };
 
 sf_silo_params sf_silo_params_from_case(const sf_case *c) {
@@ -129,7 +130,8 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
   }
   s->rng = sf_rng_create(p->seed);
   s->xprev = malloc((size_t)p->particles * sizeof(double));
-  if (!s->rng || !s->xprev) {
+  s->root = malloc(((size_t)p->particles + 1) * sizeof(int));
+  if (!s->rng || !s->xprev || !s->root) {
     sf_silo_destroy(&s);
     return sf_error_set(err, SF_ERR_NOMEM, "discrete silo: out of memory");
   }
@@ -155,6 +157,7 @@ void sf_silo_destroy(sf_silo **silo) {
   sf_dem_destroy(&(*silo)->world);
   sf_rng_destroy(&(*silo)->rng);
   free((*silo)->xprev);
+  free((*silo)->root);
   free(*silo);
   *silo = NULL;
 }
@@ -448,24 +451,99 @@ double sf_silo_mass_inside(sf_silo *s, int *count, double phi_b, double *column_
   return m;
 }
 
-/* Re-insertion (rule in the header). */
-static sf_status reinsert(sf_silo *s, int k, sf_error *err) {
+/* Re-insertion (rule in docs/discrete.md, "Re-insertion").
+ *
+ * The disks that carry a re-inserted disk are those of the *column*: the disks connected
+ * to the walls (floor included) through contacts with a positive normal impulse in the step
+ * just taken. A disk re-inserted earlier and still falling has no such contact, and must
+ * not be stacked on: at a high re-insertion rate every new disk would otherwise be put
+ * above the previous one, still in the air, and the rain of re-inserted disks would climb
+ * (by ~0.8 d per placement in a 5100-disk, D = 10 d silo) until it reached the top of the
+ * walls. */
+static int find_root(int *root, int k) {
+  while (root[k] != k) {
+    root[k] = root[root[k]];
+    k = root[k];
+  }
+  return k;
+}
+
+/* Union of the sets of a and b; the walls (id n) stay a root. */
+static void join(int *root, int n, int a, int b) {
+  a = find_root(root, a);
+  b = find_root(root, b);
+  if (a == b) return;
+  if (b == n || (a != n && a > b)) root[a] = b;
+  else root[b] = a;
+}
+
+/* s->root[k] == n (the number of disks) exactly for the disks of the column. */
+static void mark_column(sf_silo *s) {
   sf_dem_bodies b = sf_dem_get_bodies(s->world);
-  const double r = b.r[k];
-  const double x = sf_rng_uniform_range(s->rng, r, s->geo.L - r);
+  sf_dem_contacts c = sf_dem_get_contacts(s->world);
+  for (int k = 0; k <= b.n; k++) s->root[k] = k;
+  for (int q = 0; q < c.n; q++) {
+    if (!(c.rn[q] > 0.0)) continue;
+    join(s->root, b.n, c.body_i[q], c.body_j[q] >= 0 ? c.body_j[q] : b.n);
+  }
+  for (int k = 0; k < b.n; k++) s->root[k] = find_root(s->root, k);
+}
+
+/* Height at which disk k (radius r), lowered from above at x, first touches a disk of the
+ * column (only_column) or any disk; r on an empty floor. */
+static double landing_height(sf_silo *s, int k, double x, double r, bool only_column) {
+  sf_dem_bodies b = sf_dem_get_bodies(s->world);
   double y = r;
   for (int q = 0; q < b.n; q++) {
     if (q == k) continue;
     double dx = fabs(b.x[q] - x), rr = r + b.r[q];
     if (dx >= rr) continue;
+    if (only_column && s->root[q] != b.n) continue;
     double top = b.y[q] + sqrt(rr * rr - dx * dx);
     if (top > y) y = top;
   }
-  y += 0.05 * s->p.d;
+  return y;
+}
+
+/* Whether disk k at (x, y) stays at least `gap` away from every disk outside the column (those
+ * of the column under it are below its landing height, the others do not reach x). */
+static bool clear_of_loose_disks(sf_silo *s, int k, double x, double y, double r, double gap) {
+  sf_dem_bodies b = sf_dem_get_bodies(s->world);
+  for (int q = 0; q < b.n; q++) {
+    if (q == k || s->root[q] == b.n) continue;
+    double dx = b.x[q] - x, dy = b.y[q] - y, rr = r + b.r[q] + gap;
+    if (dx * dx + dy * dy < rr * rr) return false;
+  }
+  return true;
+}
+
+enum { REINSERT_DRAWS = 64 };
+
+static sf_status reinsert(sf_silo *s, int k, sf_error *err) {
+  sf_dem_bodies b = sf_dem_get_bodies(s->world);
+  const double r = b.r[k], clearance = 0.05 * s->p.d;
+  double x = 0.0, y = INFINITY;
+  /* on the column, at an x where no loose (falling) disk is in the way */
+  for (int draw = 0; draw < REINSERT_DRAWS; draw++) {
+    double xd = sf_rng_uniform_range(s->rng, r, s->geo.L - r);
+    double yd = landing_height(s, k, xd, r, true) + clearance;
+    if (clear_of_loose_disks(s, k, xd, yd, r, clearance)) {
+      x = xd;
+      y = yd;
+      break;
+    }
+    /* fall-back: the draw where the disk, lowered onto every disk, stops lowest */
+    yd = landing_height(s, k, xd, r, false) + clearance;
+    if (yd < y) {
+      x = xd;
+      y = yd;
+    }
+  }
   if (y > s->geo.wall_top - r)
     return sf_error_set(err, SF_ERR_NUMERIC, "re-insertion of disk %d at height %.4g m is above the "
                         "walls (%.4g m): the column has dilated unexpectedly", k, y, s->geo.wall_top);
   sf_dem_place_disk(s->world, k, x, y, 0.0, 0.0, 0.0);
+  s->root[k] = k; /* at rest above the column, not part of it yet */
   return SF_OK;
 }
 
@@ -487,8 +565,11 @@ sf_status sf_silo_step(sf_silo *s, sf_silo_step_info *info, sf_error *err) {
       info->disks_crossed--;
     }
   }
+  bool marked = false;
   for (int k = 0; k < b.n; k++) {
     if (b.x[k] > xclear && b.y[k] < 0.0) {
+      if (!marked) mark_column(s);
+      marked = true;
       st = reinsert(s, k, err);
       if (st != SF_OK) return st;
       info->reinserted++;
