@@ -15,6 +15,7 @@
 #include "siloflow/rundir.h"
 #include "siloflow/silo_discrete.h"
 #include "siloflow/summary.h"
+#include "siloflow/table.h"
 
 /* A small silo: d = 2 mm, D = 6 d, L = 3 D, 500 disks (a column of about 5 D), a cap of 60
  * sweeps (these tests check the driver, not the accuracy of the flow). */
@@ -278,6 +279,57 @@ static void reinserted_disks_land_on_the_column(sf_test *t) {
   sf_silo_destroy(&s);
 }
 
+/* A run long enough for a steady window (the small silo, D = 6 d, 500 disks, 3000 steps = 1.5 s;
+ * measured window [0.47, 1.39] s) gets the continuum's streamline and stagnant-zone analysis
+ * (flow_field.h): summary.json's stagnant_threshold is 1 % of the coverage-weighted mean outlet
+ * speed, recomputed here from outlet.csv (sum phi speed / sum phi; 1e-12 relative: the CSV keeps
+ * the shortest exact digits, so only the order of the sums differs); stagnant.csv has one row
+ * per field column (cells of size d across L = 18 d) with heights inside the silo. */
+static void steady_run_has_a_stagnant_zone(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 3000);
+  c.output.field_interval = 0.0;
+  sf_error err;
+  sf_status s = run(&c, "discrete_run_steady", false, -1, &err);
+  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, s == SF_OK);
+  cJSON *j = NULL;
+  SF_CHECK(t, sf_json_read_file("discrete_run_steady/summary.json", &j, NULL) == SF_OK);
+  if (!j) return;
+  const char *status = sf_json_string(j, "status");
+  printf("  steady run: status %s, stagnant threshold %g m/s\n", status ? status : "(none)",
+         sf_json_number(j, "stagnant_threshold"));
+  SF_CHECK(t, status && strcmp(status, "ok") == 0);
+  double threshold = sf_json_number(j, "stagnant_threshold"), column_top = 0.0;
+  cJSON_Delete(j);
+  sf_table *out = NULL, *st = NULL;
+  SF_CHECK(t, sf_table_read("discrete_run_steady/outlet.csv", &out, &err) == SF_OK);
+  SF_CHECK(t, sf_table_read("discrete_run_steady/stagnant.csv", &st, &err) == SF_OK);
+  if (out) {
+    const double *phi = sf_table_column(out, "phi"), *speed = sf_table_column(out, "speed");
+    double ps = 0.0, p = 0.0;
+    for (size_t k = 0; phi && speed && k < out->nrows; k++) {
+      ps += phi[k] * speed[k];
+      p += phi[k];
+    }
+    SF_CHECK(t, p > 0.0);
+    SF_CHECK_REL(t, threshold, 0.01 * ps / p, 1e-12);
+  }
+  if (st) {
+    const double *x = sf_table_column(st, "x"), *h = sf_table_column(st, "h_stagnant");
+    SF_CHECK_INT(t, (int)st->nrows, 18);
+    /* the largest disks' area over L: the column height at phi = 1 (the real one is ~1 / phi_b = 1.2 x more) */
+    column_top = c.numerics.particles * 3.14159 * 1.1e-3 * 1.1e-3 / c.geometry.L;
+    for (size_t k = 0; x && h && k < st->nrows; k++) {
+      SF_CHECK_CLOSE(t, x[k], (k + 0.5) * 2e-3, 1e-12);
+      SF_CHECK(t, h[k] >= 0.0 && h[k] <= 2.0 * column_top);
+    }
+  }
+  sf_table_destroy(&out);
+  sf_table_destroy(&st);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(silo_run_writes_outputs),
@@ -285,6 +337,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(resume_is_bit_identical),
       SF_TEST_ENTRY(narrow_outlet_clogs),
       SF_TEST_ENTRY(reinserted_disks_land_on_the_column),
+      SF_TEST_ENTRY(steady_run_has_a_stagnant_zone),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }
