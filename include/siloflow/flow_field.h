@@ -22,6 +22,8 @@
 #ifndef SILOFLOW_FLOW_FIELD_H
 #define SILOFLOW_FLOW_FIELD_H
 
+#include <stdbool.h>
+
 #include "siloflow/figure.h"
 #include "siloflow/status.h"
 
@@ -36,6 +38,12 @@ typedef struct sf_flow_field {
   int nlines;                  /* number of streamlines (> 0) */
   double stagnant_threshold;   /* m/s (> 0) */
 } sf_flow_field;
+
+/* The grain-cell threshold above: 1/2 of the VOF fraction (continuum), phi_b / 2 of the solid
+ * fraction (discrete). */
+static inline double sf_flow_field_fraction_min(bool discrete, double phi_b) {
+  return discrete ? 0.5 * phi_b : 0.5;
+}
 
 sf_status sf_flow_field_write(const sf_flow_field *ff, const char *dir, sf_plotter *plotter,
                               sf_error *err);

@@ -31,6 +31,7 @@
 
 #include "siloflow/figure.h"
 #include "siloflow/fit.h"
+#include "siloflow/flow_field.h"
 #include "siloflow/predict.h"
 #include "siloflow/streamline.h"
 #include "siloflow/sweep.h"
@@ -940,7 +941,8 @@ static void figures_fields(figure_ctx *fc) {
     double *height = malloc((size_t)nx * sizeof *height);
     if (speed && height) {
       const sf_vtk_array *f = sf_vtk_dataset_array(ds, "f");
-      double fmin = p->group == SF_GROUP_DISCRETE && isfinite(p->phi_b) ? 0.5 * p->phi_b : 0.5;
+      const bool discrete = p->group == SF_GROUP_DISCRETE && isfinite(p->phi_b);
+      double fmin = sf_flow_field_fraction_min(discrete, p->phi_b);
       bool masked = f && f->ntuples == n && f->components == 1;
       for (size_t q = 0; masked && q < n; q++)
         if (!(f->values[q] >= fmin)) u[q] = v[q] = 0.0;

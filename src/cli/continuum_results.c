@@ -159,7 +159,7 @@ static sf_status field_outputs(const sf_cr *r, const results *res, sf_plotter *p
   const double hs = r->h * r->sc.length, Ls = r->sc.length;
   const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = hs, .dy = hs,
                             .u = res->mu, .v = res->mv, .speed = res->mspeed, .fraction = res->mf,
-                            .fraction_min = 0.5,
+                            .fraction_min = sf_flow_field_fraction_min(false, NAN),
                             .seed_x = (nx - 0.5) * hs, .seed_y0 = r->p.orifice_y0 * Ls,
                             .seed_y1 = (r->p.orifice_y0 + r->p.orifice_D) * Ls,
                             .nlines = SF_CR_STREAMLINES,

@@ -332,7 +332,7 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid, d
   if (s == SF_OK && stagnant_threshold > 0.0) {
     const sf_silo_geometry *g = sf_silo_get_geometry(r->silo);
     const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = dx, .dy = dy, .u = u, .v = v, .speed = speed,
-                              .fraction = phi, .fraction_min = 0.5 * r->phi_b,
+                              .fraction = phi, .fraction_min = sf_flow_field_fraction_min(true, r->phi_b),
                               .seed_x = (nx - 0.5) * dx, .seed_y0 = g->y0, .seed_y1 = g->y0 + g->D,
                               .nlines = 14, .stagnant_threshold = stagnant_threshold};
     s = sf_flow_field_write(&ff, r->dir, r->c->output.figures ? r->plotter : NULL, err);
