@@ -99,8 +99,10 @@ static inline void apply_impulse(sf_contact_problem *p, int k, sf_real dn, sf_re
   }
 }
 
-/* One contact's Gauss–Seidel update; returns |dr| and adds |r| to *rsum. */
-static inline sf_real update_contact(sf_contact_problem *p, int k, sf_contact_local_fn local,
+/* One contact's Gauss–Seidel update; returns |dr| and adds |r| to *rsum. Always inlined, so
+ * that a constant `local` (the sweep below passes the Coulomb solver directly) is inlined too
+ * instead of being called through a pointer for every contact. */
+static inline __attribute__((always_inline)) sf_real update_contact(sf_contact_problem *p, int k, sf_contact_local_fn local,
                                      sf_real omega, sf_real *rsum) {
   const int i = p->body_i[k], j = p->body_j[k];
   const sf_real nx = p->nx[k], ny = p->ny[k];
@@ -127,6 +129,7 @@ static inline sf_real update_contact(sf_contact_problem *p, int k, sf_contact_lo
 
 void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats) {
   const sf_contact_local_fn local = sf_contact_local_solver(opt->law);
+  const bool coulomb = local == local_coulomb;
   const int nc = p->ncontacts;
   const sf_real omega = opt->relaxation > 0.0 ? opt->relaxation : 1.0;
   SF_ASSERT(omega < 2.0);
@@ -164,8 +167,12 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
 #pragma omp for schedule(static)
         for (int g = p->phase_start[ph]; g < p->phase_start[ph + 1]; g++) {
           sf_real d = 0.0, r = 0.0;
-          for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++)
-            d += update_contact(p, k, local, omega, &r);
+          if (coulomb)
+            for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++)
+              d += update_contact(p, k, local_coulomb, omega, &r);
+          else
+            for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++)
+              d += update_contact(p, k, local, omega, &r);
           dsum[g] = d;
           rsum[g] = r;
         }
