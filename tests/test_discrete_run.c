@@ -60,6 +60,20 @@ static sf_status run(const sf_case *c, const char *dir, bool resume, int64_t sto
 
 static void use_test_cache(void) { setenv("SILOFLOW_CACHE", "discrete_test_cache", 1); }
 
+/* Runs c into a fresh dir and reads its summary.json (NULL, with a failed check, if either
+ * fails). */
+static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
+  sf_error err;
+  sf_status s = run(c, dir, false, -1, &err);
+  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, s == SF_OK);
+  char path[512];
+  snprintf(path, sizeof path, "%s/summary.json", dir);
+  cJSON *j = NULL;
+  SF_CHECK(t, sf_json_read_file(path, &j, NULL) == SF_OK);
+  return j;
+}
+
 static double *read_array(const char *path, const char *name, size_t *n) {
   sf_checkpoint_reader *r = NULL;
   if (sf_checkpoint_open(&r, path, NULL) != SF_OK) return NULL;
@@ -89,12 +103,7 @@ static void silo_run_writes_outputs(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 200);
-  sf_error err;
-  sf_status s = run(&c, "discrete_run_a", false, -1, &err);
-  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
-  cJSON *j = NULL;
-  SF_CHECK(t, sf_json_read_file("discrete_run_a/summary.json", &j, NULL) == SF_OK);
+  cJSON *j = run_summary(t, &c, "discrete_run_a");
   if (!j) return;
   SF_CHECK(t, strcmp(sf_json_string(j, "model"), "discrete") == 0);
   SF_CHECK_CLOSE(t, sf_json_number(j, "particles"), 500, 0);
@@ -175,12 +184,7 @@ static void narrow_outlet_clogs(sf_test *t) {
   c.numerics.particles = 150;
   c.numerics.nlgs_max_iterations = 40;
   c.output.field_interval = 0.0;
-  sf_error err;
-  sf_status s = run(&c, "discrete_run_clog", false, -1, &err);
-  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
-  cJSON *j = NULL;
-  SF_CHECK(t, sf_json_read_file("discrete_run_clog/summary.json", &j, NULL) == SF_OK);
+  cJSON *j = run_summary(t, &c, "discrete_run_clog");
   if (!j) return;
   const char *status = sf_json_string(j, "status");
   printf("  narrow outlet: status %s after %g steps, %g disks out\n", status ? status : "(none)",
@@ -291,11 +295,7 @@ static void steady_run_has_a_stagnant_zone(sf_test *t) {
   small_case(&c, 3000);
   c.output.field_interval = 0.0;
   sf_error err;
-  sf_status s = run(&c, "discrete_run_steady", false, -1, &err);
-  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
-  cJSON *j = NULL;
-  SF_CHECK(t, sf_json_read_file("discrete_run_steady/summary.json", &j, NULL) == SF_OK);
+  cJSON *j = run_summary(t, &c, "discrete_run_steady");
   if (!j) return;
   const char *status = sf_json_string(j, "status");
   printf("  steady run: status %s, stagnant threshold %g m/s\n", status ? status : "(none)",

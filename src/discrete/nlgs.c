@@ -102,8 +102,9 @@ static inline void apply_impulse(sf_contact_problem *p, int k, sf_real dn, sf_re
 /* One contact's Gauss–Seidel update; returns |dr| and adds |r| to *rsum. Always inlined, so
  * that a constant `local` (the sweep below passes the Coulomb solver directly) is inlined too
  * instead of being called through a pointer for every contact. */
-static inline __attribute__((always_inline)) sf_real update_contact(sf_contact_problem *p, int k, sf_contact_local_fn local,
-                                     sf_real omega, sf_real *rsum) {
+static inline __attribute__((always_inline)) sf_real
+update_contact(sf_contact_problem *p, int k, sf_contact_local_fn local, sf_real omega,
+               sf_real *rsum) {
   const int i = p->body_i[k], j = p->body_j[k];
   const sf_real nx = p->nx[k], ny = p->ny[k];
   sf_real dvx = p->vx[i], dvy = p->vy[i], spin = p->r[i] * p->w[i];
