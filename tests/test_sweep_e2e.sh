@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# test_sweep_e2e.sh SILOFLOW — an end-to-end sweep of real runs: five coarse (16 cells),
-# short (1.2 s) pseudo-3D continuum runs, the last one impossible (an orifice higher than
-# the silo). Checks: results.csv has one row per run with the right states; the failing run
-# is reported with its reason and the exit status says so; re-running skips the finished
-# runs; the emitted commands and the SLURM script pass `bash -n` and reproduce a run (the
-# same mass flow rate: same binary, case and thread count, and the solver is deterministic
-# at a fixed thread count, so only the JSON round trip could differ, and it is exact; the
-# 1e-9 relative tolerance is slack for that); the figures are PNG files; the report holds
-# the fitted constants that the command printed.
+# test_sweep_e2e.sh SILOFLOW — an end-to-end sweep of real runs: five coarse (16 cells), short
+# (1.6 s: at 16 cells the start-up creep lasts about 1.2 s) pseudo-3D continuum runs, the last
+# one impossible (an orifice higher than the silo). Checks: results.csv has one row per run with
+# the right states; the failing run is reported with its reason and the exit status says so;
+# re-running skips the finished runs; the emitted commands and the SLURM script pass `bash -n`
+# and reproduce a run (the same mass flow rate: same binary, case and thread count, and the
+# solver is deterministic at a fixed thread count, so only the JSON round trip could differ, and
+# it is exact; the 1e-9 relative tolerance is slack for that); the figures are PNG files; the
+# report holds the fitted constants that the command printed.
 set -u
 exe=${1:?usage: test_sweep_e2e.sh SILOFLOW}
 tmp=$(mktemp -d /tmp/sf_sweep_e2e.XXXXXX)
@@ -42,7 +42,7 @@ geometry.W = 0.25, 0.25, 1, 1, 1
 [set]
 material.d = 0.03333333333
 numerics.cells = 16
-numerics.t_end = 1.2
+numerics.t_end = 1.6
 output.field_interval = 0.4
 output.surface_interval = 0.4
 EOF

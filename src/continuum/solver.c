@@ -540,11 +540,19 @@ static void correct_faces(sf_continuum *s, sf_real dt) {
       s->vf[q] -= dt * s->alpha_y[q] * grad;
       s->gfy[q] = gy - s->alpha_y[q] * grad;
     }
-  /* cell accelerations */
+  /* cell accelerations: the mean of the two faces, except in the cells next to the open
+   * (p = 0) part of the right wall, which take the open face's value. There the cell's
+   * correction equals its outlet face's, so the projection keeps u_P = uf (the zero normal
+   * gradient of the outflow condition) instead of a mismatch uf - u_P = dt (g_f - g_P) that
+   * the outflow would have to buy with an orifice-column pressure of order h^2 / dt
+   * (docs/continuum.md section 11). */
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_continuum_index(nx, i, j);
-      s->gxc[c] = 0.5 * (s->gfx[j * (nx + 1) + i] + s->gfx[j * (nx + 1) + i + 1]);
+      if (!s->periodic && i == nx - 1 && s->open_right[j])
+        s->gxc[c] = s->gfx[j * (nx + 1) + i + 1];
+      else
+        s->gxc[c] = 0.5 * (s->gfx[j * (nx + 1) + i] + s->gfx[j * (nx + 1) + i + 1]);
       s->gyc[c] = 0.5 * (s->gfy[j * nx + i] + s->gfy[(j + 1) * nx + i]);
     }
   sf_fill_scalar_ghosts(s, s->gxc);
