@@ -401,6 +401,68 @@ static void janssen_silo_at_rest(sf_test *t) {
   sf_arena_destroy(&a);
 }
 
+/* Pseudo-3D silo discharging through D = 0.25 L at 2 L mu_w / W = 5 (W = 0.04 L, mu_w = 0.1),
+ * 32 cells, steps of 0.016 sqrt(L/g) (5 ms for L = 1 m). Above the orifice the column slides
+ * down at the Coulomb limit, so its pressure must be Janssen's saturated value
+ * p_J = rho g W / (2 mu_w) = 0.2 (the walls carry the weight, the pressure gradient almost
+ * none; 1.9 L below the surface the profile is within e^(-9.5) of saturation), whatever the
+ * step. With the friction lagging the pressure by a step the pressure of the sliding column
+ * oscillates from step to step by several times p_J (docs/continuum.md §12: -15 to +21 kPa
+ * against 2.9 kPa); with the friction of the sliding faces implicit in the pressure
+ * (friction.c) it is smooth. Checks on the axis cell at y = 2 L, every step of t in [0.5, 1.5]:
+ * |p / p_J - 1| < 0.3 and a step-to-step change below 5 % of p_J. Measured: p / p_J falls
+ * smoothly from 0.99 to 0.78 while the discharge starts (t = 0.5 - 0.9: the column accelerates,
+ * so less friction, less pressure) and recovers to 0.85, at most 2.1 % of p_J per step; the
+ * lagged variant (run and printed for the record, not checked) stays near 1.25 p_J and then
+ * jumps to 4.7 p_J, 3.7 p_J in one step. */
+static sf_real sliding_column_pressure(bool implicit_p, sf_real *max_jump, long *steps) {
+  sf_continuum_params p = small_silo(32);
+  p.H = 4.0;
+  p.fill_height = 3.9;
+  p.orifice_y0 = 0.1;
+  p.orifice_D = 0.25;
+  p.d = 1.0 / 90.0;
+  p.W = 0.04;
+  p.mu_w = 0.1;
+  p.dt_max = 0.016;
+  p.friction_implicit_p = implicit_p;
+  sf_arena *a;
+  sf_continuum *s = make(&p, &a);
+  const sf_real pj = p.W / (2.0 * p.mu_w);
+  sf_real dev = 0, prev = NAN;
+  *max_jump = 0;
+  sf_continuum_set_stop_time(s, 1.5);
+  sf_error err;
+  sf_continuum_stats st;
+  while (sf_continuum_time(s) < 1.5 * (1 - 1e-12)) {
+    if (sf_continuum_step(s, &st, &err) != SF_OK) {
+      fprintf(stderr, "step: %s\n", err.message);
+      dev = INFINITY;
+      break;
+    }
+    if (sf_continuum_time(s) < 0.5) continue;
+    sf_real pc = cell(s, SF_FIELD_P, 16, 64);
+    dev = fmax(dev, fabs(pc / pj - 1.0));
+    if (prev == prev) *max_jump = fmax(*max_jump, fabs(pc - prev) / pj);
+    prev = pc;
+  }
+  *steps = sf_continuum_steps(s);
+  sf_arena_destroy(&a);
+  return dev;
+}
+
+static void sliding_column_keeps_janssen_pressure(sf_test *t) {
+  sf_real jump_i, jump_l;
+  long n_i, n_l;
+  sf_real dev_i = sliding_column_pressure(true, &jump_i, &n_i);
+  sf_real dev_l = sliding_column_pressure(false, &jump_l, &n_l);
+  printf("    sliding column, axis at y = 2 L, t in [0.5, 1.5]: max |p/p_J - 1| %.3g, largest "
+         "step-to-step change %.3g p_J (%ld steps); friction lagging the pressure: %.3g, "
+         "%.3g p_J\n", dev_i, jump_i, n_i, dev_l, jump_l);
+  SF_CHECK(t, dev_i < 0.3);
+  SF_CHECK(t, jump_i < 0.05);
+}
+
 /* Discharging silo: grain area inside + cumulative outflow through the orifice - cumulative
  * dilation (VOF's c div u term, from the projection tolerance) must equal the initial area to
  * round-off (1e-12 relative: a few hundred steps of sums of O(1) areas); outflow must be
@@ -633,6 +695,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(bagnold_profile),          SF_TEST_ENTRY(bagnold_rest_below_mu_s),
       SF_TEST_ENTRY(hele_shaw_sliding_layer),  SF_TEST_ENTRY(closed_silo_at_rest),
       SF_TEST_ENTRY(janssen_silo_at_rest),
+      SF_TEST_ENTRY(sliding_column_keeps_janssen_pressure),
       SF_TEST_ENTRY(silo_volume_balance_and_restart), SF_TEST_ENTRY(silo_thread_independent),
       SF_TEST_ENTRY(viscous_operator_second_order), SF_TEST_ENTRY(viscous_solver_contrast_1e7),
       SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};
@@ -642,7 +705,8 @@ int main(int argc, char **argv) {
         SF_TEST_ENTRY(poiseuille_second_order), SF_TEST_ENTRY(cavity_re100_ghia),
         SF_TEST_ENTRY(bagnold_profile),         SF_TEST_ENTRY(bagnold_rest_below_mu_s),
         SF_TEST_ENTRY(hele_shaw_sliding_layer), SF_TEST_ENTRY(closed_silo_at_rest),
-      SF_TEST_ENTRY(janssen_silo_at_rest),
+        SF_TEST_ENTRY(janssen_silo_at_rest),
+        SF_TEST_ENTRY(sliding_column_keeps_janssen_pressure),
         SF_TEST_ENTRY(silo_volume_balance_and_restart), SF_TEST_ENTRY(silo_thread_independent),
         SF_TEST_ENTRY(viscous_operator_second_order), SF_TEST_ENTRY(viscous_solver_contrast_1e7),
         SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};

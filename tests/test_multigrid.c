@@ -16,7 +16,17 @@
  *     every resolution 32..256, and that it does not grow by more than 0.05 from 32 to 256
  *     (resolution independence);
  *   * with the 1e6 contrast, BiCGStab preconditioned by the V-cycle: factor per V-cycle < 0.3 and
- *     converged to 1e-10 within 30 V-cycles at every resolution. */
+ *     converged to 1e-10 within 30 V-cycles at every resolution;
+ *   * the drift term, A x = c0 x - div(a (grad x + c x_f)) with a constant vector c (the
+ *     pressure operator of the friction implicit in p, continuum friction.c), Dirichlet on all
+ *     sides (x = 0 on the boundary, where the operator drops the drift, consistently): s =
+ *     c0 u - a (lap u + kk (ux + uy)) - a (c . grad u + kk (cx + cy) u) for a = e^(kk (X + Y));
+ *     central face values make it second order (order > 1.8 on 32/64/128, c h <= 1.6 at 32
+ *     cells, the M-matrix range is c h <= 2), with a = 1 and with the 1e6 contrast; and
+ *     BiCGStab + V-cycle converges to 1e-10 within 40 V-cycles for a drift of 150 (the thin
+ *     silo's 2 mu_w / W is 50 per L) at every resolution 32..256, including 32 cells where
+ *     c h = 4.7 and the finest level takes the upwind face value (coarse levels where c h > 1;
+ *     measured 14 - 23 V-cycles). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -32,6 +42,7 @@ typedef struct problem {
   bc_set bcs;
   sf_real contrast_log10; /* a = 10^(k (X + Y)) with k = contrast_log10 / 2 */
   sf_real c0;
+  sf_real cx, cy; /* drift vector (0, 0: none) */
 } problem;
 
 static sf_real coef(const problem *p, sf_real X, sf_real Y) {
@@ -81,6 +92,16 @@ static result solve(const problem *p, int n, bool krylov) {
   if (sf_diffusion_create(mg, arena, &d, &err) != SF_OK) abort();
   const sf_mg_level *L = sf_mg_get_level(mg, 0);
   sf_real *ax = sf_diffusion_ax(d), *ay = sf_diffusion_ay(d), *c0 = sf_diffusion_c0(d);
+  const bool drift = p->cx != 0 || p->cy != 0;
+  if (drift) {
+    if (sf_diffusion_enable_drift(d, arena, &err) != SF_OK) abort();
+    sf_real *cxf = sf_diffusion_cx(d), *cyf = sf_diffusion_cy(d);
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i <= n; i++) cxf[j * (n + 1) + i] = p->cx;
+    for (int j = 0; j <= n; j++)
+      for (int i = 0; i < n; i++) cyf[j * n + i] = p->cy;
+    sf_diffusion_set_drift(d, true);
+  }
   for (int j = 0; j < n; j++)
     for (int i = 0; i <= n; i++) ax[j * (n + 1) + i] = coef(p, i * h, (j + 0.5) * h);
   for (int j = 0; j <= n; j++)
@@ -93,13 +114,14 @@ static result solve(const problem *p, int n, bool krylov) {
       exact(p, X, Y, &u, &ux, &uy, &lap);
       sf_real a = coef(p, X, Y);
       c0[sf_mg_index(L->stride, i, j)] = p->c0;
-      b[sf_mg_index(L->stride, i, j)] = p->c0 * u - a * (lap + kk * (ux + uy));
+      b[sf_mg_index(L->stride, i, j)] = p->c0 * u - a * (lap + kk * (ux + uy)) -
+                                         a * (p->cx * ux + p->cy * uy + kk * (p->cx + p->cy) * u);
     }
   sf_diffusion_update(d);
   sf_mg_operator op = sf_diffusion_operator(d);
   sf_mg_options o = sf_mg_default_options();
   o.tolerance = 1e-10;
-  o.max_cycles = krylov ? 30 : 12;
+  o.max_cycles = krylov ? (drift ? 40 : 30) : 12;
   o.krylov = krylov;
   sf_mg_stats st;
   if (sf_mg_solve(mg, &op, x, b, &o, &st, &err) != SF_OK) abort();
@@ -128,21 +150,21 @@ static void check_order(sf_test *t, const problem *p, bool krylov) {
 }
 
 static void poisson_second_order(sf_test *t) {
-  problem p = {BC_DIRICHLET_ALL, 0.0, 0.0};
+  problem p = {BC_DIRICHLET_ALL, 0.0, 0.0, 0.0, 0.0};
   check_order(t, &p, true);
-  problem q = {BC_SILO, 0.0, 0.0};
+  problem q = {BC_SILO, 0.0, 0.0, 0.0, 0.0};
   check_order(t, &q, true);
 }
 
 static void helmholtz_contrast_second_order(sf_test *t) {
-  problem p = {BC_DIRICHLET_ALL, 6.0, 10.0};
+  problem p = {BC_DIRICHLET_ALL, 6.0, 10.0, 0.0, 0.0};
   check_order(t, &p, true);
-  problem q = {BC_SILO, 6.0, 0.0};
+  problem q = {BC_SILO, 6.0, 0.0, 0.0, 0.0};
   check_order(t, &q, true);
 }
 
 static void vcycle_factor_bounded(sf_test *t) {
-  const problem ps[2] = {{BC_DIRICHLET_ALL, 0.0, 0.0}, {BC_SILO, 0.0, 10.0}};
+  const problem ps[2] = {{BC_DIRICHLET_ALL, 0.0, 0.0, 0.0, 0.0}, {BC_SILO, 0.0, 10.0, 0.0, 0.0}};
   for (int k = 0; k < 2; k++) {
     sf_real first = 0;
     for (int n = 32; n <= 256; n *= 2) {
@@ -156,7 +178,7 @@ static void vcycle_factor_bounded(sf_test *t) {
 }
 
 static void krylov_contrast_factor_bounded(sf_test *t) {
-  const problem ps[2] = {{BC_DIRICHLET_ALL, 6.0, 0.0}, {BC_SILO, 6.0, 0.0}};
+  const problem ps[2] = {{BC_DIRICHLET_ALL, 6.0, 0.0, 0.0, 0.0}, {BC_SILO, 6.0, 0.0, 0.0, 0.0}};
   for (int k = 0; k < 2; k++)
     for (int n = 32; n <= 256; n *= 2) {
       result r = solve(&ps[k], n, true);
@@ -167,10 +189,30 @@ static void krylov_contrast_factor_bounded(sf_test *t) {
     }
 }
 
+static void drift_second_order(sf_test *t) {
+  problem p = {BC_DIRICHLET_ALL, 0.0, 0.0, 20.0, -50.0};
+  check_order(t, &p, true);
+  problem q = {BC_DIRICHLET_ALL, 6.0, 10.0, -30.0, 40.0};
+  check_order(t, &q, true);
+}
+
+static void drift_krylov_converges(sf_test *t) {
+  const problem ps[2] = {{BC_DIRICHLET_ALL, 0.0, 0.0, 0.0, -150.0},
+                         {BC_DIRICHLET_ALL, 6.0, 0.0, 40.0, -150.0}};
+  for (int k = 0; k < 2; k++)
+    for (int n = 32; n <= 256; n *= 2) {
+      result r = solve(&ps[k], n, true);
+      printf("    BiCGStab+V, drift (%g, %g), problem %d, n=%d: factor %.3f (%d cycles)\n",
+             ps[k].cx, ps[k].cy, k, n, r.factor, r.cycles);
+      SF_CHECK(t, r.converged);
+    }
+}
+
 int main(int argc, char **argv) {
   omp_set_num_threads(1); /* CTest runs tests in parallel: avoid oversubscribed OpenMP barriers */
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(poisson_second_order), SF_TEST_ENTRY(helmholtz_contrast_second_order),
-      SF_TEST_ENTRY(vcycle_factor_bounded), SF_TEST_ENTRY(krylov_contrast_factor_bounded)};
+      SF_TEST_ENTRY(vcycle_factor_bounded), SF_TEST_ENTRY(krylov_contrast_factor_bounded),
+      SF_TEST_ENTRY(drift_second_order), SF_TEST_ENTRY(drift_krylov_converges)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

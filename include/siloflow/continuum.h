@@ -13,6 +13,9 @@
  * (0 in pure 2D), on the diagonal of the implicit momentum operator; u_pred = u* + dt g is the
  * friction-free prediction, so beta reproduces an exact implicit Coulomb step where viscous
  * coupling is weak and holds material at rest (|u| <= u_eps) where friction can stop it.
+ * Where a cell slides (friction at the Coulomb limit) the friction's change with the pressure,
+ * k (p^(n+1) - p^n) u_hat (k = f 2 mu_w / W), is carried by the projection, so the sliding
+ * velocity feels the friction of the new pressure (friction_implicit_p, friction.c).
  *
  * Discretisation (docs/continuum.md): uniform square cells h = L / nx, collocated cell-centred
  * velocity and pressure plus exactly projected face velocities (approximate projection, as in
@@ -92,6 +95,7 @@ typedef struct sf_continuum_params {
   sf_real W;              /* thickness, length unit; 0 = pure 2D (no friction) */
   sf_real mu_w;           /* wall Coulomb friction coefficient */
   sf_real u_eps;          /* regularisation velocity of u/|u|, velocity unit (default 1e-4) */
+  bool friction_implicit_p; /* sliding cells' friction implicit in the pressure (friction.c) */
   /* numerics */
   sf_real cfl;            /* advective CFL number (|u| dt / h), <= 0.5 with VOF (default 0.45) */
   sf_real dt_max;         /* time-step cap, time unit */

@@ -158,6 +158,19 @@ sf_status sf_diffusion_create(sf_mg *mg, sf_arena *arena, sf_diffusion **out, sf
 sf_real *sf_diffusion_ax(sf_diffusion *d);
 sf_real *sf_diffusion_ay(sf_diffusion *d);
 sf_real *sf_diffusion_c0(sf_diffusion *d);
+/* Optional drift term: A x = c0 x - div(a (grad x + c x_f)), c on faces (signed, x- and y-face
+ * arrays), x_f = wl x_low + wh x_high with the weights of sf_diffusion_drift_weights; boundary
+ * faces carry none. Enable once (allocates per level), fill the finest-level arrays, switch
+ * on, then sf_diffusion_update. Without it, or switched off, the operator is exactly the plain
+ * one. */
+/* Face-value weights of the drift: the mean (second order) where |c| h <= 2 on the finest
+ * level and |c| h <= 1 on coarse ones, else the upwind cell (high side for c > 0), which keeps
+ * the M-matrix signs of the stencil (off-diagonals <= 0). */
+void sf_diffusion_drift_weights(sf_real c, sf_real h, bool finest, sf_real *wl, sf_real *wh);
+sf_status sf_diffusion_enable_drift(sf_diffusion *d, sf_arena *arena, sf_error *err);
+sf_real *sf_diffusion_cx(sf_diffusion *d); /* NULL until enabled */
+sf_real *sf_diffusion_cy(sf_diffusion *d);
+void sf_diffusion_set_drift(sf_diffusion *d, bool on);
 /* Restricts the coefficients to every level and prepares the diagonals; call after filling
  * them and after any change of boundary conditions. */
 void sf_diffusion_update(sf_diffusion *d);

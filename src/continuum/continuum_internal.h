@@ -40,6 +40,14 @@ struct sf_continuum {
   sf_real *alpha_x, *alpha_y; /* 1 / rho on faces */
   sf_real *flux_x, *flux_y;   /* advection fluxes scratch (faces) */
   sf_real *gfx, *gfy;         /* face accelerations a - alpha grad p of the last projection */
+  /* friction implicit in the pressure on sliding faces (friction.c) */
+  sf_real *kslide;      /* k = f 2 mu_w / W where the cell slides at the Coulomb limit, else 0 */
+  sf_real *uhat;        /* 2 planes: direction of the friction-free prediction */
+  sf_real *cfx, *cfy;   /* face coefficients c_f = k_f u_hat_f (0: no term): the Poisson
+                         * operator's drift arrays (NULL without wall friction) */
+  sf_real *fric_work;   /* cell scratch */
+  sf_real *fcorr;       /* 2 planes: the friction change's cell acceleration of the step */
+  bool friction_faces;  /* some c_f != 0 in this step */
   /* backup of the state for a failed step */
   sf_real *bk_vel, *bk_p, *bk_f, *bk_g, *bk_uf, *bk_vf;
   /* boundaries: physical condition per face of the right wall (orifice) */
@@ -56,6 +64,17 @@ struct sf_continuum {
   sf_real t, dt_prev, t_stop;
   long step;
 };
+
+/* friction.c */
+/* c_f = k_f u_hat_f on the faces between two sliding cells (kslide, uhat of the step) into
+ * the Poisson operator's drift arrays; switches the drift on where any is non-zero. */
+void sf_friction_faces(sf_continuum *s);
+/* b -= div(alpha c p_old_f): the projection's right side with the friction of p_old moved
+ * over (the momentum solve carried it). */
+void sf_friction_rhs(sf_continuum *s, const sf_real *p_old, sf_real *b);
+/* After the pressure solve: face velocities uf -= dt alpha c_f (p - p_old)_f and the cell
+ * accelerations of that change (mean of the two faces per direction) into fcorr. */
+void sf_friction_correct(sf_continuum *s, const sf_real *p_old, sf_real dt);
 
 /* viscous.c */
 sf_status sf_viscous_init(sf_viscous *v, sf_mg *mg, sf_arena *arena, sf_error *err);

@@ -19,6 +19,7 @@
  * homogeneous Neumann (with the consistent a_f - alpha grad p = 0) on walls.
  * Time step: dt = min(cfl h / max|u|, VOF limit, dt_growth dt_prev, dt_max, t_stop - t). */
 #include <math.h>
+#include <stdlib.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -55,6 +56,7 @@ sf_continuum_params sf_continuum_default_params(void) {
   p.W = 0.0;
   p.mu_w = 0.0;
   p.u_eps = 1e-4;
+  p.friction_implicit_p = true;
   p.cfl = 0.45;
   p.dt_max = 0.01;
   p.dt_growth = 1.1;
@@ -219,6 +221,10 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   ALLOC(s->flux_y, nfy);
   ALLOC(s->gfx, nfx);
   ALLOC(s->gfy, nfy);
+  ALLOC(s->kslide, s->plane);
+  ALLOC(s->uhat, 2 * s->plane);
+  ALLOC(s->fric_work, s->plane);
+  ALLOC(s->fcorr, 2 * s->plane);
   ALLOC(s->bk_vel, 2 * s->plane);
   ALLOC(s->bk_p, s->plane);
   ALLOC(s->bk_f, s->plane);
@@ -265,6 +271,13 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   sf_mg_update_bc(s->visc.mg);
   st = sf_diffusion_create(s->mg_p, arena, &s->poisson, err);
   if (st != SF_OK) return st;
+  s->cfx = s->cfy = NULL;
+  if (p->W > 0 && p->mu_w > 0) {
+    st = sf_diffusion_enable_drift(s->poisson, arena, err);
+    if (st != SF_OK) return st;
+    s->cfx = sf_diffusion_cx(s->poisson);
+    s->cfy = sf_diffusion_cy(s->poisson);
+  }
   st = sf_viscous_init(&s->visc, s->visc.mg, arena, err);
   if (st != SF_OK) return st;
 
@@ -557,6 +570,7 @@ static void correct_faces(sf_continuum *s, sf_real dt) {
     }
   sf_fill_scalar_ghosts(s, s->gxc);
   sf_fill_scalar_ghosts(s, s->gyc);
+  if (dt > 0 && s->friction_faces) sf_friction_correct(s, s->bk_p, dt);
 }
 
 static sf_status projection(sf_continuum *s, sf_real dt, sf_mg_stats *stats, sf_error *err) {
@@ -606,6 +620,11 @@ static sf_status projection(sf_continuum *s, sf_real dt, sf_mg_stats *stats, sf_
                      s->vf[(j + 1) * nx + i] - s->vf[j * nx + i]) / h;
       b[sf_continuum_index(nx, i, j)] = -div / dt;
     }
+  s->friction_faces = false;
+  if (s->cfx && s->prm.friction_implicit_p) {
+    sf_friction_faces(s);
+    if (s->friction_faces) sf_friction_rhs(s, s->bk_p, b);
+  }
   sf_diffusion_update(s->poisson);
   sf_mg_operator op = sf_diffusion_operator(s->poisson);
   sf_mg_options o = solve_options(s);
@@ -623,15 +642,23 @@ static sf_status projection(sf_continuum *s, sf_real dt, sf_mg_stats *stats, sf_
  * (|u_pred| <= dt F/rho) beta = F/u_eps, which bounds the speed by u_eps. */
 static void friction_coefficient(sf_continuum *s, sf_real dt) {
   const int nx = s->nx, ny = s->ny;
-  const sf_real ue = s->prm.u_eps;
+  const sf_real ue = s->prm.u_eps, kw = 2.0 * s->prm.mu_w / s->prm.W;
+  const bool implicit_p = s->prm.friction_implicit_p;
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_continuum_index(nx, i, j);
       sf_real F = s->beta[c];
+      s->kslide[c] = 0;
       if (F <= 0) continue;
       sf_real up = sqrt(s->rhs[c] * s->rhs[c] + s->rhs[c + s->plane] * s->rhs[c + s->plane]);
       sf_real sp = up - dt * F / s->rho[c];
       s->beta[c] = F / (sp > ue ? sp : ue);
+      if (implicit_p && sp > ue) {
+        sf_real f = s->f[c] < 0 ? 0 : (s->f[c] > 1 ? 1 : s->f[c]);
+        s->kslide[c] = f * kw;
+        s->uhat[c] = s->rhs[c] / up;
+        s->uhat[c + s->plane] = s->rhs[c + s->plane] / up;
+      }
     }
 }
 
@@ -714,6 +741,10 @@ sf_status sf_continuum_step(sf_continuum *s, sf_continuum_stats *stats, sf_error
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_continuum_index(nx, i, j);
+      if (s->friction_faces) {
+        s->vel[c] += dt * s->fcorr[c];
+        s->vel[c + s->plane] += dt * s->fcorr[c + s->plane];
+      }
       sf_real uu = (s->vel[c] += dt * s->gxc[c]);
       sf_real vv = (s->vel[c + s->plane] += dt * s->gyc[c]);
       sf_real sp = uu * uu + vv * vv;
