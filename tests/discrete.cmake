@@ -15,7 +15,8 @@ endforeach()
 sf_add_test_exe(test_discrete_run ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete_run.c
                 ${CMAKE_SOURCE_DIR}/src/cli/run_discrete.c ${CMAKE_SOURCE_DIR}/src/cli/run_summary.c)
 foreach(t silo_run_writes_outputs cached_packing_gives_the_same_run resume_is_bit_identical
-          narrow_outlet_clogs reinserted_disks_land_on_the_column steady_run_has_a_stagnant_zone)
+          narrow_outlet_clogs run_without_outflow_writes_its_summary reinserted_disks_land_on_the_column
+          steady_run_has_a_stagnant_zone)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/discrete_run_${t})
   file(MAKE_DIRECTORY ${dir})
   add_test(NAME discrete.run.${t} COMMAND test_discrete_run ${t} WORKING_DIRECTORY ${dir})

@@ -194,6 +194,29 @@ static void narrow_outlet_clogs(sf_test *t) {
   cJSON_Delete(j);
 }
 
+/* A run in which no disk reaches the outlet line (here: two steps after the opening) has no
+ * outlet profile. It is still a result: summary.json is written with a status saying that no
+ * steady window was found, the flow-rate figure is drawn and the profile figures are left out
+ * (before, gnuplot's "x range is invalid" on the all-NaN profile ended the run without a
+ * summary). */
+static void run_without_outflow_writes_its_summary(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 2);
+  c.output.figures = true;
+  cJSON *j = run_summary(t, &c, "discrete_run_no_outflow");
+  if (!j) return;
+  const char *status = sf_json_string(j, "status");
+  printf("  no outflow: status '%s', %g disks out\n", status ? status : "(none)", sf_json_number(j, "disks_out"));
+  SF_CHECK(t, status && strncmp(status, "no steady window", 16) == 0);
+  SF_CHECK(t, sf_json_number(j, "disks_out") == 0.0);
+  SF_CHECK(t, isnan(sf_json_number(j, "u_mean")));
+  struct stat st;
+  SF_CHECK(t, stat("discrete_run_no_outflow/figures/flow_rate.dat", &st) == 0);
+  SF_CHECK(t, stat("discrete_run_no_outflow/figures/outlet_velocity.png", &st) != 0);
+  cJSON_Delete(j);
+}
+
 /* Re-insertion puts a disk back on top of the *column*: the disks still falling from earlier
  * re-insertions are not a floor to stack on. Under the former rule a re-inserted disk was put
  * above every disk under it, falling ones included; at a high re-insertion rate each new disk
@@ -336,6 +359,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(cached_packing_gives_the_same_run),
       SF_TEST_ENTRY(resume_is_bit_identical),
       SF_TEST_ENTRY(narrow_outlet_clogs),
+      SF_TEST_ENTRY(run_without_outflow_writes_its_summary),
       SF_TEST_ENTRY(reinserted_disks_land_on_the_column),
       SF_TEST_ENTRY(steady_run_has_a_stagnant_zone),
   };

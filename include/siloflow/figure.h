@@ -56,10 +56,14 @@ sf_plotter *sf_plotter_create(sf_logger *log);
 void sf_plotter_destroy(sf_plotter **p);
 /* True if gnuplot with the pngcairo terminal was found. */
 bool sf_plotter_can_render(const sf_plotter *p);
+/* True if the figure has a heatmap or at least one point with finite x and y (gnuplot
+ * refuses to draw axes with no valid point: "x range is invalid"). */
+bool sf_figure_has_data(const sf_figure *fig);
 /* Writes png_path's .dat and .gp siblings and renders png_path (when gnuplot exists).
  * png_path must end in ".png" and its directory must exist. SF_ERR_INPUT: nothing to
- * plot or an invalid heatmap; SF_ERR_IO: a file cannot be written, or gnuplot failed
- * (the message carries gnuplot's; no stale NAME.png is left). */
+ * plot (no finite point, see sf_figure_has_data) or an invalid heatmap; SF_ERR_IO: a
+ * file cannot be written, or gnuplot failed (the message carries gnuplot's; no stale
+ * NAME.png is left). */
 sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_path, sf_error *err);
 
 #endif

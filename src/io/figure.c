@@ -298,15 +298,26 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
   return sf_atomic_commit(&af, err);
 }
 
+bool sf_figure_has_data(const sf_figure *fig) {
+  if (fig->heatmap) return true;
+  for (size_t k = 0; k < fig->nseries; k++) {
+    const sf_series *sr = &fig->series[k];
+    if (!sr->x || !sr->y) continue;
+    for (size_t i = 0; i < sr->n; i++)
+      if (isfinite(sr->x[i]) && isfinite(sr->y[i])) return true;
+  }
+  return false;
+}
+
 static sf_status check_figure(const sf_figure *fig, const char *png_path, sf_error *err) {
-  bool any = fig->heatmap != NULL;
   for (size_t k = 0; k < fig->nseries; k++) {
     const sf_series *sr = &fig->series[k];
     if (sr->n > 0 && (!sr->x || !sr->y))
       return sf_error_set(err, SF_ERR_INPUT, "figure '%s': series %zu has no data", png_path, k);
-    any |= sr->n > 0;
   }
-  if (!any) return sf_error_set(err, SF_ERR_INPUT, "figure '%s' has nothing to plot", png_path);
+  if (!sf_figure_has_data(fig))
+    return sf_error_set(err, SF_ERR_INPUT, "figure '%s' has nothing to plot (no point with finite coordinates)",
+                        png_path);
   const sf_heatmap *h = fig->heatmap;
   if (h && (h->nx < 1 || h->ny < 1 || !h->values || !(h->dx > 0) || !(h->dy > 0)))
     return sf_error_set(err, SF_ERR_INPUT, "figure '%s': invalid heatmap grid", png_path);
