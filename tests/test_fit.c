@@ -228,6 +228,20 @@ static void eq34_from_dimensional_columns_with_size_correction(sf_test *t) {
   SF_CHECK(t, strstr(err.message, "y_over_R") != NULL);
   sf_fit_result_release(&r);
   sf_table_destroy(&tab);
+  /* A flat phi(y) (the continuum outlet: phi = phi_b everywhere, up to round-off) has nu_phi
+   * = 0 exactly and is refused with that reason, not fitted to round-off. */
+  static const char *const prof[] = {"y_over_R", "phi"};
+  double yr[20], flat[20];
+  for (int i = 0; i < 20; i++) {
+    yr[i] = -0.95 + 0.1 * i;
+    flat[i] = 1.0 - (i % 3) * 1e-15;
+  }
+  double *cols3[] = {yr, flat};
+  tab = make_table(prof, 2, 20, cols3);
+  SF_CHECK_INT(t, sf_fit_law_table(SF_LAW_A3, tab, &o, &r, 1, &nres, &err), SF_ERR_INPUT);
+  SF_CHECK(t, strstr(err.message, "flat") != NULL);
+  sf_fit_result_release(&r);
+  sf_table_destroy(&tab);
 }
 
 static void eq32_eq33_recover_their_constant(sf_test *t) {

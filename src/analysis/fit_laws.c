@@ -593,6 +593,18 @@ static sf_status fit_profile_law(sf_fit_law law, const sf_table *t, sf_fit_resul
     pts.y[pts.n] = y_col[r];
     pts.n++;
   }
+  /* A flat profile (the continuum's phi = phi_b on the whole outlet) has nu = 0 exactly:
+   * there is nothing to fit, and a least-squares fit would only fit round-off. */
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t k = 0; k < pts.n; k++) {
+    lo = fmin(lo, pts.y[k]);
+    hi = fmax(hi, pts.y[k]);
+  }
+  if (pts.n > 0 && hi - lo <= 1e-9 * fmax(fabs(hi), fabs(lo))) {
+    points_free(&pts);
+    return sf_error_set(err, SF_ERR_INPUT, "%s: the profile is flat (%s = %g at all %zu points): nu = 0, nothing to fit",
+                        sf_fit_law_name(law), is_phi ? "phi" : "u", hi, pts.n);
+  }
   double init[2];
   guess_profile(pts.x, pts.y, pts.n, &init[0], &init[1]);
   plot_axes axes = {"y/R", is_phi ? "phi" : "u (m/s)", false, false};
