@@ -727,8 +727,9 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   write_png_snapshot(&r, r.step * r.dt);
   if (r.capped > 0)
     sf_log_warn(env->log, "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
-                "tolerance %g", (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations,
-                sp.nlgs_tolerance);
+                "tolerance %g: the flow rate can depend on the cap (on discrete-2d it falls by about 3 %% "
+                "per doubling from 125 to 500 sweeps; docs/discrete.md)", (long long)r.capped, (long long)r.step,
+                sp.nlgs_max_iterations, sp.nlgs_tolerance);
   if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK) {
     run_free(&r);
     return s;
