@@ -264,10 +264,10 @@ static sf_status write_figure(run_state *r, const char *name, const char *title,
   sf_status s = join(path, r, name, err);
   if (s != SF_OK) return s;
   sf_figure fig = {.title = title, .xlabel = xl, .ylabel = yl, .series = series, .nseries = n};
-  /* A run in which no disk reached the outlet line (clogged from the start, or only a few
-   * steps) has no outlet profile: that is a result, the figure is left out, the run goes on. */
+  /* A figure with no finite point is left out and the run goes on: e.g. the outlet profiles of
+   * a run in which no disk reached the outlet line (clogged from the start, or a few steps). */
   if (!sf_figure_has_data(&fig)) {
-    sf_log_warn(r->env->log, "%s not drawn: no data (no disk crossed the outlet line in the window)", name);
+    sf_log_warn(r->env->log, "%s not drawn: no finite data to plot in the window", name);
     return SF_OK;
   }
   return sf_figure_write(r->plotter, &fig, path, err);
