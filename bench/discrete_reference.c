@@ -20,22 +20,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench_silo.h"
 #include "siloflow/progress.h"
-#include "siloflow/silo_discrete.h"
-
-/* The built-in case discrete-2d, as `siloflow run discrete-2d` reads it (same packing key). */
-static sf_silo_params reference(int particles) {
-  sf_case c;
-  sf_error err;
-  if (sf_case_load(&c, "discrete-2d", &err) != SF_OK) {
-    fprintf(stderr, "%s\n", err.message);
-    exit(1);
-  }
-  sf_silo_params p = sf_silo_params_from_case(&c);
-  p.threads = 1;
-  p.particles = particles;
-  return p;
-}
 
 /* Process CPU time, s (all threads): the better measure on a shared machine. */
 static double cpu_time(void) {
@@ -66,8 +52,6 @@ int main(int argc, char **argv) {
       return 2;
     }
   }
-  sf_logger log;
-  sf_logger_init(&log, false);
   sf_error err;
   char cache[4096];
   const char *cache_dir = sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
@@ -80,15 +64,9 @@ int main(int argc, char **argv) {
       double it = 0, contacts = 0;
       long capped = 0;
       for (int rep = 0; rep < repeat; rep++) {
-        sf_silo_params p = reference(10000);
+        sf_silo_params p = bench_reference_params(10000);
         p.threads = threads;
-        sf_silo *s = NULL;
-        sf_deposit_info di;
-        if (sf_silo_create(&p, &s, &err) != SF_OK || sf_silo_deposit(s, cache_dir, &log, &di, &err) != SF_OK) {
-          fprintf(stderr, "%s\n", err.message);
-          return 1;
-        }
-        sf_silo_open(s);
+        sf_silo *s = bench_open_silo(&p, cache_dir);
         /* after the deposition, so that the cached (plain NLGS, cap 500) packing is used */
         sf_dem_set_relaxation(sf_silo_world(s), omega);
         if (cap > 0) sf_dem_set_numerics(sf_silo_world(s), p.theta, p.nlgs_tolerance, cap);
@@ -97,10 +75,7 @@ int main(int argc, char **argv) {
         double t0 = sf_wall_time(), c0 = cpu_time();
         for (int k = 0; k < steps; k++) {
           sf_silo_step_info si;
-          if (sf_silo_step(s, &si, &err) != SF_OK) {
-            fprintf(stderr, "%s\n", err.message);
-            return 1;
-          }
+          bench_step(s, &si);
           it += si.dem.nlgs.iterations;
           contacts += si.dem.contacts;
           capped += !si.dem.nlgs.converged;
@@ -129,7 +104,7 @@ int main(int argc, char **argv) {
       double *walls = malloc((size_t)repeat * sizeof(double)), *cpus = malloc((size_t)repeat * sizeof(double));
       double contacts = 0;
       for (int rep = 0; rep < repeat; rep++) {
-        sf_silo_params p = reference(sizes[q]);
+        sf_silo_params p = bench_reference_params(sizes[q]);
         p.nlgs_tolerance = 1e-300;
         p.nlgs_max_iterations = 30;
         p.settle_max_steps = 0; /* the lattice only: the disks are placed, not settled */
@@ -148,10 +123,7 @@ int main(int argc, char **argv) {
         double t0 = sf_wall_time(), c0 = cpu_time();
         for (int k = 0; k < 100; k++) {
           sf_silo_step_info si;
-          if (sf_silo_step(s, &si, &err) != SF_OK) {
-            fprintf(stderr, "%s\n", err.message);
-            return 1;
-          }
+          bench_step(s, &si);
           contacts += si.dem.contacts;
         }
         walls[rep] = sf_wall_time() - t0;
