@@ -8,3 +8,6 @@ set_tests_properties(sweep_cli PROPERTIES LABELS "fast" TIMEOUT 60)
 # End to end: five coarse, short continuum runs through `siloflow sweep` (about 20 s on 2 cores).
 add_test(NAME sweep_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_e2e.sh ${SF_CLI})
 set_tests_properties(sweep_e2e PROPERTIES LABELS "fast;e2e" TIMEOUT 180)
+# A combined sweep (parts): two continuum and two small discrete runs through `siloflow sweep`.
+add_test(NAME sweep_combined COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_combined.sh ${SF_CLI})
+set_tests_properties(sweep_combined PROPERTIES LABELS "fast;e2e" TIMEOUT 180)

@@ -3,6 +3,7 @@
  * directories written by the test, and the built-in sweeps against CASES.md. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -359,7 +360,7 @@ static void builtin_sweeps_load_and_every_run_validates(sf_test *t) {
     }
     sf_sweep_destroy(&s);
   }
-  SF_CHECK_INT(t, count, 6);
+  SF_CHECK_INT(t, count, 8);
 }
 
 /* The matrix of CASES.md, checked on the effective cases (not on the sweep text). */
@@ -648,6 +649,77 @@ static void analysis_recovers_known_constants(sf_test *t) {
   else SF_CHECK_INT(t, system(cmd), 0);
 }
 
+/* A combined sweep: the parts' runs in order as PART/RUN, each with its own base and
+ * overrides, under <output>/PART/RUN with the part's logs beside them; the axes are the union
+ * and a run has no value on the keys its part does not vary; -o re-roots the parts too. */
+static void combined_sweep_joins_its_parts(sf_test *t) {
+  sf_sweep *s = load(t, "[sweep]\nname = both\nparts = table1-continuum-2d-quick, table1-discrete-2d-quick\n"
+                        "output = out\n");
+  if (!s) return;
+  sf_sweep *c = builtin(t, "table1-continuum-2d-quick"), *d = builtin(t, "table1-discrete-2d-quick");
+  if (!c || !d) return;
+  SF_CHECK_INT(t, (int)s->nparts, 2);
+  SF_CHECK_INT(t, (int)s->nruns, (int)(c->nruns + d->nruns));
+  SF_CHECK(t, strcmp(s->base, "continuum-2d + discrete-2d") == 0);
+  size_t kD = SIZE_MAX, kd = SIZE_MAX;
+  for (size_t k = 0; k < s->naxes; k++) {
+    if (strcmp(s->axes[k].key, "orifice.D") == 0) kD = k;
+    if (strcmp(s->axes[k].key, "material.d") == 0) kd = k;
+  }
+  SF_CHECK(t, kD != SIZE_MAX && kd != SIZE_MAX);
+  if (kD == SIZE_MAX || kd == SIZE_MAX) return;
+  SF_CHECK_INT(t, (int)s->axes[kD].nvalues, (int)(c->nruns + d->nruns)); /* both vary D, zipped */
+  for (size_t i = 0; i < s->nruns; i++) {
+    bool first = i < c->nruns;
+    const sf_sweep *p = first ? c : d;
+    const sf_sweep_run *part_run = &p->runs[first ? i : i - c->nruns], *run = &s->runs[i];
+    char name[400], dir[1400], log[1400], exit_path[1400], want[1400];
+    snprintf(name, sizeof name, "%s/%s", p->name, part_run->name);
+    SF_CHECK(t, strcmp(run->name, name) == 0);
+    snprintf(dir, sizeof dir, "out/%s/%s", p->name, part_run->name);
+    SF_CHECK(t, strcmp(run->dir, dir) == 0);
+    SF_CHECK(t, strcmp(run->base, p->base) == 0);
+    SF_CHECK_INT(t, (int)run->nsets, (int)part_run->nsets);
+    for (size_t k = 0; k < run->nsets && k < part_run->nsets; k++) SF_CHECK(t, strcmp(run->sets[k], part_run->sets[k]) == 0);
+    sf_sweep_log_paths(s, i, log, exit_path, sizeof log);
+    snprintf(want, sizeof want, "out/%s/logs/%s.log", p->name, part_run->name);
+    SF_CHECK(t, strcmp(log, want) == 0);
+    snprintf(want, sizeof want, "out/%s/logs/%s.exit", p->name, part_run->name);
+    SF_CHECK(t, strcmp(exit_path, want) == 0);
+    SF_CHECK(t, strcmp(s->axes[kD].values[run->value_index[kD]], find_set(run, "orifice.D")) == 0);
+    if (first) SF_CHECK(t, run->value_index[kd] == SF_SWEEP_NO_VALUE);
+    else SF_CHECK(t, strcmp(s->axes[kd].values[run->value_index[kd]], find_set(run, "material.d")) == 0);
+    sf_case cs;
+    sf_error err;
+    sf_status st = sf_sweep_run_case(s, i, &cs, &err);
+    if (st != SF_OK) fprintf(stderr, "  %s\n", err.message);
+    SF_CHECK_INT(t, st, SF_OK);
+    if (st == SF_OK) SF_CHECK_INT(t, cs.model.kind, first ? SF_MODEL_CONTINUUM : SF_MODEL_DISCRETE);
+  }
+  /* The emitted command of a discrete run names its own base. */
+  char *line = sf_sweep_command(s, s->nruns - 1, NULL);
+  SF_CHECK(t, line && strstr(line, "siloflow run discrete-2d ") == line);
+  free(line);
+  sf_error err;
+  SF_CHECK_INT(t, sf_sweep_set_output(s, "elsewhere", &err), SF_OK);
+  SF_CHECK(t, strncmp(s->runs[0].dir, "elsewhere/table1-continuum-2d-quick/", 36) == 0);
+  SF_CHECK(t, strcmp(s->parts[1]->output, "elsewhere/table1-discrete-2d-quick") == 0);
+  SF_CHECK(t, strcmp(s->parts[1]->runs[0].dir, s->runs[c->nruns].dir) == 0);
+  sf_sweep_destroy(&s);
+  sf_sweep_destroy(&c);
+  sf_sweep_destroy(&d);
+
+  expect_error(t, "[sweep]\nbase = continuum-2d\nparts = table1-continuum-2d-quick\n", "bad.ini:3", "parts",
+               "no base of its own");
+  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick\n[vary]\norifice.D = 0.5, 0.6\n", "bad.ini:2",
+               "parts", "[vary]");
+  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick, no-such-sweep\n", "bad.ini:2", "parts",
+               "no-such-sweep");
+  expect_error(t, "[sweep]\nparts = table1-quick\n", "bad.ini:2", "table1-quick", "combines sweeps itself");
+  expect_error(t, "[sweep]\nparts = table1-pseudo3d-quick, table1-pseudo3d-quick\n", "bad.ini:2",
+               "two parts are named", "table1-pseudo3d-quick");
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(product_expands_in_file_order),
@@ -659,6 +731,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(results_csv_has_one_row_per_run),
       SF_TEST_ENTRY(builtin_sweeps_load_and_every_run_validates),
       SF_TEST_ENTRY(builtin_sweeps_reproduce_the_published_matrix),
+      SF_TEST_ENTRY(combined_sweep_joins_its_parts),
       SF_TEST_ENTRY(analysis_recovers_known_constants),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);

@@ -24,6 +24,19 @@
  * [set] entries followed by the varied values, in the SECTION.KEY=VALUE form of
  * `siloflow run --set`. Values are kept as text, exactly as written (units included).
  *
+ * A *combined* sweep runs and analyses several sweeps together, so that one report compares
+ * the solvers (docs/sweep.md, "Combined sweeps"):
+ *
+ *   [sweep]
+ *   name  = table1-2d
+ *   parts = table1-continuum-2d, table1-discrete-2d   ; sweep names or files
+ *
+ * It has no base, [vary] or [set] of its own. Its runs are the parts' runs, in order, named
+ * PART/RUN, each with its part's base case and overrides, in <output>/PART/RUN (so each part
+ * keeps the layout it has when run alone, logs included, and a part computed alone is
+ * collected by the combination). Its axes are the union of the parts' keys; a run has no
+ * value (SF_SWEEP_NO_VALUE) on the keys its part does not vary.
+ *
  * Errors (SF_ERR_INPUT) name the file, the line and the key. */
 #ifndef SILOFLOW_SWEEP_H
 #define SILOFLOW_SWEEP_H
@@ -49,11 +62,16 @@ typedef struct sf_sweep_axis {
   char **values;    /* the values as text: "0.5", "2mm" */
 } sf_sweep_axis;
 
+/* value_index of an axis that a run's part does not vary (combined sweeps). */
+#define SF_SWEEP_NO_VALUE ((size_t)-1)
+
 /* One run of the expanded sweep. */
 typedef struct sf_sweep_run {
-  char name[256];    /* "D=0.5_d=2mm" */
+  char name[256];    /* "D=0.5_d=2mm" (combined sweep: "PART/D=0.5_d=2mm") */
   char dir[1024];    /* <output>/<name> */
-  size_t *value_index; /* per axis: the index of this run's value in axis.values */
+  char base[1024];   /* its base case: the sweep's, or in a combined sweep its part's */
+  size_t *value_index; /* per axis: the index of this run's value in axis.values, or
+                        * SF_SWEEP_NO_VALUE */
   size_t nsets;
   char **sets;       /* "SECTION.KEY=VALUE": [set] entries, then the varied values */
 } sf_sweep_run;
@@ -62,7 +80,8 @@ typedef struct sf_sweep {
   char name[64];
   char description[256];
   char origin[1024];    /* the sweep file's path, or "builtin:NAME" */
-  char base[1024];      /* the base case: built-in name or path (resolved) */
+  char base[1024];      /* the base case: built-in name or path (resolved); a combined
+                         * sweep: its parts' bases joined by " + " (not a case) */
   sf_sweep_mode mode;
   char output[1024];    /* output root */
   size_t naxes;
@@ -72,6 +91,8 @@ typedef struct sf_sweep {
   size_t nruns;
   sf_sweep_run *runs;
   char *text;           /* the sweep file's text (kept for provenance) */
+  size_t nparts;        /* a combined sweep: its part sweeps (owned, outputs <output>/PART) */
+  struct sf_sweep **parts;
 } sf_sweep;
 
 /* The built-in sweeps (sweeps/NAME.ini compiled in), terminated by {NULL, NULL}. */
@@ -88,7 +109,7 @@ sf_status sf_sweep_set_output(sf_sweep *s, const char *root, sf_error *err);
 /* Frees the sweep and NULLs the pointer. */
 void sf_sweep_destroy(sf_sweep **s);
 
-/* The effective case of run i: the base case with every override applied and validated.
+/* The effective case of run i: its base case with every override applied and validated.
  * A value out of range or an inconsistent case gives SF_ERR_INPUT naming the run. */
 sf_status sf_sweep_run_case(const sf_sweep *s, size_t i, sf_case *c, sf_error *err);
 
@@ -132,7 +153,9 @@ sf_status sf_sweep_write_results_csv(const sf_sweep *s, const sf_sweep_results *
 bool sf_sweep_value_number(const char *key, const char *text, double *value);
 
 /* Where the runner keeps run i's output (stdout + stderr) and exit record ("exit N" or
- * "signal N"): <output>/logs/<run>.log and .exit. Buffers of n bytes. */
+ * "signal N"): beside the run directory, <parent of dir>/logs/<last part of dir>.log and
+ * .exit, i.e. <output>/logs/<run>.log (combined sweeps: <output>/PART/logs/RUN.log, where the
+ * part alone keeps them). Buffers of n bytes. */
 void sf_sweep_log_paths(const sf_sweep *s, size_t i, char *log_path, char *exit_path, size_t n);
 /* "WHAT: last lines of the run's log" into out (n bytes). */
 void sf_sweep_failure_reason(const sf_sweep *s, size_t i, const char *what, char *out, size_t n);

@@ -25,9 +25,10 @@
 sf_status sf_sweep_run_case(const sf_sweep *s, size_t i, sf_case *c, sf_error *err) {
   sf_error inner;
   sf_error_clear(&inner);
-  sf_status st = sf_case_load(c, s->base, &inner);
+  const char *base = s->runs[i].base;
+  sf_status st = sf_case_load(c, base, &inner);
   for (size_t k = 0; st == SF_OK && k < s->runs[i].nsets; k++) st = sf_case_set(c, s->runs[i].sets[k], &inner);
-  if (st == SF_OK) st = sf_case_validate(c, s->base, &inner);
+  if (st == SF_OK) st = sf_case_validate(c, base, &inner);
   if (st != SF_OK) return sf_error_set(err, st, "%s: run %s: %s", s->origin, s->runs[i].name, inner.message);
   return SF_OK;
 }
@@ -81,8 +82,6 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
   format_hms(hms, sizeof hms, limit);
   if (s->output[0] == '/' || !opt || !opt->workdir) snprintf(root, sizeof root, "%s", s->output);
   else snprintf(root, sizeof root, "%s/%s", opt->workdir, s->output);
-  char qroot[3000];
-  sf_shell_quote(qroot, sizeof qroot, root);
 
   FILE *f = fopen(path, "w");
   if (!f) return sf_error_set(err, SF_ERR_IO, "%s: cannot write the SLURM script: %s", path, strerror(errno));
@@ -127,19 +126,21 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
   }
   fprintf(f, "  *) echo \"no task $task: this sweep has tasks 0 to %zu\" >&2; exit 2 ;;\nesac\n",
           s->nruns - 1);
+  /* The logs lie beside the run directory, where the local runner keeps them
+   * (sf_sweep_log_paths): <parent of dir>/logs/<last part of dir>.log and .exit. */
   fprintf(f,
-          "logs=%s/logs\n"
+          "logs=\"$(dirname -- \"$dir\")/logs\"\n"
+          "log=\"$logs/$(basename -- \"$dir\")\"\n"
           "mkdir -p \"$logs\" || exit 4\n"
           "if [ -f \"$dir/summary.json\" ]; then echo \"$name: finished already\"; exit 0; fi\n"
           "extra=()\n"
           "if [ -f \"$dir/checkpoint.h5\" ]; then extra=(--resume); elif [ -d \"$dir\" ]; then "
           "extra=(--force); fi\n"
-          "echo \"=== $(date -u +%%Y-%%m-%%dT%%H:%%M:%%SZ) SLURM task $task: ${cmd[*]} ${extra[*]+${extra[*]}}\" >> \"$logs/$name.log\"\n"
-          "\"${cmd[@]}\" ${extra[@]+\"${extra[@]}\"} >> \"$logs/$name.log\" 2>&1\n"
+          "echo \"=== $(date -u +%%Y-%%m-%%dT%%H:%%M:%%SZ) SLURM task $task: ${cmd[*]} ${extra[*]+${extra[*]}}\" >> \"$log.log\"\n"
+          "\"${cmd[@]}\" ${extra[@]+\"${extra[@]}\"} >> \"$log.log\" 2>&1\n"
           "status=$?\n"
-          "echo \"exit $status\" > \"$logs/$name.exit\"\n"
-          "exit $status\n",
-          qroot);
+          "echo \"exit $status\" > \"$log.exit\"\n"
+          "exit $status\n");
   if (fclose(f) != 0 && st == SF_OK) st = sf_error_set(err, SF_ERR_IO, "%s: write error", path);
   return st;
 }

@@ -98,11 +98,11 @@ char *sf_sweep_command(const sf_sweep *s, size_t i, const sf_emit_options *opt) 
   char path[2048];
   sb_word(&b, opt && opt->exe ? opt->exe : "siloflow");
   sb_word(&b, "run");
-  if (base_is_file(s->base)) {
-    absolute(path, sizeof path, s->base, opt ? opt->workdir : NULL);
+  if (base_is_file(run->base)) {
+    absolute(path, sizeof path, run->base, opt ? opt->workdir : NULL);
     sb_word(&b, path);
   } else {
-    sb_word(&b, s->base);
+    sb_word(&b, run->base);
   }
   sb_word(&b, "-o");
   absolute(path, sizeof path, run->dir, opt ? opt->workdir : NULL);

@@ -383,6 +383,18 @@ static void cpu_model(char *out, size_t n) {
   fclose(f);
 }
 
+/* The effective base case (every key) as a code block, when it loads. */
+static void base_case(doc *d, const char *base, const char *title) {
+  sf_case c;
+  sf_error err;
+  if (sf_case_load(&c, base, &err) != SF_OK) return;
+  char *text = sf_case_to_string(&c);
+  if (text) {
+    doc_code(d, title, text);
+    free(text);
+  }
+}
+
 static void section_provenance(doc *d, const sf_sweep *s, const sf_sweep_results *r, const sf_sweep_provenance *prov) {
   doc_heading(d, 2, "Provenance");
   struct utsname u;
@@ -412,17 +424,25 @@ static void section_provenance(doc *d, const sf_sweep *s, const sf_sweep_results
              prov->threads == 1 ? "" : "s", wall, wall_max);
   else
     doc_para(d, "Wall time: the runs took %.1f s in all (their summary.json), the longest %.1f s.", wall, wall_max);
-  doc_para(d, "Sweep %s from %s: base case %s, mode %s, %zu runs, output %s.", s->name, s->origin, s->base,
-           s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->nruns, s->output);
+  if (s->nparts == 0) {
+    doc_para(d, "Sweep %s from %s: base case %s, mode %s, %zu runs, output %s.", s->name, s->origin, s->base,
+             s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->nruns, s->output);
+    doc_code(d, "The sweep file", s->text);
+    base_case(d, s->base, "The base case (effective, every key)");
+    return;
+  }
+  doc_para(d, "Combined sweep %s from %s: %zu parts, %zu runs, output %s.", s->name, s->origin, s->nparts, s->nruns,
+           s->output);
   doc_code(d, "The sweep file", s->text);
-  sf_case c;
-  sf_error err;
-  if (sf_case_load(&c, s->base, &err) == SF_OK) {
-    char *text = sf_case_to_string(&c);
-    if (text) {
-      doc_code(d, "The base case (effective, every key)", text);
-      free(text);
-    }
+  for (size_t q = 0; q < s->nparts; q++) {
+    const sf_sweep *p = s->parts[q];
+    char title[200];
+    doc_para(d, "Part %s from %s: base case %s, mode %s, %zu runs, output %s.", p->name, p->origin, p->base,
+             p->mode == SF_SWEEP_ZIP ? "zip" : "product", p->nruns, p->output);
+    snprintf(title, sizeof title, "The sweep file of part %s", p->name);
+    doc_code(d, title, p->text);
+    snprintf(title, sizeof title, "The base case of part %s (effective, every key)", p->name);
+    base_case(d, p->base, title);
   }
 }
 

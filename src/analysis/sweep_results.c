@@ -105,8 +105,11 @@ sf_run_state sf_sweep_run_state(const char *dir, char *reason, size_t reason_siz
 /* ---- Logs of the runner ------------------------------------------------------------------------ */
 
 void sf_sweep_log_paths(const sf_sweep *s, size_t i, char *log_path, char *exit_path, size_t n) {
-  if (log_path) snprintf(log_path, n, "%s/logs/%s.log", s->output, s->runs[i].name);
-  if (exit_path) snprintf(exit_path, n, "%s/logs/%s.exit", s->output, s->runs[i].name);
+  const char *dir = s->runs[i].dir, *slash = strrchr(dir, '/');
+  int parent = slash ? (int)(slash - dir) + 1 : 0; /* "<parent>/" */
+  const char *leaf = dir + parent;
+  if (log_path) snprintf(log_path, n, "%.*slogs/%s.log", parent, dir, leaf);
+  if (exit_path) snprintf(exit_path, n, "%.*slogs/%s.exit", parent, dir, leaf);
 }
 
 /* The last `lines` non-empty lines of a text file, joined with " | ". */
@@ -360,9 +363,10 @@ sf_status sf_sweep_write_results_csv(const sf_sweep *s, const sf_sweep_results *
       write_text_cell(f, s->runs[i].name);
       fprintf(f, ",%s", sf_run_state_name(r->state[i]));
       for (size_t k = 0; k < s->naxes; k++) {
+        fputc(',', f);
+        if (s->runs[i].value_index[k] == SF_SWEEP_NO_VALUE) continue; /* not varied by its part */
         const char *text = s->axes[k].values[s->runs[i].value_index[k]];
         double v;
-        fputc(',', f);
         if (sf_sweep_value_number(s->axes[k].key, text, &v)) write_real(f, v);
         else write_text_cell(f, text);
       }

@@ -7,12 +7,19 @@
  * "a:b:n" stands for the n values a + (b - a) i / (n - 1), i = 0..n-1 (n = 1: a), written
  * with 10 significant digits and the unit suffix of a and b.
  *
+ * Combined sweeps ([sweep] parts = A, B): each part is loaded (a file path relative to the
+ * combining file's directory, or a built-in name), re-rooted at <output>/<part name>, and its
+ * runs are appended in order as PART/RUN with their own base and overrides; the axes are the
+ * union of the parts' keys in order of first appearance, each holding the values of every
+ * part that varies it (a run's index points into its own part's stretch of values).
+ *
  * Line numbers: inih's handler does not receive them in Debian's build, so the text is
  * fed through a reader that counts the lines it hands out; the handler reads the count. */
 #define _POSIX_C_SOURCE 200809L
 #include <ctype.h>
 #include <errno.h>
 #include <ini.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -61,9 +68,11 @@ typedef struct parse_state {
   bool failed;
   char last_section[32];
   char last_key[96];
-  bool seen_name, seen_base, seen_mode, seen_output, seen_description, seen_name_keys;
+  bool seen_name, seen_base, seen_mode, seen_output, seen_description, seen_name_keys, seen_parts;
   char name_keys[1024];
   int name_keys_line;
+  char parts[1024];
+  int parts_line;
   char dir[1024];
 } parse_state;
 
@@ -100,7 +109,7 @@ static int fail(parse_state *ps, const char *section, const char *name, const ch
 }
 
 static const char *const sweep_keys[] = {"name", "description", "base", "mode", "output", "name_keys",
-                                         NULL};
+                                         "parts", NULL};
 
 static const char *nearest(const char *word, const char *const *choices) {
   const char *best = NULL;
@@ -279,10 +288,16 @@ static int handler(void *user, const char *section, const char *name, const char
       seen = &ps->seen_name_keys;
       snprintf(ps->name_keys, sizeof ps->name_keys, "%s", v);
       ps->name_keys_line = ps->rd->line;
+    } else if (strcmp(name, "parts") == 0) {
+      seen = &ps->seen_parts;
+      if (v[0] == '\0') return fail(ps, section, name, "empty: name the sweeps to combine");
+      snprintf(ps->parts, sizeof ps->parts, "%s", v);
+      ps->parts_line = ps->rd->line;
     } else {
       const char *near = nearest(name, sweep_keys);
       if (near) return fail(ps, section, name, "unknown key (did you mean '%s'?)", near);
-      return fail(ps, section, name, "unknown key (keys: name, description, base, mode, output, name_keys)");
+      return fail(ps, section, name,
+                  "unknown key (keys: name, description, base, mode, output, name_keys, parts)");
     }
     if (*seen) return fail(ps, section, name, "duplicate key");
     *seen = true;
@@ -393,6 +408,7 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
         rest /= s->axes[k].nvalues;
       }
     }
+    snprintf(run->base, sizeof run->base, "%s", s->base);
     for (size_t k = 0; k < s->nfixed; k++)
       if (!push_text(&run->sets, &run->nsets, s->fixed[k])) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
     size_t len = 0;
@@ -451,6 +467,136 @@ static sf_status apply_name_keys(sf_sweep *s, const char *list, int line, sf_err
   return SF_OK;
 }
 
+/* ---- Combined sweeps (top of file) ------------------------------------------------------------ */
+
+static sf_status add_part(sf_sweep *s, const char *tok, int line, const char *dir, sf_error *err) {
+  char path[2048];
+  bool looks_like_path = strchr(tok, '/') || strstr(tok, ".ini");
+  if (looks_like_path && tok[0] != '/' && dir && dir[0]) snprintf(path, sizeof path, "%s/%s", dir, tok);
+  else snprintf(path, sizeof path, "%s", tok);
+  sf_error inner;
+  sf_error_clear(&inner);
+  sf_sweep *p = NULL;
+  sf_status st = sf_sweep_load(&p, path, &inner);
+  if (st != SF_OK) return sf_error_set(err, st, "%s:%d: [sweep] parts: %s", s->origin, line, inner.message);
+  if (p->nparts) {
+    sf_sweep_destroy(&p);
+    return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: '%s' combines sweeps itself; name its parts instead",
+                        s->origin, line, tok);
+  }
+  for (size_t q = 0; q < s->nparts; q++)
+    if (strcmp(s->parts[q]->name, p->name) == 0) {
+      sf_sweep_destroy(&p);
+      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: two parts are named '%s' (they would share "
+                          "one output directory)", s->origin, line, s->parts[q]->name);
+    }
+  sf_sweep **grown = realloc(s->parts, (s->nparts + 1) * sizeof *grown);
+  if (!grown) {
+    sf_sweep_destroy(&p);
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  }
+  s->parts = grown;
+  s->parts[s->nparts++] = p;
+  return SF_OK;
+}
+
+/* Re-roots each part at <output>/<part name>. */
+static sf_status root_parts(sf_sweep *s, sf_error *err) {
+  for (size_t q = 0; q < s->nparts; q++) {
+    char root[1100];
+    snprintf(root, sizeof root, "%s/%s", s->output, s->parts[q]->name);
+    sf_status st = sf_sweep_set_output(s->parts[q], root, err);
+    if (st != SF_OK) return st;
+  }
+  return SF_OK;
+}
+
+/* The axis of `key`, appended when new; SIZE_MAX when out of memory. */
+static size_t union_axis(sf_sweep *s, const sf_sweep_axis *like) {
+  for (size_t k = 0; k < s->naxes; k++)
+    if (strcmp(s->axes[k].key, like->key) == 0) return k;
+  sf_sweep_axis *grown = realloc(s->axes, (s->naxes + 1) * sizeof *grown);
+  if (!grown) return SIZE_MAX;
+  s->axes = grown;
+  sf_sweep_axis *a = &s->axes[s->naxes];
+  memset(a, 0, sizeof *a);
+  snprintf(a->key, sizeof a->key, "%s", like->key);
+  snprintf(a->label, sizeof a->label, "%s", like->label);
+  a->line = like->line;
+  return s->naxes++;
+}
+
+static sf_status combine(sf_sweep *s, const char *list, int line, const char *dir, sf_error *err) {
+  char buf[1024];
+  snprintf(buf, sizeof buf, "%s", list);
+  char *save = NULL; /* strtok_r: loading a part parses (and tokenises) its own file */
+  for (char *tok = strtok_r(buf, ", \t", &save); tok; tok = strtok_r(NULL, ", \t", &save)) {
+    sf_status st = add_part(s, tok, line, dir, err);
+    if (st != SF_OK) return st;
+  }
+  if (s->nparts == 0)
+    return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: no sweep named", s->origin, line);
+  size_t len = 0;
+  for (size_t q = 0; q < s->nparts; q++) {
+    int n = snprintf(s->base + len, sizeof s->base - len, "%s%s", q ? " + " : "", s->parts[q]->base);
+    if (n < 0 || (size_t)n >= sizeof s->base - len) break; /* a label only: truncated is fine */
+    len += (size_t)n;
+  }
+  sf_status st = root_parts(s, err);
+  if (st != SF_OK) return st;
+  size_t total = 0;
+  for (size_t q = 0; q < s->nparts; q++) total += s->parts[q]->nruns;
+  s->runs = calloc(total ? total : 1, sizeof *s->runs);
+  if (!s->runs) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  /* Axes first (a run's value_index needs the final count), remembering where each part's
+   * values start in the union. */
+  size_t **where = calloc(s->nparts, sizeof *where), **start = calloc(s->nparts, sizeof *start);
+  bool ok = where && start;
+  for (size_t q = 0; ok && q < s->nparts; q++) {
+    const sf_sweep *p = s->parts[q];
+    where[q] = calloc(p->naxes ? p->naxes : 1, sizeof **where);
+    start[q] = calloc(p->naxes ? p->naxes : 1, sizeof **start);
+    ok = where[q] && start[q];
+    for (size_t k = 0; ok && k < p->naxes; k++) {
+      size_t m = union_axis(s, &p->axes[k]);
+      ok = m != SIZE_MAX;
+      if (!ok) break;
+      where[q][k] = m;
+      start[q][k] = s->axes[m].nvalues;
+      for (size_t v = 0; ok && v < p->axes[k].nvalues; v++)
+        ok = push_text(&s->axes[m].values, &s->axes[m].nvalues, p->axes[k].values[v]);
+    }
+  }
+  for (size_t q = 0; ok && q < s->nparts; q++) {
+    const sf_sweep *p = s->parts[q];
+    for (size_t i = 0; ok && i < p->nruns; i++) {
+      const sf_sweep_run *pr = &p->runs[i];
+      sf_sweep_run *run = &s->runs[s->nruns++];
+      int n = snprintf(run->name, sizeof run->name, "%s/%s", p->name, pr->name);
+      if (n < 0 || (size_t)n >= sizeof run->name) {
+        st = sf_error_set(err, SF_ERR_INPUT, "%s: run name '%s/%s' is too long", s->origin, p->name, pr->name);
+        ok = false;
+        break;
+      }
+      snprintf(run->base, sizeof run->base, "%s", pr->base);
+      run->value_index = malloc((s->naxes ? s->naxes : 1) * sizeof *run->value_index);
+      ok = run->value_index != NULL;
+      for (size_t k = 0; ok && k < s->naxes; k++) run->value_index[k] = SF_SWEEP_NO_VALUE;
+      for (size_t k = 0; ok && k < p->naxes; k++) run->value_index[where[q][k]] = start[q][k] + pr->value_index[k];
+      for (size_t k = 0; ok && k < pr->nsets; k++) ok = push_text(&run->sets, &run->nsets, pr->sets[k]);
+    }
+  }
+  for (size_t q = 0; q < s->nparts; q++) {
+    if (where) free(where[q]);
+    if (start) free(start[q]);
+  }
+  free(where);
+  free(start);
+  if (st != SF_OK) return st;
+  if (!ok) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  return make_dirs(s, err);
+}
+
 sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
                                sf_error *err) {
   *out = NULL;
@@ -471,7 +617,15 @@ sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *ori
   else if (rd.long_line) st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: line longer than %d characters "
                                            "(continue a long list on indented lines)", origin, rd.long_line, INI_MAX_LINE - 1);
   else if (bad) st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: not an INI line (expected [section] or KEY = VALUE)", origin, bad);
-  else if (!ps.seen_base) st = sf_error_set(err, SF_ERR_INPUT, "%s: [sweep] base is missing: name a built-in case or a case file", origin);
+  else if (!ps.seen_base && !ps.seen_parts)
+    st = sf_error_set(err, SF_ERR_INPUT, "%s: [sweep] base is missing: name a built-in case or a case file (or "
+                      "combine sweeps with parts)", origin);
+  else if (ps.seen_base && ps.seen_parts)
+    st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: a combined sweep has no base of its own (each "
+                      "part has its base)", origin, ps.parts_line);
+  else if (ps.seen_parts && (s->naxes || s->nfixed || ps.seen_mode || ps.seen_name_keys))
+    st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: a combined sweep has no [vary], [set], mode or "
+                      "name_keys of its own (they belong to its parts)", origin, ps.parts_line);
   if (st == SF_OK && !ps.seen_name) {
     /* The name defaults to the file stem. */
     const char *slash = strrchr(origin, '/');
@@ -482,8 +636,12 @@ sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *ori
     if (ext) *ext = '\0';
   }
   if (st == SF_OK && !ps.seen_output) snprintf(s->output, sizeof s->output, "runs/sweeps/%s", s->name);
-  if (st == SF_OK) st = apply_name_keys(s, ps.name_keys, ps.name_keys_line, err);
-  if (st == SF_OK) st = expand(s, err);
+  if (st == SF_OK && ps.seen_parts) {
+    st = combine(s, ps.parts, ps.parts_line, ps.dir, err);
+  } else if (st == SF_OK) {
+    st = apply_name_keys(s, ps.name_keys, ps.name_keys_line, err);
+    if (st == SF_OK) st = expand(s, err);
+  }
   if (st != SF_OK) {
     sf_sweep_destroy(&s);
     return st;
@@ -539,7 +697,8 @@ sf_status sf_sweep_set_output(sf_sweep *s, const char *root, sf_error *err) {
   if (!root[0] || strlen(root) >= sizeof s->output - 300)
     return sf_error_set(err, SF_ERR_USAGE, "output root '%s' is empty or too long", root);
   snprintf(s->output, sizeof s->output, "%s", root);
-  return make_dirs(s, err);
+  sf_status st = root_parts(s, err);
+  return st == SF_OK ? make_dirs(s, err) : st;
 }
 
 void sf_sweep_destroy(sf_sweep **sp) {
@@ -549,6 +708,8 @@ void sf_sweep_destroy(sf_sweep **sp) {
   for (size_t k = 0; k < s->naxes; k++) free_texts(s->axes[k].values, s->axes[k].nvalues);
   free(s->axes);
   free_texts(s->fixed, s->nfixed);
+  for (size_t q = 0; q < s->nparts; q++) sf_sweep_destroy(&s->parts[q]);
+  free(s->parts);
   free(s->text);
   free(s);
   *sp = NULL;

@@ -152,8 +152,12 @@ static sf_sweep_provenance last_provenance(const sf_sweep *s) {
 }
 
 static int list_runs(const sf_sweep *s) {
-  printf("# sweep %s (%s): %zu runs of %s, mode %s, output %s\n", s->name, s->origin, s->nruns, s->base,
-         s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->output);
+  if (s->nparts)
+    printf("# sweep %s (%s): %zu runs of %s, combined from %zu parts, output %s\n", s->name, s->origin, s->nruns,
+           s->base, s->nparts, s->output);
+  else
+    printf("# sweep %s (%s): %zu runs of %s, mode %s, output %s\n", s->name, s->origin, s->nruns, s->base,
+           s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->output);
   for (size_t i = 0; i < s->nruns; i++) {
     printf("%s\t%s", s->runs[i].name, s->runs[i].dir);
     for (size_t k = 0; k < s->runs[i].nsets; k++) printf("\t--set %s", s->runs[i].sets[k]);
@@ -335,7 +339,9 @@ const sf_cli_command sf_cmd_sweep = {
     "run a matrix of cases (a sweep), collect results.csv, fit the laws, draw the figures and the report",
     "SWEEP is a sweep file (INI: [sweep] name, base, mode, output; [vary] SECTION.KEY = list or "
     "start:stop:count; [set] fixed overrides; see docs/sweep.md) or the name of a built-in sweep "
-    "('siloflow sweeps'). Each run is a separate 'siloflow run' process, N at a time, with its log in "
+    "('siloflow sweeps'). A combined sweep ([sweep] parts = SWEEP, SWEEP...) runs and analyses several "
+    "sweeps together, each in OUTPUT/PART as it would be alone, so that one report compares the solvers "
+    "(built-in: table1, table1-quick). Each run is a separate 'siloflow run' process, N at a time, with its log in "
     "OUTPUT/logs/. The sweep is resumable: a run with a complete summary.json is skipped and an "
     "interrupted one resumes. A failed run is reported with its reason and recorded in results.csv; "
     "the exit status is 0 only when every run succeeded (2: a run's case was invalid, 3: a run failed, "

@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "siloflow/progress.h"
+#include "siloflow/rundir.h"
 
 extern char **environ;
 
@@ -159,7 +160,7 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
   if (!argv) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   argv[argc++] = (char *)r->opt->exe;
   argv[argc++] = "run";
-  argv[argc++] = (char *)s->base;
+  argv[argc++] = (char *)run->base;
   argv[argc++] = "-o";
   argv[argc++] = (char *)run->dir;
   for (size_t k = 0; k < run->nsets; k++) {
@@ -177,7 +178,7 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
     struct tm tm;
     gmtime_r(&now, &tm);
     strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    fprintf(lf, "=== %s siloflow sweep: %s run %s -o %s (%zu overrides)%s%s\n", stamp, r->opt->exe, s->base, run->dir,
+    fprintf(lf, "=== %s siloflow sweep: %s run %s -o %s (%zu overrides)%s%s\n", stamp, r->opt->exe, run->base, run->dir,
             run->nsets, extra ? " " : "", extra ? extra : "");
     fclose(lf);
   }
@@ -253,18 +254,21 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
   r.terminal = isatty(fileno(opt->out)) != 0;
   r.t_start = sf_wall_time();
   r.t_last_line = r.t_start;
-  char logs[1100];
-  snprintf(logs, sizeof logs, "%s/logs", s->output);
-  char partial[1100];
-  for (char *p = logs; ; p++) {
-    if (*p == '/' || *p == '\0') {
-      size_t len = (size_t)(p - logs);
-      memcpy(partial, logs, len);
-      partial[len] = '\0';
-      if (len && mkdir(partial, 0755) != 0 && errno != EEXIST)
-        return sf_error_set(err, SF_ERR_IO, "cannot create %s: %s", partial, strerror(errno));
-      if (*p == '\0') break;
+  /* The logs directories (one per sweep, or per part of a combined sweep). */
+  for (size_t i = 0; i < s->nruns; i++) {
+    char log_path[1400];
+    sf_sweep_log_paths(s, i, log_path, NULL, sizeof log_path);
+    char *slash = strrchr(log_path, '/');
+    if (slash) *slash = '\0';
+    if (i > 0) {
+      char prev[1400];
+      sf_sweep_log_paths(s, i - 1, prev, NULL, sizeof prev);
+      char *ps = strrchr(prev, '/');
+      if (ps) *ps = '\0';
+      if (strcmp(prev, log_path) == 0) continue;
     }
+    sf_status st = sf_mkdir_p(log_path, err);
+    if (st != SF_OK) return st;
   }
   /* Decide what each run needs. */
   const char **extra = calloc(s->nruns ? s->nruns : 1, sizeof *extra);
