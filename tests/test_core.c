@@ -1,9 +1,13 @@
-/* test_core.c — status list, arena alignment and growth, RNG determinism and state. */
+/* test_core.c — status list, arena alignment and growth, RNG determinism and state, the
+ * progress status file. */
+#define _POSIX_C_SOURCE 200809L
 #include <stdint.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 #include "sf_test.h"
 #include "siloflow/arena.h"
+#include "siloflow/progress.h"
 #include "siloflow/rng.h"
 #include "siloflow/status.h"
 
@@ -65,11 +69,55 @@ static void rng_is_seeded_and_restorable(sf_test *t) {
   sf_rng_destroy(&c);
 }
 
+/* The status file of a quiet progress: written at once and at the end, with the fraction of
+ * the whole run (a resumed run starts part-way), replaced atomically (no .tmp left). */
+static void progress_status_file_tracks_the_run(sf_test *t) {
+  char path[] = "/tmp/sf_test_progress_XXXXXX";
+  int fd = mkstemp(path);
+  SF_CHECK(t, fd >= 0);
+  if (fd < 0) return;
+  close(fd);
+  sf_progress p;
+  sf_progress_begin(&p, NULL, "test", 25.0, 100.0, true);
+  sf_progress_set_status_file(&p, path, 25.0);
+  double fraction = -1, value = -1, total = -1, elapsed = -1;
+  FILE *f = fopen(path, "r");
+  SF_CHECK(t, f != NULL);
+  if (f) {
+    SF_CHECK_INT(t, fscanf(f, "fraction %lf value %lf total %lf elapsed %lf", &fraction, &value, &total, &elapsed), 4);
+    fclose(f);
+  }
+  SF_CHECK_CLOSE(t, fraction, 0.25, 1e-9);
+  SF_CHECK_CLOSE(t, value, 25.0, 1e-12);
+  SF_CHECK_CLOSE(t, total, 100.0, 1e-12);
+  SF_CHECK(t, elapsed >= 0 && elapsed < 60);
+  p.status_interval = 0; /* every update writes */
+  sf_progress_update(&p, 60.0, NULL);
+  f = fopen(path, "r");
+  if (f) {
+    SF_CHECK_INT(t, fscanf(f, "fraction %lf", &fraction), 1);
+    fclose(f);
+  }
+  SF_CHECK_CLOSE(t, fraction, 0.6, 1e-9);
+  sf_progress_end(&p, 100.0);
+  f = fopen(path, "r");
+  if (f) {
+    SF_CHECK_INT(t, fscanf(f, "fraction %lf", &fraction), 1);
+    fclose(f);
+  }
+  SF_CHECK_CLOSE(t, fraction, 1.0, 1e-12);
+  char tmp[64];
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  SF_CHECK(t, access(tmp, F_OK) != 0);
+  remove(path);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(status_codes_map_to_exit_codes),
       SF_TEST_ENTRY(arena_aligns_and_grows),
       SF_TEST_ENTRY(rng_is_seeded_and_restorable),
+      SF_TEST_ENTRY(progress_status_file_tracks_the_run),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

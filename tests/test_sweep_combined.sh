@@ -2,7 +2,8 @@
 # test_sweep_combined.sh SILOFLOW — a combined sweep ([sweep] parts) of real runs: the built-in
 # quick continuum 2D sweep (three coarse, short runs) and a sweep file of two small discrete 2D
 # runs (800 disks of 6 mm, 1600 steps, NLGS cap 100: enough for a steady window, a few seconds
-# each). Checks: the runs lie in each part's own layout (OUT/PART/RUN, logs in OUT/PART/logs)
+# each). Checks: the runs lie in each part's own layout (OUT/PART/RUN, logs and progress files
+# in OUT/PART/logs)
 # with their own base cases; results.csv has one row per run with the union of the varied keys,
 # empty where a part does not vary a key; the comparison table and the report hold both
 # solvers; re-running skips everything, and so does the part run alone on its directory (the
@@ -54,6 +55,8 @@ for run in $cont/D=0.4375 $cont/D=0.5625 $cont/D=0.75 disc/D=48mm_L=144mm disc/D
   check "$run ran in its part's directory" grep -q '"status":[[:space:]]*"ok"' "out/$run/summary.json"
   check "... with its log beside it" test -s "out/$part/logs/$name.log"
 done
+check "a finished run's progress file says 1 (the runner's ETA reads it)" \
+  grep -q '^fraction 1.000000$' out/disc/logs/D=48mm_L=144mm.progress
 check "a continuum run used its part's base" grep -q "run continuum-2d -o out/$cont/D=0.75" out/$cont/logs/D=0.75.log
 check "a discrete run used its part's base" grep -q 'run discrete-2d-quick -o out/disc/D=48mm_L=144mm' \
   out/disc/logs/D=48mm_L=144mm.log

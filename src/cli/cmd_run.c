@@ -26,6 +26,7 @@ static const sf_cli_option options[] = {
     {"--resume", NULL, "continue the run in DIR from its checkpoint.h5"},
     {"--threads", "N", "OpenMP threads (overrides numerics.threads)"},
     {"--quiet", NULL, "no progress display, warnings and errors only"},
+    {"--progress-file", "FILE", "keep FILE up to date with the run's progress (fraction done, elapsed)"},
     {NULL, NULL, NULL},
 };
 
@@ -77,7 +78,7 @@ static sf_status load_resumed_case(sf_case *c, const char *dir, const char *case
 }
 
 static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
-  const char *case_arg = NULL, *dir_arg = NULL, *threads_arg = NULL;
+  const char *case_arg = NULL, *dir_arg = NULL, *threads_arg = NULL, *progress_file = NULL;
   const char *overrides[MAX_OVERRIDES];
   int n_overrides = 0;
   bool force = false, resume = false, quiet = false, bad = false;
@@ -90,6 +91,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     else if (sf_cli_take(argc, argv, &i, "--resume", NULL, &bad)) resume = true;
     else if (sf_cli_take(argc, argv, &i, "--quiet", NULL, &bad)) quiet = true;
     else if (sf_cli_take(argc, argv, &i, "--threads", &value, &bad)) threads_arg = value;
+    else if (sf_cli_take(argc, argv, &i, "--progress-file", &value, &bad)) progress_file = value;
     else if (argv[i][0] == '-' && argv[i][1] != '\0') {
       sf_cli_unknown_option(self, argv[i]);
       return 2;
@@ -170,6 +172,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
       .case_origin = c.source.origin,
       .resume = resume,
       .quiet = quiet,
+      .progress_file = progress_file,
       .log = &log,
       .stop_requested = &stop_requested,
   };
@@ -202,13 +205,15 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
 
 const sf_cli_command sf_cmd_run = {
     "run",
-    "[CASE] [-o DIR] [--set SECTION.KEY=VALUE ...] [--force|--resume] [--quiet]",
+    "[CASE] [-o DIR] [--set SECTION.KEY=VALUE ...] [--force|--resume] [--quiet] [--progress-file FILE]",
     "run a case (a case file or a built-in case; default continuum-2d)",
     "CASE is an INI case file or the name of a built-in case (see 'siloflow cases').\n"
     "The run directory receives case.ini, summary.json, flow.csv, outlet.csv,\n"
     "surface.csv, ParaView files, figures/, checkpoint.h5 and log.txt. An existing\n"
     "non-empty directory is never overwritten: give --force to replace a previous run\n"
     "or --resume to continue it from its checkpoint (SIGINT/SIGTERM save one).\n"
+    "--progress-file FILE is rewritten every 10 s and at the end with 'fraction F',\n"
+    "'value V total T' and 'elapsed S' lines (the sweep runner's ETA reads it).\n"
     "Exit status: 0 done, 2 bad command line or case, 3 numerical failure (the last\n"
     "good state is kept), 4 input/output error, 130 interrupted (resumable).",
     options,

@@ -450,6 +450,7 @@ static sf_status run_loop(sf_cr *r, double wall0, sf_error *err) {
   sf_progress progress;
   sf_progress_begin(&progress, NULL, r->c->info.name, time_si(r, sf_continuum_time(r->solver)),
                     time_si(r, r->t_end), env->quiet);
+  sf_progress_set_status_file(&progress, env->progress_file, time_si(r, sf_continuum_time(r->solver)));
   sf_status st = SF_OK;
   while (!reached(sf_continuum_time(r->solver), r->t_end)) {
     if (*env->stop_requested) {

@@ -629,6 +629,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   }
   sf_progress prog;
   sf_progress_begin(&prog, NULL, "discrete", (double)r.step, (double)r.steps, env->quiet);
+  sf_progress_set_status_file(&prog, env->progress_file, (double)r.step);
   const char *status_text = NULL;
   sf_silo_step_info si;
   while (r.step < r.steps) {

@@ -26,6 +26,7 @@ typedef struct sf_run_env {
   const char *case_origin; /* file path or "builtin:NAME" */
   bool resume;          /* continue from dir/checkpoint.h5 */
   bool quiet;           /* no progress bar */
+  const char *progress_file; /* NULL, or the progress status file (progress.h) */
   sf_logger *log;       /* the run's logger (stderr + dir/log.txt) */
   volatile sig_atomic_t *stop_requested; /* set by SIGINT/SIGTERM */
 } sf_run_env;

@@ -40,11 +40,14 @@ typedef struct runner {
   bool terminal;
   bool line_open;     /* a status line is drawn on the terminal */
   double t_start, t_last_line;
-  double sum_durations;
-  size_t ndurations;
   size_t queued;
   size_t running;
   char **env;
+  /* The ETA: each run's estimated cost (sf_sweep_estimate, relative weights) and the done
+   * fraction it had when this sweep started (a resumed run); the work finished in this sweep
+   * and the work of the runs still queued, both in weight units. */
+  double *weight, *f0;
+  double work_done, work_queued;
 } runner;
 
 static void format_duration(char *buf, size_t n, double seconds) {
@@ -88,15 +91,57 @@ static void event(runner *r, bool important, const char *fmt, ...) {
   }
 }
 
+/* Where a run keeps its progress file (progress.h): beside its log, RUN.progress. */
+static void progress_path(const sf_sweep *s, size_t i, char *out, size_t n) {
+  char log_path[1400];
+  sf_sweep_log_paths(s, i, log_path, NULL, sizeof log_path);
+  size_t len = strlen(log_path);
+  if (len > 4) log_path[len - 4] = '\0'; /* drop ".log" */
+  snprintf(out, n, "%s.progress", log_path);
+}
+
+/* The done fraction in a run's progress file, or `otherwise` when it has none. */
+static double read_fraction(const sf_sweep *s, size_t i, double otherwise) {
+  char path[1500];
+  progress_path(s, i, path, sizeof path);
+  FILE *f = fopen(path, "r");
+  if (!f) return otherwise;
+  double v;
+  bool ok = fscanf(f, "fraction %lf", &v) == 1 && v >= 0 && v <= 1;
+  fclose(f);
+  return ok ? v : otherwise;
+}
+
+/* Seconds left: the work left (queued runs and the rest of the running ones, each weighted by
+ * its estimated cost) at the throughput of this sweep so far, and at least the longest time
+ * a running run needs at its own pace. -1 while nothing has progressed. */
 static double eta(const runner *r, const slot *slots, int nslots, double now) {
-  if (r->ndurations == 0) return -1;
-  double mean = r->sum_durations / (double)r->ndurations;
-  double work = (double)r->queued * mean;
-  for (int k = 0; k < nslots; k++)
-    if (slots[k].busy) work += fmax(mean - (now - slots[k].t_start), 0.0);
-  size_t in_use = r->queued + r->running;
-  double width = (double)(in_use < (size_t)r->opt->jobs ? in_use : (size_t)r->opt->jobs);
-  return width > 0 ? work / width : 0;
+  double done = r->work_done, left = r->work_queued, longest = 0;
+  for (int k = 0; k < nslots; k++) {
+    if (!slots[k].busy) continue;
+    size_t i = slots[k].run;
+    double f = read_fraction(r->s, i, r->f0[i]);
+    done += r->weight[i] * (f - r->f0[i]);
+    left += r->weight[i] * (1.0 - f);
+    if (f > r->f0[i]) longest = fmax(longest, (now - slots[k].t_start) * (1.0 - f) / (f - r->f0[i]));
+  }
+  if (done <= 0) return -1;
+  return fmax(left * (now - r->t_start) / done, longest);
+}
+
+/* ", running NAME 42%, NAME 7%" for the plain status lines. */
+static void running_list(const runner *r, const slot *slots, int nslots, char *out, size_t n) {
+  size_t len = 0;
+  out[0] = '\0';
+  for (int k = 0; k < nslots && len + 1 < n; k++) {
+    if (!slots[k].busy) continue;
+    size_t i = slots[k].run;
+    double f = read_fraction(r->s, i, -1);
+    int m = f >= 0 ? snprintf(out + len, n - len, "%s %s %.0f%%", len ? "," : "; running", r->s->runs[i].name, 100 * f)
+                   : snprintf(out + len, n - len, "%s %s", len ? "," : "; running", r->s->runs[i].name);
+    if (m < 0 || (size_t)m >= n - len) break;
+    len += (size_t)m;
+  }
 }
 
 static void status_line(runner *r, const slot *slots, int nslots, bool force) {
@@ -115,8 +160,10 @@ static void status_line(runner *r, const slot *slots, int nslots, bool force) {
             r->s->name, t->skipped + t->done, t->total, r->running, t->failed, r->queued, el, et);
     r->line_open = true;
   } else {
-    fprintf(r->opt->out, "%s: %zu/%zu finished (%zu failed), %zu running, %zu queued, elapsed %s, ETA %s\n",
-            r->s->name, finished, t->total, t->failed, r->running, r->queued, el, et);
+    char running[600];
+    running_list(r, slots, nslots, running, sizeof running);
+    fprintf(r->opt->out, "%s: %zu/%zu finished (%zu failed), %zu running, %zu queued, elapsed %s, ETA %s%s\n",
+            r->s->name, finished, t->total, t->failed, r->running, r->queued, el, et, running);
   }
   fflush(r->opt->out);
 }
@@ -155,7 +202,10 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
   char log_path[1400], exit_path[1400];
   sf_sweep_log_paths(s, i, log_path, exit_path, sizeof log_path);
   unlink(exit_path);
-  size_t argc = 0, cap = 8 + 2 * run->nsets;
+  char progress[1500];
+  progress_path(s, i, progress, sizeof progress);
+  if (!extra || strcmp(extra, "--resume") != 0) unlink(progress); /* a fresh start: no stale fraction */
+  size_t argc = 0, cap = 10 + 2 * run->nsets;
   char **argv = calloc(cap, sizeof *argv);
   if (!argv) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   argv[argc++] = (char *)r->opt->exe;
@@ -168,6 +218,8 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
     argv[argc++] = run->sets[k];
   }
   argv[argc++] = "--quiet";
+  argv[argc++] = "--progress-file";
+  argv[argc++] = progress;
   if (extra) argv[argc++] = (char *)extra;
   argv[argc] = NULL;
   /* The log keeps every attempt (a resumed run appends), each after a header line. */
@@ -197,6 +249,7 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
   sl->run = i;
   sl->t_start = sf_wall_time();
   r->running++;
+  r->work_queued -= r->weight[i] * (1.0 - r->f0[i]);
   event(r, false, "started  %s%s%s", run->name, extra ? " " : "", extra ? extra : "");
   return SF_OK;
 }
@@ -214,6 +267,7 @@ static void finish_run(runner *r, slot *sl, int wstatus, bool stopping) {
   else snprintf(what, sizeof what, "signal %d", WIFSIGNALED(wstatus) ? WTERMSIG(wstatus) : 0);
   char reason[1024];
   sf_run_state state = sf_sweep_run_state(s->runs[i].dir, reason, sizeof reason);
+  r->work_done += r->weight[i] * ((state == SF_RUN_DONE ? 1.0 : read_fraction(s, i, r->f0[i])) - r->f0[i]);
   if (stopping && state != SF_RUN_DONE && state != SF_RUN_FAILED) {
     /* Interrupted on purpose: leave it incomplete (no .exit), to be resumed. */
     r->tally->interrupted++;
@@ -225,8 +279,6 @@ static void finish_run(runner *r, slot *sl, int wstatus, bool stopping) {
     fprintf(f, "%s\nwall_seconds %.3f\n", what, wall);
     fclose(f);
   }
-  r->sum_durations += wall;
-  r->ndurations++;
   if (code == 0 && state == SF_RUN_DONE) {
     r->tally->done++;
     event(r, false, "done     %s (%.1f s)", s->runs[i].name, wall);
@@ -306,6 +358,32 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
     }
     if (todo[i]) r.queued++;
   }
+  /* Weights for the ETA: the cost model's seconds, relative; a run whose case does not load
+   * (it will fail at once) weighs the mean of the others. */
+  r.weight = calloc(s->nruns ? s->nruns : 1, sizeof *r.weight);
+  r.f0 = calloc(s->nruns ? s->nruns : 1, sizeof *r.f0);
+  if (!r.weight || !r.f0) {
+    free(extra);
+    free(todo);
+    free(r.weight);
+    free(r.f0);
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  }
+  double wsum = 0;
+  size_t wn = 0;
+  for (size_t i = 0; i < s->nruns; i++) {
+    if (!todo[i]) continue;
+    sf_case c;
+    sf_error ignored;
+    r.weight[i] = sf_sweep_run_case(s, i, &c, &ignored) == SF_OK ? fmax(sf_sweep_estimate(&c).seconds, 1e-6) : NAN;
+    if (isfinite(r.weight[i])) wsum += r.weight[i], wn++;
+    r.f0[i] = strcmp(extra[i] ? extra[i] : "", "--resume") == 0 ? read_fraction(s, i, 0.0) : 0.0;
+  }
+  for (size_t i = 0; i < s->nruns; i++) {
+    if (!todo[i]) continue;
+    if (!isfinite(r.weight[i])) r.weight[i] = wn ? wsum / (double)wn : 1.0;
+    r.work_queued += r.weight[i] * (1.0 - r.f0[i]);
+  }
   if (tally->skipped)
     event(&r, false, "%s: %zu of %zu runs finished earlier (skipped)", s->name, tally->skipped, s->nruns);
   r.env = make_env(opt->threads);
@@ -368,6 +446,8 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
   free_env(r.env);
   free(extra);
   free(todo);
+  free(r.weight);
+  free(r.f0);
   if (status == SF_OK && stopping)
     return sf_error_set(err, SF_ERR_INTERRUPTED, "sweep %s interrupted: %zu runs left to resume", s->name,
                         tally->interrupted);

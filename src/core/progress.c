@@ -4,6 +4,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "siloflow/progress.h"
 
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
@@ -25,7 +26,36 @@ void sf_progress_begin(sf_progress *p, FILE *out, const char *label, double star
   p->t_start = sf_wall_time();
   p->t_last_draw = p->t_start;
   p->line_interval = 5.0;
+  p->status_interval = 10.0;
   snprintf(p->label, sizeof p->label, "%s", label ? label : "");
+}
+
+static double fraction(const sf_progress *p, double value) {
+  double span = p->total - p->start_value;
+  double frac = span > 0 ? (value - p->start_value) / span : 1.0;
+  return frac < 0 ? 0 : frac > 1 ? 1 : frac;
+}
+
+/* The status file, replaced atomically; a failure to write it is not the run's failure. */
+static void write_status(sf_progress *p, double value) {
+  if (!p->status_path[0]) return;
+  double now = sf_wall_time();
+  char tmp[1100];
+  snprintf(tmp, sizeof tmp, "%s.tmp", p->status_path);
+  FILE *f = fopen(tmp, "w");
+  if (!f) return;
+  double done = p->total > 0 ? value / p->total : 1.0; /* of the whole run, not of this attempt */
+  done = done < 0 ? 0 : done > 1 ? 1 : done;
+  fprintf(f, "fraction %.6f\nvalue %.17g total %.17g\nelapsed %.3f\n", done, value,
+          p->total, now - p->t_start);
+  if (fclose(f) == 0) rename(tmp, p->status_path);
+  else remove(tmp);
+  p->t_last_status = now;
+}
+
+void sf_progress_set_status_file(sf_progress *p, const char *path, double value) {
+  snprintf(p->status_path, sizeof p->status_path, "%s", path ? path : "");
+  write_status(p, value);
 }
 
 static void format_duration(char *buf, size_t n, double seconds) {
@@ -41,10 +71,7 @@ static void format_duration(char *buf, size_t n, double seconds) {
 static void draw(sf_progress *p, double value, bool final) {
   double now = sf_wall_time();
   double elapsed = now - p->t_start;
-  double span = p->total - p->start_value;
-  double frac = span > 0 ? (value - p->start_value) / span : 1.0;
-  if (frac < 0) frac = 0;
-  if (frac > 1) frac = 1;
+  double frac = fraction(p, value);
   double eta = frac > 1e-9 ? elapsed * (1.0 - frac) / frac : -1.0;
   char eta_text[16], elapsed_text[16];
   format_duration(eta_text, sizeof eta_text, eta);
@@ -68,14 +95,16 @@ static void draw(sf_progress *p, double value, bool final) {
 }
 
 void sf_progress_update(sf_progress *p, double value, const char *extra) {
+  double now = sf_wall_time();
+  if (p->status_path[0] && now - p->t_last_status >= p->status_interval) write_status(p, value);
   if (p->quiet) return;
   if (extra) snprintf(p->extra, sizeof p->extra, "%s", extra);
-  double now = sf_wall_time();
   double interval = p->terminal ? 0.1 : p->line_interval;
   if (now - p->t_last_draw >= interval) draw(p, value, false);
 }
 
 void sf_progress_end(sf_progress *p, double value) {
+  write_status(p, value);
   if (p->quiet) return;
   draw(p, value, true);
 }
