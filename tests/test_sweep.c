@@ -651,7 +651,8 @@ static void analysis_recovers_known_constants(sf_test *t) {
 
 /* A combined sweep: the parts' runs in order as PART/RUN, each with its own base and
  * overrides, under <output>/PART/RUN with the part's logs beside them; the axes are the union
- * and a run has no value on the keys its part does not vary; -o re-roots the parts too. */
+ * and a run has no value on the keys its part does not vary; -o re-roots the parts too, but
+ * not a part whose directory [outputs] gives. */
 static void combined_sweep_joins_its_parts(sf_test *t) {
   sf_sweep *s = load(t, "[sweep]\nname = both\nparts = table1-continuum-2d-quick, table1-discrete-2d-quick\n"
                         "output = out\n");
@@ -709,6 +710,24 @@ static void combined_sweep_joins_its_parts(sf_test *t) {
   sf_sweep_destroy(&c);
   sf_sweep_destroy(&d);
 
+  /* [outputs]: a part that was run elsewhere keeps its directories, also under -o. */
+  s = load(t, "[sweep]\nname = both\nparts = table1-continuum-2d-quick, table1-discrete-2d-quick\noutput = out\n"
+              "[outputs]\ntable1-discrete-2d-quick = /scratch/disc\n");
+  if (s) {
+    SF_CHECK(t, strcmp(s->runs[0].dir, "out/table1-continuum-2d-quick/D=0.4375") == 0);
+    SF_CHECK(t, strcmp(s->runs[3].dir, "/scratch/disc/d=2mm_D=12mm") == 0);
+    SF_CHECK_INT(t, sf_sweep_set_output(s, "elsewhere", &err), SF_OK);
+    SF_CHECK(t, strcmp(s->runs[0].dir, "elsewhere/table1-continuum-2d-quick/D=0.4375") == 0);
+    SF_CHECK(t, strcmp(s->runs[3].dir, "/scratch/disc/d=2mm_D=12mm") == 0);
+    char log[1400];
+    sf_sweep_log_paths(s, 3, log, NULL, sizeof log);
+    SF_CHECK(t, strcmp(log, "/scratch/disc/logs/d=2mm_D=12mm.log") == 0);
+    sf_sweep_destroy(&s);
+  }
+  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick\n[outputs]\ntable1-pseudo3d-quick = x\n", "bad.ini:4",
+               "table1-pseudo3d-quick", "not the name of a part");
+  expect_error(t, "[sweep]\nbase = continuum-2d\n[outputs]\ntable1-pseudo3d-quick = x\n", "bad.ini:4", "[outputs]",
+               "combined sweep");
   expect_error(t, "[sweep]\nbase = continuum-2d\nparts = table1-continuum-2d-quick\n", "bad.ini:3", "parts",
                "no base of its own");
   expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick\n[vary]\norifice.D = 0.5, 0.6\n", "bad.ini:2",

@@ -7,7 +7,7 @@
 # with their own base cases; results.csv has one row per run with the union of the varied keys,
 # empty where a part does not vary a key; the comparison table and the report hold both
 # solvers; re-running skips everything, and so does the part run alone on its directory (the
-# layouts are the same); the emitted commands and SLURM script pass `bash -n` and name each
+# layouts are the same), and another combination finds the part through [outputs]; the emitted commands and SLURM script pass `bash -n` and name each
 # run's own base case.
 set -u
 exe=${1:?usage: test_sweep_combined.sh SILOFLOW}
@@ -77,6 +77,11 @@ check "... and both parts with their bases" \
 check "re-running skips all five" grep -q '5 of 5 runs finished earlier' sweep2.out
 "$exe" sweep disc.ini -o out/disc > sweep3.out 2>&1
 check "the part alone finds its runs finished" grep -q '2 of 2 runs finished earlier' sweep3.out
+printf '[sweep]\nname = again\nparts = %s, disc.ini\noutput = out2\n[outputs]\ndisc = out/disc\n' "$cont" > again.ini
+"$exe" sweep again.ini --collect > collect.out 2>&1
+check "[outputs]: another combination collects the part where it was run" \
+  test "$(grep -c '^done *disc/' collect.out)" -eq 2
+check "... and the other part where its own output puts it" test "$(grep -c "^pending *$cont/" collect.out)" -eq 3
 
 "$exe" sweep both.ini --emit commands > /dev/null 2>&1
 check "--emit commands: one line per run" test "$(grep -vc '^#' out/commands.txt)" -eq 5

@@ -31,11 +31,15 @@
  *   name  = table1-2d
  *   parts = table1-continuum-2d, table1-discrete-2d   ; sweep names or files
  *
+ *   [outputs]                                        ; optional: a part run elsewhere
+ *   table1-discrete-2d = /scratch/table1-discrete-2d
+ *
  * It has no base, [vary] or [set] of its own. Its runs are the parts' runs, in order, named
- * PART/RUN, each with its part's base case and overrides, in <output>/PART/RUN (so each part
- * keeps the layout it has when run alone, logs included, and a part computed alone is
- * collected by the combination). Its axes are the union of the parts' keys; a run has no
- * value (SF_SWEEP_NO_VALUE) on the keys its part does not vary.
+ * PART/RUN, each with its part's base case and overrides, in <output>/PART/RUN, or in
+ * DIR/RUN for a part given in [outputs] (so each part keeps the layout it has when run alone,
+ * logs included, and a part computed alone is collected by the combination). Its axes are the
+ * union of the parts' keys; a run has no value (SF_SWEEP_NO_VALUE) on the keys its part does
+ * not vary.
  *
  * Errors (SF_ERR_INPUT) name the file, the line and the key. */
 #ifndef SILOFLOW_SWEEP_H
@@ -68,7 +72,7 @@ typedef struct sf_sweep_axis {
 /* One run of the expanded sweep. */
 typedef struct sf_sweep_run {
   char name[256];    /* "D=0.5_d=2mm" (combined sweep: "PART/D=0.5_d=2mm") */
-  char dir[1024];    /* <output>/<name> */
+  char dir[1024];    /* <output>/<name> (combined: its part's run directory) */
   char base[1024];   /* its base case: the sweep's, or in a combined sweep its part's */
   size_t *value_index; /* per axis: the index of this run's value in axis.values, or
                         * SF_SWEEP_NO_VALUE */
@@ -93,6 +97,7 @@ typedef struct sf_sweep {
   char *text;           /* the sweep file's text (kept for provenance) */
   size_t nparts;        /* a combined sweep: its part sweeps (owned, outputs <output>/PART) */
   struct sf_sweep **parts;
+  bool output_fixed;    /* a part whose output the combining file's [outputs] gives */
 } sf_sweep;
 
 /* The built-in sweeps (sweeps/NAME.ini compiled in), terminated by {NULL, NULL}. */

@@ -73,6 +73,9 @@ typedef struct parse_state {
   int name_keys_line;
   char parts[1024];
   int parts_line;
+  size_t nfixed_outputs;      /* [outputs] PART = DIR lines of a combined sweep */
+  char outputs[16][2][1024];  /* part name, its output root */
+  int outputs_line[16];
   char dir[1024];
 } parse_state;
 
@@ -338,10 +341,24 @@ static int handler(void *user, const char *section, const char *name, const char
     if (!push_text(&s->fixed, &s->nfixed, assignment)) return fail(ps, section, name, "out of memory");
     return 1;
   }
-  static const char *const sections[] = {"sweep", "vary", "set", NULL};
+  if (strcmp(section, "outputs") == 0) {
+    char v[1024];
+    sf_trim_copy(v, sizeof v, value);
+    if (v[0] == '\0') return fail(ps, section, name, "empty: give the output root of part %s", name);
+    for (size_t k = 0; k < ps->nfixed_outputs; k++)
+      if (strcmp(ps->outputs[k][0], name) == 0) return fail(ps, section, name, "duplicate key");
+    if (ps->nfixed_outputs >= 16) return fail(ps, section, name, "more than 16 parts");
+    if (strlen(name) >= sizeof ps->outputs[0][0] || strlen(v) >= sizeof ps->outputs[0][1] - 300)
+      return fail(ps, section, name, "too long");
+    snprintf(ps->outputs[ps->nfixed_outputs][0], sizeof ps->outputs[0][0], "%s", name);
+    snprintf(ps->outputs[ps->nfixed_outputs][1], sizeof ps->outputs[0][1], "%s", v); /* like output */
+    ps->outputs_line[ps->nfixed_outputs++] = ps->rd->line;
+    return 1;
+  }
+  static const char *const sections[] = {"sweep", "vary", "set", "outputs", NULL};
   const char *near = nearest(section, sections);
   if (near) return fail(ps, section, name, "unknown section [%s] (did you mean [%s]?)", section, near);
-  return fail(ps, section, name, "unknown section [%s] (sections: [sweep], [vary], [set])", section);
+  return fail(ps, section, name, "unknown section [%s] (sections: [sweep], [vary], [set], [outputs])", section);
 }
 
 /* ---- Expansion --------------------------------------------------------------------------------- */
@@ -500,13 +517,36 @@ static sf_status add_part(sf_sweep *s, const char *tok, int line, const char *di
   return SF_OK;
 }
 
-/* Re-roots each part at <output>/<part name>. */
+/* Re-roots each part at <output>/<part name>, except those whose output [outputs] gives, and
+ * takes the run directories from the parts. */
 static sf_status root_parts(sf_sweep *s, sf_error *err) {
   for (size_t q = 0; q < s->nparts; q++) {
+    if (s->parts[q]->output_fixed) continue;
     char root[1100];
     snprintf(root, sizeof root, "%s/%s", s->output, s->parts[q]->name);
     sf_status st = sf_sweep_set_output(s->parts[q], root, err);
     if (st != SF_OK) return st;
+  }
+  size_t i = 0;
+  for (size_t q = 0; q < s->nparts; q++)
+    for (size_t r = 0; r < s->parts[q]->nruns && i < s->nruns; r++, i++)
+      snprintf(s->runs[i].dir, sizeof s->runs[i].dir, "%s", s->parts[q]->runs[r].dir);
+  return SF_OK;
+}
+
+/* [outputs] PART = DIR: that part's runs live in DIR (where it was run alone), whatever the
+ * combined sweep's output. */
+static sf_status fix_outputs(sf_sweep *s, const parse_state *ps, sf_error *err) {
+  for (size_t k = 0; k < ps->nfixed_outputs; k++) {
+    sf_sweep *part = NULL;
+    for (size_t q = 0; q < s->nparts; q++)
+      if (strcmp(s->parts[q]->name, ps->outputs[k][0]) == 0) part = s->parts[q];
+    if (!part)
+      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [outputs] %s: not the name of a part (%s)", s->origin,
+                          ps->outputs_line[k], ps->outputs[k][0], ps->parts);
+    sf_status st = sf_sweep_set_output(part, ps->outputs[k][1], err);
+    if (st != SF_OK) return st;
+    part->output_fixed = true;
   }
   return SF_OK;
 }
@@ -526,7 +566,9 @@ static size_t union_axis(sf_sweep *s, const sf_sweep_axis *like) {
   return s->naxes++;
 }
 
-static sf_status combine(sf_sweep *s, const char *list, int line, const char *dir, sf_error *err) {
+static sf_status combine(sf_sweep *s, const parse_state *ps, sf_error *err) {
+  const char *list = ps->parts, *dir = ps->dir;
+  int line = ps->parts_line;
   char buf[1024];
   snprintf(buf, sizeof buf, "%s", list);
   char *save = NULL; /* strtok_r: loading a part parses (and tokenises) its own file */
@@ -542,7 +584,7 @@ static sf_status combine(sf_sweep *s, const char *list, int line, const char *di
     if (n < 0 || (size_t)n >= sizeof s->base - len) break; /* a label only: truncated is fine */
     len += (size_t)n;
   }
-  sf_status st = root_parts(s, err);
+  sf_status st = fix_outputs(s, ps, err);
   if (st != SF_OK) return st;
   size_t total = 0;
   for (size_t q = 0; q < s->nparts; q++) total += s->parts[q]->nruns;
@@ -594,7 +636,7 @@ static sf_status combine(sf_sweep *s, const char *list, int line, const char *di
   free(start);
   if (st != SF_OK) return st;
   if (!ok) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
-  return make_dirs(s, err);
+  return root_parts(s, err);
 }
 
 sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
@@ -623,6 +665,9 @@ sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *ori
   else if (ps.seen_base && ps.seen_parts)
     st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: a combined sweep has no base of its own (each "
                       "part has its base)", origin, ps.parts_line);
+  else if (!ps.seen_parts && ps.nfixed_outputs)
+    st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [outputs] belongs to a combined sweep ([sweep] parts)", origin,
+                      ps.outputs_line[0]);
   else if (ps.seen_parts && (s->naxes || s->nfixed || ps.seen_mode || ps.seen_name_keys))
     st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: a combined sweep has no [vary], [set], mode or "
                       "name_keys of its own (they belong to its parts)", origin, ps.parts_line);
@@ -637,7 +682,7 @@ sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *ori
   }
   if (st == SF_OK && !ps.seen_output) snprintf(s->output, sizeof s->output, "runs/sweeps/%s", s->name);
   if (st == SF_OK && ps.seen_parts) {
-    st = combine(s, ps.parts, ps.parts_line, ps.dir, err);
+    st = combine(s, &ps, err);
   } else if (st == SF_OK) {
     st = apply_name_keys(s, ps.name_keys, ps.name_keys_line, err);
     if (st == SF_OK) st = expand(s, err);
@@ -697,8 +742,7 @@ sf_status sf_sweep_set_output(sf_sweep *s, const char *root, sf_error *err) {
   if (!root[0] || strlen(root) >= sizeof s->output - 300)
     return sf_error_set(err, SF_ERR_USAGE, "output root '%s' is empty or too long", root);
   snprintf(s->output, sizeof s->output, "%s", root);
-  sf_status st = root_parts(s, err);
-  return st == SF_OK ? make_dirs(s, err) : st;
+  return s->nparts ? root_parts(s, err) : make_dirs(s, err);
 }
 
 void sf_sweep_destroy(sf_sweep **sp) {
