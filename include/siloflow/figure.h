@@ -47,6 +47,7 @@ typedef struct sf_figure {
   size_t nseries;
   const sf_heatmap *heatmap; /* NULL: none */
   int width_px, height_px;   /* 0: 800 x 600 */
+  const char *key_position;  /* gnuplot key position ("bottom right"...); NULL: "top right" */
 } sf_figure;
 
 typedef struct sf_plotter sf_plotter;

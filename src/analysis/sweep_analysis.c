@@ -457,6 +457,7 @@ static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *t
   fig.ylabel = yl;
   fig.logx = logx;
   fig.logy = logy;
+  fig.key_position = logx && logy ? "bottom right" : NULL; /* rising log-log data leaves it free */
   fig.series = ss->s;
   fig.nseries = n;
   add_figure(fc, &fig, name, caption);
@@ -689,8 +690,10 @@ static void figures_discrete(figure_ctx *fc) {
         series_push(&ss, s, x, sf_fit_curve(&f->result, x) * pow(x, 1.5), 0);
       }
     }
-    draw(fc, &ss, "Q_vs_Dd", "Flow rate of the 2D runs", "D/d", "Q_2D / (rho_p phi_b sqrt(g d^3))", false, false,
-         "Volume flow rate per unit thickness of the 2D runs versus D/d (A8 fit on the discrete runs).");
+    /* log-log: the runs span D/d = 6 to 68 and two solvers; Hagen-Beverloo is a slope of 3/2 */
+    draw(fc, &ss, "Q_vs_Dd", "Flow rate of the 2D runs", "D/d", "Q_2D / (rho_p phi_b sqrt(g d^3))", true, true,
+         "Volume flow rate per unit thickness of the 2D runs versus D/d, log-log (Hagen-Beverloo, Q ~ D^{3/2}, is a "
+         "slope of 3/2; A8 fit on the discrete runs).");
     series_free(&ss);
   }
 }

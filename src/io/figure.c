@@ -220,7 +220,8 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
   char png_name[SF_PATH_MAX + 8];
   snprintf(png_name, sizeof png_name, "%s.png", name);
   put_quoted(f, png_name);
-  fputs("\nset encoding utf8\nset grid back lw 0.5 lc rgb '#c8c8c8'\nset key top right opaque box\n", f);
+  fprintf(f, "\nset encoding utf8\nset grid back lw 0.5 lc rgb '#c8c8c8'\nset key %s opaque box\n",
+          fig->key_position ? fig->key_position : "top right");
   fputs("set border lw 1.0\nset tics out nomirror\nset mxtics\nset mytics\n", f);
   if (fig->title) {
     fputs("set title ", f);
