@@ -129,7 +129,7 @@ static double eta(const runner *r, const slot *slots, int nslots, double now) {
   return fmax(left * (now - r->t_start) / done, longest);
 }
 
-/* ", running NAME 42%, NAME 7%" for the plain status lines. */
+/* "; running NAME 42%, NAME 7%" for the plain status lines. */
 static void running_list(const runner *r, const slot *slots, int nslots, char *out, size_t n) {
   size_t len = 0;
   out[0] = '\0';
