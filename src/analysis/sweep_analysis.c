@@ -447,8 +447,11 @@ static size_t series_used(series_set *ss) {
   return m;
 }
 
-static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *title, const char *xl,
-                 const char *yl, bool logx, bool logy, const char *caption) {
+/* Titles and labels are gnuplot enhanced text: x_{ab} is a subscript of two letters (x_ab is x_a then b).
+ * The key goes where `key` says (gnuplot position; NULL: bottom right on log-log axes, where rising
+ * data leaves room, else top right). */
+static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const char *title, const char *xl,
+                     const char *yl, bool logx, bool logy, const char *key, const char *caption) {
   size_t n = series_used(ss);
   if (n == 0) return;
   sf_figure fig = {0};
@@ -457,10 +460,15 @@ static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *t
   fig.ylabel = yl;
   fig.logx = logx;
   fig.logy = logy;
-  fig.key_position = logx && logy ? "bottom right" : NULL; /* rising log-log data leaves it free */
+  fig.key_position = key ? key : logx && logy ? "bottom right" : NULL;
   fig.series = ss->s;
   fig.nseries = n;
   add_figure(fc, &fig, name, caption);
+}
+
+static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *title, const char *xl,
+                 const char *yl, bool logx, bool logy, const char *caption) {
+  draw_key(fc, ss, name, title, xl, yl, logx, logy, NULL, caption);
 }
 
 static void range_of(const sf_sweep_analysis *a, sf_sweep_group g, bool use_A, double *lo, double *hi) {
@@ -645,9 +653,9 @@ static void figures_discrete(figure_ctx *fc) {
   if (a->count[SF_GROUP_DISCRETE]) {
     /* phi_mean/phi_b, u_mean/sqrt(gD), v_mean/sqrt(gD) versus D/d, with A5-A7. */
     series_set ss = {.cap = cap};
-    sf_series *sp = series_new(&ss, "phi_mean / phi_b", SF_SERIES_POINTS);
-    sf_series *su = series_new(&ss, "u_mean / sqrt(g D)", SF_SERIES_POINTS);
-    sf_series *sv = series_new(&ss, "v_mean / sqrt(g D)", SF_SERIES_POINTS);
+    sf_series *sp = series_new(&ss, "phi_{mean} / phi_b", SF_SERIES_POINTS);
+    sf_series *su = series_new(&ss, "u_{mean} / sqrt(g D)", SF_SERIES_POINTS);
+    sf_series *sv = series_new(&ss, "v_{mean} / sqrt(g D)", SF_SERIES_POINTS);
     for (size_t k = 0; k < a->npoints; k++) {
       const sf_sweep_point *p = &a->points[k];
       if (p->group != SF_GROUP_DISCRETE || !sp || !su || !sv) continue;
@@ -664,8 +672,9 @@ static void figures_discrete(figure_ctx *fc) {
       snprintf(title, sizeof title, "eq. %s fit", laws[q]);
       series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_fit, &f->result);
     }
-    draw(fc, &ss, "means_vs_Dd", "Outlet means of the discrete runs", "D/d", "normalised outlet mean", false,
-         false, "Outlet packing fraction and velocities of the discrete runs versus D/d, with the fits of A5-A7.");
+    /* the band between the packing (about 0.7) and v (below 0) is free for the key */
+    draw_key(fc, &ss, "means_vs_Dd", "Outlet means of the discrete runs", "D/d", "normalised outlet mean", false,
+             false, "right center", "Outlet packing fraction and velocities of the discrete runs versus D/d, with the fits of A5-A7.");
     series_free(&ss);
   }
   /* Q/sqrt(g d^3) versus D/d for the 2D runs (volume rate per thickness of the packing). */
@@ -691,7 +700,7 @@ static void figures_discrete(figure_ctx *fc) {
       }
     }
     /* log-log: the runs span D/d = 6 to 68 and two solvers; Hagen-Beverloo is a slope of 3/2 */
-    draw(fc, &ss, "Q_vs_Dd", "Flow rate of the 2D runs", "D/d", "Q_2D / (rho_p phi_b sqrt(g d^3))", true, true,
+    draw(fc, &ss, "Q_vs_Dd", "Flow rate of the 2D runs", "D/d", "Q_{2D} / (rho_p phi_b sqrt(g d^3))", true, true,
          "Volume flow rate per unit thickness of the 2D runs versus D/d, log-log (Hagen-Beverloo, Q ~ D^{3/2}, is a "
          "slope of 3/2; A8 fit on the discrete runs).");
     series_free(&ss);
@@ -806,8 +815,8 @@ static void figures_profiles(figure_ctx *fc) {
       }
     }
     draw(fc, &ss, which ? "outlet_u" : "outlet_phi",
-         which ? "Outlet velocity profiles u(y)/u_mean (A4)" : "Outlet packing profiles phi(y)/phi_mean (A3)",
-         "y / R", which ? "u / u_mean" : "phi / phi_mean", false, false, caption[which]);
+         which ? "Outlet velocity profiles u(y)/u_{mean} (A4)" : "Outlet packing profiles phi(y)/phi_{mean} (A3)",
+         "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false, false, caption[which]);
     series_free(&ss);
   }
 }
