@@ -593,8 +593,9 @@ static void figures_flow_laws(figure_ctx *fc) {
     law_constants kk = isfinite(kfit.c_D) ? kfit : kexp;
     snprintf(title, sizeof title, "eq. 3.5 for A -> 0: %.3f sqrt(D/d)", kk.c_D);
     series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_35_thick, &kk);
-    draw(fc, &ss, "uD_vs_Dd", "Mean outlet velocity u_D = Q/(rho_p phi_b W D)", "D/d", "u_D / sqrt(g d)", false,
-         false,
+    /* rising data: the top left is free */
+    draw_key(fc, &ss, "uD_vs_Dd", "Mean outlet velocity u_D = Q/(rho_p phi_b W D)", "D/d", "u_D / sqrt(g d)", false,
+             false, "top left",
          "Mean outlet velocity of every run (per unit thickness in 2D) versus the orifice size in grains, with "
          "the thick-silo limit of eq. 3.5.");
     series_free(&ss);
@@ -639,8 +640,8 @@ static void figures_flow_laws(figure_ctx *fc) {
       snprintf(title, sizeof title, "eq. 3.8 fit (%s): c_U = %.3f", gi ? "pseudo-3D" : "2D", kk.c_U);
       series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_38, &kk);
     }
-    draw(fc, &ss, "U0_vs_Dd", "Speed on the central streamline at the orifice", "D/d", "U_0 / sqrt(g d)", false,
-         false, "Speed at the orifice centre of the continuum runs versus D/d, with the fit of eq. 3.8.");
+    draw_key(fc, &ss, "U0_vs_Dd", "Speed on the central streamline at the orifice", "D/d", "U_0 / sqrt(g d)", false,
+             false, "top left", "Speed at the orifice centre of the continuum runs versus D/d, with the fit of eq. 3.8.");
     series_free(&ss);
   }
 }
