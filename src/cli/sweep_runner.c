@@ -31,6 +31,7 @@ typedef struct slot {
   pid_t pid;
   size_t run;
   double t_start;
+  double fraction;  /* from its progress file at the last status line; < 0: none yet */
 } slot;
 
 typedef struct runner {
@@ -120,7 +121,7 @@ static double eta(const runner *r, const slot *slots, int nslots, double now) {
   for (int k = 0; k < nslots; k++) {
     if (!slots[k].busy) continue;
     size_t i = slots[k].run;
-    double f = read_fraction(r->s, i, r->f0[i]);
+    double f = slots[k].fraction >= 0 ? slots[k].fraction : r->f0[i];
     done += r->weight[i] * (f - r->f0[i]);
     left += r->weight[i] * (1.0 - f);
     if (f > r->f0[i]) longest = fmax(longest, (now - slots[k].t_start) * (1.0 - f) / (f - r->f0[i]));
@@ -136,7 +137,7 @@ static void running_list(const runner *r, const slot *slots, int nslots, char *o
   for (int k = 0; k < nslots && len + 1 < n; k++) {
     if (!slots[k].busy) continue;
     size_t i = slots[k].run;
-    double f = read_fraction(r->s, i, -1);
+    double f = slots[k].fraction;
     int m = f >= 0 ? snprintf(out + len, n - len, "%s %s %.0f%%", len ? "," : "; running", r->s->runs[i].name, 100 * f)
                    : snprintf(out + len, n - len, "%s %s", len ? "," : "; running", r->s->runs[i].name);
     if (m < 0 || (size_t)m >= n - len) break;
@@ -144,12 +145,14 @@ static void running_list(const runner *r, const slot *slots, int nslots, char *o
   }
 }
 
-static void status_line(runner *r, const slot *slots, int nslots, bool force) {
+static void status_line(runner *r, slot *slots, int nslots, bool force) {
   if (r->opt->quiet) return;
   double now = sf_wall_time();
   double interval = r->terminal ? 0.5 : 30.0;
   if (!force && now - r->t_last_line < interval) return;
   r->t_last_line = now;
+  for (int k = 0; k < nslots; k++) /* each progress file read once per line */
+    if (slots[k].busy) slots[k].fraction = read_fraction(r->s, slots[k].run, -1);
   const sf_sweep_tally *t = r->tally;
   char el[48], et[48];
   format_duration(el, sizeof el, now - r->t_start);
@@ -248,6 +251,7 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
   sl->pid = pid;
   sl->run = i;
   sl->t_start = sf_wall_time();
+  sl->fraction = -1;
   r->running++;
   r->work_queued -= r->weight[i] * (1.0 - r->f0[i]);
   event(r, false, "started  %s%s%s", run->name, extra ? " " : "", extra ? extra : "");
@@ -308,18 +312,11 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
   r.t_last_line = r.t_start;
   /* The logs directories (one per sweep, or per part of a combined sweep). */
   for (size_t i = 0; i < s->nruns; i++) {
-    char log_path[1400];
-    sf_sweep_log_paths(s, i, log_path, NULL, sizeof log_path);
-    char *slash = strrchr(log_path, '/');
+    char log_dir[1400];
+    sf_sweep_log_paths(s, i, log_dir, NULL, sizeof log_dir);
+    char *slash = strrchr(log_dir, '/');
     if (slash) *slash = '\0';
-    if (i > 0) {
-      char prev[1400];
-      sf_sweep_log_paths(s, i - 1, prev, NULL, sizeof prev);
-      char *ps = strrchr(prev, '/');
-      if (ps) *ps = '\0';
-      if (strcmp(prev, log_path) == 0) continue;
-    }
-    sf_status st = sf_mkdir_p(log_path, err);
+    sf_status st = sf_mkdir_p(log_dir, err); /* cheap when it exists */
     if (st != SF_OK) return st;
   }
   /* Decide what each run needs. */
