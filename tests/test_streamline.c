@@ -199,6 +199,20 @@ static void open_contour_and_stagnant_floor(sf_test *t) {
   SF_CHECK_CLOSE(t, height[1], 1.0, 1e-12);
 }
 
+/* Whether the text file at path has a line equal to `line`. */
+static bool file_has_line(const char *path, const char *line) {
+  FILE *f = fopen(path, "r");
+  if (!f) return false;
+  char buf[1024];
+  bool found = false;
+  while (!found && fgets(buf, sizeof buf, f)) {
+    buf[strcspn(buf, "\n")] = '\0';
+    found = strcmp(buf, line) == 0;
+  }
+  fclose(f);
+  return found;
+}
+
 /* A silo-like field on [0, 1] x [0, 2] (10 x 20 cells of 0.1): grains below y = 1.5 except in
  * the last column (empty); downward speed s(y) = clamp((y - 0.5) / 0.5, 0, 1) in the grains,
  * zero velocity in the empty cells. With the threshold 0.2 the stagnant floor is y = 0.6
@@ -246,6 +260,18 @@ static void flow_field_writes_the_stagnant_floor(sf_test *t) {
   SF_CHECK(t, stat(path, &sb) == 0 && sb.st_size > 0);
   snprintf(path, sizeof path, "%s/figures/speed_streamlines.png", dir);
   if (sf_plotter_can_render(plotter)) SF_CHECK(t, stat(path, &sb) == 0 && sb.st_size > 0);
+  /* a field up to 4 widths tall is drawn whole, with at most 4 x tic intervals */
+  snprintf(path, sizeof path, "%s/figures/speed_streamlines.gp", dir);
+  SF_CHECK(t, file_has_line(path, "set yrange [0:2]"));
+  SF_CHECK(t, file_has_line(path, "set xtics 0.5"));
+  /* the same field 0.2 wide (10 widths tall): the bottom 4 widths, said in the title */
+  ff.dx = 0.02;
+  ff.seed_x = 0.17;
+  SF_CHECK_INT(t, sf_flow_field_write(&ff, dir, plotter, &err), SF_OK);
+  SF_CHECK(t, file_has_line(path, "set yrange [0:0.8]"));
+  SF_CHECK(t, file_has_line(path, "set xrange [0:0.2]"));
+  SF_CHECK(t, file_has_line(path, "set xtics 0.05"));
+  SF_CHECK(t, file_has_line(path, "set title 'mean speed over the steady window (bottom 0.8 m of 2 m)'"));
   sf_plotter_destroy(&plotter);
   /* bad input is refused */
   ff.stagnant_threshold = 0.0;

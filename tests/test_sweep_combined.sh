@@ -72,6 +72,30 @@ check "comparison: the discrete runs" test "$(grep -c '^disc/.*,discrete-2d,' ou
 check "the report names the combination" grep -q 'Combined sweep both' out/report.md
 check "... and both parts with their bases" \
   sh -c "grep -q 'Part $cont from builtin:$cont: base case continuum-2d' out/report.md && grep -q 'Part disc from .*base case discrete-2d-quick' out/report.md"
+# the per-run figures of both solvers: the continuum runs' under the plain names, the discrete
+# runs' with _discrete (fields are named by run index: the discrete runs are runs 3 and 4)
+figs=out/analysis/figures
+for f in outlet_u outlet_u_discrete outlet_phi_discrete stagnant_limits stagnant_limits_discrete \
+  field_0 field_3 field_4 nu_vs_Dd; do
+  check "figure $f.png is a PNG" sh -c "head -c 8 $figs/$f.png | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
+done
+# stagnant_limits_discrete.dat holds every row of both discrete runs' stagnant.csv (awk: same
+# numbers, whatever their format); the continuum figure none of them
+rows() { awk -F, 'FNR > 1 { printf "%.12g %.12g\n", $1, $2 }' "$@" | sort; }
+dat() { awk '!/^#/ && NF == 2 { printf "%.12g %.12g\n", $1, $2 }' "$1" | sort; }
+rows out/disc/D=48mm_L=144mm/stagnant.csv out/disc/D=60mm_L=180mm/stagnant.csv > want.txt
+dat $figs/stagnant_limits_discrete.dat > got.txt
+check "stagnant_limits_discrete: the discrete runs' stagnant.csv, row for row" cmp -s want.txt got.txt
+check "stagnant_limits: none of the discrete rows" test "$(dat $figs/stagnant_limits.dat | comm -12 - want.txt | wc -l)" -eq 0
+check "nu_vs_Dd: nu_u of each run with a fitted profile (continuum and discrete)" \
+  test "$(grep -c '^# index [0-9]*: series nu_u, ' $figs/nu_vs_Dd.dat)" -ge 2
+# field figures show at most the bottom 4 L of the silo (flow_field.h): L = 0.144 m for the
+# discrete runs
+ytop() { sed -n 's/^set yrange \[0:\(.*\)\]$/\1/p' "$1"; }
+check "the discrete field figure is at most 4 L tall" \
+  awk -v h="$(ytop $figs/field_3.gp)" 'BEGIN { exit !(h > 0 && h <= 0.576) }'
+check "... and the run's own" awk -v h="$(ytop out/disc/D=48mm_L=144mm/figures/speed_streamlines.gp)" \
+  'BEGIN { exit !(h > 0 && h <= 0.576) }'
 
 "$exe" sweep both.ini -j 2 > sweep2.out 2>&1
 check "re-running skips all five" grep -q '5 of 5 runs finished earlier' sweep2.out

@@ -18,7 +18,8 @@
  *     `nlines` streamlines traced backwards (RK4 in arclength) from the midpoints of equal
  *     pieces of the seed segment x = seed_x, y in [seed_y0, seed_y1] (the outlet), stopping
  *     where the speed falls below the threshold, and the contour speed = threshold (the
- *     stagnant limit). The figure needs a plotter (NULL: only stagnant.csv). */
+ *     stagnant limit). It shows the bottom sf_flow_field_view_height of the field. The figure
+ *     needs a plotter (NULL: only stagnant.csv). */
 #ifndef SILOFLOW_FLOW_FIELD_H
 #define SILOFLOW_FLOW_FIELD_H
 
@@ -44,6 +45,13 @@ typedef struct sf_flow_field {
 static inline double sf_flow_field_fraction_min(bool discrete, double phi_b) {
   return discrete ? 0.5 * phi_b : 0.5;
 }
+
+/* The height of the part of a field of width L and height H that the speed-field figures show
+ * (this run's and a sweep's): all of it up to H = 4 L, else the bottom 4 L. That is where the
+ * grains turn towards the orifice and where the stagnant zone lies; higher up the column
+ * descends as a plug, and the whole of a tall discrete column (about 10 L) would be drawn as a
+ * strip too narrow to read. */
+static inline double sf_flow_field_view_height(double L, double H) { return H <= 4.0 * L ? H : 4.0 * L; }
 
 sf_status sf_flow_field_write(const sf_flow_field *ff, const char *dir, sf_plotter *plotter,
                               sf_error *err);

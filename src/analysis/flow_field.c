@@ -3,6 +3,7 @@
 #include "siloflow/flow_field.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -83,10 +84,17 @@ static sf_status write_figure(const sf_flow_field *ff, const double *u, const do
     sf_series series[2] = {
         {"streamlines", sx, sy, NULL, ns, SF_SERIES_LINES},
         {"stagnant limit (1% of outlet speed)", cx, cy, NULL, nc, SF_SERIES_LINES}};
-    const sf_figure fig = {.title = "mean speed over the steady window", .xlabel = "x (m)",
-                           .ylabel = "y (m)", .equal_axes = true, .series = series,
+    const double L = nx * ff->dx, H = ny * ff->dy, shown_h = sf_flow_field_view_height(L, H);
+    char title[128];
+    if (shown_h < H)
+      snprintf(title, sizeof title, "mean speed over the steady window (bottom %.3g m of %.3g m)", shown_h, H);
+    else
+      snprintf(title, sizeof title, "mean speed over the steady window");
+    /* the key below the plot: inside, its long entries overflow a narrow silo */
+    const sf_figure fig = {.title = title, .xlabel = "x (m)", .ylabel = "y (m)", .equal_axes = true,
+                           .xmin = 0.0, .xmax = L, .ymin = 0.0, .ymax = shown_h, .series = series,
                            .nseries = nc > 0 ? 2 : 1, .heatmap = &map, .width_px = 600,
-                           .height_px = 1000};
+                           .height_px = 1000, .key_position = "below"};
     char fdir[SF_PATH_MAX], path[SF_PATH_MAX];
     st = sf_rundir_subdir(dir, "figures", fdir, sizeof fdir, err);
     if (st == SF_OK) st = sf_path_join(path, sizeof path, fdir, "speed_streamlines.png", err);

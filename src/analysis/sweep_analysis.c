@@ -528,13 +528,17 @@ static const char *point_label(const sf_sweep_point *p, char *buf, size_t n) {
   return buf;
 }
 
+/* The series of that title, made on first use. */
+static sf_series *series_titled(series_set *ss, const char *title, sf_series_style style) {
+  for (size_t k = 0; k < ss->n; k++)
+    if (strcmp(ss->title[k], title) == 0) return &ss->s[k];
+  return series_new(ss, title, style);
+}
+
 /* Series by group and grain size (same label = same series). */
 static sf_series *series_for(series_set *ss, const sf_sweep_point *p, sf_series_style style) {
   char label[96];
-  point_label(p, label, sizeof label);
-  for (size_t k = 0; k < ss->n; k++)
-    if (strcmp(ss->title[k], label) == 0) return &ss->s[k];
-  return series_new(ss, label, style);
+  return series_titled(ss, point_label(p, label, sizeof label), style);
 }
 
 static void figures_flow_laws(figure_ctx *fc) {
@@ -710,10 +714,13 @@ static void figures_discrete(figure_ctx *fc) {
 
 /* ---- Which runs the per-run figures show (CASES.md's figure cases) ----------------------------
  *
- * Among the continuum runs (pseudo-3D if any, else pure 2D) of the finest grain size d_ref:
- * speed fields and free surfaces at the D closest to 56.25 d_ref for each W (pure 2D: each D);
- * stagnant limits and outlet profiles at the W closest to 17.4 d_ref and 13.5 d_ref for each D.
- * Discrete sweeps show their runs' profiles. At most `max` runs, spread over the list. */
+ * The per-run figures (profiles, fields, stagnant limits) are drawn for the continuum runs
+ * (pseudo-3D if any, else pure 2D) and, in their own figures, for the discrete runs, so that a
+ * combined sweep shows both solvers on the same outputs. Among the continuum runs of the finest
+ * grain size d_ref: speed fields and free surfaces at the D closest to 56.25 d_ref for each W
+ * (pure 2D: each D); stagnant limits and outlet profiles at the W closest to 17.4 d_ref and
+ * 13.5 d_ref for each D. The discrete runs (all grain sizes) by D/d. At most `max` runs, spread
+ * over the list. */
 
 typedef struct selection {
   size_t idx[SF_SWEEP_MAX_FIGURES];
@@ -723,15 +730,29 @@ typedef struct selection {
 
 static bool same_value(double a, double b) { return fabs(a - b) <= 1e-9 * fmax(fabs(a), fabs(b)); }
 
-static void select_runs(const sf_sweep_analysis *a, bool fix_D, double D_over_d, double W_over_d, size_t max,
-                        selection *sel) {
+/* The groups that get per-run figures, in order: the continuum group (pseudo-3D if the sweep
+ * has any, else pure 2D), then the discrete one; those with runs. Returns their number. */
+static int figure_groups(const sf_sweep_analysis *a, sf_sweep_group g[2]) {
+  int n = 0;
+  if (a->count[SF_GROUP_PSEUDO3D]) g[n++] = SF_GROUP_PSEUDO3D;
+  else if (a->count[SF_GROUP_CONTINUUM_2D]) g[n++] = SF_GROUP_CONTINUUM_2D;
+  if (a->count[SF_GROUP_DISCRETE]) g[n++] = SF_GROUP_DISCRETE;
+  return n;
+}
+
+/* A per-run figure's file name: BASE, or BASE_discrete for the discrete runs' figure of a
+ * sweep that draws the continuum runs' under BASE. */
+static const char *group_figure_name(const char *base, sf_sweep_group g, int ngroups, char *buf, size_t n) {
+  if (g == SF_GROUP_DISCRETE && ngroups > 1) snprintf(buf, n, "%s_discrete", base);
+  else snprintf(buf, n, "%s", base);
+  return buf;
+}
+
+static void select_runs(const sf_sweep_analysis *a, sf_sweep_group g, bool fix_D, double D_over_d, double W_over_d,
+                        size_t max, selection *sel) {
   sel->n = 0;
   sel->what[0] = '\0';
-  sf_sweep_group g = a->count[SF_GROUP_PSEUDO3D] ? SF_GROUP_PSEUDO3D : SF_GROUP_CONTINUUM_2D;
-  if (a->count[g] == 0) {
-    if (!a->count[SF_GROUP_DISCRETE]) return;
-    g = SF_GROUP_DISCRETE;
-  }
+  if (a->count[g] == 0) return;
   double dref = INFINITY;
   for (size_t k = 0; k < a->npoints; k++)
     if (a->points[k].group == g) dref = fmin(dref, a->points[k].d);
@@ -775,11 +796,11 @@ static bool selected(const selection *sel, size_t k) {
   return false;
 }
 
-/* Runs with profiles: up to 8, spread over the list. */
-static void figures_profiles(figure_ctx *fc) {
+/* Runs with profiles: up to 8 of group g, spread over the list. */
+static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
   sf_sweep_analysis *a = fc->a;
   selection sel;
-  select_runs(a, false, 0, 13.5, 8, &sel);
+  select_runs(a, g, false, 0, 13.5, 8, &sel);
   size_t pick[SF_SWEEP_MAX_FIGURES], np = 0;
   for (size_t q = 0; q < sel.n; q++)
     if (a->points[sel.idx[q]].has_profile) pick[np++] = sel.idx[q];
@@ -815,11 +836,41 @@ static void figures_profiles(figure_ctx *fc) {
         series_push(&ss, c, y, gam * pow(fmax(1.0 - y * y, 0.0), nu), 0);
       }
     }
-    draw(fc, &ss, which ? "outlet_u" : "outlet_phi",
-         which ? "Outlet velocity profiles u(y)/u_{mean} (A4)" : "Outlet packing profiles phi(y)/phi_{mean} (A3)",
-         "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false, false, caption[which]);
+    char name[64], ftitle[128];
+    group_figure_name(which ? "outlet_u" : "outlet_phi", g, ngroups, name, sizeof name);
+    snprintf(ftitle, sizeof ftitle, "%s%s", which ? "Outlet velocity profiles u(y)/u_{mean} (A4)"
+                                                  : "Outlet packing profiles phi(y)/phi_{mean} (A3)",
+             g == SF_GROUP_DISCRETE ? ", discrete runs" : "");
+    draw(fc, &ss, name, ftitle, "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false, false, caption[which]);
     series_free(&ss);
   }
+}
+
+static void figures_profiles(figure_ctx *fc) {
+  sf_sweep_group g[2];
+  int n = figure_groups(fc->a, g);
+  for (int k = 0; k < n; k++) figures_profiles_of(fc, g[k], n);
+}
+
+/* The A3/A4 exponents of every run with a fitted profile versus D/d, one series per quantity,
+ * group and grain size: the shapes of the two solvers' outlet profiles on one axis. */
+static void figures_exponents(figure_ctx *fc) {
+  sf_sweep_analysis *a = fc->a;
+  series_set ss = {.cap = a->npoints + 1};
+  for (int which = 0; which < 2; which++)
+    for (size_t k = 0; k < a->npoints; k++) {
+      const sf_sweep_point *p = &a->points[k];
+      double nu = which ? p->nu_u : p->nu_phi, e = which ? p->nu_u_err : p->nu_phi_err;
+      if (!p->has_profile || !isfinite(nu)) continue;
+      char label[96], title[128];
+      snprintf(title, sizeof title, "%s, %s", which ? "nu_u" : "nu_{phi}", point_label(p, label, sizeof label));
+      sf_series *sr = series_titled(&ss, title, SF_SERIES_ERRORBARS);
+      if (sr) series_push(&ss, sr, p->D / p->d, nu, e);
+    }
+  draw(fc, &ss, "nu_vs_Dd", "Outlet profile exponents (A3, A4)", "D/d", "nu", false, false,
+       "Exponents nu_phi (A3) and nu_u (A4) of the outlet profiles [1 - (y/R)^2]^nu of every run with a fitted "
+       "profile versus D/d, with their standard errors (a flat profile, nu = 0 exactly, is not fitted).");
+  series_free(&ss);
 }
 
 /* path = dir/name; whether that file exists. */
@@ -916,11 +967,11 @@ fail:
  * grains (fraction f below 1/2, discrete phi below phi_b / 2, as the runs do). Stagnant
  * limits: the run's own stagnant.csv (threshold 1 % of its mean outlet speed); a run without
  * one gets the floor layer of its field below 1 % of speed_center. */
-static void figures_fields(figure_ctx *fc) {
+static void figures_fields_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
   sf_sweep_analysis *a = fc->a;
   selection fields, stagnant;
-  select_runs(a, true, 56.25, 0, 8, &fields);
-  select_runs(a, false, 0, 17.4, 12, &stagnant);
+  select_runs(a, g, true, 56.25, 0, 8, &fields);
+  select_runs(a, g, false, 0, 17.4, 12, &stagnant);
   series_set stag = {.cap = 4096};
   for (size_t k = 0; k < a->npoints; k++) {
     const sf_sweep_point *p = &a->points[k];
@@ -991,15 +1042,19 @@ static void figures_fields(figure_ctx *fc) {
         }
         for (int q = 0; q < 9; q++) sf_polyline_free(&lines[q]);
         sf_heatmap hm = {speed, nx, ny, field.x0, field.y0, field.dx, field.dy, "speed (m/s)", false};
-        char name[64], ftitle[256], caption[320], pn[160];
+        char name[64], ftitle[256], caption[320], pn[160], part[96] = "";
+        const double Lf = nx * field.dx, Hf = ny * field.dy, shown_h = sf_flow_field_view_height(Lf, Hf);
+        if (shown_h < Hf) snprintf(part, sizeof part, ", the bottom %.3g m of %.3g m", shown_h, Hf);
         snprintf(name, sizeof name, "field_%zu", p->run);
         snprintf(ftitle, sizeof ftitle, "Speed and streamlines: %s", pretty(a->run_names[p->run], pn, sizeof pn));
-        snprintf(caption, sizeof caption, "Speed (%s) with streamlines traced back from the orifice: %s.",
-                 mean ? "mean over the steady window" : "last snapshot: the run has no steady mean",
+        snprintf(caption, sizeof caption, "Speed (%s%s) with streamlines traced back from the orifice: %s.",
+                 mean ? "mean over the steady window" : "last snapshot: the run has no steady mean", part,
                  a->run_names[p->run]);
         const sf_figure fig = {.title = ftitle, .xlabel = "x (m)", .ylabel = "y (m)", .equal_axes = true,
-                               .heatmap = &hm, .series = ss.s, .nseries = series_used(&ss),
-                               .width_px = 500, .height_px = 900};
+                               .xmin = field.x0, .xmax = field.x0 + Lf, .ymin = field.y0,
+                               .ymax = field.y0 + shown_h, .heatmap = &hm, .series = ss.s,
+                               .nseries = series_used(&ss), .width_px = 500, .height_px = 900,
+                               .key_position = "below"};
         add_figure(fc, &fig, name, caption);
         series_free(&ss);
       }
@@ -1010,13 +1065,21 @@ static void figures_fields(figure_ctx *fc) {
     free(v);
     sf_vtk_dataset_destroy(&ds);
   }
-  char caption[256];
+  char caption[256], name[64];
   snprintf(caption, sizeof caption,
            "Height of the stagnant layer (speed below 1 %% of the outlet speed) across the silo, one curve per D (%s).",
            stagnant.what);
-  draw(fc, &stag, "stagnant_limits", "Top of the stagnant zone resting on the floor", "x (m)", "height (m)", false,
-       false, caption);
+  draw(fc, &stag, group_figure_name("stagnant_limits", g, ngroups, name, sizeof name),
+       g == SF_GROUP_DISCRETE ? "Top of the stagnant zone resting on the floor, discrete runs"
+                              : "Top of the stagnant zone resting on the floor",
+       "x (m)", "height (m)", false, false, caption);
   series_free(&stag);
+}
+
+static void figures_fields(figure_ctx *fc) {
+  sf_sweep_group g[2];
+  int n = figure_groups(fc->a, g);
+  for (int k = 0; k < n; k++) figures_fields_of(fc, g[k], n);
 }
 
 /* Free-surface profiles: the last profile of each run's surface.csv. */
@@ -1024,10 +1087,12 @@ static void figures_surfaces(figure_ctx *fc) {
   sf_sweep_analysis *a = fc->a;
   series_set ss = {.cap = 4096};
   selection sel;
-  select_runs(a, true, 56.25, 0, 8, &sel);
+  sf_sweep_group g[2];
+  /* the discrete runs have no free-surface profiles (their column height is in flow.csv) */
+  if (figure_groups(a, g) == 0 || g[0] == SF_GROUP_DISCRETE) return;
+  select_runs(a, g[0], true, 56.25, 0, 8, &sel);
   for (size_t q = 0; q < sel.n; q++) {
     const sf_sweep_point *p = &a->points[sel.idx[q]];
-    if (p->group == SF_GROUP_DISCRETE) continue;
     char path[1200];
     snprintf(path, sizeof path, "%s/surface.csv", a->run_dirs[p->run]);
     struct stat st;
@@ -1115,6 +1180,7 @@ sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logg
     figures_flow_laws(&fc);
     figures_discrete(&fc);
     figures_profiles(&fc);
+    figures_exponents(&fc);
     figures_fields(&fc);
     figures_surfaces(&fc);
     sf_plotter_destroy(&plotter);

@@ -206,6 +206,15 @@ static void write_range(FILE *f, const char *axis, double lo, double hi) {
   fputs("]\n", f);
 }
 
+/* A tic step of 1, 2 or 5 times a power of ten that cuts a width w into at most n pieces. */
+static double tic_step(double w, int n) {
+  double raw = w / n, mag = pow(10.0, floor(log10(raw)));
+  static const double m[] = {1.0, 2.0, 5.0, 10.0};
+  for (int k = 0; k < 4; k++)
+    if (m[k] * mag >= raw * (1.0 - 1e-12)) return m[k] * mag;
+  return 10.0 * mag;
+}
+
 static sf_status write_script(const sf_figure *fig, const char *gp_path, const char *name, int width, int height,
                               sf_error *err) {
   sf_atomic_file af;
@@ -260,6 +269,15 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
   }
   write_range(f, "x", fig->xmin, fig->xmax);
   write_range(f, "y", fig->ymin, fig->ymax);
+  /* A narrow field (a silo of equal axes, several times taller than wide) gets at most 4 x
+   * tic intervals: gnuplot's default spacing ran its labels into each other. */
+  double xlo = fig->xmin < fig->xmax ? fig->xmin : h ? h->x0 : NAN;
+  double xhi = fig->xmin < fig->xmax ? fig->xmax : h ? h->x0 + h->nx * h->dx : NAN;
+  if (fig->equal_axes && !fig->logx && isfinite(xlo) && isfinite(xhi) && xlo < xhi) {
+    fputs("set xtics ", f);
+    put_value(f, tic_step(xhi - xlo, 4));
+    fputc('\n', f);
+  }
   char dat_name[SF_PATH_MAX + 8];
   snprintf(dat_name, sizeof dat_name, "%s.dat", name);
   fputs("plot ", f);
