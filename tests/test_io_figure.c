@@ -108,6 +108,16 @@ static void figure_with_two_series_renders_png(sf_test *t) {
   SF_CHECK(t, unlink(png) == 0);
   SF_CHECK_INT(t, run_gnuplot(scratch, "flow.gp"), 0);
   SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 640 && h == 480);
+
+  /* Series can share a colour (a data series and its fit): gnuplot's colour 3 on both. */
+  const int colours[2] = {3, 3};
+  fig.series_colour = colours;
+  SF_CHECK_INT(t, sf_figure_write(p, &fig, png, &err), SF_OK);
+  text = tio_read(gp, NULL);
+  int shared = 0;
+  for (const char *c = text; c && (c = strstr(c, " lc 3")) != NULL; c++) shared++;
+  SF_CHECK_INT(t, shared, 2);
+  free(text);
   sf_plotter_destroy(&p);
   SF_CHECK(t, p == NULL);
 }
@@ -151,6 +161,12 @@ static void heatmap_with_streamlines_renders_png(sf_test *t) {
   SF_CHECK(t, unlink(png) == 0);
   SF_CHECK_INT(t, run_gnuplot(scratch, "speed.gp"), 0);
   SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 800);
+  /* equal axes, x in [0, 0.6]: at most 4 tic intervals of 1, 2 or 5 times a power of ten */
+  char gp[2048];
+  tio_path(gp, sizeof gp, scratch, "speed.gp");
+  char *script = tio_read(gp, NULL);
+  SF_CHECK(t, script && strstr(script, "\nset xtics 0.2\n") != NULL);
+  free(script);
   sf_plotter_destroy(&p);
 }
 

@@ -45,6 +45,9 @@ typedef struct sf_figure {
   double xmin, xmax, ymin, ymax; /* used when min < max */
   const sf_series *series;
   size_t nseries;
+  const int *series_colour;  /* NULL, or per series 0 (the next colour of gnuplot's cycle) or k > 0
+                                (gnuplot's colour k, cycle of 8): a data series and its fit can
+                                share one */
   const sf_heatmap *heatmap; /* NULL: none */
   int width_px, height_px;   /* 0: 800 x 600 */
   const char *key_position;  /* gnuplot key position ("bottom right"...); NULL: "top right" */

@@ -393,6 +393,7 @@ typedef struct series_set {
   sf_series s[MAX_SERIES];
   double *x[MAX_SERIES], *y[MAX_SERIES], *e[MAX_SERIES];
   char title[MAX_SERIES][96];
+  int colour[MAX_SERIES]; /* sf_figure.series_colour */
   size_t n;
   size_t cap;
 } series_set;
@@ -417,6 +418,7 @@ static sf_series *series_new(series_set *ss, const char *title, sf_series_style 
   s->y = ss->y[k];
   s->yerr = style == SF_SERIES_ERRORBARS ? ss->e[k] : NULL;
   s->style = style;
+  ss->colour[k] = 0;
   ss->n++;
   return s;
 }
@@ -443,7 +445,10 @@ static void series_free(series_set *ss) {
 static size_t series_used(series_set *ss) {
   size_t m = 0;
   for (size_t k = 0; k < ss->n; k++)
-    if (ss->s[k].n > 0) ss->s[m++] = ss->s[k];
+    if (ss->s[k].n > 0) {
+      ss->colour[m] = ss->colour[k];
+      ss->s[m++] = ss->s[k];
+    }
   return m;
 }
 
@@ -462,6 +467,7 @@ static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const cha
   fig.logy = logy;
   fig.key_position = key ? key : logx && logy ? "bottom right" : NULL;
   fig.series = ss->s;
+  fig.series_colour = ss->colour;
   fig.nseries = n;
   add_figure(fc, &fig, name, caption);
 }
@@ -822,14 +828,21 @@ static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
       sf_error err;
       if (!isfinite(mean) || mean == 0 || sf_table_read(path, &t, &err) != SF_OK) continue;
       const double *s = sf_table_column(t, "y_over_R"), *v = sf_table_column(t, which ? "u" : "phi");
-      char title[160];
-      pretty(fc->a->run_names[p->run], title, sizeof title);
+      /* One key entry per run (its name without the part, and its nu), its points and its fit
+       * in one colour. */
+      char title[128], pn[96];
+      const char *name = a->run_names[p->run], *slash = strrchr(name, '/');
+      pretty(slash ? slash + 1 : name, pn, sizeof pn);
+      if (isfinite(nu)) snprintf(title, sizeof title, "%.80s: nu = %.2g", pn, nu);
+      else snprintf(title, sizeof title, "%.80s", pn);
+      const int colour = (int)(q % 8) + 1;
       sf_series *data = s && v ? series_new(&ss, title, SF_SERIES_POINTS) : NULL;
+      if (data) ss.colour[data - ss.s] = colour;
       for (size_t r = 0; data && r < t->nrows; r++) series_push(&ss, data, s[r], v[r] / mean, 0);
       sf_table_destroy(&t);
       if (!isfinite(nu)) continue;
-      snprintf(title, sizeof title, "fit, nu = %.2f", nu);
-      sf_series *c = series_new(&ss, title, SF_SERIES_LINES);
+      sf_series *c = series_new(&ss, NULL, SF_SERIES_LINES);
+      if (c) ss.colour[c - ss.s] = colour;
       double gam = sf_fit_profile_gamma(nu);
       for (int i = 0; c && i < 101; i++) {
         double y = -1.0 + 2.0 * i / 100.0;
@@ -841,7 +854,9 @@ static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
     snprintf(ftitle, sizeof ftitle, "%s%s", which ? "Outlet velocity profiles u(y)/u_{mean} (A4)"
                                                   : "Outlet packing profiles phi(y)/phi_{mean} (A3)",
              g == SF_GROUP_DISCRETE ? ", discrete runs" : "");
-    draw(fc, &ss, name, ftitle, "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false, false, caption[which]);
+    /* the key in the empty space under the arch of the profiles (top right hid half of them) */
+    draw_key(fc, &ss, name, ftitle, "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false, false,
+             "bottom center", caption[which]);
     series_free(&ss);
   }
 }

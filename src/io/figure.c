@@ -304,7 +304,9 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
       case SF_SERIES_LINESPOINTS: fputs("using 1:2 with linespoints lw 2 pt 7 ps 0.8", f); break;
       case SF_SERIES_ERRORBARS: fputs("using 1:2:3 with yerrorbars pt 7 ps 0.8", f); break;
     }
-    if (h) fprintf(f, " lc rgb '%s'", over_heatmap[drawn % 5]);
+    const int colour = fig->series_colour ? fig->series_colour[k] : 0;
+    if (colour > 0) fprintf(f, " lc %d", colour);
+    else if (h) fprintf(f, " lc rgb '%s'", over_heatmap[drawn % 5]);
     drawn++;
     if (sr->title) {
       fputs(" title ", f);
