@@ -12,6 +12,7 @@
 #include "cli/run_discrete.h"
 #include "sf_test.h"
 #include "siloflow/checkpoint.h"
+#include "siloflow/progress.h"
 #include "siloflow/rundir.h"
 #include "siloflow/silo_discrete.h"
 #include "siloflow/summary.h"
@@ -159,9 +160,29 @@ static void resume_is_bit_identical(sf_test *t) {
   SF_CHECK(t, run(&c, "discrete_run_full", false, -1, &err) == SF_OK);
   sf_status s = run(&c, "discrete_run_part", false, 120, &err);
   SF_CHECK(t, s == SF_ERR_INTERRUPTED);
+  /* the wall time of the first segment, kept in the checkpoint */
+  double wall_first = NAN;
+  sf_checkpoint_reader *cr = NULL;
+  if (sf_checkpoint_open(&cr, "discrete_run_part/checkpoint.h5", NULL) == SF_OK) {
+    if (sf_checkpoint_get_double(cr, "wall_seconds", &wall_first, NULL) != SF_OK) wall_first = NAN;
+    sf_checkpoint_close(&cr);
+  }
+  SF_CHECK(t, wall_first > 0.0);
+  double t0 = sf_wall_time();
   s = run(&c, "discrete_run_part", true, -1, &err);
+  double wall_second = sf_wall_time() - t0;
   if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
   SF_CHECK(t, s == SF_OK);
+  /* summary.json's wall_seconds is the whole run's: both segments (the second measured here
+   * around the call, so slightly longer than the run's own count of it). Counting the second
+   * alone, as before, fails the lower bound: both segments are 120 steps. */
+  cJSON *j = NULL;
+  SF_CHECK(t, sf_json_read_file("discrete_run_part/summary.json", &j, NULL) == SF_OK);
+  double wall = j ? sf_json_number(j, "wall_seconds") : NAN;
+  printf("  resumed run: wall_seconds %.3f s = %.3f s before the stop + at most %.3f s after\n", wall, wall_first,
+         wall_second);
+  SF_CHECK(t, wall >= wall_first + 0.5 * wall_second && wall <= wall_first + wall_second);
+  cJSON_Delete(j);
   const char *a = "discrete_run_full/checkpoint.h5", *b = "discrete_run_part/checkpoint.h5";
   SF_CHECK(t, same_array(a, b, "disks/x"));
   SF_CHECK(t, same_array(a, b, "disks/y"));

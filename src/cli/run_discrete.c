@@ -60,6 +60,7 @@ typedef struct run_state {
   sf_dem *world;
   int64_t steps, step;        /* target and done since opening */
   double dt, phi_b, column_top;
+  double wall0, wall_before;  /* this process's start; wall seconds of the earlier segments (--resume) */
   int deposit_steps;
   bool deposit_cached;
   /* per-row accumulators */
@@ -125,6 +126,7 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
       (s = sf_checkpoint_set_int64(cw, "snap_index", r->snap_index, err)) ||
       (s = sf_checkpoint_set_double(cw, "next_snap", r->next_snap, err)) ||
       (s = sf_checkpoint_set_int64(cw, "png_index", r->png_index, err)) ||
+      (s = sf_checkpoint_set_double(cw, "wall_seconds", r->wall_before + sf_wall_time() - r->wall0, err)) ||
       (s = sf_checkpoint_write_double(cw, "flow_rows", r->rows, (size_t)r->nrows * SF_NCOLS, err)) ||
       (s = sf_checkpoint_write_double(cw, "outlet/sums", r->outlet_acc->sums, nin * r->outlet_acc->width, err)) ||
       (s = sf_checkpoint_write_double(cw, "outlet/covered", r->outlet_acc->covered, nin, err)) ||
@@ -169,6 +171,13 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
       (s = sf_checkpoint_length(cr, "flow_rows", &nrows_len, err))) {
     sf_checkpoint_close(&cr);
     return s;
+  }
+  /* the wall time of the earlier segments; a checkpoint written before siloflow kept it has none
+   * (summary.json then counts this segment only, and says so in the log) */
+  if (sf_checkpoint_get_double(cr, "wall_seconds", &r->wall_before, NULL) != SF_OK || !(r->wall_before >= 0.0)) {
+    r->wall_before = 0.0;
+    sf_log_warn(r->env->log, "%s has no wall_seconds (an older siloflow wrote it): the run's wall_seconds "
+                "will count the time from this resume only", path);
   }
   r->deposit_steps = (int)dep;
   r->deposit_cached = cached != 0;
@@ -529,6 +538,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   memset(&r, 0, sizeof r);
   r.c = c;
   r.env = env;
+  r.wall0 = wall0;
   snprintf(r.dir, sizeof r.dir, "%s", env->dir);
   sf_silo_params sp = sf_silo_params_from_case(c);
   sp.threads = omp_get_max_threads();
@@ -735,7 +745,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     run_free(&r);
     return s;
   }
-  double wall = sf_wall_time() - wall0;
+  double wall = r.wall_before + sf_wall_time() - wall0;
   s = write_results(&r, status_text, wall, err);
   run_free(&r);
   return s;
