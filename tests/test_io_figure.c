@@ -109,14 +109,17 @@ static void figure_with_two_series_renders_png(sf_test *t) {
   SF_CHECK_INT(t, run_gnuplot(scratch, "flow.gp"), 0);
   SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 640 && h == 480);
 
-  /* Series can share a colour (a data series and its fit): gnuplot's colour 3 on both. */
-  const int colours[2] = {3, 3};
+  /* Series can share a colour (a data series and its fit): gnuplot's colour 3 on both; the
+   * error bars get gnuplot's point type 5 (a filled square) instead of the filled circle. */
+  const int colours[2] = {3, 3}, points[2] = {0, 5};
   fig.series_colour = colours;
+  fig.series_point = points;
   SF_CHECK_INT(t, sf_figure_write(p, &fig, png, &err), SF_OK);
   text = tio_read(gp, NULL);
   int shared = 0;
   for (const char *c = text; c && (c = strstr(c, " lc 3")) != NULL; c++) shared++;
   SF_CHECK_INT(t, shared, 2);
+  SF_CHECK(t, text && strstr(text, "with yerrorbars pt 5 ") != NULL);
   free(text);
   sf_plotter_destroy(&p);
   SF_CHECK(t, p == NULL);

@@ -48,6 +48,8 @@ typedef struct sf_figure {
   const int *series_colour;  /* NULL, or per series 0 (the next colour of gnuplot's cycle) or k > 0
                                 (gnuplot's colour k, cycle of 8): a data series and its fit can
                                 share one */
+  const int *series_point;   /* NULL, or per series 0 (a filled circle) or gnuplot's point type k > 0
+                                (5 filled square, 9 filled triangle, ...) */
   const sf_heatmap *heatmap; /* NULL: none */
   int width_px, height_px;   /* 0: 800 x 600 */
   const char *key_position;  /* gnuplot key position ("bottom right"...); NULL: "top right" */

@@ -394,6 +394,7 @@ typedef struct series_set {
   double *x[MAX_SERIES], *y[MAX_SERIES], *e[MAX_SERIES];
   char title[MAX_SERIES][96];
   int colour[MAX_SERIES]; /* sf_figure.series_colour */
+  int point[MAX_SERIES];  /* sf_figure.series_point */
   size_t n;
   size_t cap;
 } series_set;
@@ -419,6 +420,7 @@ static sf_series *series_new(series_set *ss, const char *title, sf_series_style 
   s->yerr = style == SF_SERIES_ERRORBARS ? ss->e[k] : NULL;
   s->style = style;
   ss->colour[k] = 0;
+  ss->point[k] = 0;
   ss->n++;
   return s;
 }
@@ -447,6 +449,7 @@ static size_t series_used(series_set *ss) {
   for (size_t k = 0; k < ss->n; k++)
     if (ss->s[k].n > 0) {
       ss->colour[m] = ss->colour[k];
+      ss->point[m] = ss->point[k];
       ss->s[m++] = ss->s[k];
     }
   return m;
@@ -468,6 +471,7 @@ static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const cha
   fig.key_position = key ? key : logx && logy ? "bottom right" : NULL;
   fig.series = ss->s;
   fig.series_colour = ss->colour;
+  fig.series_point = ss->point;
   fig.nseries = n;
   add_figure(fc, &fig, name, caption);
 }
@@ -656,6 +660,9 @@ static void figures_flow_laws(figure_ctx *fc) {
   }
 }
 
+/* Equal to 1e-9 relative (grain sizes, D, W parsed from different texts). */
+static bool same_value(double a, double b) { return fabs(a - b) <= 1e-9 * fmax(fabs(a), fabs(b)); }
+
 static void figures_discrete(figure_ctx *fc) {
   sf_sweep_analysis *a = fc->a;
   size_t cap = a->npoints + 200;
@@ -663,25 +670,38 @@ static void figures_discrete(figure_ctx *fc) {
   range_of(a, SF_GROUP_DISCRETE, false, &lo, &hi);
   if (a->count[SF_GROUP_DISCRETE]) {
     /* phi_mean/phi_b, u_mean/sqrt(gD), v_mean/sqrt(gD) versus D/d, with A5-A7. */
+    /* one series per quantity (a colour, shared with its fit) and grain size (a point type): do
+     * both sizes fall on one curve? */
     series_set ss = {.cap = cap};
-    sf_series *sp = series_new(&ss, "phi_{mean} / phi_b", SF_SERIES_POINTS);
-    sf_series *su = series_new(&ss, "u_{mean} / sqrt(g D)", SF_SERIES_POINTS);
-    sf_series *sv = series_new(&ss, "v_{mean} / sqrt(g D)", SF_SERIES_POINTS);
-    for (size_t k = 0; k < a->npoints; k++) {
-      const sf_sweep_point *p = &a->points[k];
-      if (p->group != SF_GROUP_DISCRETE || !sp || !su || !sv) continue;
-      double x = p->D / p->d, sg = sqrt(p->g * p->D);
-      series_push(&ss, sp, x, p->phi_mean / p->phi_b, 0);
-      series_push(&ss, su, x, p->u_mean / sg, 0);
-      series_push(&ss, sv, x, p->v_mean / sg, 0);
-    }
+    static const char *const quantity[3] = {"phi_{mean} / phi_b", "u_{mean} / sqrt(g D)", "v_{mean} / sqrt(g D)"};
+    static const int point_of_size[4] = {7, 5, 9, 13}; /* filled circle, square, triangle, diamond */
+    double sizes[4];
+    int nsizes = 0;
+    for (int q = 0; q < 3; q++)
+      for (size_t k = 0; k < a->npoints; k++) {
+        const sf_sweep_point *p = &a->points[k];
+        if (p->group != SF_GROUP_DISCRETE) continue;
+        int which = 0;
+        while (which < nsizes && !same_value(sizes[which], p->d)) which++;
+        if (which == nsizes && nsizes < 4) sizes[nsizes++] = p->d;
+        char title[96];
+        snprintf(title, sizeof title, "%s, d = %.3g mm", quantity[q], p->d * 1e3);
+        sf_series *sr = series_titled(&ss, title, SF_SERIES_POINTS);
+        if (!sr) continue;
+        ss.colour[sr - ss.s] = q + 1;
+        ss.point[sr - ss.s] = point_of_size[which < 4 ? which : 3];
+        double x = p->D / p->d, sg = sqrt(p->g * p->D);
+        series_push(&ss, sr, x, q == 0 ? p->phi_mean / p->phi_b : (q == 1 ? p->u_mean : p->v_mean) / sg, 0);
+      }
     const char *laws[] = {"A5", "A6", "A7"};
     for (int q = 0; q < 3; q++) {
       const sf_sweep_fit *f = sf_sweep_analysis_fit(a, SF_GROUP_DISCRETE, laws[q]);
       if (!f) continue;
       char title[96];
       snprintf(title, sizeof title, "eq. %s fit", laws[q]);
+      size_t before = ss.n;
       series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_fit, &f->result);
+      if (ss.n > before) ss.colour[before] = q + 1;
     }
     /* the band between the packing (about 0.7) and v (below 0) is free for the key */
     draw_key(fc, &ss, "means_vs_Dd", "Outlet means of the discrete runs", "D/d", "normalised outlet mean", false,
@@ -734,7 +754,6 @@ typedef struct selection {
   char what[128]; /* for captions: "at D = 0.625" */
 } selection;
 
-static bool same_value(double a, double b) { return fabs(a - b) <= 1e-9 * fmax(fabs(a), fabs(b)); }
 
 /* The groups that get per-run figures, in order: the continuum group (pseudo-3D if the sweep
  * has any, else pure 2D), then the discrete one; those with runs. Returns their number. */

@@ -298,11 +298,12 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
     first = false;
     put_quoted(f, dat_name);
     fprintf(f, " index %d ", index++);
+    const int pt = fig->series_point && fig->series_point[k] > 0 ? fig->series_point[k] : 7; /* filled circle */
     switch (sr->style) {
-      case SF_SERIES_POINTS: fputs("using 1:2 with points pt 7 ps 0.8", f); break;
+      case SF_SERIES_POINTS: fprintf(f, "using 1:2 with points pt %d ps 0.8", pt); break;
       case SF_SERIES_LINES: fputs("using 1:2 with lines lw 2", f); break;
-      case SF_SERIES_LINESPOINTS: fputs("using 1:2 with linespoints lw 2 pt 7 ps 0.8", f); break;
-      case SF_SERIES_ERRORBARS: fputs("using 1:2:3 with yerrorbars pt 7 ps 0.8", f); break;
+      case SF_SERIES_LINESPOINTS: fprintf(f, "using 1:2 with linespoints lw 2 pt %d ps 0.8", pt); break;
+      case SF_SERIES_ERRORBARS: fprintf(f, "using 1:2:3 with yerrorbars pt %d ps 0.8", pt); break;
     }
     const int colour = fig->series_colour ? fig->series_colour[k] : 0;
     if (colour > 0) fprintf(f, " lc %d", colour);
