@@ -669,9 +669,9 @@ static void figures_discrete(figure_ctx *fc) {
   double lo, hi;
   range_of(a, SF_GROUP_DISCRETE, false, &lo, &hi);
   if (a->count[SF_GROUP_DISCRETE]) {
-    /* phi_mean/phi_b, u_mean/sqrt(gD), v_mean/sqrt(gD) versus D/d, with A5-A7. */
-    /* one series per quantity (a colour, shared with its fit) and grain size (a point type): do
-     * both sizes fall on one curve? */
+    /* phi_mean/phi_b, u_mean/sqrt(gD), v_mean/sqrt(gD) versus D/d, with A5-A7: one series per
+     * quantity (a colour, shared with its fit) and grain size (a point type), so that one sees
+     * whether both sizes fall on one curve. */
     series_set ss = {.cap = cap};
     static const char *const quantity[3] = {"phi_{mean} / phi_b", "u_{mean} / sqrt(g D)", "v_{mean} / sqrt(g D)"};
     static const int point_of_size[4] = {7, 5, 9, 13}; /* filled circle, square, triangle, diamond */
@@ -753,7 +753,6 @@ typedef struct selection {
   size_t n;
   char what[128]; /* for captions: "at D = 0.625" */
 } selection;
-
 
 /* The groups that get per-run figures, in order: the continuum group (pseudo-3D if the sweep
  * has any, else pure 2D), then the discrete one; those with runs. Returns their number. */
@@ -878,12 +877,6 @@ static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
              "bottom center", caption[which]);
     series_free(&ss);
   }
-}
-
-static void figures_profiles(figure_ctx *fc) {
-  sf_sweep_group g[2];
-  int n = figure_groups(fc->a, g);
-  for (int k = 0; k < n; k++) figures_profiles_of(fc, g[k], n);
 }
 
 /* The A3/A4 exponents of every run with a fitted profile versus D/d, one series per quantity,
@@ -1110,10 +1103,12 @@ static void figures_fields_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
   series_free(&stag);
 }
 
-static void figures_fields(figure_ctx *fc) {
+/* Draws one family of per-run figures (profiles, fields) for each group of figure_groups. */
+typedef void (*group_figures_fn)(figure_ctx *fc, sf_sweep_group g, int ngroups);
+static void for_each_figure_group(figure_ctx *fc, group_figures_fn draw_group) {
   sf_sweep_group g[2];
   int n = figure_groups(fc->a, g);
-  for (int k = 0; k < n; k++) figures_fields_of(fc, g[k], n);
+  for (int k = 0; k < n; k++) draw_group(fc, g[k], n);
 }
 
 /* Free-surface profiles: the last profile of each run's surface.csv. */
@@ -1213,9 +1208,9 @@ sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logg
     figure_ctx fc = {a, plotter, figdir, log};
     figures_flow_laws(&fc);
     figures_discrete(&fc);
-    figures_profiles(&fc);
+    for_each_figure_group(&fc, figures_profiles_of);
     figures_exponents(&fc);
-    figures_fields(&fc);
+    for_each_figure_group(&fc, figures_fields_of);
     figures_surfaces(&fc);
     sf_plotter_destroy(&plotter);
   }
