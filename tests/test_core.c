@@ -80,14 +80,15 @@ static void progress_status_file_tracks_the_run(sf_test *t) {
   sf_progress p;
   sf_progress_begin(&p, NULL, "test", 25.0, 100.0, true);
   sf_progress_set_status_file(&p, path, 25.0);
-  double fraction = -1, value = -1, total = -1, elapsed = -1;
+  double fraction = -1, value = -1, total = -1, elapsed = -1, start = -1;
   FILE *f = fopen(path, "r");
   SF_CHECK(t, f != NULL);
   if (f) {
-    SF_CHECK_INT(t, fscanf(f, "fraction %lf value %lf total %lf elapsed %lf", &fraction, &value, &total, &elapsed), 4);
+    SF_CHECK_INT(t, fscanf(f, "fraction %lf value %lf total %lf elapsed %lf start %lf", &fraction, &value, &total, &elapsed, &start), 5);
     fclose(f);
   }
   SF_CHECK_CLOSE(t, fraction, 0.25, 1e-9);
+  SF_CHECK_CLOSE(t, start, 0.25, 1e-9); /* where this attempt took up */
   SF_CHECK_CLOSE(t, value, 25.0, 1e-12);
   SF_CHECK_CLOSE(t, total, 100.0, 1e-12);
   SF_CHECK(t, elapsed >= 0 && elapsed < 60);
@@ -95,10 +96,11 @@ static void progress_status_file_tracks_the_run(sf_test *t) {
   sf_progress_update(&p, 60.0, NULL);
   f = fopen(path, "r");
   if (f) {
-    SF_CHECK_INT(t, fscanf(f, "fraction %lf", &fraction), 1);
+    SF_CHECK_INT(t, fscanf(f, "fraction %lf value %lf total %lf elapsed %lf start %lf", &fraction, &value, &total, &elapsed, &start), 5);
     fclose(f);
   }
   SF_CHECK_CLOSE(t, fraction, 0.6, 1e-9);
+  SF_CHECK_CLOSE(t, start, 0.25, 1e-9); /* still the attempt's start, not the last value */
   sf_progress_end(&p, 100.0);
   f = fopen(path, "r");
   if (f) {

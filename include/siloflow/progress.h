@@ -7,12 +7,15 @@
  *
  * Status file (optional, written even when quiet): every `status_interval` seconds (default
  * 10 s) and at the end, the file named by sf_progress_set_status_file is replaced atomically
- * (written beside it, then renamed) by three lines, for whoever watches the run (the sweep
+ * (written beside it, then renamed) by four lines, for whoever watches the run (the sweep
  * runner's ETA):
  *     fraction F      value / total, 0..1: the done part of the whole run (1 when it
  *                     completes; a resumed run starts at the fraction it had reached)
  *     value V total T the reported quantity and its value at completion
- *     elapsed S       wall seconds since sf_progress_begin (this attempt) */
+ *     elapsed S       wall seconds since sf_progress_begin (this attempt)
+ *     start F0        the fraction this attempt started from (0, or where a resumed run
+ *                     took up), so that a watcher can tell this attempt's work from earlier
+ *                     attempts' */
 #ifndef SILOFLOW_PROGRESS_H
 #define SILOFLOW_PROGRESS_H
 

@@ -213,7 +213,8 @@ const sf_cli_command sf_cmd_run = {
     "non-empty directory is never overwritten: give --force to replace a previous run\n"
     "or --resume to continue it from its checkpoint (SIGINT/SIGTERM save one).\n"
     "--progress-file FILE is rewritten every 10 s and at the end with 'fraction F',\n"
-    "'value V total T' and 'elapsed S' lines (the sweep runner's ETA reads it).\n"
+    "'value V total T', 'elapsed S' and 'start F0' lines (the sweep runner's ETA\n"
+    "reads it; F0 is the fraction this attempt started from).\n"
     "Exit status: 0 done, 2 bad command line or case, 3 numerical failure (the last\n"
     "good state is kept), 4 input/output error, 130 interrupted (resumable).",
     options,

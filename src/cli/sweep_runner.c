@@ -46,8 +46,12 @@ typedef struct runner {
   char **env;
   /* The ETA: each run's estimated cost (sf_sweep_estimate, relative weights) and the done
    * fraction it had when this sweep started (a resumed run); the work finished in this sweep
-   * and the work of the runs still queued, both in weight units. */
+   * and the work of the runs still queued, both in weight units. A resumed run without a
+   * progress file (one left by an older siloflow, or deleted) has f0 pending: once the run
+   * writes its file, the fraction it resumed from (its `start` line; else the first fraction
+   * read) becomes its f0, so that its earlier work is not counted as done now. */
   double *weight, *f0;
+  bool *f0_pending;
   double work_done, work_queued;
 } runner;
 
@@ -101,16 +105,26 @@ static void progress_path(const sf_sweep *s, size_t i, char *out, size_t n) {
   snprintf(out, n, "%s.progress", log_path);
 }
 
-/* The done fraction in a run's progress file, or `otherwise` when it has none. */
-static double read_fraction(const sf_sweep *s, size_t i, double otherwise) {
+/* The done fraction in a run's progress file, or `otherwise` when it has none; *start (when
+ * not NULL) gets the fraction its present attempt started from, or -1 when the file does not
+ * say (progress.h). */
+static double read_progress(const sf_sweep *s, size_t i, double otherwise, double *start) {
   char path[1500];
   progress_path(s, i, path, sizeof path);
+  if (start) *start = -1;
   FILE *f = fopen(path, "r");
   if (!f) return otherwise;
-  double v;
+  double v, v0;
   bool ok = fscanf(f, "fraction %lf", &v) == 1 && v >= 0 && v <= 1;
+  char line[256];
+  while (ok && start && fgets(line, sizeof line, f))
+    if (sscanf(line, "start %lf", &v0) == 1 && v0 >= 0 && v0 <= v) *start = v0;
   fclose(f);
   return ok ? v : otherwise;
+}
+
+static double read_fraction(const sf_sweep *s, size_t i, double otherwise) {
+  return read_progress(s, i, otherwise, NULL);
 }
 
 /* Seconds left: the work left (queued runs and the rest of the running ones, each weighted by
@@ -152,7 +166,15 @@ static void status_line(runner *r, slot *slots, int nslots, bool force) {
   if (!force && now - r->t_last_line < interval) return;
   r->t_last_line = now;
   for (int k = 0; k < nslots; k++) /* each progress file read once per line */
-    if (slots[k].busy) slots[k].fraction = read_fraction(r->s, slots[k].run, -1);
+    if (slots[k].busy) {
+      size_t i = slots[k].run;
+      double start;
+      slots[k].fraction = read_progress(r->s, i, -1, &start);
+      if (r->f0_pending[i] && slots[k].fraction >= 0) {
+        r->f0[i] = start >= 0 ? start : slots[k].fraction;
+        r->f0_pending[i] = false;
+      }
+    }
   const sf_sweep_tally *t = r->tally;
   char el[48], et[48];
   format_duration(el, sizeof el, now - r->t_start);
@@ -359,11 +381,13 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
    * (it will fail at once) weighs the mean of the others. */
   r.weight = calloc(s->nruns ? s->nruns : 1, sizeof *r.weight);
   r.f0 = calloc(s->nruns ? s->nruns : 1, sizeof *r.f0);
-  if (!r.weight || !r.f0) {
+  r.f0_pending = calloc(s->nruns ? s->nruns : 1, sizeof *r.f0_pending);
+  if (!r.weight || !r.f0 || !r.f0_pending) {
     free(extra);
     free(todo);
     free(r.weight);
     free(r.f0);
+    free(r.f0_pending);
     return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   }
   double wsum = 0;
@@ -374,7 +398,10 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
     sf_error ignored;
     r.weight[i] = sf_sweep_run_case(s, i, &c, &ignored) == SF_OK ? fmax(sf_sweep_estimate(&c).seconds, 1e-6) : NAN;
     if (isfinite(r.weight[i])) wsum += r.weight[i], wn++;
-    r.f0[i] = strcmp(extra[i] ? extra[i] : "", "--resume") == 0 ? read_fraction(s, i, 0.0) : 0.0;
+    bool resumed = strcmp(extra[i] ? extra[i] : "", "--resume") == 0;
+    r.f0[i] = resumed ? read_fraction(s, i, -1) : 0.0;
+    r.f0_pending[i] = r.f0[i] < 0; /* counted as all left while queued */
+    if (r.f0_pending[i]) r.f0[i] = 0.0;
   }
   for (size_t i = 0; i < s->nruns; i++) {
     if (!todo[i]) continue;
@@ -445,6 +472,7 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
   free(todo);
   free(r.weight);
   free(r.f0);
+  free(r.f0_pending);
   if (status == SF_OK && stopping)
     return sf_error_set(err, SF_ERR_INTERRUPTED, "sweep %s interrupted: %zu runs left to resume", s->name,
                         tally->interrupted);

@@ -46,8 +46,10 @@ static void write_status(sf_progress *p, double value) {
   if (!f) return;
   double done = p->total > 0 ? value / p->total : 1.0; /* of the whole run, not of this attempt */
   done = done < 0 ? 0 : done > 1 ? 1 : done;
-  fprintf(f, "fraction %.6f\nvalue %.17g total %.17g\nelapsed %.3f\n", done, value,
-          p->total, now - p->t_start);
+  double start = p->total > 0 ? p->start_value / p->total : 1.0;
+  start = start < 0 ? 0 : start > 1 ? 1 : start;
+  fprintf(f, "fraction %.6f\nvalue %.17g total %.17g\nelapsed %.3f\nstart %.6f\n", done, value,
+          p->total, now - p->t_start, start);
   if (fclose(f) == 0) rename(tmp, p->status_path);
   else remove(tmp);
   p->t_last_status = now;
