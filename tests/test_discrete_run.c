@@ -110,6 +110,8 @@ static void silo_run_writes_outputs(sf_test *t) {
   SF_CHECK_CLOSE(t, sf_json_number(j, "particles"), 500, 0);
   SF_CHECK_CLOSE(t, sf_json_number(j, "steps"), 200, 0);
   SF_CHECK_CLOSE(t, sf_json_number(j, "solver_tolerance"), 1e-4, 0);
+  /* the time step in units of sqrt(d/g): 5e-4 s / sqrt(2e-3 m / 9.81 m/s^2) */
+  SF_CHECK_CLOSE(t, sf_json_number(j, "dt_star"), 5e-4 / sqrt(2e-3 / 9.81), 1e-12);
   double it = sf_json_number(j, "mean_iterations"), hit = sf_json_number(j, "max_iterations_hit");
   SF_CHECK(t, it >= 1 && it <= 60);
   SF_CHECK(t, hit >= 0 && hit <= 200);

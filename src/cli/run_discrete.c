@@ -49,6 +49,14 @@
 
 enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 };
 
+
+/* The time step in the model's own time unit sqrt(d/g) (summary.json `dt_star`), and the value
+ * up to which the discharge was measured to be converged in dt (docs/discrete.md, "Froude
+ * scaling and the time step": dt* = 0.020 and 0.010 agree within the statistics, 0.035 does not). */
+#define DT_STAR_RESOLVED 0.021
+static double dt_star(const sf_case *c, double dt) {
+  return dt / sqrt(c->material.d / c->geometry.g);
+}
 static const char *const flow_header =
     "t,inside,outflow,Q_i,column_height,disks_inside,mean_iterations,max_residual,mean_contacts,"
     "unconverged,reinserted";
@@ -482,6 +490,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
       sf_json_set_int(j, "max_iterations_hit", r->capped) ||
       sf_json_set_number(j, "mean_contacts", r->contacts_sum / steps_done) ||
       sf_json_set_number(j, "theta", c->numerics.theta) || sf_json_set_number(j, "dt", r->dt) ||
+      sf_json_set_number(j, "dt_star", dt_star(c, r->dt)) ||
       sf_json_set_int(j, "threads", sf_dem_get_params(r->world)->threads) ||
       sf_json_set_int(j, "deposition_steps", r->deposit_steps) ||
       sf_json_set_bool(j, "packing_from_cache", r->deposit_cached) ||
@@ -621,6 +630,11 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     run_free(&r);
     return s;
   }
+  if (dt_star(c, r.dt) > DT_STAR_RESOLVED)
+    sf_log_warn(env->log, "dt = %g s is %.3f sqrt(d/g): above %.2f the results depend on the time step "
+                "(measured: dt / sqrt(d/g) = 0.035 deposits a 1.5 - 4 %% denser packing than 0.020, and at "
+                "D/d = 14 flows 5 - 6 %% slower than 0.020 or 0.010; docs/discrete.md, \"Froude scaling "
+                "and the time step\")", r.dt, dt_star(c, r.dt), DT_STAR_RESOLVED);
   const double field_interval = c->output.field_interval;
   const double t_clog = fmax(0.5, 20.0 * sqrt(c->orifice.D / c->geometry.g));
   const double ck_interval = c->output.checkpoint_interval;
