@@ -49,7 +49,6 @@
 
 enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 };
 
-
 /* The time step in the model's own time unit sqrt(d/g) (summary.json `dt_star`), and the value
  * up to which the discharge was measured to be converged in dt (docs/discrete.md, "Froude
  * scaling and the time step": dt* = 0.020 and 0.010 agree within the statistics, 0.035 does not). */
@@ -57,6 +56,7 @@ enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 
 static double dt_star(const sf_case *c, double dt) {
   return dt / sqrt(c->material.d / c->geometry.g);
 }
+
 static const char *const flow_header =
     "t,inside,outflow,Q_i,column_height,disks_inside,mean_iterations,max_residual,mean_contacts,"
     "unconverged,reinserted";

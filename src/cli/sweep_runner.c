@@ -399,9 +399,9 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
     r.weight[i] = sf_sweep_run_case(s, i, &c, &ignored) == SF_OK ? fmax(sf_sweep_estimate(&c).seconds, 1e-6) : NAN;
     if (isfinite(r.weight[i])) wsum += r.weight[i], wn++;
     bool resumed = strcmp(extra[i] ? extra[i] : "", "--resume") == 0;
-    r.f0[i] = resumed ? read_fraction(s, i, -1) : 0.0;
-    r.f0_pending[i] = r.f0[i] < 0; /* counted as all left while queued */
-    if (r.f0_pending[i]) r.f0[i] = 0.0;
+    double f0 = resumed ? read_fraction(s, i, -1) : 0.0;
+    r.f0_pending[i] = f0 < 0; /* no progress file: counted as all left while queued */
+    r.f0[i] = r.f0_pending[i] ? 0.0 : f0;
   }
   for (size_t i = 0; i < s->nruns; i++) {
     if (!todo[i]) continue;
