@@ -5,3 +5,6 @@ sf_add_bench(discrete_reference ${CMAKE_CURRENT_SOURCE_DIR}/discrete_reference.c
 # part of it that rigid motions of clumps of disks capture.
 sf_add_bench(nlgs_error_scales ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_error_scales.c
              ${CMAKE_CURRENT_SOURCE_DIR}/bench_silo.c)
+# A semismooth Newton solver with GMRES on the same recorded problem, against the NLGS.
+sf_add_bench(nlgs_newton ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_newton.c
+             ${CMAKE_CURRENT_SOURCE_DIR}/bench_silo.c)

@@ -133,13 +133,9 @@ int main(int argc, char **argv) {
       return 2;
     }
   }
-  sf_error err;
-  sf_silo_params p = bench_reference_params(10000);
-  char cache[4096];
-  const char *cache_dir = sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
-  sf_silo *s = bench_open_silo(&p, cache_dir);
+  sf_silo_params p;
+  sf_silo *s = bench_reference_after(steps, &p);
   sf_silo_step_info si;
-  for (int k = 0; k < steps; k++) bench_step(s, &si);
   char path[] = "/tmp/nlgs_error_scales_XXXXXX";
   int fd = mkstemp(path);
   if (fd < 0) {
