@@ -116,6 +116,24 @@ static void silo_run_writes_outputs(sf_test *t) {
   SF_CHECK(t, it >= 1 && it <= 60);
   SF_CHECK(t, hit >= 0 && hit <= 200);
   SF_CHECK(t, sf_json_number(j, "mean_contacts") > 500);
+  /* the mean final e_k against flow.csv's per-row maxima: each row's max is one of its steps'
+   * e_k and bounds the others, so sum(row max) / steps <= mean <= max(row max); every step
+   * converged means mean <= tolerance, every step capped means mean > tolerance */
+  double mean_res = sf_json_number(j, "mean_final_residual");
+  sf_table *flow = NULL;
+  SF_CHECK(t, sf_table_read("discrete_run_a/flow.csv", &flow, NULL) == SF_OK);
+  const double *row_max = flow ? sf_table_column(flow, "max_residual") : NULL;
+  SF_CHECK(t, row_max != NULL);
+  if (row_max) {
+    double sum = 0.0, largest = 0.0;
+    for (size_t q = 0; q < flow->nrows; q++) sum += row_max[q], largest = fmax(largest, row_max[q]);
+    printf("  mean final e_k %.3e; flow.csv rows: %zu, largest %.3e, sum / steps %.3e; %g of 200 steps capped\n",
+           mean_res, flow->nrows, largest, sum / 200, hit);
+    SF_CHECK(t, mean_res >= sum / 200 * (1 - 1e-12) && mean_res <= largest * (1 + 1e-12));
+  }
+  sf_table_destroy(&flow);
+  if (hit == 0) SF_CHECK(t, mean_res <= 1e-4);
+  if (hit == 200) SF_CHECK(t, mean_res > 1e-4);
   /* phi_b of a random 2D packing of disks of dispersion 0.2: 0.78 to 0.86 */
   double phi_b = sf_json_number(j, "phi_b");
   SF_CHECK(t, phi_b > 0.76 && phi_b < 0.87);
@@ -184,6 +202,14 @@ static void resume_is_bit_identical(sf_test *t) {
   printf("  resumed run: wall_seconds %.3f s = %.3f s before the stop + at most %.3f s after\n", wall, wall_first,
          wall_second);
   SF_CHECK(t, wall >= wall_first + 0.5 * wall_second && wall <= wall_first + wall_second);
+  /* the mean final e_k covers both segments: the same bits as the uninterrupted run's */
+  cJSON *full = NULL;
+  SF_CHECK(t, sf_json_read_file("discrete_run_full/summary.json", &full, NULL) == SF_OK);
+  if (j && full) {
+    const double ra = sf_json_number(full, "mean_final_residual"), rb = sf_json_number(j, "mean_final_residual");
+    SF_CHECK(t, ra > 0.0 && ra == rb);
+  }
+  cJSON_Delete(full);
   cJSON_Delete(j);
   const char *a = "discrete_run_full/checkpoint.h5", *b = "discrete_run_part/checkpoint.h5";
   SF_CHECK(t, same_array(a, b, "disks/x"));

@@ -76,6 +76,9 @@ typedef struct run_state {
   int64_t row_unconverged, row_reinserted;
   /* totals */
   double it_sum, contacts_sum;
+  double res_sum;   /* final e_k summed over res_steps steps (all of them, unless resumed from an
+                     * older checkpoint without it) */
+  int64_t res_steps;
   int64_t capped;
   double t_last_flux;
   /* flow rows */
@@ -130,6 +133,8 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
       (s = sf_checkpoint_set_double(cw, "it_sum", r->it_sum, err)) ||
       (s = sf_checkpoint_set_double(cw, "contacts_sum", r->contacts_sum, err)) ||
       (s = sf_checkpoint_set_int64(cw, "capped", r->capped, err)) ||
+      (s = sf_checkpoint_set_double(cw, "res_sum", r->res_sum, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "res_steps", r->res_steps, err)) ||
       (s = sf_checkpoint_set_double(cw, "t_last_flux", r->t_last_flux, err)) ||
       (s = sf_checkpoint_set_int64(cw, "snap_index", r->snap_index, err)) ||
       (s = sf_checkpoint_set_double(cw, "next_snap", r->next_snap, err)) ||
@@ -186,6 +191,14 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
     r->wall_before = 0.0;
     sf_log_warn(r->env->log, "%s has no wall_seconds (an older siloflow wrote it): the run's wall_seconds "
                 "will count the time from this resume only", path);
+  }
+  /* likewise the final residuals: then the mean covers the steps from this resume on */
+  if (sf_checkpoint_get_double(cr, "res_sum", &r->res_sum, NULL) != SF_OK ||
+      sf_checkpoint_get_int64(cr, "res_steps", &r->res_steps, NULL) != SF_OK) {
+    r->res_sum = 0.0;
+    r->res_steps = 0;
+    sf_log_warn(r->env->log, "%s has no res_sum (an older siloflow wrote it): mean_final_residual "
+                "will cover the steps from this resume only", path);
   }
   r->deposit_steps = (int)dep;
   r->deposit_cached = cached != 0;
@@ -476,6 +489,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
     goto done;
   }
   double steps_done = (double)(r->step > 0 ? r->step : 1);
+  const double mean_res = r->res_steps > 0 ? r->res_sum / (double)r->res_steps : NAN;
   if (sf_summary_add_case(j, c) || sf_json_set_number(j, "phi_b", r->phi_b) ||
       sf_summary_add_flow(j, c, r->phi_b, sr.found, sr.rate, sr.rate_stderr, sr.t_start, sr.t_end) ||
       sf_json_set_number(j, "u_mean", u_mean) || sf_json_set_number(j, "v_mean", v_mean) ||
@@ -488,6 +502,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
       sf_json_set_int(j, "solver_max_iterations", c->numerics.nlgs_max_iterations) ||
       sf_json_set_number(j, "mean_iterations", r->it_sum / steps_done) ||
       sf_json_set_int(j, "max_iterations_hit", r->capped) ||
+      sf_json_set_number(j, "mean_final_residual", mean_res) ||
       sf_json_set_number(j, "mean_contacts", r->contacts_sum / steps_done) ||
       sf_json_set_number(j, "theta", c->numerics.theta) || sf_json_set_number(j, "dt", r->dt) ||
       sf_json_set_number(j, "dt_star", dt_star(c, r->dt)) ||
@@ -505,10 +520,12 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   cJSON_Delete(j);
   if (s == SF_OK)
     sf_log_info(r->env->log, "Q = %.5g +- %.2g kg/(m s), Q_hb = %.4g, phi_b = %.4f, phi_mean = %.3f, "
-                "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps: %s",
+                "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps, "
+                "mean final e_k %.2g (tolerance %.2g): %s",
                 sr.found ? sr.rate : NAN, sr.found ? sr.rate_stderr : NAN,
                 sr.found ? sr.rate / (c->material.rho_p * r->phi_b * sqrt(c->geometry.g) * pow(c->orifice.D, 1.5)) : NAN,
-                r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, status);
+                r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, mean_res,
+                c->numerics.nlgs_tolerance, status);
 done:
   free(t); free(out); free(qi); free(h);
   return s;
@@ -683,6 +700,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     r.row_it += si.dem.nlgs.iterations;
     r.row_contacts += si.dem.contacts;
     r.row_res = fmax(r.row_res, si.dem.nlgs.residual);
+    r.res_sum += si.dem.nlgs.residual;
+    r.res_steps++;
     r.row_reinserted += si.reinserted;
     if (!si.dem.nlgs.converged) {
       r.capped++;
