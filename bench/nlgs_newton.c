@@ -124,6 +124,17 @@ static newton newton_create(const char *path, bool frictionless) {
   return s;
 }
 
+static void newton_destroy(newton *s) {
+  double *arrays[] = {s->vfx, s->vfy, s->vfw, s->vx, s->vy,  s->w,   s->un,  s->ut, s->wnn,
+                      s->wtt, s->mu,  s->rn,  s->rt, s->trn, s->trt, s->drn, s->drt};
+  for (size_t a = 0; a < sizeof arrays / sizeof *arrays; a++) free(arrays[a]);
+  free(s->state);
+  free(s->offset);
+  free(s->body_start);
+  free(s->body_contact);
+  sf_contact_problem_file_destroy(&s->file);
+}
+
 /* Body velocities v = v_free + M^-1 H r and the local velocities u = H^T v. */
 static void velocities(newton *s, const double *rn, const double *rt) {
   const sf_contact_problem *p = s->p;
@@ -443,5 +454,6 @@ int main(int argc, char **argv) {
   printf("NLGS from the warm start to the Newton's last e_1 = %.3e: %d sweeps, %.3f s\n", last,
          same.iterations, seconds);
   unlink(path);
+  newton_destroy(&s);
   return 0;
 }
