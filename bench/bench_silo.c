@@ -35,9 +35,10 @@ void bench_step(sf_silo *s, sf_silo_step_info *info) {
   if (sf_silo_step(s, info, &err) != SF_OK) die(&err);
 }
 
-sf_silo *bench_reference_after(int steps, sf_silo_params *params) {
+sf_silo *bench_reference_after(int steps, double dt, sf_silo_params *params) {
   sf_error err;
   *params = bench_reference_params(10000);
+  if (dt > 0) params->dt = dt;
   char cache[4096];
   const char *cache_dir = sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
   sf_silo *s = bench_open_silo(params, cache_dir);

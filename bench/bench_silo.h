@@ -15,9 +15,10 @@ sf_silo_params bench_reference_params(int particles);
  * holds it) and opens the outlet. */
 sf_silo *bench_open_silo(const sf_silo_params *p, const char *cache_dir);
 
-/* The reference silo (discrete-2d, 10000 disks, one thread; packing from the default cache
- * when it holds it), opened and advanced `steps` steps; its parameters in *params. */
-sf_silo *bench_reference_after(int steps, sf_silo_params *params);
+/* The reference silo (discrete-2d, 10000 disks, one thread; time step dt, or the case's when
+ * dt is 0; packing from the default cache when it holds it), opened and advanced `steps`
+ * steps; its parameters in *params. */
+sf_silo *bench_reference_after(int steps, double dt, sf_silo_params *params);
 
 /* One step; the step's statistics in *info. */
 void bench_step(sf_silo *s, sf_silo_step_info *info);

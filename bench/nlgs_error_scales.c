@@ -134,7 +134,7 @@ int main(int argc, char **argv) {
     }
   }
   sf_silo_params p;
-  sf_silo *s = bench_reference_after(steps, &p);
+  sf_silo *s = bench_reference_after(steps, 0.0, &p);
   sf_silo_step_info si;
   char path[] = "/tmp/nlgs_error_scales_XXXXXX";
   int fd = mkstemp(path);

@@ -2,8 +2,10 @@
  * problem against the NLGS (make bench; a diagnostic, not a test: docs/discrete.md, (h)).
  *
  * The reference silo (discrete-2d, 10000 disks, packing from the cache as in
- * discrete_reference) is opened and advanced `--steps` steps (default 60) at its own cap; the
- * contact problem of the next step is recorded to a temporary file and solved twice:
+ * discrete_reference; `--dt` sets another time step, whose packing is then deposited with it and
+ * cached) is opened and advanced `--steps` steps (default 60) at its own cap; the contact problem
+ * of the next step is recorded to a temporary file and solved twice (`--newton 0`: by the NLGS
+ * only):
  *
  *   * by the library's NLGS from the warm start, tolerance 1e-4, up to 20000 sweeps (the peer);
  *   * by semismooth Newton on the Alart–Curnier function, from the warm start (or from `--pre`
@@ -368,9 +370,10 @@ static sf_nlgs_stats nlgs_solve(const char *path, sf_contact_law law, double tol
   return st;
 }
 
-static const char *record_problem(int steps, char *path) {
+/* Records the problem into path (a mkstemp template); returns the time step used. */
+static double record_problem(int steps, double dt, char *path) {
   sf_silo_params p;
-  sf_silo *s = bench_reference_after(steps, &p);
+  sf_silo *s = bench_reference_after(steps, dt, &p);
   sf_silo_step_info si;
   const int fd = mkstemp(path);
   if (fd < 0) {
@@ -381,12 +384,12 @@ static const char *record_problem(int steps, char *path) {
   sf_dem_record_next_problem(sf_silo_world(s), path);
   bench_step(s, &si);
   sf_silo_destroy(&s);
-  return path;
+  return p.dt;
 }
 
 int main(int argc, char **argv) {
   int steps = 60, iterations = 10, max_krylov = 300, restart = 50, pre = 0;
-  double forcing = 1e-2;
+  double forcing = 1e-2, dt = 0.0;
   bool frictionless = false;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--steps") && i + 1 < argc)
@@ -403,10 +406,12 @@ int main(int argc, char **argv) {
       pre = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--frictionless"))
       frictionless = true;
+    else if (!strcmp(argv[i], "--dt") && i + 1 < argc)
+      dt = atof(argv[++i]);
     else {
       fprintf(stderr,
               "usage: nlgs_newton [--steps N] [--newton N] [--krylov N] [--restart M] [--forcing "
-              "ETA] [--pre SWEEPS] [--frictionless]\n");
+              "ETA] [--pre SWEEPS] [--frictionless] [--dt SECONDS]\n");
       return 2;
     }
   }
@@ -415,13 +420,13 @@ int main(int argc, char **argv) {
     return 2;
   }
   char path[] = "/tmp/nlgs_newton_XXXXXX";
-  record_problem(steps, path);
+  const double p_dt = record_problem(steps, dt, path);
   newton s = newton_create(path, frictionless);
   const sf_contact_law law = frictionless ? SF_LOCAL_FRICTIONLESS : SF_LOCAL_COULOMB;
   printf(
-      "reference silo (10000 disks), contact problem of step %d after opening: %d contacts; one "
-      "thread%s\n",
-      steps + 1, s.nc,
+      "reference silo (10000 disks, dt = %g s), contact problem of step %d after opening: %d "
+      "contacts; one thread%s\n",
+      p_dt, steps + 1, s.nc,
       frictionless ? "; friction set to 0 (warm start: normal impulses only)" : "");
   double seconds;
   sf_nlgs_stats ref = nlgs_solve(path, law, 1e-4, 20000, NULL, &seconds);
@@ -432,10 +437,12 @@ int main(int argc, char **argv) {
     printf("Newton starts from %d NLGS sweeps (e_k %.2e, %.2f s)\n", pre, st.residual, seconds);
   }
   printf("start: NLGS e_1 = %.3e\n", nlgs_change(path, law, s.rn, s.rt));
-  printf("Newton (forcing %g, at most %d GMRES iterations, restart %d):\n", forcing, max_krylov,
-         restart);
-  printf("%4s %6s %6s %6s %7s %8s %10s %8s %10s %8s %8s\n", "it", "open", "stick", "slide",
-         "unknwn", "gmres", "gmres res", "alpha", "NLGS e_1", "sum gm", "wall s");
+  if (iterations > 0) {
+    printf("Newton (forcing %g, at most %d GMRES iterations, restart %d):\n", forcing, max_krylov,
+           restart);
+    printf("%4s %6s %6s %6s %7s %8s %10s %8s %10s %8s %8s\n", "it", "open", "stick", "slide",
+           "unknwn", "gmres", "gmres res", "alpha", "NLGS e_1", "sum gm", "wall s");
+  }
   const double t0 = sf_wall_time();
   long total_krylov = 0;
   double last = 1;
@@ -450,9 +457,11 @@ int main(int argc, char **argv) {
     last = e1;
     if (e1 <= 1e-4) break;
   }
-  sf_nlgs_stats same = nlgs_solve(path, law, last, 20000, NULL, &seconds);
-  printf("NLGS from the warm start to the Newton's last e_1 = %.3e: %d sweeps, %.3f s\n", last,
-         same.iterations, seconds);
+  if (iterations > 0) {
+    sf_nlgs_stats same = nlgs_solve(path, law, last, 20000, NULL, &seconds);
+    printf("NLGS from the warm start to the Newton's last e_1 = %.3e: %d sweeps, %.3f s\n", last,
+           same.iterations, seconds);
+  }
   unlink(path);
   newton_destroy(&s);
   return 0;
