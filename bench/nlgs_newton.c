@@ -332,42 +332,35 @@ static newton_step newton_iterate(newton *s, double forcing, int max_krylov, int
   return out;
 }
 
-/* e_k of one NLGS sweep from (rn, rt), on a fresh copy of the problem. */
-static double nlgs_change(const char *path, sf_contact_law law, const double *rn,
-                          const double *rt) {
-  sf_contact_problem_file *f = read_problem(path);
-  sf_contact_problem *p = sf_contact_problem_file_problem(f);
-  memcpy(p->rn, rn, (size_t)p->ncontacts * sizeof(double));
-  memcpy(p->rt, rt, (size_t)p->ncontacts * sizeof(double));
-  sf_nlgs_options o = sf_nlgs_default_options();
-  o.tolerance = 0;
-  o.max_iterations = 1;
-  o.law = law;
-  sf_nlgs_stats st;
-  sf_contact_solve(p, &o, &st);
-  sf_contact_problem_file_destroy(&f);
-  return st.residual;
-}
-
-/* NLGS from the warm start with `tolerance` and `cap`; leaves its impulses in s. */
-static sf_nlgs_stats nlgs_solve(const char *path, sf_contact_law law, double tolerance, int cap,
-                                newton *s, double *seconds) {
-  sf_contact_problem_file *f = read_problem(path);
-  sf_contact_problem *p = sf_contact_problem_file_problem(f);
+/* The library's NLGS on `scratch` (a second copy of the recorded problem), started from the
+ * recorded free velocities and from (rn, rt), or from the recorded warm start when rn is NULL;
+ * with `tolerance` and `cap`. The solve's wall time in *seconds (when not NULL); its impulses
+ * are left in scratch. */
+static sf_nlgs_stats nlgs_solve(const newton *s, sf_contact_problem *scratch, sf_contact_law law,
+                                const double *rn, const double *rt, double tolerance, int cap,
+                                double *seconds) {
+  const sf_contact_problem *p = s->p;
+  const size_t nb = (size_t)s->nb * sizeof(double), nc = (size_t)s->nc * sizeof(double);
+  memcpy(scratch->vx, p->vx, nb);
+  memcpy(scratch->vy, p->vy, nb);
+  memcpy(scratch->w, p->w, nb);
+  memcpy(scratch->rn, rn ? rn : p->rn, nc);
+  memcpy(scratch->rt, rn ? rt : p->rt, nc);
   sf_nlgs_options o = sf_nlgs_default_options();
   o.tolerance = tolerance;
   o.max_iterations = cap;
   o.law = law;
   sf_nlgs_stats st;
   const double t0 = sf_wall_time();
-  sf_contact_solve(p, &o, &st);
-  *seconds = sf_wall_time() - t0;
-  if (s) {
-    memcpy(s->rn, p->rn, (size_t)p->ncontacts * sizeof(double));
-    memcpy(s->rt, p->rt, (size_t)p->ncontacts * sizeof(double));
-  }
-  sf_contact_problem_file_destroy(&f);
+  sf_contact_solve(scratch, &o, &st);
+  if (seconds) *seconds = sf_wall_time() - t0;
   return st;
+}
+
+/* e_k of one NLGS sweep from (rn, rt). */
+static double nlgs_change(const newton *s, sf_contact_problem *scratch, sf_contact_law law,
+                          const double *rn, const double *rt) {
+  return nlgs_solve(s, scratch, law, rn, rt, 0, 1, NULL).residual;
 }
 
 /* Records the problem into path (a mkstemp template); returns the time step used. */
@@ -422,6 +415,8 @@ int main(int argc, char **argv) {
   char path[] = "/tmp/nlgs_newton_XXXXXX";
   const double p_dt = record_problem(steps, dt, path);
   newton s = newton_create(path, frictionless);
+  sf_contact_problem_file *scratch_file = read_problem(path);
+  sf_contact_problem *scratch = sf_contact_problem_file_problem(scratch_file);
   const sf_contact_law law = frictionless ? SF_LOCAL_FRICTIONLESS : SF_LOCAL_COULOMB;
   printf(
       "reference silo (10000 disks, dt = %g s), contact problem of step %d after opening: %d "
@@ -429,14 +424,16 @@ int main(int argc, char **argv) {
       p_dt, steps + 1, s.nc,
       frictionless ? "; friction set to 0 (warm start: normal impulses only)" : "");
   double seconds;
-  sf_nlgs_stats ref = nlgs_solve(path, law, 1e-4, 20000, NULL, &seconds);
+  sf_nlgs_stats ref = nlgs_solve(&s, scratch, law, NULL, NULL, 1e-4, 20000, &seconds);
   printf("NLGS from the warm start to e_k <= 1e-4: %d sweeps, e_k %.2e, %.2f s%s\n", ref.iterations,
          ref.residual, seconds, ref.converged ? "" : " (not converged)");
   if (pre > 0) {
-    sf_nlgs_stats st = nlgs_solve(path, law, 0, pre, &s, &seconds);
+    sf_nlgs_stats st = nlgs_solve(&s, scratch, law, NULL, NULL, 0, pre, &seconds);
+    memcpy(s.rn, scratch->rn, (size_t)s.nc * sizeof(double));
+    memcpy(s.rt, scratch->rt, (size_t)s.nc * sizeof(double));
     printf("Newton starts from %d NLGS sweeps (e_k %.2e, %.2f s)\n", pre, st.residual, seconds);
   }
-  printf("start: NLGS e_1 = %.3e\n", nlgs_change(path, law, s.rn, s.rt));
+  printf("start: NLGS e_1 = %.3e\n", nlgs_change(&s, scratch, law, s.rn, s.rt));
   if (iterations > 0) {
     printf("Newton (forcing %g, at most %d GMRES iterations, restart %d):\n", forcing, max_krylov,
            restart);
@@ -449,7 +446,7 @@ int main(int argc, char **argv) {
   for (int it = 0; it < iterations; it++) {
     newton_step st = newton_iterate(&s, forcing, max_krylov, restart);
     total_krylov += st.krylov;
-    const double e1 = nlgs_change(path, law, s.rn, s.rt);
+    const double e1 = nlgs_change(&s, scratch, law, s.rn, s.rt);
     printf("%4d %6d %6d %6d %7d %8d %10.2e %8.4f %10.3e %8ld %8.2f\n", it, st.counts[OPEN],
            st.counts[STICK], st.counts[SLIDE_POS] + st.counts[SLIDE_NEG], st.unknowns, st.krylov,
            st.krylov_residual, st.alpha, e1, total_krylov, sf_wall_time() - t0);
@@ -458,11 +455,12 @@ int main(int argc, char **argv) {
     if (e1 <= 1e-4) break;
   }
   if (iterations > 0) {
-    sf_nlgs_stats same = nlgs_solve(path, law, last, 20000, NULL, &seconds);
+    sf_nlgs_stats same = nlgs_solve(&s, scratch, law, NULL, NULL, last, 20000, &seconds);
     printf("NLGS from the warm start to the Newton's last e_1 = %.3e: %d sweeps, %.3f s\n", last,
            same.iterations, seconds);
   }
   unlink(path);
+  sf_contact_problem_file_destroy(&scratch_file);
   newton_destroy(&s);
   return 0;
 }

@@ -647,11 +647,12 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     run_free(&r);
     return s;
   }
-  if (dt_star(c, r.dt) > DT_STAR_RESOLVED)
+  const double dts = dt_star(c, r.dt);
+  if (dts > DT_STAR_RESOLVED)
     sf_log_warn(env->log, "dt = %g s is %.3f sqrt(d/g): above %.2f the results depend on the time step "
                 "(measured: dt / sqrt(d/g) = 0.035 deposits a 1.5 - 4 %% denser packing than 0.020, and at "
                 "D/d = 14 flows 5 - 6 %% slower than 0.020 or 0.010; docs/discrete.md, \"Froude scaling "
-                "and the time step\")", r.dt, dt_star(c, r.dt), DT_STAR_RESOLVED);
+                "and the time step\")", r.dt, dts, DT_STAR_RESOLVED);
   const double field_interval = c->output.field_interval;
   const double t_clog = fmax(0.5, 20.0 * sqrt(c->orifice.D / c->geometry.g));
   const double ck_interval = c->output.checkpoint_interval;
