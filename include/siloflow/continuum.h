@@ -36,6 +36,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "siloflow/arena.h"
 #include "siloflow/case.h"
@@ -214,5 +215,8 @@ void sf_continuum_state_save(const sf_continuum *s, void *buf);
 /* Restores a state saved by a solver with the same parameters (bit-identical continuation).
  * Errors: SF_ERR_INPUT when size or grid do not match. */
 sf_status sf_continuum_state_load(sf_continuum *s, const void *buf, size_t size, sf_error *err);
+/* FNV-1a hash (hash.h) of the step count, the time and every evolving array of the state:
+ * equal for bit-identical states (summary.json `state_hash`, the answer files). */
+uint64_t sf_continuum_state_hash(const sf_continuum *s);
 
 #endif

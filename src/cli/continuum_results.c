@@ -307,6 +307,7 @@ static sf_status write_summary(const sf_cr *r, const results *res, double wall_s
   else
     snprintf(status, sizeof status, "no steady discharge: %s",
              s->reason[0] ? s->reason : "no window found");
+  if (st == SF_OK) st = sf_summary_add_state_hash(j, sf_continuum_state_hash(r->solver));
   if (st == SF_OK) st = sf_json_set_string(j, "status", status);
   if (st != SF_OK) {
     cJSON_Delete(j);

@@ -497,6 +497,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
       sf_json_set_number(j, "theta_center_deg", theta_center) || sf_json_set_int(j, "steps", r->step) ||
       sf_json_set_number(j, "stagnant_threshold", stagnant_threshold) ||
       sf_json_set_int(j, "particles", c->numerics.particles) || sf_json_set_number(j, "wall_seconds", wall) ||
+      sf_summary_add_state_hash(j, sf_dem_state_hash(r->world)) ||
       sf_json_set_string(j, "status", status) ||
       sf_json_set_number(j, "solver_tolerance", c->numerics.nlgs_tolerance) ||
       sf_json_set_int(j, "solver_max_iterations", c->numerics.nlgs_max_iterations) ||

@@ -38,6 +38,8 @@ sf_status sf_run_discrete(const sf_case *c, const sf_run_env *env, sf_error *err
 #endif
 
 /* ---- Shared by both drivers (run_summary.c) ----------------------------------------- */
+#include <stdint.h>
+
 #include <cjson/cJSON.h>
 
 /* The summary.json keys every run carries (OUTPUTS.md), from the case: model,
@@ -53,3 +55,7 @@ sf_status sf_summary_add_case(cJSON *summary, const sf_case *c);
 sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bool found,
                               double mass_flow_rate, double mass_flow_rate_stderr,
                               double t_start, double t_end);
+
+/* state_hash: the hash of the final solver state (hash.h) as 16 hex digits; equal for
+ * bit-identical runs (the answer files of tests/answers/ compare it per build type). */
+sf_status sf_summary_add_state_hash(cJSON *summary, uint64_t hash);

@@ -4,7 +4,9 @@
  * Q_A  = Q / (rho_p phi_b sqrt(g W^5))                   (pseudo-3D and 3D; MODEL.md §4)
  * In pseudo-3D, Q = rho W Q2D is the mass rate through the whole thickness, so
  * Q_per_thickness = Q / W. */
+#include <inttypes.h>
 #include <math.h>
+#include <stdio.h>
 
 #include "cli/run_env.h"
 #include "siloflow/summary.h"
@@ -51,4 +53,10 @@ sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bo
   if (s == SF_OK) s = sf_json_set_number(summary, "Q_hb", Q_hb);
   if (s == SF_OK) s = sf_json_set_number(summary, "Q_A", Q_A);
   return s;
+}
+
+sf_status sf_summary_add_state_hash(cJSON *summary, uint64_t hash) {
+  char text[17];
+  snprintf(text, sizeof text, "%016" PRIx64, hash);
+  return sf_json_set_string(summary, "state_hash", text);
 }

@@ -28,6 +28,7 @@
 
 #include "continuum/continuum_internal.h"
 #include "siloflow/assert.h"
+#include "siloflow/hash.h"
 
 sf_continuum_params sf_continuum_default_params(void) {
   sf_continuum_params p;
@@ -853,19 +854,38 @@ size_t sf_continuum_state_size(const sf_continuum *s) {
   return sizeof(state_header) + sizeof(sf_real) * state_values(s);
 }
 
+/* The evolving arrays of the state, in checkpoint order; returns their count (7). */
+enum { STATE_ARRAYS = 7 };
+typedef struct state_array { sf_real *a; size_t n; } state_array;
+static int state_arrays(const sf_continuum *s, state_array m[STATE_ARRAYS]) {
+  const size_t nfx = (size_t)(s->nx + 1) * s->ny, nfy = (size_t)s->nx * (s->ny + 1);
+  const state_array all[STATE_ARRAYS] = {
+      {s->vel, 2 * s->plane}, {s->p, s->plane}, {s->f, s->plane}, {s->gxc, s->plane},
+      {s->gyc, s->plane}, {s->uf, nfx}, {s->vf, nfy}};
+  for (int k = 0; k < STATE_ARRAYS; k++) m[k] = all[k];
+  return STATE_ARRAYS;
+}
+
 void sf_continuum_state_save(const sf_continuum *s, void *buf) {
   state_header hd = {STATE_MAGIC, s->nx, s->ny, s->prm.two_phase, s->step, s->t, s->dt_prev};
   unsigned char *q = buf;
   memcpy(q, &hd, sizeof hd);
   q += sizeof hd;
-  const size_t nfx = (size_t)(s->nx + 1) * s->ny, nfy = (size_t)s->nx * (s->ny + 1);
-  const struct { const sf_real *a; size_t n; } m[] = {
-      {s->vel, 2 * s->plane}, {s->p, s->plane}, {s->f, s->plane}, {s->gxc, s->plane},
-      {s->gyc, s->plane}, {s->uf, nfx}, {s->vf, nfy}};
-  for (size_t k = 0; k < sizeof m / sizeof m[0]; k++) {
+  state_array m[STATE_ARRAYS];
+  for (int k = 0, n = state_arrays(s, m); k < n; k++) {
     memcpy(q, m[k].a, sizeof(sf_real) * m[k].n);
     q += sizeof(sf_real) * m[k].n;
   }
+}
+
+uint64_t sf_continuum_state_hash(const sf_continuum *s) {
+  int64_t step = s->step;
+  uint64_t h = sf_hash_bytes(SF_HASH_SEED, &step, sizeof step);
+  h = sf_hash_bytes(h, &s->t, sizeof s->t);
+  state_array m[STATE_ARRAYS];
+  for (int k = 0, n = state_arrays(s, m); k < n; k++)
+    h = sf_hash_bytes(h, m[k].a, sizeof(sf_real) * m[k].n);
+  return h;
 }
 
 sf_status sf_continuum_state_load(sf_continuum *s, const void *buf, size_t size, sf_error *err) {
@@ -879,11 +899,8 @@ sf_status sf_continuum_state_load(sf_continuum *s, const void *buf, size_t size,
   if (hd.magic != STATE_MAGIC || hd.nx != s->nx || hd.ny != s->ny)
     return sf_error_set(err, SF_ERR_INPUT, "checkpoint: grid %d x %d does not match %d x %d",
                         hd.nx, hd.ny, s->nx, s->ny);
-  const size_t nfx = (size_t)(s->nx + 1) * s->ny, nfy = (size_t)s->nx * (s->ny + 1);
-  const struct { sf_real *a; size_t n; } m[] = {
-      {s->vel, 2 * s->plane}, {s->p, s->plane}, {s->f, s->plane}, {s->gxc, s->plane},
-      {s->gyc, s->plane}, {s->uf, nfx}, {s->vf, nfy}};
-  for (size_t k = 0; k < sizeof m / sizeof m[0]; k++) {
+  state_array m[STATE_ARRAYS];
+  for (int k = 0, n = state_arrays(s, m); k < n; k++) {
     memcpy(m[k].a, q, sizeof(sf_real) * m[k].n);
     q += sizeof(sf_real) * m[k].n;
   }

@@ -40,6 +40,7 @@
 
 #include "siloflow/arena.h"
 #include "siloflow/assert.h"
+#include "siloflow/hash.h"
 
 static const double sf_pi = 3.14159265358979323846;
 
@@ -732,23 +733,14 @@ double sf_dem_kinetic_energy(const sf_dem *w) {
   return e;
 }
 
-static uint64_t fnv1a(uint64_t h, const void *data, size_t bytes) {
-  const unsigned char *c = data;
-  for (size_t i = 0; i < bytes; i++) {
-    h ^= c[i];
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 uint64_t sf_dem_state_hash(const sf_dem *w) {
-  uint64_t h = 1469598103934665603ULL;
+  uint64_t h = SF_HASH_SEED;
   size_t bytes = (size_t)w->n * sizeof(sf_real);
-  h = fnv1a(h, w->x, bytes);
-  h = fnv1a(h, w->y, bytes);
-  h = fnv1a(h, w->vx, bytes);
-  h = fnv1a(h, w->vy, bytes);
-  h = fnv1a(h, w->w, bytes);
+  h = sf_hash_bytes(h, w->x, bytes);
+  h = sf_hash_bytes(h, w->y, bytes);
+  h = sf_hash_bytes(h, w->vx, bytes);
+  h = sf_hash_bytes(h, w->vy, bytes);
+  h = sf_hash_bytes(h, w->w, bytes);
   return h;
 }
 
