@@ -15,6 +15,7 @@ option(SF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(SF_SLOW_TESTS "Register the slow validation tier (make validate)" OFF)
 option(SF_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
 option(SF_BENCH "Build the benchmarks" ON)
+option(SF_EXPERIMENTS "Build the research programs of experiments/ (make experiments)" OFF)
 
 include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)
@@ -54,10 +55,13 @@ add_custom_command(
   COMMENT "Embedding built-in sweeps")
 
 # The library: every layer except the command line.
-file(GLOB SF_LIB_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/src/core/*.c ${CMAKE_SOURCE_DIR}/src/grid/*.c
-     ${CMAKE_SOURCE_DIR}/src/continuum/*.c ${CMAKE_SOURCE_DIR}/src/discrete/*.c
-     ${CMAKE_SOURCE_DIR}/src/analysis/*.c ${CMAKE_SOURCE_DIR}/src/io/*.c)
+# Layers, lowest first (docs/architecture.md): each folder includes only those before it.
+set(SF_LAYERS core io grid geometry continuum discrete analysis run campaign)
+set(SF_LIB_SOURCES "")
+foreach(layer IN LISTS SF_LAYERS)
+  file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${layer}/*.c)
+  list(APPEND SF_LIB_SOURCES ${layer_sources})
+endforeach()
 add_library(siloflow ${SF_LIB_SOURCES} ${SF_GEN_DIR}/builtin_cases.c ${SF_GEN_DIR}/builtin_sweeps.c)
 target_include_directories(siloflow
   PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
@@ -100,6 +104,9 @@ enable_testing()
 add_subdirectory(tests)
 if(SF_BENCH)
   add_subdirectory(bench)
+endif()
+if(SF_EXPERIMENTS)
+  add_subdirectory(experiments)
 endif()
 if(SF_FUZZ)
   add_subdirectory(fuzz)

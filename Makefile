@@ -1,7 +1,8 @@
 # siloflow — top-level commands. The two set-up commands of the README:
 #   make run    installs missing Debian packages, builds (Release), runs the default case
 #   make test   same set-up, then the whole CTest suite
-# Also: make bench, make validate (slow tier), make install, make fuzz, make test-asan.
+# Also: make bench, make validate (slow tier), make experiments, make install, make fuzz,
+# make test-asan.
 BUILD     ?= build
 JOBS      ?= $(shell nproc)
 PREFIX    ?= /usr/local
@@ -9,7 +10,7 @@ CASE      ?= continuum-2d
 FUZZ_SECONDS ?= 60
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build run test test-asan validate bench install fuzz clean
+.PHONY: all deps build run test test-asan validate bench experiments install fuzz clean
 
 all: build
 
@@ -46,6 +47,11 @@ validate: deps
 
 bench: build
 	./scripts/run-bench.sh $(BUILD)
+
+# Research programs (experiments/), not part of the product: built into BUILD/experiments.
+experiments: deps $(BUILD)/CMakeCache.txt
+	cmake -S . -B $(BUILD) -DSF_EXPERIMENTS=ON
+	cmake --build $(BUILD) -j $(JOBS)
 
 install: build
 	cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX)

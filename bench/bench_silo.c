@@ -1,6 +1,8 @@
 /* bench_silo.c — the silo set-up the discrete benchmarks share (bench_silo.h). */
 #include "bench_silo.h"
 
+#include "run/packing_cache.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -40,7 +42,7 @@ sf_silo *bench_reference_after(int steps, double dt, sf_silo_params *params) {
   *params = bench_reference_params(10000);
   if (dt > 0) params->dt = dt;
   char cache[4096];
-  const char *cache_dir = sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
+  const char *cache_dir = sf_packing_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
   sf_silo *s = bench_open_silo(params, cache_dir);
   sf_silo_step_info info;
   for (int k = 0; k < steps; k++) bench_step(s, &info);

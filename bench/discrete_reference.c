@@ -21,7 +21,8 @@
 #include <string.h>
 
 #include "bench_silo.h"
-#include "siloflow/progress.h"
+#include "core/progress.h"
+#include "run/packing_cache.h"
 
 /* Process CPU time, s (all threads): the better measure on a shared machine. */
 static double cpu_time(void) {
@@ -54,7 +55,7 @@ int main(int argc, char **argv) {
   }
   sf_error err;
   char cache[4096];
-  const char *cache_dir = sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
+  const char *cache_dir = sf_packing_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
 
   if (!skip_reference) {
     printf("reference case: 10000 disks, D = 10 d, tolerance 1e-4 (cap %d), relaxation %g, %d of 20000 "

@@ -10,10 +10,9 @@ foreach(t disk_dropped_on_floor_stops disk_on_incline_slides_or_rolls
   set_tests_properties(discrete.${t} PROPERTIES LABELS "fast" ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endforeach()
 
-# The driver (src/cli/run_discrete.c) on a small silo: outputs, packing cache, resume.
+# The driver (src/run/run_discrete.c) on a small silo: outputs, packing cache, resume.
 # Each test has its own working directory and packing cache under the build tree.
-sf_add_test_exe(test_discrete_run ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete_run.c
-                ${CMAKE_SOURCE_DIR}/src/cli/run_discrete.c ${CMAKE_SOURCE_DIR}/src/cli/run_summary.c)
+sf_add_test_exe(test_discrete_run ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete_run.c)
 foreach(t silo_run_writes_outputs cached_packing_gives_the_same_run resume_is_bit_identical
           narrow_outlet_clogs run_without_outflow_writes_its_summary reinserted_disks_land_on_the_column
           steady_run_has_a_stagnant_zone)

@@ -33,7 +33,7 @@
 #include "siloflow/checkpoint.h"
 #include "siloflow/continuum.h"
 #include "siloflow/figure.h"
-#include "siloflow/summary.h"
+#include "io/summary.h"
 #include "siloflow/table.h"
 #include "siloflow/vof.h"
 #include "siloflow/vtk.h"

@@ -7,7 +7,7 @@
 
 #include "sf_test.h"
 #include "siloflow/arena.h"
-#include "siloflow/progress.h"
+#include "core/progress.h"
 #include "siloflow/rng.h"
 #include "siloflow/status.h"
 

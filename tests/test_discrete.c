@@ -289,8 +289,11 @@ static void contact_problem_replays(sf_test *t) {
   sf_dem_step_stats st;
   for (int s = 0; s < 200; s++) step_or_die(t, w, &st);
   const char *path = "test_discrete_problem.txt";
-  sf_dem_record_next_problem(w, path);
+  sf_contact_problem_recorder recorder = {.path = path};
+  sf_dem_set_problem_observer(w, sf_contact_problem_record_once, &recorder);
   step_or_die(t, w, &st);
+  SF_CHECK(t, recorder.written);
+  sf_dem_set_problem_observer(w, NULL, NULL);
   sf_dem_contacts c = sf_dem_get_contacts(w);
   SF_CHECK(t, c.n > 350);
   for (int threads = 1; threads <= 2; threads++) {
@@ -409,8 +412,11 @@ static void relaxation_keeps_the_solution(sf_test *t) {
   sf_dem_step_stats st;
   for (int s = 0; s < 200; s++) step_or_die(t, wd, &st);
   const char *path = "test_discrete_relaxation.txt";
-  sf_dem_record_next_problem(wd, path);
+  sf_contact_problem_recorder recorder = {.path = path};
+  sf_dem_set_problem_observer(wd, sf_contact_problem_record_once, &recorder);
   step_or_die(t, wd, &st);
+  SF_CHECK(t, recorder.written);
+  sf_dem_set_problem_observer(wd, NULL, NULL);
   sf_dem_destroy(&wd);
   sf_contact_problem_file *f[3] = {NULL, NULL, NULL};
   sf_contact_problem *p[3];

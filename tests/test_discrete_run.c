@@ -9,13 +9,14 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "cli/run_discrete.h"
+#include "run/packing_cache.h"
+#include "run/run_discrete.h"
 #include "sf_test.h"
 #include "siloflow/checkpoint.h"
-#include "siloflow/progress.h"
-#include "siloflow/rundir.h"
+#include "core/progress.h"
+#include "io/rundir.h"
 #include "siloflow/silo_discrete.h"
-#include "siloflow/summary.h"
+#include "io/summary.h"
 #include "siloflow/table.h"
 
 /* A small silo: d = 2 mm, D = 6 d, L = 3 D, 500 disks (a column of about 5 D), a cap of 60
@@ -296,7 +297,7 @@ static void reinserted_disks_land_on_the_column(sf_test *t) {
   if (!s) return;
   char cache[4096];
   sf_deposit_info di;
-  SF_CHECK(t, sf_silo_cache_dir(cache, sizeof cache, &err) == SF_OK);
+  SF_CHECK(t, sf_packing_cache_dir(cache, sizeof cache, &err) == SF_OK);
   sf_status st = sf_silo_deposit(s, cache, NULL, &di, &err);
   SF_CHECK(t, st == SF_OK);
   if (st != SF_OK) {

@@ -13,8 +13,8 @@
 #include "sf_test.h"
 #include "siloflow/csv.h"
 #include "siloflow/rng.h"
-#include "siloflow/rundir.h"
-#include "siloflow/summary.h"
+#include "io/rundir.h"
+#include "io/summary.h"
 #include "test_io_util.h"
 
 static char scratch[1024];

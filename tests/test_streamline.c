@@ -8,7 +8,7 @@
 #include <sys/stat.h>
 
 #include "sf_test.h"
-#include "siloflow/flow_field.h"
+#include "run/flow_field.h"
 #include "siloflow/streamline.h"
 #include "siloflow/table.h"
 

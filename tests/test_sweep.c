@@ -9,7 +9,7 @@
 #include <unistd.h>
 
 #include "sf_test.h"
-#include "siloflow/sweep.h"
+#include "campaign/sweep.h"
 
 static sf_sweep *load(sf_test *t, const char *text) {
   sf_sweep *s = NULL;

@@ -123,6 +123,14 @@ int sf_contact_colour(int ncontacts, const int *body_i, const int *body_j, int n
  * arrays hold) as text. */
 sf_status sf_contact_problem_write(const sf_contact_problem *p, const char *path, sf_error *err);
 
+/* An observer (sf_dem_set_problem_observer, discrete.h) that writes the first problem it sees
+ * to recorder->path and then ignores the others; recorder->written tells whether it has. */
+typedef struct sf_contact_problem_recorder {
+  const char *path;
+  bool written;
+} sf_contact_problem_recorder;
+sf_status sf_contact_problem_record_once(const sf_contact_problem *p, void *recorder, sf_error *err);
+
 /* A problem read from a file, owning its arrays. */
 typedef struct sf_contact_problem_file sf_contact_problem_file;
 sf_status sf_contact_problem_read(const char *path, sf_contact_problem_file **out, sf_error *err);

@@ -107,8 +107,9 @@ typedef struct sf_continuum_params {
                            * max(100 mg_tolerance, 1e-4)). Measured effect on the reference
                            * discharge between 1e-6 and 1e-4: 1e-3 relative (docs) */
   int mg_max_cycles;      /* cap on preconditioned iterations per solve (default 50) */
-  int threads;            /* OpenMP threads for the hot loops; 0 = the OpenMP default
-                           * (> 0 calls omp_set_num_threads at creation) */
+  int threads;            /* OpenMP threads of the hot loops (num_threads clauses: the
+                           * process-wide setting is never changed); 0 = the OpenMP default
+                           * at creation */
 } sf_continuum_params;
 
 /* Defaults: the reference silo continuum-2d (nx 64, L 1, H 4, D 0.5, y0 0.1, h_p 3.9,

@@ -127,10 +127,16 @@ int64_t sf_dem_step_count(const sf_dem *world);
  * stats->nlgs.converged). */
 sf_status sf_dem_step(sf_dem *world, sf_dem_step_stats *stats, sf_error *err);
 
-/* When `path` is set, the next sf_dem_step writes the contact problem it is about to solve
- * (free velocities, warm-start impulses) to that file (sf_contact_problem_write) just before
- * solving it; the file is a replayable test case. NULL switches it off. */
-void sf_dem_record_next_problem(sf_dem *world, const char *path);
+/* An observer of the contact problems: sf_dem_step calls it with the problem it is about to
+ * solve (free velocities, warm-start impulses), after the problem is complete and before the
+ * NLGS starts; the observer must not change it. A status other than SF_OK stops the step with
+ * that status (the world is then left mid-step: restore it from a saved state). The step
+ * itself never writes a file: recording a problem for replay is an observer
+ * (sf_contact_problem_record_once, contact.h). */
+typedef sf_status (*sf_dem_problem_observer)(const sf_contact_problem *problem, void *user,
+                                             sf_error *err);
+/* Sets the observer (NULL removes it) and the pointer it is handed. */
+void sf_dem_set_problem_observer(sf_dem *world, sf_dem_problem_observer observer, void *user);
 
 /* Detection only (for tests): the pairs (i, j) of disks with gap below `alert`, i < j, as
  * pairs[2k], pairs[2k+1] sorted by (i, j). Returns the count, or -1 if above max_pairs. */

@@ -57,6 +57,7 @@ typedef struct sf_mg_level {
   size_t plane;      /* values per component plane: stride (ny + 4) */
   sf_real h;         /* cell side, length unit */
   bool periodic_x;   /* cells i = -1 and i = nx wrap around */
+  int threads;       /* OpenMP threads of the kernels on this level (>= 1; sf_mg_def) */
   /* bc[c][side][k]: k = j (0..ny-1) on left/right, k = i (0..nx-1) on bottom/top */
   unsigned char *bc[SF_MG_MAX_COMPONENTS][SF_SIDE_COUNT];
   sf_real *x, *b, *r; /* scratch of the driver (ncomp planes each) */
@@ -81,6 +82,9 @@ typedef struct sf_mg_def {
   int ncomp;                /* components per cell, 1..SF_MG_MAX_COMPONENTS */
   bool periodic_x;
   int max_coarse_unknowns;  /* stop coarsening at or below this many unknowns (default 128) */
+  int threads;              /* OpenMP threads of every kernel (num_threads clauses; the
+                             * process-wide setting is never changed); 0 = the OpenMP default
+                             * at creation (default 0) */
 } sf_mg_def;
 
 typedef struct sf_mg_options {

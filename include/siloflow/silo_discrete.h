@@ -96,9 +96,6 @@ sf_status sf_silo_deposit(sf_silo *silo, const char *cache_dir, sf_logger *log, 
  * with SF_ERR_INTERRUPTED (nothing is cached; a later run deposits again). */
 sf_status sf_silo_deposit_until(sf_silo *silo, const char *cache_dir, sf_logger *log,
                                 volatile sig_atomic_t *stop, sf_deposit_info *info, sf_error *err);
-/* The cache directory: $SILOFLOW_CACHE, else $XDG_CACHE_HOME/siloflow, else
- * $HOME/.cache/siloflow (created if missing); NULL-terminated path into buf. */
-sf_status sf_silo_cache_dir(char *buf, size_t size, sf_error *err);
 /* phi_b: disk area with centres in the central window x in [2 d_M, L - 2 d_M],
  * y in [h/4, 3h/4] (h: top of the packing) over the window's area. */
 double sf_silo_phi_b(sf_silo *silo, double *column_height);

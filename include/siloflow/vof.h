@@ -84,6 +84,9 @@ typedef struct sf_vof_def {
   sf_real max_cfl;            /* largest |u| dt / h accepted by sf_vof_advect; default 0.5:
                                * beyond it a cell's two outgoing strips overlap and f can
                                * leave [0, 1] */
+  int threads;                /* OpenMP threads of the sweeps (num_threads clauses; the
+                               * process-wide setting is never changed); 0 = the OpenMP
+                               * default at creation (default 0) */
 } sf_vof_def;
 
 /* Volumes (areas in 2D, h's unit squared) that left through each boundary face during one

@@ -13,9 +13,9 @@
 #include <sys/stat.h>
 
 #include "cli/cli.h"
-#include "cli/run_env.h"
+#include "run/run_env.h"
 #include "siloflow/case.h"
-#include "siloflow/rundir.h"
+#include "io/rundir.h"
 
 enum { MAX_OVERRIDES = 256 };
 

@@ -19,9 +19,9 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
-#include "siloflow/rundir.h"
-#include "cli/sweep_runner.h"
-#include "siloflow/sweep.h"
+#include "io/rundir.h"
+#include "campaign/sweep_runner.h"
+#include "campaign/sweep.h"
 
 static const sf_cli_option options[] = {
     {"-j", "N", "number of runs at a time (default 1)"},

@@ -5,7 +5,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
-#include "siloflow/sweep.h"
+#include "campaign/sweep.h"
 
 static const sf_cli_option options[] = {
     {"--show", "NAME", "print the sweep file of the built-in sweep NAME"},

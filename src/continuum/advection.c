@@ -31,7 +31,7 @@ static void faces_x(const sf_continuum *s, const sf_real *x, const sf_real *src,
                     sf_real *flux) {
   const int nx = s->nx, ny = s->ny, st = s->stride;
   const sf_real h = s->h;
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(s->threads)
   for (int j = 0; j < ny; j++)
     for (int i = 0; i <= nx; i++) {
       sf_real uf = s->uf[j * (nx + 1) + i];
@@ -57,7 +57,7 @@ static void faces_y(const sf_continuum *s, const sf_real *x, const sf_real *src,
                     sf_real *flux) {
   const int nx = s->nx, ny = s->ny, st = s->stride;
   const sf_real h = s->h;
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(s->threads)
   for (int j = 0; j <= ny; j++)
     for (int i = 0; i < nx; i++) {
       sf_real vf = s->vf[j * nx + i];
@@ -89,7 +89,7 @@ void sf_advect_momentum(sf_continuum *s, sf_real dt, sf_real *out) {
     faces_y(s, x, src, dt, s->flux_y);
     if (s->periodic)
       for (int j = 0; j < ny; j++) s->flux_x[j * (nx + 1) + nx] = s->flux_x[j * (nx + 1)];
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(s->threads)
     for (int j = 0; j < ny; j++)
       for (int i = 0; i < nx; i++) {
         size_t c = sf_continuum_index(nx, i, j);

@@ -28,6 +28,7 @@ struct sf_continuum {
   size_t plane;         /* values per ghosted cell field */
   sf_real h;
   bool periodic;
+  int threads;          /* OpenMP threads of the kernels (params.threads resolved, >= 1) */
   /* cell fields (ghosted) */
   sf_real *vel;         /* u then v: 2 planes (the viscous solve's unknown) */
   sf_real *rhs;         /* 2 planes: predicted velocity, then the viscous right side */

@@ -67,7 +67,7 @@ static void friction_div(const sf_continuum *s, const sf_real *x, sf_real *out) 
   const int nx = s->nx, ny = s->ny, st = s->stride;
   const sf_real *ax = s->alpha_x, *ay = s->alpha_y;
   const sf_real h = s->h, ih = 1.0 / h;
-#pragma omp parallel for schedule(static) if (nx * ny > 16384)
+#pragma omp parallel for schedule(static) if (nx * ny > 16384) num_threads(s->threads)
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_continuum_index(nx, i, j);

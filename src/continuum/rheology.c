@@ -25,7 +25,7 @@ void sf_update_properties(sf_continuum *s) {
   const bool mui = p->rheology == SF_RHEOLOGY_MU_I;
   const bool friction = p->W > 0 && p->mu_w > 0;
   const sf_real fric = friction ? 2.0 * p->mu_w / p->W : 0.0;
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(s->threads)
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_continuum_index(nx, i, j);

@@ -199,7 +199,7 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   s->periodic = p->setup == SF_SETUP_CHANNEL;
   s->lid = p->setup == SF_SETUP_BOX ? p->lid_velocity : 0.0;
   s->t_stop = INFINITY;
-  if (p->threads > 0) omp_set_num_threads(p->threads);
+  s->threads = p->threads > 0 ? p->threads : omp_get_max_threads();
   const int nx = s->nx, ny = s->ny;
   const size_t nfx = (size_t)(nx + 1) * ny, nfy = (size_t)nx * (ny + 1);
   ALLOC(s->vel, 2 * s->plane);
@@ -243,6 +243,7 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   /* multigrid hierarchies and boundary conditions */
   sf_mg_def dp = sf_mg_default_def(nx, ny, s->h);
   dp.periodic_x = s->periodic;
+  dp.threads = s->threads;
   st = sf_mg_create(&dp, arena, &s->mg_p, err);
   if (st != SF_OK) return st;
   sf_mg_def dv = dp;
@@ -284,6 +285,7 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
 
   if (p->two_phase) {
     sf_vof_def vd = sf_vof_default_def(nx, ny, s->h);
+    vd.threads = s->threads;
     if (s->periodic) {
       vd.bc[SF_VOF_LEFT].kind = vd.bc[SF_VOF_RIGHT].kind = SF_VOF_BC_PERIODIC;
     } else if (p->setup == SF_SETUP_SILO) {

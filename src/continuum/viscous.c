@@ -133,7 +133,7 @@ static void visc_residual(void *ctx, const sf_mg_level *L, int l, sf_real *x, co
   sf_real *u = x, *v = x + L->plane;
   sf_mg_fill_ghosts(L, 0, u);
   sf_mg_fill_ghosts(L, 1, v);
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(L->threads)
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_mg_index(st, i, j);
@@ -150,7 +150,7 @@ static void sweep(const sf_mg_level *L, const sf_visc_level *V, sf_real *u, sf_r
   sf_mg_fill_ghosts(L, 0, u);
   sf_mg_fill_ghosts(L, 1, v);
   if (comp == 0) {
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(L->threads)
     for (int j = 0; j < ny; j++)
       for (int i = (j + colour) & 1; i < nx; i += 2) {
         size_t c = sf_mg_index(st, i, j);
@@ -158,7 +158,7 @@ static void sweep(const sf_mg_level *L, const sf_visc_level *V, sf_real *u, sf_r
       }
   } else {
     const sf_real *bv = b + L->plane;
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(L->threads)
     for (int j = 0; j < ny; j++)
       for (int i = (j + colour) & 1; i < nx; i += 2) {
         size_t c = sf_mg_index(st, i, j);

@@ -36,6 +36,7 @@
  * sides the first face's flux is set equal to the last face's, so the pair cancels exactly. */
 #include "siloflow/vof.h"
 
+#include <omp.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -60,6 +61,7 @@ struct sf_vof {
   sf_real *flux_y;          /* [nx (ny+1)] G on y-faces, indexed like vf */
   sf_real *out_left, *out_right, *out_bottom, *out_top; /* areas of the last step */
   sf_real *row_dilation; /* [max(nx, ny)] per-row sums of c (a_out - a_in) */
+  int threads;           /* resolved def.threads, >= 1 */
 };
 
 /* ---------------------------------------------------------------- PLIC geometry */
@@ -247,6 +249,7 @@ sf_status sf_vof_create(const sf_vof_def *def, sf_arena *arena, sf_vof **out, sf
                         bytes);
   sf_vof *v = (sf_vof *)mem;
   v->def = *def;
+  v->threads = def->threads > 0 ? def->threads : omp_get_max_threads();
   v->owns_memory = arena == NULL;
   v->block = mem;
   /* Carve the arrays after the struct, the reals 64-byte aligned. */
@@ -340,7 +343,7 @@ static void reconstruct_all(const sf_vof *vof, const sf_real *f, sf_real *mx, sf
   const int nx = vof->def.nx, ny = vof->def.ny;
   const size_t w = (size_t)nx + 2 * SF_VOF_GHOSTS;
   const bool parallel = (long)nx * ny >= SF_VOF_PARALLEL_CELLS;
-#pragma omp parallel for schedule(static) if (parallel)
+#pragma omp parallel for schedule(static) if (parallel) num_threads(vof->threads)
   for (int j = 0; j < ny; j++) {
     for (int i = 0; i < nx; i++) {
       size_t k = sf_vof_index(nx, i, j), c = (size_t)j * (size_t)nx + (size_t)i;
@@ -438,7 +441,7 @@ static void sweep(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real dt, int d
   const sf_real *alpha = vof->alpha;
   const unsigned char *c = vof->c;
   const bool parallel = (long)L.n_d * L.n_t >= SF_VOF_PARALLEL_CELLS;
-#pragma omp parallel for schedule(static) if (parallel)
+#pragma omp parallel for schedule(static) if (parallel) num_threads(vof->threads)
   for (int q = 0; q < L.n_t; q++) {
     const sf_real *vrow = vel + q * L.face_st;
     sf_real *G = flux + q * L.face_st;

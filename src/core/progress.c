@@ -2,7 +2,7 @@
 /* gmtime_r, clock_gettime, fileno are POSIX: declare them under -std=c17 (gcc's -fopenmp
  * happened to expose them, clang's does not). */
 #define _POSIX_C_SOURCE 200809L
-#include "siloflow/progress.h"
+#include "core/progress.h"
 
 #include <stdio.h>
 #include <string.h>

@@ -157,3 +157,10 @@ bad:
   sf_contact_problem_file_destroy(&q);
   return sf_error_set(err, SF_ERR_INPUT, "'%s' is not a valid siloflow contact problem file", path);
 }
+
+sf_status sf_contact_problem_record_once(const sf_contact_problem *p, void *recorder, sf_error *err) {
+  sf_contact_problem_recorder *r = recorder;
+  if (r->written) return SF_OK;
+  r->written = true;
+  return sf_contact_problem_write(p, r->path, err);
+}

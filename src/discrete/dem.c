@@ -90,8 +90,8 @@ struct sf_dem {
   sf_real *prn, *prt;
   double t;
   int64_t step;
-  bool record;
-  char record_path[1024];
+  sf_dem_problem_observer observer; /* NULL: none */
+  void *observer_user;
 };
 
 sf_dem_params sf_dem_default_params(void) {
@@ -563,13 +563,9 @@ static bool layout_colours(sf_dem *w, int nraw) {
   return true;
 }
 
-void sf_dem_record_next_problem(sf_dem *w, const char *path) {
-  if (!path) {
-    w->record = false;
-    return;
-  }
-  snprintf(w->record_path, sizeof w->record_path, "%s", path);
-  w->record = true;
+void sf_dem_set_problem_observer(sf_dem *w, sf_dem_problem_observer observer, void *user) {
+  w->observer = observer;
+  w->observer_user = user;
 }
 
 sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
@@ -674,9 +670,8 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
       .body_i = w->ci, .body_j = w->cj, .nx = w->cnx, .ny = w->cny, .bias = w->bias,
       .mu = w->cmu, .rn = w->rn, .rt = w->rt, .inv_wnn = w->inv_wnn, .inv_wtt = w->inv_wtt,
       .partial = w->partial};
-  if (w->record) {
-    w->record = false;
-    sf_status s = sf_contact_problem_write(&cp, w->record_path, err);
+  if (w->observer) {
+    sf_status s = w->observer(&cp, w->observer_user, err);
     if (s != SF_OK) return s;
   }
   sf_nlgs_options opt = sf_nlgs_default_options();

@@ -11,7 +11,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "siloflow/silo_discrete.h"
 
-#include <errno.h>
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -185,29 +184,6 @@ double sf_silo_phi_b(sf_silo *s, double *column_height) {
   for (int k = 0; k < b.n; k++)
     if (b.x[k] >= x0 && b.x[k] < x1 && b.y[k] >= y0 && b.y[k] < y1) area += sf_pi * b.r[k] * b.r[k];
   return area / ((x1 - x0) * (y1 - y0));
-}
-
-sf_status sf_silo_cache_dir(char *buf, size_t size, sf_error *err) {
-  const char *env = getenv("SILOFLOW_CACHE");
-  int n;
-  if (env && *env) n = snprintf(buf, size, "%s", env);
-  else if ((env = getenv("XDG_CACHE_HOME")) && *env) n = snprintf(buf, size, "%s/siloflow", env);
-  else if ((env = getenv("HOME")) && *env) n = snprintf(buf, size, "%s/.cache/siloflow", env);
-  else return sf_error_set(err, SF_ERR_IO, "no cache directory: set SILOFLOW_CACHE or HOME");
-  if (n < 0 || (size_t)n >= size) return sf_error_set(err, SF_ERR_IO, "cache directory path too long");
-  /* mkdir -p */
-  for (char *q = buf + 1; *q; q++) {
-    if (*q != '/') continue;
-    *q = '\0';
-    if (mkdir(buf, 0755) != 0 && errno != EEXIST) {
-      *q = '/';
-      return sf_error_set(err, SF_ERR_IO, "cannot create the cache directory '%s': %s", buf, strerror(errno));
-    }
-    *q = '/';
-  }
-  if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-    return sf_error_set(err, SF_ERR_IO, "cannot create the cache directory '%s': %s", buf, strerror(errno));
-  return SF_OK;
 }
 
 static uint64_t packing_key(const sf_silo *s) {

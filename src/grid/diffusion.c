@@ -189,7 +189,7 @@ static void diff_residual(void *ctx, const sf_mg_level *L, int l, sf_real *x, co
   const bool drift = ((sf_diffusion *)ctx)->drift;
   const int nx = L->nx, ny = L->ny, st = L->stride;
   periodic_ghosts(L, x);
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(L->threads)
   for (int j = 0; j < ny; j++) {
     const size_t o = sf_mg_index(st, 0, j);
     const sf_real *xc = x + o, *xb = xc - st, *xt = xc + st, *bc = b + o, *dg = D->diag + o;
@@ -219,7 +219,7 @@ static void diff_relax(void *ctx, const sf_mg_level *L, int l, sf_real *x, const
   for (int pass = 0; pass < 2; pass++) {
     const int colour = reverse ? 1 - pass : pass;
     periodic_ghosts(L, x);
-#pragma omp parallel for schedule(static) if (nx * ny > 4096)
+#pragma omp parallel for schedule(static) if (nx * ny > 4096) num_threads(L->threads)
     for (int j = 0; j < ny; j++) {
       const size_t o = sf_mg_index(st, 0, j);
       sf_real *xc = x + o;

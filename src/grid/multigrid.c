@@ -16,6 +16,7 @@
  * Washio 1998; Tatebe 1993), which keeps the iteration count nearly independent of contrast
  * and resolution. */
 #include <math.h>
+#include <omp.h>
 #include <string.h>
 
 #include "siloflow/assert.h"
@@ -38,7 +39,7 @@ struct sf_mg {
 };
 
 sf_mg_def sf_mg_default_def(int nx, int ny, sf_real h) {
-  sf_mg_def d = {nx, ny, h, 1, false, 128};
+  sf_mg_def d = {.nx = nx, .ny = ny, .h = h, .ncomp = 1, .periodic_x = false, .max_coarse_unknowns = 128, .threads = 0};
   return d;
 }
 
@@ -92,6 +93,7 @@ sf_status sf_mg_create(const sf_mg_def *def, sf_arena *arena, sf_mg **out, sf_er
     L->ny = ny;
     L->h = h;
     L->periodic_x = def->periodic_x;
+    L->threads = def->threads > 0 ? def->threads : omp_get_max_threads();
     sf_status s = level_alloc(L, def->ncomp, arena, err);
     if (s != SF_OK) return s;
     n++;
@@ -181,7 +183,7 @@ void sf_mg_fill_ghosts(const sf_mg_level *L, int c, sf_real *x) {
 void sf_mg_restrict_cells(const sf_mg_level *F, const sf_real *xf, const sf_mg_level *C,
                           sf_real *xc) {
   const int fs = F->stride, cs = C->stride;
-#pragma omp parallel for schedule(static) if (C->nx * C->ny > 8192)
+#pragma omp parallel for schedule(static) if (C->nx * C->ny > 8192) num_threads(C->threads)
   for (int j = 0; j < C->ny; j++) {
     const sf_real *r0 = xf + sf_mg_index(fs, 0, 2 * j), *r1 = xf + sf_mg_index(fs, 0, 2 * j + 1);
     sf_real *out = xc + sf_mg_index(cs, 0, j);
@@ -210,7 +212,7 @@ sf_real sf_mg_dot(sf_mg *mg, int l, const sf_real *x, const sf_real *y) {
   const sf_mg_level *L = &mg->lev[l];
   const int nx = L->nx, ny = L->ny, nc = mg->ncomp;
   sf_real *rs = mg->rowsum;
-#pragma omp parallel for schedule(static) if (nx * ny > 8192)
+#pragma omp parallel for schedule(static) if (nx * ny > 8192) num_threads(L->threads)
   for (int cj = 0; cj < nc * ny; cj++) {
     int c = cj / ny, j = cj % ny;
     size_t o = (size_t)c * L->plane + sf_mg_index(L->stride, 0, j);
@@ -264,7 +266,7 @@ static void prolong_add(sf_mg *mg, int lc, sf_real *xc, sf_real *xf) {
     sf_real *pc = xc + (size_t)c * C->plane, *pf = xf + (size_t)c * F->plane;
     sf_mg_fill_ghosts(C, c, pc);
     const int cs = C->stride, fs = F->stride;
-#pragma omp parallel for schedule(static) if (C->nx * C->ny > 4096)
+#pragma omp parallel for schedule(static) if (C->nx * C->ny > 4096) num_threads(C->threads)
     for (int j = 0; j < C->ny; j++) {
       const sf_real *m0 = pc + sf_mg_index(cs, 0, j);
       const sf_real *mb = m0 - cs, *mt = m0 + cs;
@@ -397,8 +399,8 @@ static void apply(sf_mg *mg, const sf_mg_operator *op, sf_real *x, sf_real *y, s
 }
 
 /* y += a x over all values (ghosts included; they are overwritten before use anyway). */
-static void axpy(size_t n, sf_real a, const sf_real *x, sf_real *y) {
-#pragma omp parallel for schedule(static) if (n > 16384)
+static void axpy(int threads, size_t n, sf_real a, const sf_real *x, sf_real *y) {
+#pragma omp parallel for schedule(static) if (n > 16384) num_threads(threads)
   for (size_t q = 0; q < n; q++) y[q] += a * x[q];
 }
 
@@ -407,6 +409,7 @@ sf_status sf_mg_solve(sf_mg *mg, const sf_mg_operator *op, sf_real *x, const sf_
   sf_mg_options o = opt ? *opt : sf_mg_default_options();
   sf_mg_level *L = &mg->lev[0];
   const size_t n = L->plane * (size_t)mg->ncomp;
+  const int threads = L->threads;
   mg->factored = false; /* coefficients may have changed since the last solve */
   sf_mg_stats s = {0, 0, 0, false};
   sf_real *r = mg->kv[V_R];
@@ -467,7 +470,7 @@ sf_status sf_mg_solve(sf_mg *mg, const sf_mg_operator *op, sf_real *x, const sf_
     }
     sf_real beta = (rho1 / rho) * (alpha / omega);
     rho = rho1;
-#pragma omp parallel for schedule(static) if (n > 16384)
+#pragma omp parallel for schedule(static) if (n > 16384) num_threads(threads)
     for (size_t q = 0; q < n; q++) p[q] = r[q] + beta * (p[q] - omega * v[q]);
     precondition(mg, op, &o, p, ph);
     s.cycles++;
@@ -475,11 +478,11 @@ sf_status sf_mg_solve(sf_mg *mg, const sf_mg_operator *op, sf_real *x, const sf_
     sf_real r0v = sf_mg_dot(mg, 0, r0, v);
     if (r0v == 0 || !(r0v == r0v)) break;
     alpha = rho / r0v;
-#pragma omp parallel for schedule(static) if (n > 16384)
+#pragma omp parallel for schedule(static) if (n > 16384) num_threads(threads)
     for (size_t q = 0; q < n; q++) sv[q] = r[q] - alpha * v[q];
     sf_real sn = norm_w(mg, o.weight, sv);
     if (sn <= target) {
-      axpy(n, alpha, ph, x);
+      axpy(threads, n, alpha, ph, x);
       rn = sn;
       break;
     }
@@ -488,7 +491,7 @@ sf_status sf_mg_solve(sf_mg *mg, const sf_mg_operator *op, sf_real *x, const sf_
     apply(mg, op, sh, t, zero);
     sf_real tt = sf_mg_dot(mg, 0, t, t);
     omega = tt > 0 ? sf_mg_dot(mg, 0, t, sv) / tt : 0;
-#pragma omp parallel for schedule(static) if (n > 16384)
+#pragma omp parallel for schedule(static) if (n > 16384) num_threads(threads)
     for (size_t q = 0; q < n; q++) {
       x[q] += alpha * ph[q] + omega * sh[q];
       r[q] = sv[q] - omega * t[q];

@@ -11,7 +11,7 @@
 #include <stdbool.h>
 #include <stdio.h>
 
-#include "siloflow/rundir.h"
+#include "io/rundir.h"
 #include "siloflow/status.h"
 
 /* Room for one formatted double ("-1.2345678901234567e-308" and NUL). */

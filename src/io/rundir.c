@@ -5,7 +5,7 @@
  * summary.json, log.txt) or is already empty, so a mistyped `-o ~` cannot wipe a home
  * directory. Removal walks the tree with lstat(2) and never follows symbolic links. */
 #define _POSIX_C_SOURCE 200809L
-#include "siloflow/rundir.h"
+#include "io/rundir.h"
 
 #include <dirent.h>
 #include <errno.h>

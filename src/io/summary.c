@@ -7,7 +7,7 @@
  * %.17g that strtod maps back to the same bits; glibc's strtod rounds correctly), and
  * every non-finite number by `null` (JSON has no NaN). */
 #define _POSIX_C_SOURCE 200809L
-#include "siloflow/summary.h"
+#include "io/summary.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -28,7 +28,7 @@
 #include <cjson/cJSON.h>
 
 #include "siloflow/init.h"
-#include "siloflow/summary.h"
+#include "io/summary.h"
 
 enum { MAX_ARGS = 64 };
 

@@ -22,7 +22,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "siloflow/sweep.h"
+#include "campaign/sweep.h"
 
 const char *sf_run_state_name(sf_run_state s) {
   switch (s) {

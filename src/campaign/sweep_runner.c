@@ -6,7 +6,7 @@
  * events. ETA = (queued runs x mean duration of the runs finished so far + the
  * remaining mean duration of each running run) / the number of slots in use. */
 #define _POSIX_C_SOURCE 200809L
-#include "cli/sweep_runner.h"
+#include "campaign/sweep_runner.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -21,8 +21,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "siloflow/progress.h"
-#include "siloflow/rundir.h"
+#include "core/progress.h"
+#include "io/rundir.h"
 
 extern char **environ;
 

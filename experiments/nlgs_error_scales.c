@@ -25,7 +25,7 @@
 
 #include "bench_silo.h"
 #include "siloflow/contact.h"
-#include "siloflow/progress.h"
+#include "core/progress.h"
 
 typedef struct solution {
   int n;
@@ -144,7 +144,8 @@ int main(int argc, char **argv) {
   }
   close(fd);
   sf_dem *world = sf_silo_world(s);
-  sf_dem_record_next_problem(world, path);
+  sf_contact_problem_recorder recorder = {.path = path};
+  sf_dem_set_problem_observer(world, sf_contact_problem_record_once, &recorder);
   sf_dem_bodies db = sf_dem_get_bodies(world);
   bodies b = {.n = db.n};
   b.x = malloc((size_t)b.n * sizeof(double));
@@ -154,6 +155,7 @@ int main(int argc, char **argv) {
   for (int i = 0; i < b.n; i++)
     b.x[i] = db.x[i], b.y[i] = db.y[i], b.m[i] = db.m[i], b.I[i] = 0.5 * db.m[i] * db.r[i] * db.r[i];
   bench_step(s, &si);
+  sf_dem_set_problem_observer(world, NULL, NULL);
   printf("reference silo (10000 disks), contact problem of step %d after opening: %d contacts; errors against "
          "%d sweeps from the warm start (tolerance 0 everywhere, one thread)\n",
          steps + 1, si.dem.contacts, ref_sweeps);

@@ -28,12 +28,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli/continuum_run.h"
+#include "run/continuum_run.h"
 #include "siloflow/figure.h"
-#include "siloflow/flow_field.h"
-#include "siloflow/rundir.h"
+#include "run/flow_field.h"
+#include "io/rundir.h"
 #include "siloflow/steady.h"
-#include "siloflow/summary.h"
+#include "io/summary.h"
 
 enum { SF_CR_STREAMLINES = 14, SF_CR_SURFACES_DRAWN = 12 };
 

@@ -12,7 +12,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "cli/run_env.h"
+#include "run/run_env.h"
 #include "siloflow/arena.h"
 #include "siloflow/continuum.h"
 #include "siloflow/csv.h"

@@ -26,7 +26,7 @@
  * (speed below 1 % of the coverage-weighted mean outlet speed) of those mean fields, with
  * the continuum's analysis (flow_field.h; cells with phi >= phi_b / 2 hold grains). */
 #define _POSIX_C_SOURCE 200809L
-#include "cli/run_discrete.h"
+#include "run/run_discrete.h"
 
 #include <math.h>
 #include <omp.h>
@@ -39,12 +39,13 @@
 #include "siloflow/csv.h"
 #include "siloflow/diagnostics.h"
 #include "siloflow/figure.h"
-#include "siloflow/flow_field.h"
-#include "siloflow/progress.h"
-#include "siloflow/rundir.h"
+#include "run/flow_field.h"
+#include "run/packing_cache.h"
+#include "core/progress.h"
+#include "io/rundir.h"
 #include "siloflow/silo_discrete.h"
 #include "siloflow/steady.h"
-#include "siloflow/summary.h"
+#include "io/summary.h"
 #include "siloflow/vtk.h"
 
 enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 };
@@ -593,7 +594,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     char cache[SF_PATH_MAX];
     sf_error ce;
     const char *cache_dir = NULL;
-    if (sf_silo_cache_dir(cache, sizeof cache, &ce) == SF_OK) cache_dir = cache;
+    if (sf_packing_cache_dir(cache, sizeof cache, &ce) == SF_OK) cache_dir = cache;
     else sf_log_warn(env->log, "no packing cache: %s", ce.message);
     if ((s = sf_silo_deposit_until(r.silo, cache_dir, env->log, env->stop_requested, &di, err)) != SF_OK) {
       run_free(&r);

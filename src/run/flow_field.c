@@ -1,6 +1,6 @@
 /* flow_field.c — streamlines, the stagnant limit and stagnant.csv of a mean silo flow
  * (flow_field.h), shared by the continuum and discrete run drivers. */
-#include "siloflow/flow_field.h"
+#include "run/flow_field.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "siloflow/csv.h"
-#include "siloflow/rundir.h"
+#include "io/rundir.h"
 #include "siloflow/streamline.h"
 
 /* Appends the polylines to (x, y) separated by NaN (one figure series). */

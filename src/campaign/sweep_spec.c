@@ -26,7 +26,7 @@
 #include <sys/stat.h>
 
 #include "core/text.h"
-#include "siloflow/sweep.h"
+#include "campaign/sweep.h"
 
 /* ---- Small owned-string helpers ----------------------------------------------------------- */
 

@@ -45,7 +45,7 @@
 
 #include "bench_silo.h"
 #include "siloflow/contact.h"
-#include "siloflow/progress.h"
+#include "core/progress.h"
 
 enum { OPEN, STICK, SLIDE_POS, SLIDE_NEG };
 
@@ -374,8 +374,10 @@ static double record_problem(int steps, double dt, char *path) {
     exit(1);
   }
   close(fd);
-  sf_dem_record_next_problem(sf_silo_world(s), path);
+  sf_contact_problem_recorder recorder = {.path = path};
+  sf_dem_set_problem_observer(sf_silo_world(s), sf_contact_problem_record_once, &recorder);
   bench_step(s, &si);
+  sf_dem_set_problem_observer(sf_silo_world(s), NULL, NULL);
   sf_silo_destroy(&s);
   return p.dt;
 }

@@ -31,11 +31,11 @@
 
 #include "siloflow/figure.h"
 #include "siloflow/fit.h"
-#include "siloflow/flow_field.h"
+#include "run/flow_field.h"
 #include "siloflow/predict.h"
 #include "siloflow/streamline.h"
-#include "siloflow/sweep.h"
-#include "siloflow/rundir.h"
+#include "campaign/sweep.h"
+#include "io/rundir.h"
 #include "siloflow/table.h"
 #include "siloflow/vtk.h"
 

@@ -11,7 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "siloflow/sweep.h"
+#include "campaign/sweep.h"
 
 /* Appends ch at out[k] when it fits (keeping room for the terminating NUL). */
 static void put(char *out, size_t n, size_t *k, char ch) {

@@ -8,8 +8,8 @@
 #include <math.h>
 #include <stdio.h>
 
-#include "cli/run_env.h"
-#include "siloflow/summary.h"
+#include "run/run_env.h"
+#include "io/summary.h"
 
 sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
   sf_status s = sf_json_set_string(summary, "model",

@@ -22,7 +22,7 @@
 #include <stdbool.h>
 #include <stdio.h>
 
-#include "siloflow/sweep.h"
+#include "campaign/sweep.h"
 
 typedef struct sf_sweep_runner_options {
   int jobs;           /* runs at a time, >= 1 */

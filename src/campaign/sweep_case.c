@@ -20,7 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "siloflow/sweep.h"
+#include "campaign/sweep.h"
 
 sf_status sf_sweep_run_case(const sf_sweep *s, size_t i, sf_case *c, sf_error *err) {
   sf_error inner;

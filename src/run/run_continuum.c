@@ -33,10 +33,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli/continuum_run.h"
+#include "run/continuum_run.h"
 #include "siloflow/checkpoint.h"
-#include "siloflow/progress.h"
-#include "siloflow/rundir.h"
+#include "core/progress.h"
+#include "io/rundir.h"
 
 #define SF_CR_FORMAT "siloflow-continuum-run-1"
 enum { SF_CR_OUTLET_INTERVALS = 64, SF_CR_FIELD_INTERVALS_MAX = 32, SF_CR_FIELD_INTERVALS_MIN = 8 };

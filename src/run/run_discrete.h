@@ -9,7 +9,7 @@
 
 #include <stdint.h>
 
-#include "cli/run_env.h"
+#include "run/run_env.h"
 
 sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t stop_at_step,
                                 sf_error *err);

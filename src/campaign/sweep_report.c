@@ -17,8 +17,8 @@
 #include <unistd.h>
 
 #include "siloflow/init.h"
-#include "siloflow/summary.h"
-#include "siloflow/sweep.h"
+#include "io/summary.h"
+#include "campaign/sweep.h"
 
 /* ---- fits.json and comparison.csv ---------------------------------------------------------- */
 

@@ -1,0 +1,14 @@
+# Research programs (make experiments): questions about the solvers that were measured once and
+# may be asked again. Not part of the product: not built by `make`, `make test` or `make bench`.
+# Each reads its own arguments and prints its figures; the studies in docs/studies/ cite them.
+function(sf_add_experiment name)
+  add_executable(${name} ${ARGN} ${CMAKE_SOURCE_DIR}/bench/bench_silo.c)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/bench)
+  target_compile_options(${name} PRIVATE ${SF_WARNINGS})
+  target_link_libraries(${name} PRIVATE siloflow)
+endfunction()
+# Where the error of a capped NLGS solve sits: velocity error against a long solve, and the
+# part of it that rigid motions of clumps of disks capture.
+sf_add_experiment(nlgs_error_scales ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_error_scales.c)
+# A semismooth Newton solver with GMRES on the same recorded problem, against the NLGS.
+sf_add_experiment(nlgs_newton ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_newton.c)
