@@ -338,8 +338,8 @@ static sf_continuum_params small_silo(int nx) {
   p.nx = nx;
   p.H = 2.0;
   p.fill_height = 1.8;
-  p.orifice_y0 = 0.125;
-  p.orifice_D = 0.5;
+  p.silo.orifice.y0 = 0.125;
+  p.silo.orifice.D = 0.5;
   p.d = 1.0 / 30.0;
   return p;
 }
@@ -349,7 +349,7 @@ static sf_continuum_params small_silo(int nx) {
  * max|u| < 1e-6 after 100 steps and a surface height equal to h_p within 1e-9 everywhere. */
 static void closed_silo_at_rest(sf_test *t) {
   sf_continuum_params p = small_silo(32);
-  p.orifice_D = 0.0;
+  p.silo.orifice.D = 0.0;
   p.dt_max = 0.01;
   sf_arena *a;
   sf_continuum *s = make(&p, &a);
@@ -381,7 +381,7 @@ static void closed_silo_at_rest(sf_test *t) {
  * at t = 1; docs/continuum.md §12). */
 static void janssen_silo_at_rest(sf_test *t) {
   sf_continuum_params p = small_silo(32);
-  p.orifice_D = 0.0;
+  p.silo.orifice.D = 0.0;
   p.dt_max = 0.01;
   p.W = 0.1;
   p.mu_w = 0.1;
@@ -419,8 +419,8 @@ static sf_real sliding_column_pressure(bool implicit_p, sf_real *max_jump, long 
   sf_continuum_params p = small_silo(32);
   p.H = 4.0;
   p.fill_height = 3.9;
-  p.orifice_y0 = 0.1;
-  p.orifice_D = 0.25;
+  p.silo.orifice.y0 = 0.1;
+  p.silo.orifice.D = 0.25;
   p.d = 1.0 / 90.0;
   p.W = 0.04;
   p.mu_w = 0.1;

@@ -399,7 +399,7 @@ static void closed_silo_at_rest(sf_test *t) {
   SF_CHECK(t, sf_case_load(&c, "continuum-2d-quick", &err) == SF_OK);
   sf_continuum_params p;
   SF_CHECK(t, sf_continuum_params_from_case(&c, &p, &err) == SF_OK);
-  p.orifice_D = 0;
+  p.silo.orifice.D = 0;
   sf_arena *arena = sf_arena_create((size_t)1 << 20);
   sf_continuum *s = NULL;
   SF_CHECK(t, arena && sf_continuum_create(&p, arena, NULL, &s, &err) == SF_OK);

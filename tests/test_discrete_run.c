@@ -304,7 +304,7 @@ static void reinserted_disks_land_on_the_column(sf_test *t) {
     sf_silo_destroy(&s);
     return;
   }
-  const sf_silo_geometry *g = sf_silo_get_geometry(s);
+  const sf_silo_layout *g = sf_silo_get_layout(s);
   const double h0 = di.column_height, d = p.d;
   sf_dem_bodies b = sf_dem_get_bodies(sf_silo_world(s));
   sf_real *xb = malloc((size_t)b.n * sizeof *xb);
@@ -330,10 +330,10 @@ static void reinserted_disks_land_on_the_column(sf_test *t) {
       }
     double top = 0.0;
     for (int q = 0; q < b.n; q++)
-      if (loaded[q] && b.x[q] < g->L && !(xb[q] > g->L + g->d_M && b.x[q] < g->L))
+      if (loaded[q] && b.x[q] < g->silo->L && !(xb[q] > g->silo->L + g->d_M && b.x[q] < g->silo->L))
         top = fmax(top, b.y[q] + b.r[q]);
     for (int k = 0; k < b.n; k++) {
-      if (!(xb[k] > g->L + g->d_M && b.x[k] < g->L)) continue; /* not re-inserted now */
+      if (!(xb[k] > g->silo->L + g->d_M && b.x[k] < g->silo->L)) continue; /* not re-inserted now */
       reinserted++;
       highest = fmax(highest, (b.y[k] + b.r[k] - h0) / d);
       above_load = fmax(above_load, (b.y[k] + b.r[k] - top) / d);

@@ -137,9 +137,9 @@ static void bad_input_is_rejected(sf_test *t) {
   SF_CHECK_INT(t, sf_predict(&in, &r, &err), SF_ERR_INPUT);
   in.c_D = NAN;
   SF_CHECK_INT(t, sf_predict(&in, &r, &err), SF_ERR_INPUT);
-  sf_silo_geometry g;
-  SF_CHECK(t, sf_silo_geometry_parse("cyl", &g) && g == SF_SILO_CYL);
-  SF_CHECK(t, !sf_silo_geometry_parse("square", &g));
+  sf_silo_shape g;
+  SF_CHECK(t, sf_silo_shape_parse("cyl", &g) && g == SF_SILO_CYL);
+  SF_CHECK(t, !sf_silo_shape_parse("square", &g));
 }
 
 int main(int argc, char **argv) {

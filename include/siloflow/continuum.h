@@ -40,6 +40,7 @@
 
 #include "siloflow/arena.h"
 #include "siloflow/case.h"
+#include "siloflow/geometry.h"
 #include "siloflow/log.h"
 #include "siloflow/multigrid.h"
 #include "siloflow/status.h"
@@ -75,8 +76,9 @@ typedef struct sf_continuum_params {
   sf_real L, H;           /* domain width and height, length unit (silo: L = 1, H = 4) */
   sf_real gx, gy;         /* gravity, acceleration unit (default (0, -1)) */
   /* silo */
-  sf_real orifice_y0;     /* lower edge of the orifice on x = L, length unit */
-  sf_real orifice_D;      /* orifice height, length unit; 0 closes the silo */
+  sf_geometry silo;       /* the silo, lengths in the length unit: its orifice decides which
+                           * faces of the wall x = L are open (sf_geometry_is_open: a face
+                           * whose centre is strictly inside [y0, y0 + D]); D = 0 closes it */
   sf_real fill_height;    /* initial column height h_p, length unit (grains below, f = 1) */
   /* box / channel */
   sf_real lid_velocity;   /* box: tangential velocity of the top wall, velocity unit */

@@ -106,7 +106,7 @@ typedef struct sf_fit_options {
   double g;                  /* gravity, m/s^2 (9.81) */
   double phi_b;              /* used when the table has no phi_b column (0.6) */
   double rho_p;              /* used when the table has no rho_p column, kg/m^3 (2500) */
-  sf_silo_geometry geometry; /* constants for the size correction and for GD/GW (rect) */
+  sf_silo_shape geometry; /* constants for the size correction and for GD/GW (rect) */
   bool size_correction;      /* 3.2-3.4 with a d column: fit Q_A / (G_D G_W) (false) */
   double c_D, c_W;           /* GD/GW: the 3.4 constants (0: the geometry's table values) */
   bool shared_beta;          /* A5-A8: one beta for the four laws (true) */

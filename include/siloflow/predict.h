@@ -17,9 +17,9 @@
 
 #include <stdbool.h>
 
+#include "siloflow/geometry.h"
 #include "siloflow/status.h"
 
-typedef enum { SF_SILO_RECT, SF_SILO_CYL } sf_silo_geometry;
 typedef enum { SF_REGIME_HAGEN_BEVERLOO, SF_REGIME_WALL_FRICTION } sf_regime;
 
 /* The constants of one silo geometry (dimensionless), MODEL.md §5. */
@@ -30,7 +30,7 @@ typedef struct sf_predict_constants {
 } sf_predict_constants;
 
 typedef struct sf_predict_input {
-  sf_silo_geometry geometry;
+  sf_silo_shape geometry;
   double D;     /* orifice height, m */
   double W;     /* rect: silo thickness (= orifice width); cyl: orifice arc length, m */
   double d;     /* bead diameter, m */
@@ -66,16 +66,13 @@ typedef struct sf_predict_result {
 } sf_predict_result;
 
 /* MODEL.md §5 constants of geometry g. */
-sf_predict_constants sf_predict_constants_of(sf_silo_geometry g);
+sf_predict_constants sf_predict_constants_of(sf_silo_shape g);
 /* An input with the defaults (phi_b 0.6, rho_p 2500, g 9.81, table constants) and D = W = d = 0. */
-sf_predict_input sf_predict_default_input(sf_silo_geometry g);
-/* "rect" / "cyl"; parse returns false on anything else. */
-const char *sf_silo_geometry_name(sf_silo_geometry g);
-bool sf_silo_geometry_parse(const char *text, sf_silo_geometry *g);
+sf_predict_input sf_predict_default_input(sf_silo_shape g);
 /* "hagen-beverloo" / "wall-friction". */
 const char *sf_regime_name(sf_regime r);
 /* The measured span of A = D/W of the experimental matrix (CASES.md) for geometry g. */
-void sf_predict_measured_A_span(sf_silo_geometry g, double *A_min, double *A_max);
+void sf_predict_measured_A_span(sf_silo_shape g, double *A_min, double *A_max);
 /* Evaluates the correlation. SF_ERR_INPUT (message names the input and its accepted
  * range) when a value is not finite or out of range. */
 sf_status sf_predict(const sf_predict_input *in, sf_predict_result *out, sf_error *err);

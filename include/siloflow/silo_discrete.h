@@ -34,12 +34,14 @@
 #include "siloflow/case.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/discrete.h"
+#include "siloflow/geometry.h"
 #include "siloflow/log.h"
 #include "siloflow/rng.h"
 #include "siloflow/status.h"
 
 typedef struct sf_silo_params {
-  double L, D, y0;            /* silo width, outlet height, outlet lower edge, m */
+  sf_geometry geometry;       /* the silo (geometry.h): width L, orifice [y0, y0 + D] on the
+                               * wall x = L, m */
   double d, dispersion;       /* mean diameter (m); diameters uniform in d [1 -/+ dispersion/2] */
   double rho_p;               /* kg/m^3 */
   double friction_particle, friction_wall, restitution;
@@ -58,12 +60,14 @@ typedef struct sf_silo_params {
 /* From a discrete case (threads: numerics.threads, 0 -> omp_get_max_threads()). */
 sf_silo_params sf_silo_params_from_case(const sf_case *c);
 
-typedef struct sf_silo_geometry {
-  double L, D, y0, d_M;
+/* What the disks' silo derives from its geometry (the walls are d_M thick). */
+typedef struct sf_silo_layout {
+  const sf_geometry *silo; /* the silo's geometry (its params'), m */
+  double d_M;         /* largest diameter, m */
   double x_out;       /* the outlet line, m */
   double wall_top;    /* height of the side walls, m */
   double r_min, r_max;
-} sf_silo_geometry;
+} sf_silo_layout;
 
 typedef struct sf_silo sf_silo;
 
@@ -72,7 +76,7 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err);
 void sf_silo_destroy(sf_silo **silo);
 sf_dem *sf_silo_world(sf_silo *silo);
 sf_rng *sf_silo_rng(sf_silo *silo);
-const sf_silo_geometry *sf_silo_get_geometry(const sf_silo *silo);
+const sf_silo_layout *sf_silo_get_layout(const sf_silo *silo);
 const sf_silo_params *sf_silo_get_params(const sf_silo *silo);
 
 typedef struct sf_deposit_info {

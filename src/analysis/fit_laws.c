@@ -21,6 +21,7 @@
 
 #include "siloflow/assert.h"
 #include "siloflow/fit.h"
+#include "siloflow/geometry.h"
 
 /* ---- Names ------------------------------------------------------------------------------ */
 
@@ -429,7 +430,7 @@ static sf_status collect_flow(const sf_table *t, const sf_fit_options *opt, cons
       double D = c.D[r], W = c.W[r], Q = c.Q[r];
       double phi = row_or(c.phi_b, r, opt->phi_b), rho = row_or(c.rho_p, r, opt->rho_p);
       A = D / W;
-      QA = Q / (rho * phi * sqrt(opt->g * pow(W, 5)));
+      QA = Q / sf_flow_unit_A(rho, phi, opt->g, W);
       if (opt->size_correction) {
         double d = c.d[r];
         QA /= saturating(k.alpha_D, k.beta_D, D / d) * saturating(k.alpha_W, k.beta_W, W / d);

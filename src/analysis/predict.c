@@ -29,36 +29,20 @@
 #define SF_FEW_BEADS 5.0 /* beads across the smaller aperture dimension */
 #define SF_G_LOW 0.9     /* a finite-size factor below this changes Q by > 10 % */
 
-sf_predict_constants sf_predict_constants_of(sf_silo_geometry g) {
+sf_predict_constants sf_predict_constants_of(sf_silo_shape g) {
   if (g == SF_SILO_CYL) return (sf_predict_constants){0.49, 0.46, 0.59, 0.08, 0.61, 0.08};
   return (sf_predict_constants){0.51, 0.68, 1.0, 0.1, 0.46, 0.1};
 }
 
-sf_predict_input sf_predict_default_input(sf_silo_geometry g) {
+sf_predict_input sf_predict_default_input(sf_silo_shape g) {
   return (sf_predict_input){g, 0.0, 0.0, 0.0, 0.6, 2500.0, 9.81, 0.0, 0.0};
-}
-
-const char *sf_silo_geometry_name(sf_silo_geometry g) {
-  return g == SF_SILO_CYL ? "cyl" : "rect";
-}
-
-bool sf_silo_geometry_parse(const char *text, sf_silo_geometry *g) {
-  if (strcmp(text, "rect") == 0 || strcmp(text, "rectangular") == 0) {
-    *g = SF_SILO_RECT;
-    return true;
-  }
-  if (strcmp(text, "cyl") == 0 || strcmp(text, "cylindrical") == 0) {
-    *g = SF_SILO_CYL;
-    return true;
-  }
-  return false;
 }
 
 const char *sf_regime_name(sf_regime r) {
   return r == SF_REGIME_WALL_FRICTION ? "wall-friction" : "hagen-beverloo";
 }
 
-void sf_predict_measured_A_span(sf_silo_geometry g, double *A_min, double *A_max) {
+void sf_predict_measured_A_span(sf_silo_shape g, double *A_min, double *A_max) {
   if (g == SF_SILO_CYL) {
     *A_min = SF_CYL_D_MIN / SF_CYL_W_MAX;
     *A_max = SF_CYL_D_MAX / SF_CYL_W_MIN;
@@ -116,7 +100,7 @@ sf_status sf_predict(const sf_predict_input *in, sf_predict_result *out, sf_erro
   double ratio = c_D / c_W;
   out->Q_A = c_D * pow(out->A, 1.5) / sqrt(1.0 + ratio * ratio * out->A);
   out->mass_flow_rate =
-      in->rho_p * in->phi_b * sqrt(in->g * pow(W, 5)) * out->G_D * out->G_W * out->Q_A;
+      sf_flow_unit_A(in->rho_p, in->phi_b, in->g, W) * out->G_D * out->G_W * out->Q_A;
   out->u_D = out->mass_flow_rate / (in->rho_p * in->phi_b * W * D);
   out->regime = out->A < out->A_c ? SF_REGIME_HAGEN_BEVERLOO : SF_REGIME_WALL_FRICTION;
 

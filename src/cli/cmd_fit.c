@@ -84,7 +84,7 @@ static int parse_args(int argc, char **argv, fit_args *a) {
       a->output = v;
     } else if (sf_cli_take(argc, argv, &i, "--geometry", &v, &missing)) {
       if (missing) return 2;
-      if (!sf_silo_geometry_parse(v, &a->opt.geometry))
+      if (!sf_silo_shape_parse(v, &a->opt.geometry))
         return bad("--geometry", "accepted values: rect, cyl");
     } else if (sf_cli_take(argc, argv, &i, "--size-correction", NULL, &missing)) {
       a->opt.size_correction = true;

@@ -84,14 +84,14 @@ static int parse_D(const char *text, predict_args *a) {
 
 static int parse_args(int argc, char **argv, predict_args *a) {
   bool have_D = false, have_W = false, have_d = false;
-  sf_silo_geometry geometry = SF_SILO_RECT;
+  sf_silo_shape geometry = SF_SILO_RECT;
   const char *values[9] = {0};
   for (int i = 1; i < argc;) {
     const char *v = NULL;
     bool missing = false;
     if (sf_cli_take(argc, argv, &i, "--geometry", &v, &missing)) {
       if (missing) return 2;
-      if (!sf_silo_geometry_parse(v, &geometry))
+      if (!sf_silo_shape_parse(v, &geometry))
         return bad("--geometry", "accepted values: rect, cyl");
     } else if (sf_cli_take(argc, argv, &i, "--D", &v, &missing)) {
       if (missing || parse_D(v, a)) return 2;
@@ -172,7 +172,7 @@ static const char *warning_tags(unsigned flags, char *buf, size_t n) {
 static cJSON *result_json(const predict_args *a, const sf_predict_input *in,
                           const sf_predict_result *r) {
   cJSON *o = cJSON_CreateObject();
-  cJSON_AddStringToObject(o, "geometry", sf_silo_geometry_name(in->geometry));
+  cJSON_AddStringToObject(o, "geometry", sf_silo_shape_name(in->geometry));
   cJSON_AddNumberToObject(o, "D", in->D);
   cJSON_AddNumberToObject(o, "W", in->W);
   cJSON_AddNumberToObject(o, "d", in->d);
@@ -332,7 +332,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
       print_single(&a.in, &res[0]);
     } else {
       printf("# %s silo, W = %.4g mm, d = %.4g um, phi_b = %.3g, rho_p = %.4g kg/m^3, A_c = %.4g\n",
-             sf_silo_geometry_name(a.in.geometry), a.in.W * 1e3, a.in.d * 1e6, a.in.phi_b,
+             sf_silo_shape_name(a.in.geometry), a.in.W * 1e3, a.in.d * 1e6, a.in.phi_b,
              a.in.rho_p, res[0].A_c);
       printf("# %9s %9s %11s %11s %10s %7s %7s  %-15s %s\n", "D_mm", "A", "Q_g_per_s", "Q_kg_per_s",
              "u_D_m_s", "G_D", "G_W", "regime", "warnings");

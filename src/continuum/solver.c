@@ -39,8 +39,8 @@ sf_continuum_params sf_continuum_default_params(void) {
   p.H = 4.0;
   p.gx = 0.0;
   p.gy = -1.0;
-  p.orifice_y0 = 0.1;
-  p.orifice_D = 0.5;
+  p.silo = (sf_geometry){.shape = SF_SILO_RECT, .dimension = SF_DIM_2D, .L = 1.0, .W = 0.0, .H = 4.0,
+                         .g = 1.0, .orifice = {.wall = SF_WALL_RIGHT, .y0 = 0.1, .D = 0.5}};
   p.fill_height = 3.9;
   p.rheology = SF_RHEOLOGY_MU_I;
   p.newtonian_viscosity = 1.0;
@@ -82,8 +82,11 @@ sf_status sf_continuum_params_from_case(const sf_case *c, sf_continuum_params *p
   p->nx = c->numerics.cells;
   p->L = 1.0;
   p->H = c->geometry.H / L;
-  p->orifice_y0 = c->orifice.y0 / L;
-  p->orifice_D = c->orifice.D / L;
+  sf_geometry silo;
+  sf_status gs = sf_geometry_from_case(c, &silo, err);
+  if (gs != SF_OK) return gs;
+  p->silo = sf_geometry_scaled(&silo, L);
+  p->silo.g = 1.0;
   p->fill_height = c->geometry.fill_height / L;
   p->d = c->material.d / L;
   p->mu_s = c->material.mu_s;
@@ -168,10 +171,12 @@ static sf_status check_params(const sf_continuum_params *p, sf_error *err) {
   if (p->W < 0 || p->mu_w < 0 || (p->W > 0 && p->mu_w > 0 && !(p->u_eps > 0)))
     return sf_error_set(err, SF_ERR_INPUT, "continuum: bad friction parameters (W %g, mu_w %g)",
                         p->W, p->mu_w);
-  if (p->setup == SF_SETUP_SILO && (p->orifice_y0 < 0 || p->orifice_D < 0 ||
-                                    p->orifice_y0 + p->orifice_D > p->H))
-    return sf_error_set(err, SF_ERR_INPUT, "continuum: the orifice [%g, %g] is not on the wall",
-                        p->orifice_y0, p->orifice_y0 + p->orifice_D);
+  const sf_orifice *o = &p->silo.orifice;
+  if (p->setup == SF_SETUP_SILO && (o->wall != SF_WALL_RIGHT || o->y0 < 0 || o->D < 0 ||
+                                    o->y0 + o->D > p->H))
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "continuum: the orifice [%g, %g] is not on the wall x = L of height %g",
+                        o->y0, o->y0 + o->D, p->H);
   return SF_OK;
 }
 
@@ -237,7 +242,7 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   if (p->setup == SF_SETUP_SILO)
     for (int j = 0; j < ny; j++) {
       sf_real yc = (j + 0.5) * s->h;
-      s->open_right[j] = p->orifice_D > 0 && yc > p->orifice_y0 && yc < p->orifice_y0 + p->orifice_D;
+      s->open_right[j] = sf_geometry_is_open(&p->silo, SF_WALL_RIGHT, yc);
     }
 
   /* multigrid hierarchies and boundary conditions */

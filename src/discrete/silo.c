@@ -25,7 +25,7 @@ static const double sf_pi = 3.14159265358979323846;
 
 struct sf_silo {
   sf_silo_params p;
-  sf_silo_geometry geo;
+  sf_silo_layout geo;
   sf_dem *world;
   sf_rng *rng;
   int door;
@@ -38,9 +38,8 @@ struct sf_silo {
 sf_silo_params sf_silo_params_from_case(const sf_case *c) {
   sf_silo_params p;
   memset(&p, 0, sizeof p);
-  p.L = c->geometry.L;
-  p.D = c->orifice.D;
-  p.y0 = c->orifice.y0;
+  sf_error ignored; /* a validated case always has a geometry; create() checks it again */
+  if (sf_geometry_from_case(c, &p.geometry, &ignored) != SF_OK) p.geometry.orifice.D = NAN;
   p.d = c->material.d;
   p.dispersion = c->material.dispersion;
   p.rho_p = c->material.rho_p;
@@ -64,44 +63,42 @@ sf_silo_params sf_silo_params_from_case(const sf_case *c) {
 
 sf_dem *sf_silo_world(sf_silo *s) { return s->world; }
 sf_rng *sf_silo_rng(sf_silo *s) { return s->rng; }
-const sf_silo_geometry *sf_silo_get_geometry(const sf_silo *s) { return &s->geo; }
+const sf_silo_layout *sf_silo_get_layout(const sf_silo *s) { return &s->geo; }
 const sf_silo_params *sf_silo_get_params(const sf_silo *s) { return &s->p; }
 sf_silo_counters *sf_silo_get_counters(sf_silo *s) { return &s->counters; }
 double sf_silo_total_mass(const sf_silo *s) { return s->total_mass; }
 bool sf_silo_is_open(const sf_silo *s) { return s->counters.open != 0; }
 
 static int lattice_columns(const sf_silo *s) {
-  int cols = (int)floor(s->geo.L / (1.05 * s->geo.d_M));
+  int cols = (int)floor(s->p.geometry.L / (1.05 * s->geo.d_M));
   return cols < 1 ? 1 : cols;
 }
 
 sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) {
   *out = NULL;
-  if (!(p->d > 0.0) || !(p->dispersion >= 0.0 && p->dispersion < 1.0) || !(p->L > p->d) ||
-      !(p->D > 0.0) || !(p->y0 >= 0.0) || p->particles < 1 || !(p->g > 0.0))
+  if (!(p->d > 0.0) || !(p->dispersion >= 0.0 && p->dispersion < 1.0) || !(p->geometry.L > p->d) ||
+      !(p->geometry.orifice.D > 0.0) || !(p->geometry.orifice.y0 >= 0.0) || p->particles < 1 || !(p->g > 0.0))
     return sf_error_set(err, SF_ERR_INPUT,
                         "discrete silo: need d > 0, dispersion in [0, 1), L > d, D > 0, y0 >= 0, "
                         "particles >= 1 and g > 0");
   sf_silo *s = calloc(1, sizeof *s);
   if (!s) return sf_error_set(err, SF_ERR_NOMEM, "discrete silo: out of memory");
   s->p = *p;
-  s->geo.L = p->L;
-  s->geo.D = p->D;
-  s->geo.y0 = p->y0;
+  s->geo.silo = &s->p.geometry;
   s->geo.r_min = 0.5 * p->d * (1.0 - 0.5 * p->dispersion);
   s->geo.r_max = 0.5 * p->d * (1.0 + 0.5 * p->dispersion);
   const double dM = 2.0 * s->geo.r_max;
   s->geo.d_M = dM;
-  s->geo.x_out = p->L + 0.5 * dM;
-  if (p->y0 < 0.5 * dM) {
+  s->geo.x_out = p->geometry.L + 0.5 * dM;
+  if (p->geometry.orifice.y0 < 0.5 * dM) {
     free(s);
     return sf_error_set(err, SF_ERR_INPUT, "discrete silo: orifice.y0 = %g m must be at least half "
-                        "the largest diameter (%g m) for the rounded wall end", p->y0, 0.5 * dM);
+                        "the largest diameter (%g m) for the rounded wall end", p->geometry.orifice.y0, 0.5 * dM);
   }
   int cols = lattice_columns(s);
   int rows = (p->particles + cols - 1) / cols;
   double lattice_top = (rows + 0.5) * 1.05 * dM;
-  s->geo.wall_top = fmax(lattice_top + 2.0 * dM, p->y0 + p->D + 4.0 * dM);
+  s->geo.wall_top = fmax(lattice_top + 2.0 * dM, p->geometry.orifice.y0 + p->geometry.orifice.D + 4.0 * dM);
 
   sf_dem_params dp = sf_dem_default_params();
   dp.dt = p->dt;
@@ -118,7 +115,7 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
   dp.max_radius = s->geo.r_max;
   dp.capacity = p->particles;
   dp.xmin = -3.0 * dM;
-  dp.xmax = p->L + dM + fmax(0.25, 15.0 * p->D);
+  dp.xmax = p->geometry.L + dM + fmax(0.25, 15.0 * p->geometry.orifice.D);
   dp.ymin = -dM - 0.05;
   dp.ymax = s->geo.wall_top + 20.0 * dM;
   dp.order = p->order;
@@ -134,7 +131,7 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
     sf_silo_destroy(&s);
     return sf_error_set(err, SF_ERR_NOMEM, "discrete silo: out of memory");
   }
-  const double L = p->L, y0 = p->y0, D = p->D, H = s->geo.wall_top, mw = p->friction_wall;
+  const double L = p->geometry.L, y0 = p->geometry.orifice.y0, D = p->geometry.orifice.D, H = s->geo.wall_top, mw = p->friction_wall;
   sf_dem *w = s->world;
   sf_dem_add_segment(w, 0.0, 0.0, L, 0.0, mw);                                  /* floor */
   sf_dem_add_segment(w, 0.0, 0.0, 0.0, H, mw);                                  /* left wall */
@@ -175,9 +172,9 @@ double sf_silo_phi_b(sf_silo *s, double *column_height) {
   sf_dem_bodies b = sf_dem_get_bodies(s->world);
   double top = 0.0;
   for (int k = 0; k < b.n; k++)
-    if (b.x[k] < s->geo.L) top = fmax(top, b.y[k] + b.r[k]);
+    if (b.x[k] < s->p.geometry.L) top = fmax(top, b.y[k] + b.r[k]);
   if (column_height) *column_height = top;
-  double x0 = 2.0 * s->geo.d_M, x1 = s->geo.L - 2.0 * s->geo.d_M;
+  double x0 = 2.0 * s->geo.d_M, x1 = s->p.geometry.L - 2.0 * s->geo.d_M;
   double y0 = 0.25 * top, y1 = 0.75 * top;
   if (!(x1 > x0) || !(y1 > y0)) return NAN;
   double area = 0.0;
@@ -193,7 +190,7 @@ static uint64_t packing_key(const sf_silo *s) {
            "siloflow-packing-4|L=%.17g|D=%.17g|y0=%.17g|d=%.17g|disp=%.17g|rho=%.17g|mup=%.17g|"
            "muw=%.17g|e=%.17g|g=%.17g|dt=%.17g|theta=%.17g|tol=%.17g|it=%d|N=%d|seed=%llu|"
            "settle=%.17g|cap=%d|order=%d",
-           p->L, p->D, p->y0, p->d, p->dispersion, p->rho_p, p->friction_particle, p->friction_wall,
+           p->geometry.L, p->geometry.orifice.D, p->geometry.orifice.y0, p->d, p->dispersion, p->rho_p, p->friction_particle, p->friction_wall,
            p->restitution, p->g, p->dt, p->theta, p->nlgs_tolerance, p->nlgs_max_iterations,
            p->particles, (unsigned long long)p->seed, p->settle_energy, p->settle_max_steps,
            (int)p->order);
@@ -339,7 +336,7 @@ sf_status sf_silo_deposit_until(sf_silo *s, const char *cache_dir, sf_logger *lo
     }
   }
   sf_dem *w = s->world;
-  const double dM = s->geo.d_M, L = s->geo.L;
+  const double dM = s->geo.d_M, L = s->p.geometry.L;
   const int cols = lattice_columns(s);
   const double pitch = 1.05 * dM;
   sf_dem_state_view v0 = sf_dem_state(w);
@@ -423,7 +420,7 @@ double sf_silo_mass_inside(sf_silo *s, int *count, double phi_b, double *column_
       c++;
     }
   if (count) *count = c;
-  if (column_height) *column_height = phi_b > 0.0 ? area / (phi_b * s->geo.L) : NAN;
+  if (column_height) *column_height = phi_b > 0.0 ? area / (phi_b * s->p.geometry.L) : NAN;
   return m;
 }
 
@@ -501,7 +498,7 @@ static sf_status reinsert(sf_silo *s, int k, sf_error *err) {
   double x = 0.0, y = INFINITY;
   /* on the column, at an x where no loose (falling) disk is in the way */
   for (int draw = 0; draw < REINSERT_DRAWS; draw++) {
-    double xd = sf_rng_uniform_range(s->rng, r, s->geo.L - r);
+    double xd = sf_rng_uniform_range(s->rng, r, s->p.geometry.L - r);
     double yd = landing_height(s, k, xd, r, true) + clearance;
     if (clear_of_loose_disks(s, k, xd, yd, r, clearance)) {
       x = xd;
@@ -529,7 +526,7 @@ sf_status sf_silo_step(sf_silo *s, sf_silo_step_info *info, sf_error *err) {
   memcpy(s->xprev, b.x, (size_t)b.n * sizeof(double));
   sf_status st = sf_dem_step(s->world, &info->dem, err);
   if (st != SF_OK) return st;
-  const double xo = s->geo.x_out, xclear = s->geo.L + s->geo.d_M;
+  const double xo = s->geo.x_out, xclear = s->p.geometry.L + s->geo.d_M;
   double total = 0.0;
   for (int k = 0; k < b.n; k++) {
     total += b.m[k];
@@ -563,7 +560,7 @@ sf_status sf_silo_step(sf_silo *s, sf_silo_step_info *info, sf_error *err) {
 
 void sf_silo_outlet_sample(sf_silo *s, int nbins, double *out) {
   sf_dem_bodies b = sf_dem_get_bodies(s->world);
-  const double xo = s->geo.x_out, ya = s->geo.y0, D = s->geo.D, h = D / nbins;
+  const double xo = s->geo.x_out, ya = s->p.geometry.orifice.y0, D = s->p.geometry.orifice.D, h = D / nbins;
   memset(out, 0, 4 * (size_t)nbins * sizeof(double));
   for (int k = 0; k < b.n; k++) {
     double dx = b.x[k] - xo;
@@ -589,7 +586,7 @@ void sf_silo_outlet_sample(sf_silo *s, int nbins, double *out) {
 
 void sf_silo_field_sample(sf_silo *s, int nx, int ny, double H, double *out) {
   sf_dem_bodies b = sf_dem_get_bodies(s->world);
-  const double dx = s->geo.L / nx, dy = H / ny;
+  const double dx = s->p.geometry.L / nx, dy = H / ny;
   const double dt = sf_dem_get_params(s->world)->dt;
   memset(out, 0, (size_t)SF_SILO_FIELD_WIDTH * nx * ny * sizeof(double));
   for (int k = 0; k < b.n; k++) {

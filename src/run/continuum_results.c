@@ -82,7 +82,8 @@ static sf_status outlet_profiles(const sf_cr *r, results *res, sf_error *err) {
     res->nbins = 0;
     return SF_OK;
   }
-  double a = r->p.orifice_y0, b = r->p.orifice_y0 + r->p.orifice_D, R = 0.5 * r->p.orifice_D;
+  const sf_orifice *o = &r->p.silo.orifice;
+  double a = o->y0, b = o->y0 + o->D, R = 0.5 * o->D;
   double yc = a + R, y_first = r->j_lo * r->h;
   double *dest[SF_CR_OUT_COUNT] = {res->phi, res->u, res->v, res->speed};
   double *means[SF_CR_OUT_COUNT] = {&res->phi_mean, &res->u_mean, &res->v_mean, &res->speed_mean};
@@ -94,7 +95,7 @@ static sf_status outlet_profiles(const sf_cr *r, results *res, sf_error *err) {
     *means[q] = sf_profile_mean(col, r->nof, y_first, r->h, a, b);
     centre[q] = sf_profile_interpolate(col, r->nof, y_first, r->h, yc);
   }
-  for (int m = 0; m < nbins; m++) res->y_over_R[m] = -1.0 + (m + 0.5) * 2.0 / nbins;
+  sf_geometry_outlet_bins(nbins, res->y_over_R);
   res->speed_center = hypot(centre[SF_CR_OUT_U], centre[SF_CR_OUT_V]);
   res->theta_center_deg = sf_flow_angle_from_vertical_deg(centre[SF_CR_OUT_U], centre[SF_CR_OUT_V]);
   free(mean);
@@ -160,8 +161,8 @@ static sf_status field_outputs(const sf_cr *r, const results *res, sf_plotter *p
   const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = hs, .dy = hs,
                             .u = res->mu, .v = res->mv, .speed = res->mspeed, .fraction = res->mf,
                             .fraction_min = sf_flow_field_fraction_min(false, NAN),
-                            .seed_x = (nx - 0.5) * hs, .seed_y0 = r->p.orifice_y0 * Ls,
-                            .seed_y1 = (r->p.orifice_y0 + r->p.orifice_D) * Ls,
+                            .seed_x = (nx - 0.5) * hs, .seed_y0 = r->p.silo.orifice.y0 * Ls,
+                            .seed_y1 = (r->p.silo.orifice.y0 + r->p.silo.orifice.D) * Ls,
                             .nlines = SF_CR_STREAMLINES,
                             .stagnant_threshold = res->stagnant_threshold};
   sf_status st = sf_flow_field_write(&ff, r->env->dir, plotter, err);

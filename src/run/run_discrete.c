@@ -254,7 +254,7 @@ static void write_png_snapshot(run_state *r, double t) {
   FILE *f = fopen(dat, "w");
   if (!f) return;
   sf_dem_bodies b = sf_dem_get_bodies(r->world);
-  const sf_silo_geometry *g = sf_silo_get_geometry(r->silo);
+  const sf_silo_layout *g = sf_silo_get_layout(r->silo);
   fprintf(f, "# x y r speed (m, m, m, m/s) at t = %.6g s\n", t);
   double vmax = 0.0;
   for (int k = 0; k < b.n; k++) {
@@ -266,19 +266,19 @@ static void write_png_snapshot(run_state *r, double t) {
   f = fopen(gp, "w");
   if (!f) return;
   double top = fmin(g->wall_top, r->column_top * 1.1);
-  double h_px = 900, w_px = fmax(300, h_px * (g->L + 6 * g->d_M) / top);
+  double h_px = 900, w_px = fmax(300, h_px * (g->silo->L + 6 * g->d_M) / top);
   fprintf(f, "set terminal pngcairo size %d,%d\nset output '%s'\n", (int)w_px + 120, (int)h_px, png);
-  fprintf(f, "set size ratio -1\nset xrange [%g:%g]\nset yrange [%g:%g]\n", -g->d_M, g->L + 6 * g->d_M,
+  fprintf(f, "set size ratio -1\nset xrange [%g:%g]\nset yrange [%g:%g]\n", -g->d_M, g->silo->L + 6 * g->d_M,
           -g->d_M, top);
   fprintf(f, "set title 'disks coloured by speed, t = %.3f s'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n", t);
   fprintf(f, "set palette rgb 33,13,10\nset cbrange [0:%g]\nset cblabel 'speed (m/s)'\n", vmax > 0 ? vmax : 1.0);
   fprintf(f, "set style fill solid noborder\n");
   fprintf(f, "set object 1 rect from %g,%g to 0,%g fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M, g->wall_top);
-  fprintf(f, "set object 2 rect from %g,%g to %g,0 fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M, g->L + g->d_M);
-  fprintf(f, "set object 3 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->L, -g->d_M, g->L + g->d_M,
-          g->y0 - 0.5 * g->d_M);
-  fprintf(f, "set object 4 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->L, g->y0 + g->D + 0.5 * g->d_M,
-          g->L + g->d_M, g->wall_top);
+  fprintf(f, "set object 2 rect from %g,%g to %g,0 fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M, g->silo->L + g->d_M);
+  fprintf(f, "set object 3 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L, -g->d_M, g->silo->L + g->d_M,
+          g->silo->orifice.y0 - 0.5 * g->d_M);
+  fprintf(f, "set object 4 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L, g->silo->orifice.y0 + g->silo->orifice.D + 0.5 * g->d_M,
+          g->silo->L + g->d_M, g->wall_top);
   fprintf(f, "plot '%s' using 1:2:3:4 with circles lc palette notitle\n", dat);
   fclose(f);
   char cmd[3 * SF_PATH_MAX];
@@ -367,10 +367,10 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid, d
     if ((s = join(path, r, "figures/fields_speed.png", err)) == SF_OK) s = sf_figure_write(r->plotter, &fig, path, err);
   }
   if (s == SF_OK && stagnant_threshold > 0.0) {
-    const sf_silo_geometry *g = sf_silo_get_geometry(r->silo);
+    const sf_silo_layout *g = sf_silo_get_layout(r->silo);
     const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = dx, .dy = dy, .u = u, .v = v, .speed = speed,
                               .fraction = phi, .fraction_min = sf_flow_field_fraction_min(true, r->phi_b),
-                              .seed_x = (nx - 0.5) * dx, .seed_y0 = g->y0, .seed_y1 = g->y0 + g->D,
+                              .seed_x = (nx - 0.5) * dx, .seed_y0 = g->silo->orifice.y0, .seed_y1 = g->silo->orifice.y0 + g->silo->orifice.D,
                               .nlines = 14, .stagnant_threshold = stagnant_threshold};
     s = sf_flow_field_write(&ff, r->dir, r->c->output.figures ? r->plotter : NULL, err);
   }
@@ -420,8 +420,8 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   double w0 = sr.found ? sr.t_start : 0.0, w1 = sr.found ? sr.t_end : r->step * r->dt;
   bool have = sf_window_acc_mean(r->outlet_acc, w0, w1, om, NULL, NULL);
   double cov_sum = 0.0, u_sum = 0.0, v_sum = 0.0, phi_sum = 0.0, sp_sum = 0.0;
+  sf_geometry_outlet_bins(nb, y_over_R);
   for (int k = 0; k < nb; k++) {
-    y_over_R[k] = -1.0 + (k + 0.5) * 2.0 / nb;
     double cov = have ? om[4 * k] : NAN;
     phi[k] = cov;
     u[k] = cov > 0.0 ? om[4 * k + 1] / cov : NAN;
@@ -513,7 +513,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
       sf_json_set_bool(j, "packing_from_cache", r->deposit_cached) ||
       sf_json_set_int(j, "reinserted", sf_silo_get_counters(r->silo)->reinserted) ||
       sf_json_set_int(j, "disks_out", sf_silo_get_counters(r->silo)->disks_out) ||
-      sf_json_set_number(j, "outlet_line_x", sf_silo_get_geometry(r->silo)->x_out)) {
+      sf_json_set_number(j, "outlet_line_x", sf_silo_get_layout(r->silo)->x_out)) {
     cJSON_Delete(j);
     s = sf_error_set(err, SF_ERR_NOMEM, "out of memory building summary.json");
     goto done;
@@ -585,7 +585,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   }
   const double T = r.steps * r.dt;
-  const sf_silo_geometry *geo = sf_silo_get_geometry(r.silo);
+  const sf_silo_layout *geo = sf_silo_get_layout(r.silo);
 
   /* state: checkpoint, or deposition (cache) and opening */
   sf_deposit_info di;
@@ -662,7 +662,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   if (!env->resume) {
     sf_log_info(env->log, "discrete silo: %d disks, L = %g m, D = %g m, y0 = %g m, d_M = %g m, outlet line "
                 "x = %g m, %lld steps of %g s, theta = %g, NLGS tolerance %g (cap %d), %d thread(s)",
-                sp.particles, geo->L, geo->D, geo->y0, geo->d_M, geo->x_out, (long long)r.steps, r.dt,
+                sp.particles, geo->silo->L, geo->silo->orifice.D, geo->silo->orifice.y0, geo->d_M, geo->x_out, (long long)r.steps, r.dt,
                 sp.theta, sp.nlgs_tolerance, sp.nlgs_max_iterations, sp.threads);
     if (field_interval > 0.0 && (s = write_particles(&r, 0.0, err)) != SF_OK) {
       run_free(&r);

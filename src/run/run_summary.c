@@ -1,14 +1,13 @@
 /* run_summary.c — the summary.json keys shared by every model's driver (OUTPUTS.md).
  *
- * Q_hb = Q_per_thickness / (rho_p phi_b sqrt(g) D^1.5)   (Hagen–Beverloo form, 2D)
- * Q_A  = Q / (rho_p phi_b sqrt(g W^5))                   (pseudo-3D and 3D; MODEL.md §4)
- * In pseudo-3D, Q = rho W Q2D is the mass rate through the whole thickness, so
- * Q_per_thickness = Q / W. */
+ * The flow-rate scalings Q_hb and Q_A are the silo's (geometry.h): in pseudo-3D, Q = rho W Q2D
+ * is the mass rate through the whole thickness. */
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
 
 #include "run/run_env.h"
+#include "siloflow/geometry.h"
 #include "io/summary.h"
 
 sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
@@ -40,12 +39,11 @@ sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bo
   double nan = NAN;
   double Q = found ? mass_flow_rate : nan;
   double Q_err = found ? mass_flow_rate_stderr : nan;
-  double rho = c->material.rho_p * phi_b, g = c->geometry.g, D = c->orifice.D,
-         W = c->geometry.W;
-  bool thick = c->model.dimension != SF_DIM_2D;
-  double Q_per_thickness = thick ? Q / W : Q;
-  double Q_hb = Q_per_thickness / (rho * sqrt(g) * pow(D, 1.5));
-  double Q_A = thick ? Q / (rho * sqrt(g * pow(W, 5))) : nan;
+  sf_geometry geo;
+  sf_error ignored;
+  if (sf_geometry_from_case(c, &geo, &ignored) != SF_OK) return SF_ERR_INPUT; /* validated: fits */
+  double Q_hb, Q_A;
+  sf_geometry_flow_numbers(&geo, c->material.rho_p, phi_b, Q, &Q_hb, &Q_A);
   double window[2] = {found ? t_start : nan, found ? t_end : nan};
   sf_status s = sf_json_set_number(summary, "mass_flow_rate", Q);
   if (s == SF_OK) s = sf_json_set_number(summary, "mass_flow_rate_stderr", Q_err);
