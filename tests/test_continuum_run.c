@@ -34,6 +34,7 @@
 #include "siloflow/continuum.h"
 #include "siloflow/figure.h"
 #include "io/summary.h"
+#include "siloflow/csv.h"
 #include "siloflow/table.h"
 #include "siloflow/vof.h"
 #include "siloflow/vtk.h"

@@ -17,6 +17,7 @@
 #include "io/rundir.h"
 #include "siloflow/silo_discrete.h"
 #include "io/summary.h"
+#include "siloflow/csv.h"
 #include "siloflow/table.h"
 
 /* A small silo: d = 2 mm, D = 6 d, L = 3 D, 500 disks (a column of about 5 D), a cap of 60

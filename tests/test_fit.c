@@ -7,6 +7,7 @@
 #include "sf_test.h"
 #include "siloflow/fit.h"
 #include "siloflow/rng.h"
+#include "siloflow/csv.h"
 #include "siloflow/table.h"
 
 #define MC_RUNS 200

@@ -10,6 +10,7 @@
 #include "sf_test.h"
 #include "run/flow_field.h"
 #include "siloflow/streamline.h"
+#include "siloflow/csv.h"
 #include "siloflow/table.h"
 
 #define PI 3.14159265358979323846

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "sf_test.h"
+#include "siloflow/csv.h"
 #include "siloflow/table.h"
 
 static void parses_header_comments_and_nan(sf_test *t) {

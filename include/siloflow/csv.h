@@ -8,13 +8,14 @@
  *
  * A CSV file grows while the run goes on, so it is written in place, not atomically;
  * sf_csv_flush pushes the rows written so far to the file (e.g. at each checkpoint).
- * The reader is include/siloflow/table.h. */
+ * The reader (sf_table_read, sf_table_parse below) gives a table.h table. */
 #ifndef SILOFLOW_CSV_H
 #define SILOFLOW_CSV_H
 
 #include <stddef.h>
 
 #include "siloflow/status.h"
+#include "siloflow/table.h"
 
 typedef struct sf_csv sf_csv;
 
@@ -38,5 +39,12 @@ sf_status sf_csv_flush(sf_csv *csv, sf_error *err);
 /* Flushes, fsyncs and closes; reports any write error that happened on the way. *csv
  * becomes NULL. Safe with *csv == NULL. */
 sf_status sf_csv_close(sf_csv **csv, sf_error *err);
+
+/* ---- Reading: CSV text into a table (table.h; the format of its header comment) ---- */
+
+/* Reads path into a new table (*out, destroy with sf_table_destroy). */
+sf_status sf_table_read(const char *path, sf_table **out, sf_error *err);
+/* Parses CSV text; `origin` names it in messages. */
+sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, sf_error *err);
 
 #endif

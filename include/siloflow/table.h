@@ -1,4 +1,5 @@
-/* table.h — a numeric table read from a CSV file with a header of column names.
+/* table.h — a numeric table: named columns of doubles, as read from a CSV file with a header
+ * of column names (the reader, sf_table_read / sf_table_parse, is csv.h's).
  *
  * Format: the first line that is neither blank nor a comment holds the column names,
  * separated by commas; every following line holds one number per column. Lines whose
@@ -35,10 +36,6 @@ typedef struct sf_table {
   char origin[256]; /* the file name (or the origin given to sf_table_parse) */
 } sf_table;
 
-/* Reads path into a new table (*out, destroy with sf_table_destroy). */
-sf_status sf_table_read(const char *path, sf_table **out, sf_error *err);
-/* Parses CSV text; `origin` names it in messages. */
-sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, sf_error *err);
 /* Frees the table and NULLs *table. */
 void sf_table_destroy(sf_table **table);
 /* Index of the column called name (exact match first, then case-insensitive), or -1. */

@@ -36,6 +36,7 @@
 #include "siloflow/streamline.h"
 #include "campaign/sweep.h"
 #include "io/rundir.h"
+#include "siloflow/csv.h"
 #include "siloflow/table.h"
 #include "siloflow/vtk.h"
 

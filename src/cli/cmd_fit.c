@@ -14,6 +14,7 @@
 #include "siloflow/figure.h"
 #include "siloflow/fit.h"
 #include "siloflow/log.h"
+#include "siloflow/csv.h"
 #include "siloflow/table.h"
 
 static const sf_cli_option options[] = {

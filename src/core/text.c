@@ -40,3 +40,10 @@ void sf_trim_copy(char *dst, size_t n, const char *src) {
   memcpy(dst, src, len);
   dst[len] = '\0';
 }
+
+int sf_compare_nocase(const char *a, const char *b) {
+  for (;; a++, b++) {
+    int ca = tolower((unsigned char)*a), cb = tolower((unsigned char)*b);
+    if (ca != cb || ca == 0) return ca - cb;
+  }
+}

@@ -9,4 +9,7 @@ size_t sf_edit_distance(const char *a, const char *b);
 /* Copies src into dst (size n), trimming leading and trailing white space. */
 void sf_trim_copy(char *dst, size_t n, const char *src);
 
+/* ASCII case-insensitive comparison, like strcmp (strcasecmp is POSIX, not C17). */
+int sf_compare_nocase(const char *a, const char *b);
+
 #endif

@@ -1,4 +1,4 @@
-/* table.c — a CSV reader for numeric tables (header of names, '#' comments, NaN cells).
+/* table.c — the CSV reader of numeric tables (csv.h; the table itself is table.h, core) (header of names, '#' comments, NaN cells).
  *
  * One pass over the text, line by line: the first non-blank, non-comment line is the
  * header; each later data line must have exactly as many cells as the header. Numbers
@@ -16,29 +16,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/text.h"
 #include "siloflow/assert.h"
-
-/* ASCII case-insensitive comparison (strcasecmp is POSIX, not C17). */
-static int compare_nocase(const char *a, const char *b) {
-  for (;; a++, b++) {
-    int ca = tolower((unsigned char)*a), cb = tolower((unsigned char)*b);
-    if (ca != cb || ca == 0) return ca - cb;
-  }
-}
-
-void sf_table_destroy(sf_table **table) {
-  if (!table || !*table) return;
-  sf_table *t = *table;
-  for (size_t c = 0; c < t->ncols; c++) {
-    free(t->names[c]);
-    if (t->text_cell) free(t->text_cell[c]);
-  }
-  free(t->names);
-  free(t->text_cell);
-  free(t->values);
-  free(t);
-  *table = NULL;
-}
+#include "siloflow/csv.h"
 
 /* Copies the cell [begin, end) into buf, trimmed and unquoted; false if it did not fit. */
 static bool cell_text(const char *begin, const char *end, char *buf, size_t n) {
@@ -70,7 +50,7 @@ static size_t count_cells(const char *begin, const char *end) {
 }
 
 static bool parse_number(const char *cell, double *value) {
-  if (cell[0] == '\0' || compare_nocase(cell, "nan") == 0 || compare_nocase(cell, "-nan") == 0) {
+  if (cell[0] == '\0' || sf_compare_nocase(cell, "nan") == 0 || sf_compare_nocase(cell, "-nan") == 0) {
     *value = NAN;
     return true;
   }
@@ -252,50 +232,3 @@ sf_status sf_table_read(const char *path, sf_table **out, sf_error *err) {
   return s;
 }
 
-int sf_table_find_exact(const sf_table *table, const char *name) {
-  for (size_t c = 0; c < table->ncols; c++)
-    if (strcmp(table->names[c], name) == 0) return (int)c;
-  return -1;
-}
-
-int sf_table_find(const sf_table *table, const char *name) {
-  int exact = sf_table_find_exact(table, name);
-  if (exact >= 0) return exact;
-  for (size_t c = 0; c < table->ncols; c++)
-    if (compare_nocase(table->names[c], name) == 0) return (int)c;
-  return -1;
-}
-
-const double *sf_table_column_exact(const sf_table *table, const char *name) {
-  int c = sf_table_find_exact(table, name);
-  return c < 0 || table->text_cell[c] ? NULL : table->values + (size_t)c * table->nrows;
-}
-
-const double *sf_table_column(const sf_table *table, const char *name) {
-  int c = sf_table_find(table, name);
-  return c < 0 || table->text_cell[c] ? NULL : table->values + (size_t)c * table->nrows;
-}
-
-const char *sf_table_text_column(const sf_table *table, const char *name) {
-  int c = sf_table_find(table, name);
-  return c < 0 ? NULL : table->text_cell[c];
-}
-
-sf_status sf_table_require(const sf_table *table, const char *name, const char *purpose,
-                           const double **column, sf_error *err) {
-  *column = sf_table_column(table, name);
-  if (*column) return SF_OK;
-  const char *text = sf_table_text_column(table, name);
-  if (text)
-    return sf_error_set(err, SF_ERR_INPUT, "%s%s%s: a text column, not numbers", text,
-                        purpose ? ", needed by " : "", purpose ? purpose : "");
-  char present[512] = "";
-  size_t used = 0;
-  for (size_t c = 0; c < table->ncols && used + 1 < sizeof present; c++) {
-    int w = snprintf(present + used, sizeof present - used, "%s%s", c ? ", " : "", table->names[c]);
-    if (w < 0 || (size_t)w >= sizeof present - used) break;
-    used += (size_t)w;
-  }
-  return sf_error_set(err, SF_ERR_INPUT, "%s: no column '%s'%s%s (columns: %s)", table->origin,
-                      name, purpose ? " needed by " : "", purpose ? purpose : "", present);
-}
