@@ -52,7 +52,7 @@ static void predict_json_has_the_contract_keys(sf_test *t) {
   if (cJSON_IsObject(o)) {
     static const char *const keys[] = {"mass_flow_rate", "u_D", "A", "regime", "G_D", "G_W"};
     for (int k = 0; k < 6; k++) SF_CHECK(t, cJSON_GetObjectItemCaseSensitive(o, keys[k]) != NULL);
-    /* MODEL.md §5 by hand (see test_predict.c): Q = 4.790 g/s, u_D = 9.124 cm/s. */
+    /* docs/model.md §5 by hand (see test_predict.c): Q = 4.790 g/s, u_D = 9.124 cm/s. */
     SF_CHECK_REL(t, number(o, "mass_flow_rate"), 4.790e-3, 1e-3);
     SF_CHECK_REL(t, number(o, "u_D"), 0.09124, 1e-3);
     SF_CHECK_REL(t, number(o, "A"), 10.0 / 3.5, 1e-12);

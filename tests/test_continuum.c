@@ -2,7 +2,7 @@
  *
  *  * plane Poiseuille (periodic channel, body force): exact parabola, second order;
  *  * lid-driven cavity Re = 100 against Ghia, Ghia & Shin (1982) centre lines (Re = 1000 slow);
- *  * Bagnold profile of mu(I) on an inclined plane (CASES.md, exact) and rest below mu_s;
+ *  * Bagnold profile of mu(I) on an inclined plane (docs/matrix.md, exact) and rest below mu_s;
  *  * Hele-Shaw side-wall friction on a sliding layer (analytic acceleration, held at rest);
  *  * a closed silo stays at rest with a flat surface (balanced force, VOF);
  *  * volume balance of a discharging silo (VOF face fluxes), checkpoint bit-identity,
@@ -208,7 +208,7 @@ static sf_continuum *incline(sf_real tan_theta, int ny, sf_arena **a) {
   return make(&p, a);
 }
 
-/* Exact (CASES.md): u(z) = (2/3) (I/d) sqrt(g cos th) (h^1.5 - (h - z)^1.5),
+/* Exact (docs/matrix.md): u(z) = (2/3) (I/d) sqrt(g cos th) (h^1.5 - (h - z)^1.5),
  * I = I0 (tan th - mu_s) / (mu_s + dmu - tan th). The discrete steady state has O(h^2) errors
  * in the bulk; near the free surface u'' ~ (h - z)^-1/2 is singular and the zero-gradient
  * closure of D2 in the top cell adds an O(h) error to the stress there, and the wall closure

@@ -4,7 +4,7 @@
  *
  * Usage: test_continuum_run SILOFLOW_EXECUTABLE WORK_DIR [TEST]
  *
- *   run_directory_complete  every file of OUTPUTS.md exists with sane content: the summary
+ *   run_directory_complete  every file of docs/outputs.md exists with sane content: the summary
  *                           keys, a steady discharge with status "ok", flow.csv monotone and
  *                           balanced, outlet profiles inside the opening, surface profiles
  *                           starting flat at the fill height, ParaView fields with the
@@ -138,7 +138,7 @@ static void run_directory_complete(sf_test *t) {
   double rho = c.material.rho_p, g = c.geometry.g, hp = c.geometry.fill_height, L = c.geometry.L;
   double h = L / c.numerics.cells;
 
-  /* summary.json: every key of OUTPUTS.md, a steady discharge. */
+  /* summary.json: every key of docs/outputs.md, a steady discharge. */
   cJSON *j = read_summary(t, "full");
   if (j) {
     static const char *const keys[] = {"model",
@@ -443,7 +443,7 @@ static void closed_silo_at_rest(sf_test *t) {
 }
 
 /* A run that ends while the discharge is still accelerating must say so in status and
- * report no flow rate (OUTPUTS.md: "ok" or a short reason, never a number it cannot
+ * report no flow rate (docs/outputs.md: "ok" or a short reason, never a number it cannot
  * support); the run itself succeeds. */
 static void unsteady_run_reports_reason(sf_test *t) {
   char args[2048];

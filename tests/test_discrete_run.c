@@ -1,5 +1,5 @@
 /* test_discrete_run.c — the discrete silo and its driver: a small silo run writes the
- * outputs of OUTPUTS.md with the extra solver keys; the disk count and mass stay constant
+ * outputs of docs/outputs.md with the extra solver keys; the disk count and mass stay constant
  * and the outlet crossings account for the disks that left; a run from the packing cache
  * equals one that deposited; an interrupted run resumed from checkpoint.h5 ends bit for
  * bit like an uninterrupted one. */

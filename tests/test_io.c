@@ -2,7 +2,7 @@
  *
  * Every check is exact: these modules move bits, they compute nothing, so a value
  * written and read back must be the same double (compared bit for bit), and the
- * policy must refuse or allow exactly the cases of OUTPUTS.md. */
+ * policy must refuse or allow exactly the cases of docs/outputs.md. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <float.h>

@@ -1,9 +1,9 @@
 /* test_predict.c — the engineering correlation against values computed here by hand
- * from MODEL.md §5 (independently coded), the regime switch, warnings, bad input. */
+ * from docs/model.md §5 (independently coded), the regime switch, warnings, bad input. */
 #include "sf_test.h"
 #include "siloflow/predict.h"
 
-/* MODEL.md §5, written out again here: rectangular silo. */
+/* docs/model.md §5, written out again here: rectangular silo. */
 static double hand_rect(double D, double W, double d, double phi, double rho, double g) {
   double cD = 0.51, cW = 0.68;
   double A = D / W;

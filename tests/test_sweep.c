@@ -1,6 +1,6 @@
 /* test_sweep.c — sweep files: parsing, expansion, run names, errors (file/line/key),
  * shell quoting of the emitted commands, run states and results.csv from run
- * directories written by the test, and the built-in sweeps against CASES.md. */
+ * directories written by the test, and the built-in sweeps against docs/matrix.md. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdint.h>
@@ -363,7 +363,7 @@ static void builtin_sweeps_load_and_every_run_validates(sf_test *t) {
   SF_CHECK_INT(t, count, 8);
 }
 
-/* The matrix of CASES.md, checked on the effective cases (not on the sweep text). */
+/* The matrix of docs/matrix.md, checked on the effective cases (not on the sweep text). */
 static void builtin_sweeps_reproduce_the_published_matrix(sf_test *t) {
   sf_sweep *s = builtin(t, "table1-continuum-2d");
   if (s) {
@@ -393,7 +393,7 @@ static void builtin_sweeps_reproduce_the_published_matrix(sf_test *t) {
   s = builtin(t, "table1-discrete-2d");
   if (s) {
     SF_CHECK_INT(t, s->nruns, 7 + 8);
-    /* CASES.md's N_p and N_t by D/d. */
+    /* docs/matrix.md's N_p and N_t by D/d. */
     static const int np2[] = {5000, 7500, 10000, 11290, 13500, 15500, 20000};
     static const int nt2[] = {30000, 20000, 20000, 16000, 15000, 10000, 5200};
     static const int np6[] = {4000, 5400, 8400, 12000, 14000, 16000, 18000, 20000};
@@ -414,7 +414,7 @@ static void builtin_sweeps_reproduce_the_published_matrix(sf_test *t) {
       }
       SF_CHECK_INT(t, c.numerics.particles, small ? np2[k] : np6[k]);
       SF_CHECK_INT(t, c.numerics.steps, small ? nt2[k] : nt6[k]);
-      /* MODEL.md §3: L = 3 D, y0 = 3.5 d_M with d_M = 1.1 d (the dispersion 0.2). */
+      /* docs/model.md §3: L = 3 D, y0 = 3.5 d_M with d_M = 1.1 d (the dispersion 0.2). */
       SF_CHECK_CLOSE(t, c.geometry.L, 3 * c.orifice.D, 1e-12);
       SF_CHECK_CLOSE(t, c.orifice.y0, 3.5 * (1 + c.material.dispersion / 2) * c.material.d, 1e-12);
     }
@@ -533,7 +533,7 @@ static void analysis_recovers_known_constants(sf_test *t) {
       SF_CHECK(t, a->points[k].has_profile);
       SF_CHECK_REL(t, a->points[k].nu_phi, nu_phi, 1e-5);
       SF_CHECK_REL(t, a->points[k].nu_u, nu_u, 1e-5);
-      /* Q_hb of the predictor: independently from MODEL.md §5 (rect: c_D 0.51, c_W 0.68,
+      /* Q_hb of the predictor: independently from docs/model.md §5 (rect: c_D 0.51, c_W 0.68,
        * alpha 1.0 / 0.46, beta 0.1). */
       const sf_sweep_point *p = &a->points[k];
       double A = p->D / p->W, GD = 1 - 1.0 * exp(-0.1 * p->D / p->d), GW = 1 - 0.46 * exp(-0.1 * p->W / p->d);

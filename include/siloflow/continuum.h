@@ -1,4 +1,4 @@
-/* continuum.h — the mu(I) Navier–Stokes solver with a VOF free surface (MODEL.md §2).
+/* continuum.h — the mu(I) Navier–Stokes solver with a VOF free surface (docs/model.md §2).
  *
  * Equations (dimensionless: rho_grains = g = L = 1; lengths in L, times in sqrt(L/g),
  * velocities in sqrt(g L), pressures and stresses in rho g L, viscosities in rho sqrt(g) L^1.5):
@@ -64,7 +64,7 @@ typedef enum {
 } sf_continuum_setup;
 
 typedef enum {
-  SF_RHEOLOGY_MU_I,      /* mu(I) as MODEL.md §2 */
+  SF_RHEOLOGY_MU_I,      /* mu(I) as docs/model.md §2 */
   SF_RHEOLOGY_NEWTONIAN  /* constant viscosity newtonian_viscosity (validation) */
 } sf_continuum_rheology;
 

@@ -1,4 +1,4 @@
-/* fit.h — non-linear least-squares fits of the scaling laws of MODEL.md §4.
+/* fit.h — non-linear least-squares fits of the scaling laws of docs/model.md §4.
  *
  * Two layers. sf_fit_solve is a generic driver around GSL's gsl_multifit_nlinear
  * (trust region, Levenberg–Marquardt steps, finite-difference Jacobian): it minimises

@@ -1,5 +1,5 @@
 /* predict.h — the engineering predictor: the mass flow rate through a lateral orifice
- * from the experimental correlation of MODEL.md §5 (no simulation).
+ * from the experimental correlation of docs/model.md §5 (no simulation).
  *
  *   A    = D / W                                      aperture aspect ratio
  *   G_D  = 1 - alpha_D exp(-beta_D D/d)               finite-size corrections
@@ -11,7 +11,7 @@
  * The regime is "hagen-beverloo" when A < A_c and "wall-friction" otherwise, with
  * A_c = (c_W/c_D)^2, the aspect ratio at which the two asymptotes c_D A^{3/2} (eq. 3.2)
  * and c_W A (eq. 3.3) cross (1.78 rectangular, 0.88 cylindrical with the default
- * constants; MODEL.md quotes ~2 and ~1). docs/predict.md lists the warnings. */
+ * constants; docs/model.md quotes ~2 and ~1). docs/predict.md lists the warnings. */
 #ifndef SILOFLOW_PREDICT_H
 #define SILOFLOW_PREDICT_H
 
@@ -22,7 +22,7 @@
 
 typedef enum { SF_REGIME_HAGEN_BEVERLOO, SF_REGIME_WALL_FRICTION } sf_regime;
 
-/* The constants of one silo geometry (dimensionless), MODEL.md §5. */
+/* The constants of one silo geometry (dimensionless), docs/model.md §5. */
 typedef struct sf_predict_constants {
   double c_D, c_W;
   double alpha_D, beta_D;
@@ -65,13 +65,13 @@ typedef struct sf_predict_result {
   char warnings[SF_PREDICT_MAX_WARNINGS][200]; /* one sentence each */
 } sf_predict_result;
 
-/* MODEL.md §5 constants of geometry g. */
+/* docs/model.md §5 constants of geometry g. */
 sf_predict_constants sf_predict_constants_of(sf_silo_shape g);
 /* An input with the defaults (phi_b 0.6, rho_p 2500, g 9.81, table constants) and D = W = d = 0. */
 sf_predict_input sf_predict_default_input(sf_silo_shape g);
 /* "hagen-beverloo" / "wall-friction". */
 const char *sf_regime_name(sf_regime r);
-/* The measured span of A = D/W of the experimental matrix (CASES.md) for geometry g. */
+/* The measured span of A = D/W of the experimental matrix (docs/matrix.md) for geometry g. */
 void sf_predict_measured_A_span(sf_silo_shape g, double *A_min, double *A_max);
 /* Evaluates the correlation. SF_ERR_INPUT (message names the input and its accepted
  * range) when a value is not finite or out of range. */

@@ -1,4 +1,4 @@
-/* silo_discrete.h — the 2D lateral-orifice silo of rigid disks (MODEL.md §3): geometry,
+/* silo_discrete.h — the 2D lateral-orifice silo of rigid disks (docs/model.md §3): geometry,
  * deposition, the packing cache, the opening, re-insertion, and the outlet diagnostics
  * (crossings of the outlet line, outlet profiles, coarse-grained fields).
  *

@@ -4,7 +4,7 @@
  * also written a human-readable message (what went wrong and what the user should
  * change) into the sf_error it was given, if any. The list below is the single
  * source of the codes, their messages and the process exit status they map to
- * (OUTPUTS.md: 2 bad input, 3 numerical failure, 4 input/output error). */
+ * (docs/outputs.md: 2 bad input, 3 numerical failure, 4 input/output error). */
 #ifndef SILOFLOW_STATUS_H
 #define SILOFLOW_STATUS_H
 

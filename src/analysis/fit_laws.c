@@ -1,4 +1,4 @@
-/* fit_laws.c — the scaling laws of MODEL.md §4 fitted to tables of runs or measurements.
+/* fit_laws.c — the scaling laws of docs/model.md §4 fitted to tables of runs or measurements.
  *
  * Each law: gather the rows that have finite values in the columns it needs, form the
  * collapsed quantities (Q_A = Q/(rho_p phi_b sqrt(g W^5)), A = D/W, ratios to eq. 3.4,

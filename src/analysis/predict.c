@@ -1,4 +1,4 @@
-/* predict.c — the engineering flow-rate correlation of MODEL.md §5 with its warnings.
+/* predict.c — the engineering flow-rate correlation of docs/model.md §5 with its warnings.
  *
  *   Q = rho_p phi_b sqrt(g W^5) G_D(D/d) G_W(W/d) c_D A^{3/2} / sqrt(1 + (c_D/c_W)^2 A)
  *
@@ -13,7 +13,7 @@
 #include <stdio.h>
 #include <string.h>
 
-/* Measured ranges of the experimental matrix (CASES.md), m. */
+/* Measured ranges of the experimental matrix (docs/matrix.md), m. */
 #define SF_RECT_D_MIN 2.7e-3
 #define SF_RECT_D_MAX 35e-3
 #define SF_RECT_W_MIN 3.5e-3

@@ -2,7 +2,7 @@
  * the comparison with the experimental predictor, and the figures.
  *
  * Runs are grouped by model and dimension from their summary.json: continuum pure 2D
- * (W null), continuum pseudo-3D, discrete 2D. Fits (fit.h, MODEL.md §4; docs/sweep.md):
+ * (W null), continuum pseudo-3D, discrete 2D. Fits (fit.h, docs/model.md §4; docs/sweep.md):
  *   pseudo-3D continuum:  3.4 (c_D, c_W) on every run; 3.2 (c_D) on the runs with
  *                         A <= A_c/2 and 3.3 (c_W) on those with A >= 2 A_c, A_c = (c_W/c_D)^2
  *                         from the 3.4 fit (the asymptotic regimes), when there are at
@@ -78,7 +78,7 @@ static void extract(const sf_sweep *s, const sf_sweep_results *r, sf_sweep_analy
     p->theta_deg = num(r, i, "theta_center_deg");
     p->wall = num(r, i, "wall_seconds");
     p->A = p3d ? p->D / p->W : NAN;
-    /* Per unit thickness: pseudo-3D Q is the 3D rate rho W Q2D (MODEL.md §2). */
+    /* Per unit thickness: pseudo-3D Q is the 3D rate rho W Q2D (docs/model.md §2). */
     double Qt = p3d ? p->Q / p->W : p->Q;
     double scale = p->rho_p * p->phi_b;
     p->Q_hb = Qt / (scale * sqrt(p->g) * pow(p->D, 1.5));
@@ -739,7 +739,7 @@ static void figures_discrete(figure_ctx *fc) {
   }
 }
 
-/* ---- Which runs the per-run figures show (CASES.md's figure cases) ----------------------------
+/* ---- Which runs the per-run figures show (docs/matrix.md's figure cases) ----------------------------
  *
  * The per-run figures (profiles, fields, stagnant limits) are drawn for the continuum runs
  * (pseudo-3D if any, else pure 2D) and, in their own figures, for the discrete runs, so that a

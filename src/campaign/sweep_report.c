@@ -291,7 +291,7 @@ static void section_comparison(doc *d, const sf_sweep *s, const sf_sweep_analysi
   if (a->npoints == 0) return;
   doc_heading(d, 2, "Simulation and experimental predictor");
   doc_para(d, "Common dimensionless axes: D/d, A = D/W and the Hagen-Beverloo flow rate Q_hb = Q_per_thickness / "
-              "(rho_p phi_b sqrt(g) D^1.5). The predictor is the experimental correlation of MODEL.md section 5 "
+              "(rho_p phi_b sqrt(g) D^1.5). The predictor is the experimental correlation of docs/model.md section 5 "
               "(rectangular silo); for pure 2D runs its W -> infinity limit c_D G_D(D/d). Also in "
               "analysis/comparison.csv.");
   static const char *const head[] = {"run", "model", "D/d", "A", "Q_hb simulation", "Q_hb predictor", "ratio",

@@ -2,7 +2,7 @@
  * the man page (`siloflow man` prints roff generated from these tables).
  *
  * Each command lives in its own cmd_<name>.c and defines one sf_cli_command. A
- * command's main returns the process exit status (OUTPUTS.md: 0 done, 2 bad command
+ * command's main returns the process exit status (docs/outputs.md: 0 done, 2 bad command
  * line or case, 3 numerical failure, 4 input/output error). */
 #ifndef SF_CLI_H
 #define SF_CLI_H

@@ -1,4 +1,4 @@
-/* cmd_fit.c — `siloflow fit`: fits one of the scaling laws of MODEL.md §4 (fit.h) to a
+/* cmd_fit.c — `siloflow fit`: fits one of the scaling laws of docs/model.md §4 (fit.h) to a
  * CSV table and prints the parameters with their standard errors, the rms residual and
  * R^2, as text or JSON (cJSON, one object per fitted law), and optionally draws the data
  * and the fit in the law's collapsed coordinates (figure.h). docs/fit.md lists the laws,
@@ -326,7 +326,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
 const sf_cli_command sf_cmd_fit = {
     "fit",
     "--law LAW [options] FILE.csv",
-    "fit a scaling law of MODEL.md section 4 to a table of runs or measurements",
+    "fit a scaling law of docs/model.md section 4 to a table of runs or measurements",
     details,
     options,
     cmd_main};

@@ -35,7 +35,7 @@ static const sf_cli_option options[] = {
 
 static const char details[] =
     "Evaluates Q = rho_p phi_b sqrt(g W^5) G_D(D/d) G_W(W/d) c_D A^1.5 / sqrt(1 + (c_D/c_W)^2 A),\n"
-    "A = D/W, with the constants measured with glass beads (MODEL.md section 5), and the mean\n"
+    "A = D/W, with the constants measured with glass beads (docs/model.md section 5), and the mean\n"
     "outlet velocity u_D = Q / (rho_p phi_b W D). The regime is hagen-beverloo below the\n"
     "crossover A_c = (c_W/c_D)^2 of the two asymptotes and wall-friction above it. Warnings\n"
     "flag extrapolation: few beads across the orifice, strong size effects (G < 0.9), A, D, W\n"

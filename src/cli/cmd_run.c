@@ -4,7 +4,7 @@
  * the run-directory policy (never overwrite silently: --force or --resume), write the
  * effective case.ini, open log.txt, install SIGINT/SIGTERM handlers that ask the driver
  * to checkpoint and stop, then hand over to the continuum or discrete driver. The
- * driver writes summary.json last; its status becomes the exit status (OUTPUTS.md). */
+ * driver writes summary.json last; its status becomes the exit status (docs/outputs.md). */
 #define _POSIX_C_SOURCE 200809L
 #include <omp.h>
 #include <signal.h>

@@ -1,6 +1,6 @@
 /* rheology.c — density, mu(I) viscosity and side-wall friction coefficient per cell.
  *
- * MODEL.md §2 (dimensionless, rho_grains = g = L = 1):
+ * docs/model.md §2 (dimensionless, rho_grains = g = L = 1):
  *   D2 = sqrt(Dxx^2 + Dyy^2 + 2 Dxy^2) from centred differences of the cell velocities,
  *   I = d sqrt2 D2 / sqrt(p+),  mu(I) = mu_s + dmu I / (I0 + I),
  *   eta_grains = min(max(mu(I) p+ / (sqrt2 D2), eta_min d^1.5), eta_max), eta_max where D2 = 0,

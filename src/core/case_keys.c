@@ -4,18 +4,18 @@
  * closed range, a one-line doc and its offset inside sf_case. The parser, `--set`, the
  * writer, `siloflow cases --keys`, docs/cases.md and the man page are all driven by it.
  *
- * The defaults are the continuum reference case of MODEL.md section 2 in SI units with
+ * The defaults are the continuum reference case of docs/model.md section 2 in SI units with
  * L = 1 m and g = 9.81 m/s^2: a pure 2D mu(I) silo of width L filled to h_p = 3.9 L in a
  * domain of height 4 L, orifice D = 0.5 L with its lower edge at y0 = 0.1 L, grains
  * d = L/90, mu_s = 0.4, dmu = 0.28, I0 = 0.4, viscosity cap eta_max = 100 rho sqrt(g) L^1.5,
  * 64 cells across L, run to t_end = 2.5543 s (just over 8 sqrt(L/g) = 2.5542 s).
  *
- * Choices that MODEL.md leaves open, documented here and in docs/cases.md:
- *  - eta_min = 1 in units of rho sqrt(g) d^1.5: MODEL.md's "customary" floor rho d^1.5 sqrt(g),
+ * Choices that docs/model.md leaves open, documented here and in docs/cases.md:
+ *  - eta_min = 1 in units of rho sqrt(g) d^1.5: docs/model.md's "customary" floor rho d^1.5 sqrt(g),
  *    the mu(I) viscosity mu p / (sqrt(2) D2) at I ~ mu and a pressure of one grain layer
  *    (p = rho g d). With d = L/90 it is 1.2e-3 rho sqrt(g) L^1.5, 1e5 times below eta_max
  *    and about 50 times below the viscosity of the flowing bulk (~0.05).
- *  - Light fluid 1e-3 rho and 1e-4 rho sqrt(g) L^1.5: the denser values that MODEL.md allows
+ *  - Light fluid 1e-3 rho and 1e-4 rho sqrt(g) L^1.5: the denser values that docs/model.md allows
  *    for robustness (the reference implementation used 1e-4 and 1e-5).
  *  - Ranges are physical, not numerical limits: lengths strictly positive (1 nm or 1 um
  *    lower bound, because a closed range is stored) except W and y0, which may be 0;

@@ -1,6 +1,6 @@
 /* silo.c — the 2D lateral-orifice silo of disks: walls, deposition, the packing cache, the
  * opening, the outlet crossings, re-insertion, and the outlet and field samples (geometry
- * and rules in include/siloflow/silo_discrete.h; MODEL.md §3).
+ * and rules in include/siloflow/silo_discrete.h; docs/model.md §3).
  *
  * Deposition: the disks start on a square lattice of pitch 1.05 d_M (a loose packing of
  * solid fraction ~0.7) with a small random jitter and fall into the closed silo; the world

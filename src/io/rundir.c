@@ -1,5 +1,5 @@
 /* rundir.c — default run-directory names and the NEW / FORCE / RESUME policy of
- * OUTPUTS.md ("an existing non-empty DIR is never overwritten silently").
+ * docs/outputs.md ("an existing non-empty DIR is never overwritten silently").
  *
  * FORCE empties a directory only when it carries a siloflow marker file (case.ini,
  * summary.json, log.txt) or is already empty, so a mistyped `-o ~` cannot wipe a home

@@ -1,4 +1,4 @@
-/* rundir.h — the run directory: its default name and the overwrite policy (OUTPUTS.md).
+/* rundir.h — the run directory: its default name and the overwrite policy (docs/outputs.md).
  *
  * A run writes everything under one directory (case.ini, summary.json, flow.csv,
  * fields/, particles/, figures/, checkpoint.h5, log.txt). An existing non-empty

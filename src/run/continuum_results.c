@@ -1,5 +1,5 @@
 /* continuum_results.c — the end of a continuum run: steady window, outlet profiles, mean
- * fields, streamlines and the stagnant zone, figures and summary.json (OUTPUTS.md).
+ * fields, streamlines and the stagnant zone, figures and summary.json (docs/outputs.md).
  *
  *   * Steady window: sf_steady_window (steady.h, default options) on the cumulative orifice
  *     outflow m(t) of flow.csv; Q is its slope over the window with the batch-means

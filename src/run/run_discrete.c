@@ -651,10 +651,9 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   }
   const double dts = dt_star(c, r.dt);
   if (dts > DT_STAR_RESOLVED)
-    sf_log_warn(env->log, "dt = %g s is %.3f sqrt(d/g): above %.2f the results depend on the time step "
-                "(measured: dt / sqrt(d/g) = 0.035 deposits a 1.5 - 4 %% denser packing than 0.020, and at "
-                "D/d = 14 flows 5 - 6 %% slower than 0.020 or 0.010; docs/discrete.md, \"Froude scaling "
-                "and the time step\")", r.dt, dts, DT_STAR_RESOLVED);
+    sf_log_warn(env->log, "dt = %g s is %.3f sqrt(d/g): above %.2f the packing and the flow rate depend on "
+                "the time step (docs/discrete.md, \"Froude scaling and the time step\")", r.dt, dts,
+                DT_STAR_RESOLVED);
   const double field_interval = c->output.field_interval;
   const double t_clog = fmax(0.5, 20.0 * sqrt(c->orifice.D / c->geometry.g));
   const double ck_interval = c->output.checkpoint_interval;
@@ -774,8 +773,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   write_png_snapshot(&r, r.step * r.dt);
   if (r.capped > 0)
     sf_log_warn(env->log, "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
-                "tolerance %g: the flow rate can depend on the cap (on discrete-2d it falls by about 3 %% "
-                "per doubling from 125 to 500 sweeps; docs/discrete.md)", (long long)r.capped, (long long)r.step,
+                "tolerance %g: the flow rate depends on the cap (docs/discrete.md, \"Convergence of the "
+                "Gauss–Seidel in the silo\")", (long long)r.capped, (long long)r.step,
                 sp.nlgs_max_iterations, sp.nlgs_tolerance);
   if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK) {
     run_free(&r);

@@ -42,7 +42,7 @@ sf_status sf_run_discrete(const sf_case *c, const sf_run_env *env, sf_error *err
 
 #include <cjson/cJSON.h>
 
-/* The summary.json keys every run carries (OUTPUTS.md), from the case: model,
+/* The summary.json keys every run carries (docs/outputs.md), from the case: model,
  * dimension, L, W (null in pure 2D), D, d, y0, g, rho_p, phi_b (the value the case
  * gives; a driver that measures phi_b overwrites it). */
 sf_status sf_summary_add_case(cJSON *summary, const sf_case *c);

@@ -1,4 +1,4 @@
-/* run_summary.c — the summary.json keys shared by every model's driver (OUTPUTS.md).
+/* run_summary.c — the summary.json keys shared by every model's driver (docs/outputs.md).
  *
  * The flow-rate scalings Q_hb and Q_A are the silo's (geometry.h): in pseudo-3D, Q = rho W Q2D
  * is the mass rate through the whole thickness. */
@@ -13,7 +13,7 @@
 sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
   sf_status s = sf_json_set_string(summary, "model",
                                    c->model.kind == SF_MODEL_DISCRETE ? "discrete" : "continuum");
-  /* OUTPUTS.md: 2 (pure 2D), "pseudo-3d", or 3. */
+  /* docs/outputs.md: 2 (pure 2D), "pseudo-3d", or 3. */
   if (s == SF_OK) {
     if (c->model.dimension == SF_DIM_PSEUDO3D) s = sf_json_set_string(summary, "dimension", "pseudo-3d");
     else s = sf_json_set_int(summary, "dimension", c->model.dimension == SF_DIM_3D ? 3 : 2);
