@@ -1,6 +1,6 @@
 #!/bin/sh
 # continuum-convergence.sh — grid-convergence study of the reference case's Q_hb
-# (continuum-2d at several resolutions; docs/continuum.md, "Convergence study").
+# (continuum-2d at several resolutions; docs/continuum.md §11).
 #
 #   scripts/continuum-convergence.sh SILOFLOW OUT_DIR [CELLS ...]     (default cells: 32 64 128)
 #

@@ -1,6 +1,6 @@
 /* run_continuum.c — the continuum silo run: case -> solver -> diagnostics -> writers.
  *
- * Loop (docs/continuum.md, "Diagnostics, outputs, convergence"):
+ * Loop (docs/continuum.md §9):
  *   1. convert the case (sf_continuum_params_from_case), create the solver at rest;
  *   2. every step: the grain area inside, sum f h^2, and the orifice outflow of the step from
  *      the VOF face fluxes; the balance inside(t) + out(t) - dilation(t) = inside(0) (out

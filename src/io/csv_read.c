@@ -1,4 +1,5 @@
-/* table.c — the CSV reader of numeric tables (csv.h; the table itself is table.h, core) (header of names, '#' comments, NaN cells).
+/* csv_read.c — the CSV reader of numeric tables (csv.h): a header of names, '#' comments, NaN
+ * cells, into the in-memory table of table.h (core).
  *
  * One pass over the text, line by line: the first non-blank, non-comment line is the
  * header; each later data line must have exactly as many cells as the header. Numbers
