@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench_csv.h"
 #include "bench_silo.h"
 #include "core/progress.h"
 #include "run/packing_cache.h"
@@ -38,6 +39,7 @@ static int cmp(const void *a, const void *b) {
 
 int main(int argc, char **argv) {
   int steps = 200, repeat = 1, cap = 0;
+  const char *csv_path = NULL;
   double omega = 1.0;
   bool skip_reference = false, skip_scaling = false;
   for (int i = 1; i < argc; i++) {
@@ -47,12 +49,14 @@ int main(int argc, char **argv) {
     else if (!strcmp(argv[i], "--cap") && i + 1 < argc) cap = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--no-reference")) skip_reference = true;
     else if (!strcmp(argv[i], "--no-scaling")) skip_scaling = true;
+    else if (!strcmp(argv[i], "--csv") && i + 1 < argc) csv_path = argv[++i];
     else {
       fprintf(stderr, "usage: discrete_reference [--steps N] [--repeat R] [--relaxation W] [--cap N] "
-                      "[--no-reference] [--no-scaling]\n");
+                      "[--no-reference] [--no-scaling] [--csv PATH]\n");
       return 2;
     }
   }
+  bench_csv csv = bench_csv_open(csv_path, "discrete_reference");
   sf_error err;
   char cache[4096];
   const char *cache_dir = sf_packing_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
@@ -92,8 +96,14 @@ int main(int argc, char **argv) {
              "%.1f sweeps and %.0f contacts per step; %ld capped steps; projected 20000 steps: %.0f s wall\n",
              threads, wmin, wmed, cpus[0], steps, 10000.0 * steps / wmin, it / steps, contacts / steps, capped,
              wmin / steps * 20000);
-      printf("csv,reference,%d,%d,%.4f,%.4f,%.4f,%.2f,%.1f,%ld\n", threads, steps, wmin, wmed, cpus[0], it / steps,
-             contacts / steps, capped);
+      bench_csv_row(&csv, "reference", "wall_min", threads, 10000, wmin, "s");
+      bench_csv_row(&csv, "reference", "wall_median", threads, 10000, wmed, "s");
+      bench_csv_row(&csv, "reference", "cpu_min", threads, 10000, cpus[0], "s");
+      bench_csv_row(&csv, "reference", "steps", threads, 10000, steps, "1");
+      bench_csv_row(&csv, "reference", "disk_steps_per_s", threads, 10000, 10000.0 * steps / wmin, "1/s");
+      bench_csv_row(&csv, "reference", "sweeps_per_step", threads, 10000, it / steps, "1");
+      bench_csv_row(&csv, "reference", "contacts_per_step", threads, 10000, contacts / steps, "1");
+      bench_csv_row(&csv, "reference", "capped_steps", threads, 10000, (double)capped, "1");
       free(walls);
       free(cpus);
     }
@@ -136,11 +146,15 @@ int main(int argc, char **argv) {
       double per_step = walls[0] / 100, cpu_step = cpus[0] / 100;
       printf("  N = %5d: %.3f ms per step wall (min), %.3f ms CPU; %.1f ns CPU per disk-sweep, %.0f contacts per "
              "step\n", sizes[q], per_step * 1e3, cpu_step * 1e3, cpu_step / 30 / sizes[q] * 1e9, contacts / 100);
-      printf("csv,scaling,%d,%.6f,%.6f,%.6f,%.1f\n", sizes[q], per_step, walls[repeat / 2] / 100, cpu_step,
-             contacts / 100);
+      bench_csv_row(&csv, "scaling", "wall_per_step_min", 1, sizes[q], per_step, "s");
+      bench_csv_row(&csv, "scaling", "wall_per_step_median", 1, sizes[q], walls[repeat / 2] / 100, "s");
+      bench_csv_row(&csv, "scaling", "cpu_per_step", 1, sizes[q], cpu_step, "s");
+      bench_csv_row(&csv, "scaling", "cpu_per_disk_sweep", 1, sizes[q], cpu_step / 30 / sizes[q], "s");
+      bench_csv_row(&csv, "scaling", "contacts_per_step", 1, sizes[q], contacts / 100, "1");
       free(walls);
       free(cpus);
     }
   }
+  bench_csv_close(&csv);
   return 0;
 }
