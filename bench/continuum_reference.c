@@ -14,6 +14,7 @@
  * --convergence [NMAX] instead runs the reference case to t = 8 at 32, 64, ... NMAX (default 128)
  * cells with dt_max = 0.01 sqrt(L/g) and prints Q over [4, 8] (the grid-convergence study of
  * bench/RESULTS.md; 256 cells take about 10 minutes of CPU). Prints a table; writes nothing. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, CLOCK_MONOTONIC under -std=c17 */
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
