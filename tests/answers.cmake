@@ -17,9 +17,10 @@ foreach(answer IN LISTS SF_ANSWERS)
 endforeach()
 
 # The checker itself: an answer whose Q is 0.1 % off must be reported as exactly two differing
-# keys (Q_hb and mass_flow_rate).
+# keys (Q_hb and mass_flow_rate). The perturbed answer stores hashes for some build tags only,
+# so the count compared is 19 with a stored hash and 18 without (any other build tag).
 add_test(NAME answers.detects_a_0.1_percent_change
          COMMAND check_answer ${SF_CLI} ${CMAKE_CURRENT_SOURCE_DIR}/data/answers/continuum-2d-quick-Q-plus-0.1-percent.json
                  ${CMAKE_CURRENT_BINARY_DIR}/answers_work/perturbed ${SF_BUILD_TAG})
 set_tests_properties(answers.detects_a_0.1_percent_change PROPERTIES LABELS "fast;answers"
-                     PASS_REGULAR_EXPRESSION "Q_hb: .*rtol.*\n.*: 19 compared, 2 differ")
+                     PASS_REGULAR_EXPRESSION "Q_hb: .*rtol.*\n.*: 1[89] compared, 2 differ")
