@@ -30,6 +30,10 @@ set(SF_WARNINGS -Wall -Wextra -pedantic -Wmissing-prototypes -Wshadow -Wstrict-p
 if(SF_WERROR)
   list(APPEND SF_WARNINGS -Werror)
 endif()
+# Bit-reproducibility (docs): no fused multiply-add contraction, on every compiler and build
+# type, so gcc and clang round every product and sum alike (clang contracts by default, and gcc
+# does in GNU mode or with an -march that has FMA).
+add_compile_options(-ffp-contract=off)
 set(SF_SAN_FLAGS "")
 if(SF_SANITIZE)
   set(SF_SAN_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
