@@ -256,10 +256,10 @@ static int handler(void *user, const char *section, const char *name, const char
       for (const char *c = v; *c; c++)
         if (!isalnum((unsigned char)*c) && *c != '-' && *c != '_' && *c != '.')
           return fail(ps, section, name, "'%s': use letters, digits, '-', '_' and '.'", v);
-      snprintf(s->name, sizeof s->name, "%s", v);
+      memcpy(s->name, v, strlen(v) + 1); /* fits: checked above */
     } else if (strcmp(name, "description") == 0) {
       seen = &ps->seen_description;
-      snprintf(s->description, sizeof s->description, "%s", v);
+      sf_trim_copy(s->description, sizeof s->description, v); /* truncated to fit */
     } else if (strcmp(name, "base") == 0) {
       seen = &ps->seen_base;
       if (v[0] == '\0') return fail(ps, section, name, "empty: name a built-in case or a case file");
@@ -270,7 +270,7 @@ static int handler(void *user, const char *section, const char *name, const char
       bool looks_like_path = strchr(v, '/') || strstr(v, ".ini");
       if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
         if (strlen(path) >= sizeof s->base) return fail(ps, section, name, "path too long");
-        snprintf(s->base, sizeof s->base, "%s", path);
+        memcpy(s->base, path, strlen(path) + 1); /* fits: checked above */
       } else if (looks_like_path) {
         return fail(ps, section, name, "no case file '%s'", path);
       } else {
