@@ -1,7 +1,7 @@
 # Benchmarks (make bench): each area adds its executables in bench/<area>.cmake.
 function(sf_add_bench name)
   add_executable(${name} ${ARGN})
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${SF_WARNINGS})
   target_link_libraries(${name} PRIVATE siloflow)
 endfunction()

@@ -1,6 +1,6 @@
 /* continuum_reference.c — benchmark of the continuum solver (not a test).
  *
- *   continuum_reference [--quick]
+ *   continuum_reference [--quick] [--convergence [NMAX]] [--csv PATH]
  *
  * 1. The reference case continuum-2d (D = 0.5 L, d = L/90, 64 cells across L, h_p = 3.9 L,
  *    y0 = 0.1 L, H = 4 L, to t = 8 sqrt(L/g)) on ONE OpenMP thread: wall and CPU time, steps,
@@ -13,13 +13,15 @@
  * --quick skips 1 and runs 2 only to 128 cells.
  * --convergence [NMAX] instead runs the reference case to t = 8 at 32, 64, ... NMAX (default 128)
  * cells with dt_max = 0.01 sqrt(L/g) and prints Q over [4, 8] (the grid-convergence study of
- * bench/RESULTS.md; 256 cells take about 10 minutes of CPU). Prints a table; writes nothing. */
+ * bench/RESULTS.md; 256 cells take about 10 minutes of CPU). Prints tables; --csv PATH writes the
+ * same figures as CSV (bench_csv.h). */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime, CLOCK_MONOTONIC under -std=c17 */
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
 
+#include "bench_csv.h"
 #include "siloflow/arena.h"
 #include "siloflow/continuum.h"
 #include "siloflow/init.h"
@@ -99,8 +101,20 @@ static int run(int nx, int threads, double t_end, double t_q0, double t_meas, ru
 
 int main(int argc, char **argv) {
   sf_init();
-  if (argc > 1 && strcmp(argv[1], "--convergence") == 0) {
-    int nmax = argc > 2 ? atoi(argv[2]) : 128;
+  int quick = 0, nmax = 0;
+  const char *csv_path = NULL;
+  for (int i = 1; i < argc; i++) {
+    if (strcmp(argv[i], "--quick") == 0) quick = 1;
+    else if (strcmp(argv[i], "--convergence") == 0)
+      nmax = i + 1 < argc && argv[i + 1][0] != '-' ? atoi(argv[++i]) : 128;
+    else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) csv_path = argv[++i];
+    else {
+      fprintf(stderr, "usage: continuum_reference [--quick] [--convergence [NMAX]] [--csv PATH]\n");
+      return 2;
+    }
+  }
+  bench_csv csv = bench_csv_open(csv_path, "continuum_reference");
+  if (nmax > 0) {
     printf("grid convergence, reference case to t = 8, dt_max = 0.01, 1 thread:\n");
     printf("  %5s %9s %8s %8s %7s %9s\n", "nx", "Q[4,8]", "Q_hb", "cpu s", "steps", "V visc");
     for (int nx = 32; nx <= nmax; nx *= 2) {
@@ -108,11 +122,14 @@ int main(int argc, char **argv) {
       if (run_dt(nx, 1, 8.0, 4.0, 0.0, 0.01, &r)) return 1;
       printf("  %5d %9.4f %8.4f %8.1f %7ld %9.2f\n", nx, r.q, r.q / (0.5 * 0.70710678118654752),
              r.cpu, r.steps, r.cycles_visc);
+      bench_csv_row(&csv, "convergence", "Q_hb", 1, nx, r.q / (0.5 * 0.70710678118654752), "1");
+      bench_csv_row(&csv, "convergence", "cpu", 1, nx, r.cpu, "s");
+      bench_csv_row(&csv, "convergence", "steps", 1, nx, (double)r.steps, "1");
       fflush(stdout);
     }
+    bench_csv_close(&csv);
     return 0;
   }
-  int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
   run_result r;
   if (!quick) {
     if (run(64, 1, 8.0, 4.0, 0.0, &r)) return 1;
@@ -122,6 +139,13 @@ int main(int argc, char **argv) {
     printf("  V-cycles per solve: viscous %.2f, pressure %.2f\n", r.cycles_visc, r.cycles_pres);
     printf("  outflow slope over t in [4, 8]: Q = %.4f (L^2 sqrt(gL)), Q_hb = Q / D^1.5 = %.4f\n",
            r.q, r.q / (0.5 * 0.70710678118654752));
+    bench_csv_row(&csv, "reference", "wall", 1, 64, r.wall, "s");
+    bench_csv_row(&csv, "reference", "cpu", 1, 64, r.cpu, "s");
+    bench_csv_row(&csv, "reference", "steps", 1, 64, (double)r.steps, "1");
+    bench_csv_row(&csv, "reference", "cells_steps_per_s", 1, 64, r.cells * (double)r.steps / r.wall, "1/s");
+    bench_csv_row(&csv, "reference", "vcycles_viscous", 1, 64, r.cycles_visc, "1");
+    bench_csv_row(&csv, "reference", "vcycles_pressure", 1, 64, r.cycles_pres, "1");
+    bench_csv_row(&csv, "reference", "Q_hb_slope", 1, 64, r.q / (0.5 * 0.70710678118654752), "1");
     fflush(stdout);
   }
   printf("cost per step (mean over t in [0.25, 0.5] from rest), 1 thread; visc, pres: V-cycles\n");
@@ -131,6 +155,11 @@ int main(int argc, char **argv) {
     if (run(nx, 1, 0.5, 0.5, 0.25, &r)) return 1;
     printf("  %6d %9ld %7ld %12.3f %11.3f %16.3f %6.2f %6.2f\n", nx, r.cells, r.steps, r.step_ms,
            r.step_cpu_ms, 1e3 * r.step_cpu_ms / r.cells, r.cycles_visc, r.cycles_pres);
+    bench_csv_row(&csv, "cost_per_step", "wall_per_step", 1, nx, 1e-3 * r.step_ms, "s");
+    bench_csv_row(&csv, "cost_per_step", "cpu_per_step", 1, nx, 1e-3 * r.step_cpu_ms, "s");
+    bench_csv_row(&csv, "cost_per_step", "cpu_per_cell_step", 1, nx, 1e-3 * r.step_cpu_ms / r.cells, "s");
+    bench_csv_row(&csv, "cost_per_step", "vcycles_viscous", 1, nx, r.cycles_visc, "1");
+    bench_csv_row(&csv, "cost_per_step", "vcycles_pressure", 1, nx, r.cycles_pres, "1");
     fflush(stdout);
   }
   run_result r1, r2;
@@ -139,5 +168,9 @@ int main(int argc, char **argv) {
          "  (meaningful only on an otherwise idle machine: with more runnable processes than cores\n"
          "  the threads' barriers serialise; set OMP_WAIT_POLICY=passive there)\n",
          r1.wall, r2.wall, r1.wall / r2.wall);
+  bench_csv_row(&csv, "openmp", "wall", 1, 64, r1.wall, "s");
+  bench_csv_row(&csv, "openmp", "wall", 2, 64, r2.wall, "s");
+  bench_csv_row(&csv, "openmp", "speed_up", 2, 64, r1.wall / r2.wall, "1");
+  bench_csv_close(&csv);
   return 0;
 }
