@@ -57,8 +57,21 @@ static void rng_is_seeded_and_restorable(sf_test *t) {
   sf_rng_state_save(a, state);
   double next[5];
   for (int i = 0; i < 5; i++) next[i] = sf_rng_uniform(a);
-  sf_rng_state_load(b, state);
+  SF_CHECK(t, sf_rng_state_load(b, state, n, NULL) == SF_OK);
   for (int i = 0; i < 5; i++) SF_CHECK(t, sf_rng_uniform(b) == next[i]);
+  /* a corrupted state (bytes 0x80: the MT19937 index negative, words over 32 bits), a short
+   * one and an all-zero one are refused and leave the generator as it was */
+  unsigned char *bad = malloc(n);
+  sf_error err;
+  sf_rng_state_save(b, state);
+  memset(bad, 0x80, n);
+  SF_CHECK(t, sf_rng_state_load(b, bad, n, &err) == SF_ERR_IO);
+  SF_CHECK(t, sf_rng_state_load(b, state, n - 1, &err) == SF_ERR_IO);
+  memset(bad, 0, n);
+  SF_CHECK(t, sf_rng_state_load(b, bad, n, &err) == SF_ERR_IO);
+  free(bad);
+  sf_rng_state_load(a, state, n, NULL);
+  for (int i = 0; i < 5; i++) SF_CHECK(t, sf_rng_uniform(b) == sf_rng_uniform(a));
   /* Mean of uniforms on [2,4) over 1e5 draws: 3 +- 3 sigma, sigma = (2/sqrt(12))/sqrt(1e5). */
   double sum = 0;
   for (int i = 0; i < 100000; i++) sum += sf_rng_uniform_range(c, 2.0, 4.0);

@@ -4,6 +4,8 @@
  * equals one that deposited; an interrupted run resumed from checkpoint.h5 ends bit for
  * bit like an uninterrupted one. */
 #define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
+#include <hdf5.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -170,6 +172,73 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
   }
   SF_CHECK(t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/x"));
   SF_CHECK(t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/vy"));
+}
+
+/* Overwrites the bytes of dataset "rng" of an HDF5 file in place with 0x80 (an MT19937 index
+ * far out of range, words over 32 bits): a valid file whose checksums HDF5 recomputes, so only
+ * the reader's own checks can refuse it. */
+static bool corrupt_rng(const char *path) {
+  hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+  if (f < 0) return false;
+  hid_t ds = H5Dopen2(f, "rng", H5P_DEFAULT);
+  hid_t space = ds < 0 ? -1 : H5Dget_space(ds);
+  hssize_t n = space < 0 ? -1 : H5Sget_simple_extent_npoints(space);
+  bool ok = false;
+  if (n > 0) {
+    unsigned char *bytes = malloc((size_t)n);
+    if (bytes) {
+      memset(bytes, 0x80, (size_t)n);
+      ok = H5Dwrite(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes) >= 0;
+      free(bytes);
+    }
+  }
+  if (space >= 0) H5Sclose(space);
+  if (ds >= 0) H5Dclose(ds);
+  return H5Fclose(f) >= 0 && ok;
+}
+
+static bool packing_from_cache(const char *dir) {
+  char path[512];
+  snprintf(path, sizeof path, "%s/summary.json", dir);
+  cJSON *j = NULL;
+  if (sf_json_read_file(path, &j, NULL) != SF_OK) return false;
+  cJSON *b = cJSON_GetObjectItem(j, "packing_from_cache");
+  bool yes = b && cJSON_IsTrue(b);
+  cJSON_Delete(j);
+  return yes;
+}
+
+/* A checkpoint whose RNG state is corrupt is refused (SF_ERR_IO, the file named) instead of
+ * handing the state to GSL (SIGSEGV); a packing-cache entry with the same fault is discarded
+ * and deposited again, and the rebuilt entry serves the next run. */
+static void corrupt_rng_state_is_refused(sf_test *t) {
+  setenv("SILOFLOW_CACHE", "corrupt_cache", 1);
+  /* a fresh start: the driver alone leaves no marker of a run directory */
+  SF_CHECK(t, system("rm -rf corrupt_cache discrete_run_k1 discrete_run_k2 discrete_run_k3") == 0);
+  sf_case c;
+  small_case(&c, 40);
+  sf_error err;
+  sf_status s = run(&c, "discrete_run_k1", false, 20, &err);
+  if (s != SF_ERR_INTERRUPTED) printf("  first segment: %s\n", err.message);
+  SF_CHECK_INT(t, s, SF_ERR_INTERRUPTED);
+  SF_CHECK(t, corrupt_rng("discrete_run_k1/checkpoint.h5"));
+  s = run(&c, "discrete_run_k1", true, -1, &err);
+  SF_CHECK_INT(t, s, SF_ERR_IO);
+  if (s != SF_OK) printf("  resume: %s\n", err.message);
+  SF_CHECK(t, s == SF_OK || strstr(err.message, "discrete_run_k1/checkpoint.h5") != NULL);
+  /* the cache entry of this case */
+  char entry[1024] = "";
+  DIR *d = opendir("corrupt_cache");
+  for (struct dirent *e; d && (e = readdir(d));)
+    if (strncmp(e->d_name, "packing-", 8) == 0) snprintf(entry, sizeof entry, "corrupt_cache/%s", e->d_name);
+  if (d) closedir(d);
+  SF_CHECK(t, entry[0] && corrupt_rng(entry));
+  s = run(&c, "discrete_run_k2", false, -1, &err);
+  if (s != SF_OK) printf("  run with the corrupt cache entry: %s\n", err.message);
+  SF_CHECK_INT(t, s, SF_OK);
+  SF_CHECK(t, !packing_from_cache("discrete_run_k2"));
+  SF_CHECK_INT(t, run(&c, "discrete_run_k3", false, -1, &err), SF_OK);
+  SF_CHECK(t, packing_from_cache("discrete_run_k3"));
 }
 
 /* Interrupt at step 120 of 240 (as SIGTERM would), resume: the final state, the flow rows
@@ -409,6 +478,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(silo_run_writes_outputs),
       SF_TEST_ENTRY(cached_packing_gives_the_same_run),
       SF_TEST_ENTRY(resume_is_bit_identical),
+      SF_TEST_ENTRY(corrupt_rng_state_is_refused),
       SF_TEST_ENTRY(narrow_outlet_clogs),
       SF_TEST_ENTRY(run_without_outflow_writes_its_summary),
       SF_TEST_ENTRY(reinserted_disks_land_on_the_column),

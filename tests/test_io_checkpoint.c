@@ -108,7 +108,7 @@ static void checkpoint_round_trip_is_bit_exact(sf_test *t) {
   SF_CHECK(t, memcmp(state_back, state, state_size) == 0);
   /* The restored generator continues the same sequence. */
   sf_rng *restored = sf_rng_create(1);
-  sf_rng_state_load(restored, state_back);
+  SF_CHECK_INT(t, sf_rng_state_load(restored, state_back, state_size, &err), SF_OK);
   for (int i = 0; i < 5; i++) SF_CHECK(t, sf_rng_uniform(restored) == expected_draws[i]);
   double time = 0;
   int64_t step = 0;

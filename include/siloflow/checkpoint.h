@@ -52,6 +52,8 @@ void sf_checkpoint_abort(sf_checkpoint_writer **w);
 /* Opens a checkpoint for reading. SF_ERR_IO if missing, truncated or not HDF5. */
 sf_status sf_checkpoint_open(sf_checkpoint_reader **out, const char *path, sf_error *err);
 void sf_checkpoint_close(sf_checkpoint_reader **r);
+/* The path the checkpoint was opened from (for messages). */
+const char *sf_checkpoint_file(const sf_checkpoint_reader *r);
 /* The datasets in the file (full names, e.g. "fluid/u"), in HDF5's name order. */
 size_t sf_checkpoint_count(const sf_checkpoint_reader *r);
 const char *sf_checkpoint_name(const sf_checkpoint_reader *r, size_t i);

@@ -8,6 +8,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "siloflow/status.h"
+
 typedef struct sf_rng sf_rng;
 
 sf_rng *sf_rng_create(uint64_t seed);
@@ -21,6 +23,9 @@ double sf_rng_gaussian(sf_rng *rng, double sigma);
 /* Size in bytes of the generator state, and copies of it out and in. */
 size_t sf_rng_state_size(const sf_rng *rng);
 void sf_rng_state_save(const sf_rng *rng, void *buffer);
-void sf_rng_state_load(sf_rng *rng, const void *buffer);
+/* Restores a state of size bytes saved by sf_rng_state_save. A state of another size or one
+ * that is not a valid MT19937 state (index out of range, a word over 32 bits, all words
+ * zero) is SF_ERR_IO and leaves the generator as it was. */
+sf_status sf_rng_state_load(sf_rng *rng, const void *buffer, size_t size, sf_error *err);
 
 #endif

@@ -906,7 +906,19 @@ sf_status sf_continuum_state_load(sf_continuum *s, const void *buf, size_t size,
   if (hd.magic != STATE_MAGIC || hd.nx != s->nx || hd.ny != s->ny)
     return sf_error_set(err, SF_ERR_INPUT, "checkpoint: grid %d x %d does not match %d x %d",
                         hd.nx, hd.ny, s->nx, s->ny);
+  if (hd.step < 0 || !(isfinite(hd.t) && hd.t >= 0.0) || !(isfinite(hd.dt_prev) && hd.dt_prev >= 0.0) ||
+      hd.two_phase != s->prm.two_phase)
+    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: step %lld, t = %g s, dt = %g s, two-phase %d: "
+                        "out of range or not this case's", (long long)hd.step, hd.t, hd.dt_prev, (int)hd.two_phase);
   state_array m[STATE_ARRAYS];
+  /* every value finite before any is copied: a refused state leaves the solver as it was */
+  const size_t nvalues = state_values(s);
+  for (size_t k = 0; k < nvalues; k++) {
+    sf_real v;
+    memcpy(&v, q + k * sizeof v, sizeof v);
+    if (!isfinite(v))
+      return sf_error_set(err, SF_ERR_INPUT, "checkpoint: value %zu of the state is not finite", k);
+  }
   for (int k = 0, n = state_arrays(s, m); k < n; k++) {
     memcpy(m[k].a, q, sizeof(sf_real) * m[k].n);
     q += sizeof(sf_real) * m[k].n;

@@ -225,16 +225,30 @@ static sf_status write_packing(sf_silo *s, const char *path, const sf_deposit_in
 }
 
 
+/* A state read from a checkpoint or the packing cache is checked against the case before it
+ * is used: counts, the RNG state, finite positions and velocities, the disks' radii and the
+ * contacts' bodies (sf_dem_restore). A bad one is SF_ERR_IO naming the file. */
+static bool all_finite(const sf_real *v, size_t n) {
+  for (size_t k = 0; k < n; k++)
+    if (!isfinite(v[k])) return false;
+  return true;
+}
+
 sf_status sf_silo_read_state(sf_silo *s, sf_checkpoint_reader *r, sf_error *err) {
-  size_t n = 0, nc = 0, rs = sf_rng_state_size(s->rng);
+  const char *file = sf_checkpoint_file(r);
+  size_t n = 0, nc = 0, rs = sf_rng_state_size(s->rng), rs_stored = 0;
   sf_status st;
   if ((st = sf_checkpoint_length(r, "disks/x", &n, err))) return st;
   if ((st = sf_checkpoint_length(r, "contacts/i", &nc, err))) return st;
+  if ((st = sf_checkpoint_length(r, "rng", &rs_stored, err))) return st;
   if (n != (size_t)s->p.particles)
-    return sf_error_set(err, SF_ERR_INPUT, "state has %zu disks, the case %d", n, s->p.particles);
+    return sf_error_set(err, SF_ERR_IO, "%s: the state has %zu disks, the case %d", file, n, s->p.particles);
   sf_dem_state_view v = sf_dem_state(s->world);
   if (nc > (size_t)6 * s->p.particles + 64)
-    return sf_error_set(err, SF_ERR_INPUT, "state has %zu contacts: too many", nc);
+    return sf_error_set(err, SF_ERR_IO, "%s: the state has %zu contacts: too many for %d disks", file, nc,
+                        s->p.particles);
+  if (rs_stored != rs)
+    return sf_error_set(err, SF_ERR_IO, "%s: the RNG state has %zu bytes, expected %zu", file, rs_stored, rs);
   unsigned char *rbuf = malloc(rs ? rs : 1);
   if (!rbuf) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   double t = 0.0;
@@ -255,10 +269,19 @@ sf_status sf_silo_read_state(sf_silo *s, sf_checkpoint_reader *r, sf_error *err)
     free(rbuf);
     return st;
   }
-  sf_rng_state_load(s->rng, rbuf);
+  sf_error e2;
+  if (!all_finite(v.x, n) || !all_finite(v.y, n) || !all_finite(v.vx, n) || !all_finite(v.vy, n) ||
+      !all_finite(v.w, n) || !all_finite(v.rn, nc) || !all_finite(v.rt, nc))
+    st = sf_error_set(err, SF_ERR_IO, "%s: the state holds a non-finite position, velocity or impulse", file);
+  else if (!(isfinite(t) && t >= 0.0) || step < 0)
+    st = sf_error_set(err, SF_ERR_IO, "%s: the state's time t = %g s, step %lld: out of range", file, t,
+                      (long long)step);
+  else if (sf_rng_state_load(s->rng, rbuf, rs, &e2) != SF_OK)
+    st = sf_error_set(err, SF_ERR_IO, "%s: %s", file, e2.message);
   free(rbuf);
-  st = sf_dem_restore(s->world, (int)n, (int)nc, t, step, err);
   if (st != SF_OK) return st;
+  if (sf_dem_restore(s->world, (int)n, (int)nc, t, step, &e2) != SF_OK)
+    return sf_error_set(err, SF_ERR_IO, "%s: %s", file, e2.message);
   sf_dem_bodies b = sf_dem_get_bodies(s->world);
   s->total_mass = 0.0;
   for (int k = 0; k < b.n; k++) s->total_mass += b.m[k];

@@ -265,6 +265,8 @@ void sf_checkpoint_close(sf_checkpoint_reader **rp) {
 
 size_t sf_checkpoint_count(const sf_checkpoint_reader *r) { return r->count; }
 
+const char *sf_checkpoint_file(const sf_checkpoint_reader *r) { return r->path; }
+
 const char *sf_checkpoint_name(const sf_checkpoint_reader *r, size_t i) { return i < r->count ? r->names[i] : NULL; }
 
 bool sf_checkpoint_has(const sf_checkpoint_reader *r, const char *name) {

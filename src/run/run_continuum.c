@@ -28,6 +28,7 @@
  * if SIGINT arrived right after step N (checkpoint, exit status 130), so the resume test
  * interrupts at a reproducible point. */
 #define _POSIX_C_SOURCE 200809L
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -381,8 +382,29 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   if (st == SF_OK)
     st = sf_checkpoint_read_double(cr, "driver/field_covered", r->fields->covered,
                                    (size_t)r->fields->intervals, err);
+  if (st == SF_OK && !(field_index >= 0 && field_index <= LONG_MAX && surface_index >= 0 &&
+                       surface_index <= LONG_MAX && isfinite(r->wall_before) && r->wall_before >= 0.0 &&
+                       isfinite(r->dt_last) && r->dt_last >= 0.0))
+    st = sf_error_set(err, SF_ERR_IO, "%s: field_index %lld, surface_index %lld, wall_seconds %g, dt_last %g: "
+                      "out of range (corrupt checkpoint)", path, (long long)field_index,
+                      (long long)surface_index, r->wall_before, r->dt_last);
+  for (int k = 0; st == SF_OK && k < 6; k++)
+    if (!isfinite(balance[k]))
+      st = sf_error_set(err, SF_ERR_IO, "%s: driver/balance holds a non-finite value (corrupt checkpoint)", path);
   free(state);
   sf_checkpoint_close(&cr);
+  /* a checkpoint that does not fit this case, or whose values are out of range, is refused as
+   * the file it is (exit 4, the file named), like one HDF5 cannot read */
+  if (st == SF_ERR_INPUT && err) {
+    if (strstr(err->message, path)) {
+      err->status = SF_ERR_IO;
+    } else {
+      char inner[sizeof err->message];
+      snprintf(inner, sizeof inner, "%s", err->message);
+      sf_error_set(err, SF_ERR_IO, "%s: %s", path, inner);
+    }
+  }
+  if (st == SF_ERR_INPUT) st = SF_ERR_IO;
   if (st != SF_OK) return st;
   r->balance.inside0 = balance[0];
   r->balance.out_orifice = balance[1];

@@ -28,6 +28,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "run/run_discrete.h"
 
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -204,9 +205,26 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
   r->deposit_steps = (int)dep;
   r->deposit_cached = cached != 0;
   r->png_index = (int)png;
+  /* every counter against its range: a corrupt one is refused here, not used */
+  const char *bad = NULL;
+  if (r->step < 0 || r->step > r->steps) bad = "run_step";
+  else if (!(isfinite(k->mass_out) && k->mass_out >= 0.0)) bad = "mass_out";
+  else if (k->disks_out < 0) bad = "disks_out";
+  else if (k->reinserted < 0) bad = "reinserted";
+  else if (!(r->phi_b > 0.0 && r->phi_b <= 1.0)) bad = "phi_b";
+  else if (dep < 0 || dep > INT_MAX) bad = "deposit_steps";
+  else if (r->snap_index < 0 || r->snap_index > r->step + 1) bad = "snap_index";
+  else if (png < 0 || png > INT_MAX || png > r->step + 1) bad = "png_index";
+  else if (!isfinite(r->next_snap) || !isfinite(r->t_last_flux)) bad = "next_snap or t_last_flux";
+  else if (r->capped < 0 || r->row_unconverged < 0 || r->row_reinserted < 0) bad = "a step counter";
+  if (bad) {
+    sf_checkpoint_close(&cr);
+    return sf_error_set(err, SF_ERR_IO, "%s: %s out of range (corrupt checkpoint, or one of another case)",
+                        path, bad);
+  }
   if (nrows_len % SF_NCOLS != 0 || nrows_len / SF_NCOLS > (size_t)r->rows_cap) {
     sf_checkpoint_close(&cr);
-    return sf_error_set(err, SF_ERR_INPUT, "%s: flow rows do not fit this case", path);
+    return sf_error_set(err, SF_ERR_IO, "%s: flow rows do not fit this case", path);
   }
   r->nrows = (int64_t)(nrows_len / SF_NCOLS);
   if ((s = sf_checkpoint_read_double(cr, "flow_rows", r->rows, nrows_len, err)) ||
@@ -621,6 +639,12 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       return s;
     }
     sf_checkpoint_close(&cr);
+    const double wall_top = sf_silo_get_layout(r.silo)->wall_top;
+    if (!(r.column_top > 0.0 && r.column_top <= wall_top)) {
+      run_free(&r);
+      return sf_error_set(err, SF_ERR_IO, "%s: column_top = %g m, not in (0, %g] m (the silo's walls): "
+                          "corrupt checkpoint", path, r.column_top, wall_top);
+    }
   }
   r.fny = (int)fmax(2.0, ceil(r.column_top * 1.05 / dxf));
   r.fH = r.fny * dxf;
