@@ -6,7 +6,12 @@
 #include <fcntl.h>
 #include <float.h>
 #include <stdint.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "sf_test.h"
 #include "siloflow/checkpoint.h"
@@ -286,6 +291,52 @@ static void checkpoint_is_replaced_only_by_a_complete_file(sf_test *t) {
   SF_CHECK(t, w == NULL && strstr(err.message, "no/such/checkpoint.h5"));
 }
 
+/* Child of full_disk_is_an_io_error_not_a_crash: with the file size limited to limit bytes
+ * (RLIMIT_FSIZE, SIGXFSZ ignored: every write past it fails with EFBIG, as one on a full disk
+ * fails with ENOSPC), writes n doubles into a checkpoint and commits it, or aborts it if the
+ * dataset write already failed; then exits through exit(), so that HDF5's clean-up at exit
+ * runs. Exit status 0: SF_ERR_IO was reported. */
+static void write_past_the_limit(const char *path, size_t n, rlim_t limit) {
+  double *v = calloc(n, sizeof *v);
+  signal(SIGXFSZ, SIG_IGN);
+  struct rlimit rl = {limit, limit};
+  sf_checkpoint_writer *w = NULL;
+  sf_error err;
+  int rc = 1;
+  if (v && setrlimit(RLIMIT_FSIZE, &rl) == 0 && sf_checkpoint_create(&w, path, &err) == SF_OK) {
+    sf_status s = sf_checkpoint_write_double(w, "fluid/u", v, n, &err);
+    if (s == SF_OK) s = sf_checkpoint_commit(&w, &err);
+    else sf_checkpoint_abort(&w);
+    if (s == SF_ERR_IO) rc = 0;
+    printf("  %zu values: %s: %s\n", n, sf_status_name(s), err.message);
+  }
+  free(v);
+  fflush(stdout);
+  exit(rc);
+}
+
+/* A write that fails for lack of space (injected with RLIMIT_FSIZE in a child process: no
+ * file system to fill, no hook in the library) is an input/output error, on the dataset
+ * write and on the close of the commit, and the process then exits normally: every HDF5
+ * object is closed on the error path, so HDF5's clean-up at exit does not meet a half-closed
+ * file (it crashed with SIGSEGV). Neither the checkpoint nor its temporary file is left. */
+static void full_disk_is_an_io_error_not_a_crash(sf_test *t) {
+  const size_t sizes[2] = {64, (size_t)4 << 20}; /* the close fails; the dataset write fails */
+  for (int k = 0; k < 2; k++) {
+    char path[2048], tmp[2100];
+    tio_path(path, sizeof path, scratch, k == 0 ? "full_close.h5" : "full_write.h5");
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) write_past_the_limit(path, sizes[k], 1024);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (WIFSIGNALED(status)) printf("  %zu values: killed by signal %d\n", sizes[k], WTERMSIG(status));
+    SF_CHECK(t, WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    SF_CHECK(t, !tio_exists(tmp) && !tio_exists(path));
+  }
+}
+
 int main(int argc, char **argv) {
   if (!tio_scratch("sf_test_io_checkpoint", scratch, sizeof scratch)) return 1;
   static const sf_test_entry tests[] = {
@@ -293,6 +344,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(checkpoint_reader_checks_names_sizes_types),
       SF_TEST_ENTRY(checkpoint_bad_files_are_io_errors),
       SF_TEST_ENTRY(checkpoint_is_replaced_only_by_a_complete_file),
+      SF_TEST_ENTRY(full_disk_is_an_io_error_not_a_crash),
   };
   int rc = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
   tio_remove_tree(scratch);

@@ -6,7 +6,13 @@
  * reads and a flipped byte fails the read instead of restarting from wrong data.
  * The file is closed with H5F_CLOSE_STRONG so that closing really releases it before
  * the fsync and rename. HDF5 failures are turned into SF_ERR_IO with the innermost
- * message of HDF5's error stack; its default printing to stderr is switched off. */
+ * message of HDF5's error stack; its default printing to stderr is switched off.
+ *
+ * A checkpoint is built in memory (HDF5's core driver, no backing store) and its image is
+ * written to `<path>.tmp` by sf_atomic_file at the commit: HDF5 itself never writes to
+ * disk, so a full disk or any other write failure is met by our own write, close and fsync
+ * (SF_ERR_IO) and never by H5Fclose. An HDF5 file whose close failed stays open inside
+ * HDF5, whose clean-up at exit then crashed on it (SIGSEGV after the error message). */
 #define _POSIX_C_SOURCE 200809L
 #include "siloflow/checkpoint.h"
 
@@ -23,10 +29,13 @@
 #define CHUNK_MAX_ELEMENTS ((hsize_t)1 << 20)
 
 struct sf_checkpoint_writer {
-  hid_t file;
+  hid_t file;           /* in memory (core driver) */
+  sf_atomic_file out;   /* <path>.tmp, renamed onto <path> at the commit */
   char path[SF_PATH_MAX];
-  char tmp[SF_PATH_MAX + 8];
 };
+
+/* The in-memory file grows by this much at a time. */
+#define CORE_INCREMENT ((size_t)1 << 20)
 
 struct sf_checkpoint_reader {
   hid_t file;
@@ -74,17 +83,25 @@ sf_status sf_checkpoint_create(sf_checkpoint_writer **out, const char *path, sf_
   *out = NULL;
   sf_checkpoint_writer *w = calloc(1, sizeof *w);
   if (!w) return sf_error_set(err, SF_ERR_NOMEM, "out of memory creating checkpoint '%s'", path);
-  if (snprintf(w->path, sizeof w->path, "%s", path) >= (int)sizeof w->path ||
-      snprintf(w->tmp, sizeof w->tmp, "%s.tmp", path) >= (int)sizeof w->tmp) {
+  if (snprintf(w->path, sizeof w->path, "%s", path) >= (int)sizeof w->path) {
     free(w);
     return sf_error_set(err, SF_ERR_IO, "checkpoint path too long: '%s'", path);
   }
+  sf_status s = sf_atomic_open(&w->out, path, err);
+  if (s != SF_OK) {
+    free(w);
+    return s;
+  }
   hid_t fapl = strong_close_fapl();
-  w->file = H5Fcreate(w->tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
-  H5Pclose(fapl);
+  if (fapl >= 0 && H5Pset_fapl_core(fapl, CORE_INCREMENT, 0) < 0) {
+    H5Pclose(fapl);
+    fapl = -1;
+  }
+  w->file = fapl < 0 ? -1 : H5Fcreate(w->out.tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  if (fapl >= 0) H5Pclose(fapl);
   if (w->file < 0) {
-    int saved = errno;
-    sf_status s = h5_fail(err, "cannot create checkpoint '%s' (%s)", w->tmp, strerror(saved));
+    s = h5_fail(err, "cannot create checkpoint '%s' in memory", w->path);
+    sf_atomic_abort(&w->out);
     free(w);
     return s;
   }
@@ -176,17 +193,40 @@ sf_status sf_checkpoint_set_string(sf_checkpoint_writer *w, const char *name, co
   return s;
 }
 
+/* The image of the in-memory file; caller owns *image (free()). */
+static sf_status file_image(sf_checkpoint_writer *w, void **image, size_t *size, sf_error *err) {
+  *image = NULL;
+  *size = 0;
+  if (H5Fflush(w->file, H5F_SCOPE_GLOBAL) < 0) return h5_fail(err, "checkpoint '%s': cannot flush", w->path);
+  ssize_t n = H5Fget_file_image(w->file, NULL, 0);
+  if (n < 0) return h5_fail(err, "checkpoint '%s': cannot take the file image", w->path);
+  void *buf = malloc(n > 0 ? (size_t)n : 1);
+  if (!buf) return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing checkpoint '%s' (%zd bytes)", w->path, n);
+  if (H5Fget_file_image(w->file, buf, (size_t)n) != n) {
+    free(buf);
+    return h5_fail(err, "checkpoint '%s': cannot take the file image", w->path);
+  }
+  *image = buf;
+  *size = (size_t)n;
+  return SF_OK;
+}
+
 sf_status sf_checkpoint_commit(sf_checkpoint_writer **wp, sf_error *err) {
   h5_quiet();
   sf_checkpoint_writer *w = *wp;
   *wp = NULL;
-  sf_status s = SF_OK;
-  if (H5Fclose(w->file) < 0) {
-    s = h5_fail(err, "cannot close checkpoint '%s'", w->tmp);
-    unlink(w->tmp);
-  } else {
-    s = sf_io_commit_rename(w->tmp, w->path, err);
+  void *image = NULL;
+  size_t size = 0;
+  sf_status s = file_image(w, &image, &size, err);
+  /* in memory: the close frees the file and cannot meet a write failure */
+  if (H5Fclose(w->file) < 0 && s == SF_OK) s = h5_fail(err, "cannot close checkpoint '%s'", w->path);
+  if (s == SF_OK && size > 0 && fwrite(image, 1, size, w->out.f) != size) {
+    int saved = errno;
+    s = sf_error_set(err, SF_ERR_IO, "cannot write checkpoint '%s': %s", w->out.tmp, strerror(saved ? saved : EIO));
   }
+  free(image);
+  if (s == SF_OK) s = sf_atomic_commit(&w->out, err);
+  else sf_atomic_abort(&w->out);
   free(w);
   return s;
 }
@@ -197,7 +237,7 @@ void sf_checkpoint_abort(sf_checkpoint_writer **wp) {
   sf_checkpoint_writer *w = *wp;
   *wp = NULL;
   H5Fclose(w->file);
-  unlink(w->tmp);
+  sf_atomic_abort(&w->out);
   free(w);
 }
 
