@@ -93,12 +93,64 @@ static void rundir_force_empties_only_run_directories(sf_test *t) {
   SF_CHECK_INT(t, sf_rundir_prepare(other, SF_RUNDIR_FORCE, &err), SF_ERR_EXISTS);
   SF_CHECK(t, strstr(err.message, "does not look like a siloflow run directory") != NULL);
   SF_CHECK_INT(t, tio_file_size(p), 3);
-  /* With log.txt or summary.json it is a run directory. */
-  tio_path(p, sizeof p, other, "summary.json");
-  SF_CHECK(t, tio_write(p, "{}", 2));
-  SF_CHECK_INT(t, sf_rundir_prepare(other, SF_RUNDIR_FORCE, &err), SF_OK);
-  tio_path(p, sizeof p, other, "thesis.tex");
+  /* Nor one that merely holds a log.txt, a case.ini or a summary.json: only the marker a run
+   * leaves makes a run directory (a log.txt beside a thesis used to get the thesis wiped). */
+  const char *looks_like[3] = {"log.txt", "case.ini", "summary.json"};
+  for (int k = 0; k < 3; k++) {
+    tio_path(p, sizeof p, other, looks_like[k]);
+    SF_CHECK(t, tio_write(p, "x", 1));
+    SF_CHECK_INT(t, sf_rundir_prepare(other, SF_RUNDIR_FORCE, &err), SF_ERR_EXISTS);
+    tio_path(p, sizeof p, other, "thesis.tex");
+    SF_CHECK_INT(t, tio_file_size(p), 3);
+  }
+  tio_path(p, sizeof p, other, SF_RUNDIR_MARKER);
   SF_CHECK(t, !tio_exists(p));
+  /* In a run directory, FORCE removes what a run writes and leaves anything else. */
+  tio_path(p, sizeof p, dir, "summary.json");
+  SF_CHECK(t, tio_write(p, "{}", 2));
+  tio_path(p, sizeof p, dir, "flow.csv.tmp");
+  SF_CHECK(t, tio_write(p, "t", 1));
+  tio_path(p, sizeof p, dir, "notes.txt");
+  SF_CHECK(t, tio_write(p, "mine", 4));
+  SF_CHECK_INT(t, sf_rundir_prepare(dir, SF_RUNDIR_FORCE, &err), SF_OK);
+  tio_path(p, sizeof p, dir, "summary.json");
+  SF_CHECK(t, !tio_exists(p));
+  tio_path(p, sizeof p, dir, "flow.csv.tmp");
+  SF_CHECK(t, !tio_exists(p));
+  tio_path(p, sizeof p, dir, "notes.txt");
+  SF_CHECK_INT(t, tio_file_size(p), 4);
+  tio_path(p, sizeof p, dir, SF_RUNDIR_MARKER);
+  SF_CHECK(t, tio_exists(p));
+}
+
+/* While a run holds its directory, a second run into it (FORCE, NEW or RESUME) is refused
+ * with an I/O error (exit status 4) and removes nothing; once the first ends it may go on. */
+static void rundir_is_locked_by_its_run(sf_test *t) {
+  char dir[2048], p[2048];
+  sf_error err;
+  tio_path(dir, sizeof dir, scratch, "locked");
+  int first = -1, second = -1;
+  SF_CHECK_INT(t, sf_rundir_open(dir, SF_RUNDIR_NEW, &first, &err), SF_OK);
+  SF_CHECK(t, first >= 0);
+  tio_path(p, sizeof p, dir, "case.ini");
+  SF_CHECK(t, tio_write(p, "[a]\n", 4));
+  tio_path(p, sizeof p, dir, "checkpoint.h5");
+  SF_CHECK(t, tio_write(p, "h5", 2));
+  const sf_rundir_mode modes[3] = {SF_RUNDIR_FORCE, SF_RUNDIR_RESUME, SF_RUNDIR_NEW};
+  const sf_status expected[3] = {SF_ERR_IO, SF_ERR_IO, SF_ERR_EXISTS};
+  for (int k = 0; k < 3; k++) {
+    SF_CHECK_INT(t, sf_rundir_open(dir, modes[k], &second, &err), expected[k]);
+    SF_CHECK(t, second == -1);
+    if (k < 2) SF_CHECK(t, strstr(err.message, "in use by another siloflow run") && strstr(err.message, dir));
+  }
+  SF_CHECK_INT(t, sf_status_exit_code(SF_ERR_IO), 4);
+  tio_path(p, sizeof p, dir, "case.ini");
+  SF_CHECK_INT(t, tio_file_size(p), 4);
+  sf_rundir_unlock(&first);
+  SF_CHECK(t, first == -1);
+  SF_CHECK_INT(t, sf_rundir_open(dir, SF_RUNDIR_FORCE, &second, &err), SF_OK);
+  SF_CHECK(t, !tio_exists(p));
+  sf_rundir_unlock(&second);
 }
 
 static void rundir_resume_needs_a_checkpoint(sf_test *t) {
@@ -351,6 +403,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(rundir_new_refuses_non_empty),
       SF_TEST_ENTRY(rundir_force_empties_only_run_directories),
       SF_TEST_ENTRY(rundir_resume_needs_a_checkpoint),
+      SF_TEST_ENTRY(rundir_is_locked_by_its_run),
       SF_TEST_ENTRY(rundir_subdirs_on_demand),
       SF_TEST_ENTRY(json_round_trip_is_exact),
       SF_TEST_ENTRY(json_files_replace_atomically_and_report_errors),

@@ -126,8 +126,10 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   sf_error_clear(&err);
   sf_case c;
   sf_status s;
+  /* the run directory's lock, held until the process ends (rundir.h) */
+  int lock_fd = -1;
   if (resume) {
-    s = sf_rundir_prepare(dir_arg, SF_RUNDIR_RESUME, &err);
+    s = sf_rundir_open(dir_arg, SF_RUNDIR_RESUME, &lock_fd, &err);
     if (s == SF_OK) s = load_resumed_case(&c, dir_arg, case_arg, overrides, n_overrides, &err);
     if (s != SF_OK) return fail(NULL, &err);
   } else {
@@ -144,7 +146,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
                                   sizeof dir, &err) != SF_OK)
     return fail(NULL, &err);
   if (!resume) {
-    s = sf_rundir_prepare(dir, force ? SF_RUNDIR_FORCE : SF_RUNDIR_NEW, &err);
+    s = sf_rundir_open(dir, force ? SF_RUNDIR_FORCE : SF_RUNDIR_NEW, &lock_fd, &err);
     if (s != SF_OK) return fail(NULL, &err);
     char path[SF_PATH_MAX];
     s = sf_path_join(path, sizeof path, dir, "case.ini", &err);
@@ -200,6 +202,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     code = sf_status_exit_code(s);
   }
   sf_logger_close(&log);
+  sf_rundir_unlock(&lock_fd);
   return code;
 }
 

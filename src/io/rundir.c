@@ -1,17 +1,21 @@
 /* rundir.c — default run-directory names and the NEW / FORCE / RESUME policy of
  * docs/outputs.md ("an existing non-empty DIR is never overwritten silently").
  *
- * FORCE empties a directory only when it carries a siloflow marker file (case.ini,
- * summary.json, log.txt) or is already empty, so a mistyped `-o ~` cannot wipe a home
- * directory. Removal walks the tree with lstat(2) and never follows symbolic links. */
+ * Every run leaves the marker file SF_RUNDIR_MARKER in its directory and holds an flock(2)
+ * on it for its whole life, so two runs never write into one directory. FORCE empties a
+ * directory only when it carries that marker (or is empty), and then removes only the names
+ * a run writes, so a mistyped `-o ~` cannot wipe a home directory and a user's file beside a
+ * run survives. Removal walks the tree with lstat(2) and never follows symbolic links. */
 #define _POSIX_C_SOURCE 200809L
 #include "io/rundir.h"
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -65,7 +69,7 @@ static int dir_is_empty(const char *path) {
   int empty = 1;
   struct dirent *e;
   while ((e = readdir(d)) != NULL) {
-    if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) {
+    if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0 && strcmp(e->d_name, SF_RUNDIR_MARKER) != 0) {
       empty = 0;
       break;
     }
@@ -107,7 +111,88 @@ static sf_status remove_contents(const char *dir, int depth, sf_error *err) {
   return s;
 }
 
-sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err) {
+/* The names a run writes at the top of its directory (docs/outputs.md, "Files in the run
+ * directory"); FORCE removes these (and their `.tmp` files) and nothing else. */
+static const char *const run_files[] = {"case.ini", "summary.json", "flow.csv", "outlet.csv", "surface.csv",
+                                        "stagnant.csv", "fields.pvd", "particles.pvd", "checkpoint.h5",
+                                        "log.txt", "fields", "particles", "figures"};
+
+static bool is_run_file(const char *name) {
+  size_t n = strlen(name);
+  if (n > 4 && strcmp(name + n - 4, ".tmp") == 0) n -= 4;
+  for (size_t k = 0; k < sizeof run_files / sizeof run_files[0]; k++)
+    if (strlen(run_files[k]) == n && strncmp(run_files[k], name, n) == 0) return true;
+  return false;
+}
+
+/* Removes the run's files at the top of dir (whole trees for fields/, particles/, figures/). */
+static sf_status remove_run_files(const char *dir, sf_error *err) {
+  DIR *d = opendir(dir);
+  if (!d) return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
+  sf_status s = SF_OK;
+  struct dirent *e;
+  char child[SF_PATH_MAX];
+  while (s == SF_OK && (e = readdir(d)) != NULL) {
+    if (!is_run_file(e->d_name)) continue;
+    s = sf_path_join(child, sizeof child, dir, e->d_name, err);
+    if (s != SF_OK) break;
+    struct stat st;
+    if (lstat(child, &st) != 0) {
+      s = sf_error_set(err, SF_ERR_IO, "cannot inspect '%s': %s", child, strerror(errno));
+    } else if (S_ISDIR(st.st_mode)) {
+      s = remove_contents(child, 1, err);
+      if (s == SF_OK && rmdir(child) != 0)
+        s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child, strerror(errno));
+    } else if (unlink(child) != 0) {
+      s = sf_error_set(err, SF_ERR_IO, "cannot remove '%s': %s", child, strerror(errno));
+    }
+  }
+  closedir(d);
+  return s;
+}
+
+/* Creates (if needed) and locks the marker of run directory path; the descriptor in *fd. */
+static sf_status lock_marker(const char *path, int *fd, sf_error *err) {
+  char marker[SF_PATH_MAX];
+  sf_status s = sf_path_join(marker, sizeof marker, path, SF_RUNDIR_MARKER, err);
+  if (s != SF_OK) return s;
+  int f = open(marker, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+  if (f < 0) return sf_error_set(err, SF_ERR_IO, "cannot create '%s': %s", marker, strerror(errno));
+  struct stat st;
+  if (fstat(f, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(f);
+    return sf_error_set(err, SF_ERR_IO, "'%s' is not a regular file", marker);
+  }
+  if (flock(f, LOCK_EX | LOCK_NB) != 0) {
+    int saved = errno;
+    close(f);
+    if (saved == EWOULDBLOCK)
+      return sf_error_set(err, SF_ERR_IO,
+                          "run directory '%s' is in use by another siloflow run (it holds the lock on %s); "
+                          "wait for it to end or choose another directory with -o",
+                          path, marker);
+    return sf_error_set(err, SF_ERR_IO, "cannot lock '%s': %s", marker, strerror(saved));
+  }
+  if (st.st_size == 0) {
+    static const char text[] = "siloflow run directory: the running siloflow holds an flock on this file\n";
+    if (write(f, text, sizeof text - 1) != (ssize_t)(sizeof text - 1)) {
+      int saved = errno;
+      close(f);
+      return sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", marker, strerror(saved ? saved : EIO));
+    }
+  }
+  *fd = f;
+  return SF_OK;
+}
+
+void sf_rundir_unlock(int *lock_fd) {
+  if (!lock_fd || *lock_fd < 0) return;
+  close(*lock_fd);
+  *lock_fd = -1;
+}
+
+sf_status sf_rundir_open(const char *path, sf_rundir_mode mode, int *lock_fd, sf_error *err) {
+  *lock_fd = -1;
   if (!path || !*path) return sf_error_set(err, SF_ERR_INPUT, "empty run directory name");
   struct stat st;
   bool exists = (stat(path, &st) == 0);
@@ -124,24 +209,36 @@ sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err
     if (s != SF_OK) return s;
     if (stat(ck, &st) != 0 || !S_ISREG(st.st_mode))
       return sf_error_set(err, SF_ERR_INPUT, "nothing to resume: '%s' has no checkpoint.h5", path);
-    return SF_OK;
+    return lock_marker(path, lock_fd, err);
   }
-  if (!exists) return sf_io_mkdir_p(path, err);
+  if (!exists) {
+    sf_status s = sf_io_mkdir_p(path, err);
+    return s == SF_OK ? lock_marker(path, lock_fd, err) : s;
+  }
 
   int empty = dir_is_empty(path);
   if (empty < 0) return sf_error_set(err, SF_ERR_IO, "cannot read run directory '%s': %s", path, strerror(errno));
-  if (empty) return SF_OK;
-  if (mode == SF_RUNDIR_NEW)
+  if (!empty && mode == SF_RUNDIR_NEW)
     return sf_error_set(err, SF_ERR_EXISTS,
                         "run directory '%s' exists and is not empty: use --force to overwrite it, "
                         "--resume to continue its run, or -o to choose another directory",
                         path);
-  if (!has_entry(path, "case.ini") && !has_entry(path, "summary.json") && !has_entry(path, "log.txt"))
+  if (!empty && !has_entry(path, SF_RUNDIR_MARKER))
     return sf_error_set(err, SF_ERR_EXISTS,
                         "refusing to empty '%s': it does not look like a siloflow run directory "
-                        "(no case.ini, summary.json or log.txt); choose another directory with -o",
-                        path);
-  return remove_contents(path, 0, err);
+                        "(no %s, the marker every run leaves); choose another directory with -o",
+                        path, SF_RUNDIR_MARKER);
+  sf_status s = lock_marker(path, lock_fd, err);
+  if (s == SF_OK && !empty) s = remove_run_files(path, err);
+  if (s != SF_OK) sf_rundir_unlock(lock_fd);
+  return s;
+}
+
+sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err) {
+  int fd = -1;
+  sf_status s = sf_rundir_open(path, mode, &fd, err);
+  sf_rundir_unlock(&fd);
+  return s;
 }
 
 sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, size_t size, sf_error *err) {

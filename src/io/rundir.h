@@ -7,12 +7,19 @@
  *   SF_RUNDIR_NEW     create it (parents too); an existing empty directory is accepted,
  *                     an existing non-empty one is refused with SF_ERR_EXISTS (the
  *                     message says to use --force or --resume).
- *   SF_RUNDIR_FORCE   create it, or empty it — but only if it looks like a siloflow run
- *                     directory (it contains case.ini, summary.json or log.txt, or is
- *                     empty); any other folder is refused with SF_ERR_EXISTS, never wiped.
- *                     Symbolic links inside are removed, never followed.
+ *   SF_RUNDIR_FORCE   create it, or remove the files of the earlier run — but only if it
+ *                     is a siloflow run directory (it holds the marker SF_RUNDIR_MARKER
+ *                     that every run leaves, or is empty); any other folder is refused with
+ *                     SF_ERR_EXISTS, never wiped. Only the names a run writes are removed
+ *                     (case.ini, summary.json, the CSV and .pvd files, checkpoint.h5,
+ *                     log.txt, fields/, particles/, figures/); other files stay. Symbolic
+ *                     links inside are removed, never followed.
  *   SF_RUNDIR_RESUME  it must exist and contain checkpoint.h5; otherwise SF_ERR_INPUT
  *                     ("nothing to resume"). Nothing is removed.
+ *
+ * A run holds an flock(2) on SF_RUNDIR_MARKER for its life (sf_rundir_open): a second run
+ * into the same directory, in any mode, is refused with SF_ERR_IO (exit status 4) and
+ * changes nothing. The marker stays when the run ends.
  *
  * File-system failures are SF_ERR_IO (exit status 4) with the path and strerror. */
 #ifndef SILOFLOW_RUNDIR_H
@@ -37,7 +44,15 @@ sf_status sf_rundir_default_name(const char *case_name, char *buffer, size_t siz
 sf_status sf_rundir_name_at(const char *case_name, int64_t unix_seconds, char *buffer, size_t size,
                             sf_error *err);
 
-/* Applies the policy above to path; on success path is an existing directory. */
+/* The marker file a run leaves in its directory and locks while it runs. */
+#define SF_RUNDIR_MARKER ".siloflow-run"
+
+/* Applies the policy above to path and locks it for the caller's run: on success path is an
+ * existing directory and *lock_fd holds the lock (release with sf_rundir_unlock, or let the
+ * process end); on failure *lock_fd is -1. */
+sf_status sf_rundir_open(const char *path, sf_rundir_mode mode, int *lock_fd, sf_error *err);
+void sf_rundir_unlock(int *lock_fd);
+/* sf_rundir_open with the lock released at once (tests, and callers that run nothing). */
 sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err);
 
 /* Creates run_dir/name (e.g. "fields", "particles", "figures") if missing and, when out
