@@ -33,6 +33,18 @@ printf '[sweep]\nbase = discrete-2d-quick\nmode = zip\n[vary]\norifice.D = 12mm,
 rc=$?
 check "bad sweep exits 2" test $rc -eq 2
 check "bad sweep names file, line and key" grep -q 'bad.ini:6.*numerics.steps' bad.out
+# --- a combined sweep that names itself, or two that name each other: exit 2, no endless
+# recursion (it ended in SIGSEGV, even with --list) ---
+printf '[sweep]\nparts = selfref.ini\n' > selfref.ini
+"$exe" sweep selfref.ini --list > selfref.out 2>&1
+check "self-naming sweep exits 2" test $? -eq 2
+check "self-naming sweep is reported" grep -q 'selfref.ini:2.*selfref.ini.*itself' selfref.out
+mkdir -p pair
+printf '[sweep]\nparts = b.ini\n' > pair/a.ini
+printf '[sweep]\nparts = a.ini\n' > pair/b.ini
+"$exe" sweep pair/a.ini --list > pair.out 2>&1
+check "two sweeps naming each other exit 2" test $? -eq 2
+check "the cycle is reported" grep -q 'cycle' pair.out
 "$exe" sweep no-such-sweep > missing.out 2>&1
 check "missing sweep exits 2" test $? -eq 2
 "$exe" sweep bad.ini -j 0 > j.out 2>&1

@@ -486,15 +486,55 @@ static sf_status apply_name_keys(sf_sweep *s, const char *list, int line, sf_err
 
 /* ---- Combined sweeps (top of file) ------------------------------------------------------------ */
 
-static sf_status add_part(sf_sweep *s, const char *tok, int line, const char *dir, sf_error *err) {
-  char path[2048];
+/* The sweeps being loaded, innermost first: a part that names one of them is a cycle. */
+typedef struct load_chain {
+  const char *origin;
+  const struct load_chain *up;
+} load_chain;
+
+static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load_chain *chain, sf_error *err);
+static sf_status sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
+                                   const load_chain *chain, sf_error *err);
+
+/* The file path a part token names (relative to dir when it looks like a path). */
+static void part_path(const char *tok, const char *dir, char *path, size_t size) {
   bool looks_like_path = strchr(tok, '/') || strstr(tok, ".ini");
-  if (looks_like_path && tok[0] != '/' && dir && dir[0]) snprintf(path, sizeof path, "%s/%s", dir, tok);
-  else snprintf(path, sizeof path, "%s", tok);
+  if (looks_like_path && tok[0] != '/' && dir && dir[0]) snprintf(path, size, "%s/%s", dir, tok);
+  else snprintf(path, size, "%s", tok);
+}
+
+/* Whether origin a and path b name the same sweep (the same file, or the same built-in). */
+static bool same_sweep(const char *a, const char *b) {
+  struct stat sa, sb;
+  if (stat(a, &sa) == 0 && stat(b, &sb) == 0) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  if (strncmp(a, "builtin:", 8) == 0 && stat(b, &sb) != 0) return strcmp(a + 8, b) == 0;
+  return false;
+}
+
+/* SF_ERR_INPUT if the part at path is one of the sweeps being loaded. */
+static sf_status check_cycle(const char *origin, int line, const char *tok, const char *path,
+                             const load_chain *chain, sf_error *err) {
+  for (const load_chain *c = chain; c; c = c->up)
+    if (same_sweep(c->origin, path)) {
+      if (c == chain)
+        return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: '%s' is this sweep itself: a sweep cannot "
+                            "be a part of itself", origin, line, tok);
+      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: '%s' is %s, which names this sweep as a "
+                          "part: a cycle of combined sweeps", origin, line, tok, c->origin);
+    }
+  return SF_OK;
+}
+
+static sf_status add_part(sf_sweep *s, const char *tok, int line, const char *dir, const load_chain *chain,
+                          sf_error *err) {
+  char path[2048];
+  part_path(tok, dir, path, sizeof path);
+  sf_status st = check_cycle(s->origin, line, tok, path, chain, err);
+  if (st != SF_OK) return st;
   sf_error inner;
   sf_error_clear(&inner);
   sf_sweep *p = NULL;
-  sf_status st = sf_sweep_load(&p, path, &inner);
+  st = sweep_load(&p, path, chain, &inner);
   if (st != SF_OK) return sf_error_set(err, st, "%s:%d: [sweep] parts: %s", s->origin, line, inner.message);
   if (p->nparts) {
     sf_sweep_destroy(&p);
@@ -566,14 +606,14 @@ static size_t union_axis(sf_sweep *s, const sf_sweep_axis *like) {
   return s->naxes++;
 }
 
-static sf_status combine(sf_sweep *s, const parse_state *ps, sf_error *err) {
+static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *chain, sf_error *err) {
   const char *list = ps->parts, *dir = ps->dir;
   int line = ps->parts_line;
   char buf[1024];
   snprintf(buf, sizeof buf, "%s", list);
   char *save = NULL; /* strtok_r: loading a part parses (and tokenises) its own file */
   for (char *tok = strtok_r(buf, ", \t", &save); tok; tok = strtok_r(NULL, ", \t", &save)) {
-    sf_status st = add_part(s, tok, line, dir, err);
+    sf_status st = add_part(s, tok, line, dir, chain, err);
     if (st != SF_OK) return st;
   }
   if (s->nparts == 0)
@@ -641,6 +681,12 @@ static sf_status combine(sf_sweep *s, const parse_state *ps, sf_error *err) {
 
 sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
                                sf_error *err) {
+  return sweep_load_string(out, text, origin, dir, NULL, err);
+}
+
+static sf_status sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
+                                   const load_chain *up, sf_error *err) {
+  const load_chain chain = {origin, up};
   *out = NULL;
   sf_sweep *s = calloc(1, sizeof *s);
   if (!s) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
@@ -681,8 +727,21 @@ sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *ori
     if (ext) *ext = '\0';
   }
   if (st == SF_OK && !ps.seen_output) snprintf(s->output, sizeof s->output, "runs/sweeps/%s", s->name);
-  if (st == SF_OK && ps.seen_parts) {
-    st = combine(s, &ps, err);
+  if (st == SF_OK && ps.seen_parts && up) {
+    /* a part that combines sweeps itself is refused before its parts are loaded (one of them
+     * may be the sweep that names it) */
+    char buf[1024], path[2048];
+    snprintf(buf, sizeof buf, "%s", ps.parts);
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ", \t", &save); st == SF_OK && tok; tok = strtok_r(NULL, ", \t", &save)) {
+      part_path(tok, ps.dir, path, sizeof path);
+      st = check_cycle(origin, ps.parts_line, tok, path, &chain, err);
+    }
+    if (st == SF_OK)
+      st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: this part combines sweeps itself; name its "
+                        "parts instead", origin, ps.parts_line);
+  } else if (st == SF_OK && ps.seen_parts) {
+    st = combine(s, &ps, &chain, err);
   } else if (st == SF_OK) {
     st = apply_name_keys(s, ps.name_keys, ps.name_keys_line, err);
     if (st == SF_OK) st = expand(s, err);
@@ -696,6 +755,10 @@ sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *ori
 }
 
 sf_status sf_sweep_load(sf_sweep **out, const char *name_or_path, sf_error *err) {
+  return sweep_load(out, name_or_path, NULL, err);
+}
+
+static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load_chain *chain, sf_error *err) {
   *out = NULL;
   struct stat st;
   if (stat(name_or_path, &st) == 0 && S_ISREG(st.st_mode)) {
@@ -720,7 +783,7 @@ sf_status sf_sweep_load(sf_sweep **out, const char *name_or_path, sf_error *err)
     char *slash = strrchr(dir, '/');
     if (slash) *slash = '\0';
     else snprintf(dir, sizeof dir, ".");
-    sf_status s = sf_sweep_load_string(out, text, name_or_path, dir, err);
+    sf_status s = sweep_load_string(out, text, name_or_path, dir, chain, err);
     free(text);
     return s;
   }
@@ -729,7 +792,7 @@ sf_status sf_sweep_load(sf_sweep **out, const char *name_or_path, sf_error *err)
     if (strcmp(b->name, name_or_path) == 0) {
       char origin[128];
       snprintf(origin, sizeof origin, "builtin:%s", b->name);
-      return sf_sweep_load_string(out, b->text, origin, NULL, err);
+      return sweep_load_string(out, b->text, origin, NULL, chain, err);
     }
     size_t len = strlen(names);
     snprintf(names + len, sizeof names - len, "%s%s", len ? ", " : "", b->name);
