@@ -19,7 +19,7 @@ target_link_libraries(test_discrete_run PRIVATE ${HDF5_C_LIBRARIES})
 foreach(t silo_run_writes_outputs cached_packing_gives_the_same_run resume_is_bit_identical
           corrupt_rng_state_is_refused
           narrow_outlet_clogs run_without_outflow_writes_its_summary reinserted_disks_land_on_the_column
-          steady_run_has_a_stagnant_zone)
+          steady_run_has_a_stagnant_zone blow_up_keeps_the_last_good_state)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/discrete_run_${t})
   file(MAKE_DIRECTORY ${dir})
   add_test(NAME discrete.run.${t} COMMAND test_discrete_run ${t} WORKING_DIRECTORY ${dir})

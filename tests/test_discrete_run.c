@@ -473,6 +473,45 @@ static void steady_run_has_a_stagnant_zone(sf_test *t) {
   sf_table_destroy(&st);
 }
 
+/* A run that blows up (dt = 3 ms: disks leaving the outlet soon move a diameter per step)
+ * saves the state before the failed step in checkpoint.h5, bit for bit the state of the same
+ * run stopped at that step, and --resume with a smaller dt continues from it. */
+static int64_t checkpoint_step(const char *path) {
+  sf_checkpoint_reader *r = NULL;
+  int64_t step = -1;
+  if (sf_checkpoint_open(&r, path, NULL) == SF_OK) sf_checkpoint_get_int64(r, "run_step", &step, NULL);
+  sf_checkpoint_close(&r);
+  return step;
+}
+
+static void blow_up_keeps_the_last_good_state(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 400);
+  c.numerics.dt = 3e-3;
+  sf_error err;
+  sf_status s = run(&c, "discrete_run_blowup", false, -1, &err);
+  printf("  blow-up: %s\n", err.message);
+  SF_CHECK(t, s == SF_ERR_NUMERIC);
+  SF_CHECK(t, strstr(err.message, "is in checkpoint.h5") != NULL);
+  const int64_t k = checkpoint_step("discrete_run_blowup/checkpoint.h5");
+  SF_CHECK(t, k > 0 && k < 400);
+  if (!(k > 0 && k < 400)) return;
+  s = run(&c, "discrete_run_blowup_ref", false, k, &err);
+  SF_CHECK(t, s == SF_ERR_INTERRUPTED);
+  const char *names[] = {"disks/x", "disks/y", "disks/vx", "disks/vy", "disks/w", "contacts/rn",
+                         "flow_rows", "outlet/sums", "fields/sums"};
+  for (size_t q = 0; q < sizeof names / sizeof names[0]; q++) {
+    bool same = same_array("discrete_run_blowup/checkpoint.h5", "discrete_run_blowup_ref/checkpoint.h5", names[q]);
+    if (!same) printf("  %s differs from the run stopped at step %lld\n", names[q], (long long)k);
+    SF_CHECK(t, same);
+  }
+  c.numerics.dt = 1e-3;
+  s = run(&c, "discrete_run_blowup", true, -1, &err);
+  if (s != SF_OK) printf("  resume with dt = 1 ms: %s\n", err.message);
+  SF_CHECK(t, s == SF_OK);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(silo_run_writes_outputs),
@@ -483,6 +522,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(run_without_outflow_writes_its_summary),
       SF_TEST_ENTRY(reinserted_disks_land_on_the_column),
       SF_TEST_ENTRY(steady_run_has_a_stagnant_zone),
+      SF_TEST_ENTRY(blow_up_keeps_the_last_good_state),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

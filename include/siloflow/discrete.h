@@ -127,6 +127,11 @@ int64_t sf_dem_step_count(const sf_dem *world);
  * stats->nlgs.converged). */
 sf_status sf_dem_step(sf_dem *world, sf_dem_step_stats *stats, sf_error *err);
 
+/* The check sf_dem_step begins with, alone: SF_ERR_NUMERIC when a disk is outside the domain,
+ * has a non-finite velocity or spin, or moves about a diameter per step (alert distance above
+ * 4 max_radius). A caller that checks after a step learns which step damaged the state. */
+sf_status sf_dem_check_state(const sf_dem *world, sf_error *err);
+
 /* An observer of the contact problems: sf_dem_step calls it with the problem it is about to
  * solve (free velocities, warm-start impulses), after the problem is complete and before the
  * NLGS starts; the observer must not change it. A status other than SF_OK stops the step with
@@ -162,6 +167,8 @@ typedef struct sf_dem_state_view {
 
 /* The live arrays (write through them to restore: set n/ncontacts with sf_dem_restore). */
 sf_dem_state_view sf_dem_state(sf_dem *world);
+/* The capacity of the warm-start list (sf_dem_state_view.ncontacts never exceeds it). */
+int sf_dem_contact_capacity(const sf_dem *world);
 /* After writing x.. r of n disks and the warm-start list into the arrays of sf_dem_state,
  * makes them the world's state (masses recomputed from r). */
 sf_status sf_dem_restore(sf_dem *world, int n, int ncontacts, double t, int64_t step, sf_error *err);

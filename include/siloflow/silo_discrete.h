@@ -116,8 +116,11 @@ typedef struct sf_silo_step_info {
 } sf_silo_step_info;
 
 /* One step: world step, crossings of the outlet line (x^n < x_out <= x^{n+1} counts +m,
- * the reverse -m), re-insertion, and the count and mass check (a lost disk or a changed
- * total mass is SF_ERR_NUMERIC). */
+ * the reverse -m), re-insertion, the count and mass check (a lost disk or a changed
+ * total mass is SF_ERR_NUMERIC) and the state check of the next world step
+ * (sf_dem_check_state), so that the step that damages the state is the one that fails. A
+ * failed step leaves the silo as it was before it (disks, warm-start list, RNG, counters,
+ * time): the last good state, ready for a checkpoint. */
 sf_status sf_silo_step(sf_silo *silo, sf_silo_step_info *info, sf_error *err);
 
 /* Mass (kg/m) of the disks inside the silo (x < x_out), their count, and the height of the

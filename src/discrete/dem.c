@@ -568,18 +568,13 @@ void sf_dem_set_problem_observer(sf_dem *w, sf_dem_problem_observer observer, vo
   w->observer_user = user;
 }
 
-sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
+/* The state check that begins a step: every disk inside the domain with finite velocity and
+ * spin, none moving about a diameter per step; *alert: the step's alert distance. */
+static sf_status check_state(const sf_dem *w, double *alert_out, sf_error *err) {
   const sf_dem_params *p = &w->p;
-  const int n = w->n;
-  const double dt = p->dt, theta = p->theta;
-  memset(stats, 0, sizeof *stats);
-  if (!w->wall_grid_ready) {
-    sf_status s = build_wall_grid(w, err);
-    if (s != SF_OK) return s;
-  }
-  /* 1. state checks and the alert distance */
+  const double dt = p->dt;
   double v2max = 0.0;
-  for (int k = 0; k < n; k++) {
+  for (int k = 0; k < w->n; k++) {
     double x = w->x[k], y = w->y[k];
     double v2 = w->vx[k] * w->vx[k] + w->vy[k] * w->vy[k];
     if (!(x >= p->xmin && x <= p->xmax && y >= p->ymin && y <= p->ymax) || !isfinite(v2) ||
@@ -599,6 +594,30 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
                         "a disk moves at %.3g m/s, about a diameter per step (dt = %g s), at "
                         "t = %.6g s: the run has blown up or dt is too large",
                         sqrt(v2max), dt, w->t);
+  *alert_out = alert;
+  return SF_OK;
+}
+
+sf_status sf_dem_check_state(const sf_dem *w, sf_error *err) {
+  double alert = 0.0;
+  return check_state(w, &alert, err);
+}
+
+int sf_dem_contact_capacity(const sf_dem *w) { return w->ccap; }
+
+sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
+  const sf_dem_params *p = &w->p;
+  const int n = w->n;
+  const double dt = p->dt, theta = p->theta;
+  memset(stats, 0, sizeof *stats);
+  if (!w->wall_grid_ready) {
+    sf_status s = build_wall_grid(w, err);
+    if (s != SF_OK) return s;
+  }
+  /* 1. state checks and the alert distance */
+  double alert = 0.0;
+  sf_status cs = check_state(w, &alert, err);
+  if (cs != SF_OK) return cs;
   stats->alert = alert;
 
   /* 2. detection */

@@ -33,6 +33,12 @@ struct sf_silo {
   double total_mass;
   double *xprev;
   int *root; /* re-insertion: union-find over the loaded contacts, particles + 1 (last: walls) */
+  /* the state before the step in progress (sf_silo_step puts it back when the step fails):
+   * disks (particles each), warm-start list (contact capacity each), RNG (saved before the
+   * step's first re-insertion draws from it) */
+  sf_real *keep_x, *keep_y, *keep_vx, *keep_vy, *keep_w, *keep_rn, *keep_rt;
+  int *keep_i, *keep_j;
+  unsigned char *keep_rng;
 };
 
 sf_silo_params sf_silo_params_from_case(const sf_case *c) {
@@ -127,7 +133,19 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
   s->rng = sf_rng_create(p->seed);
   s->xprev = malloc((size_t)p->particles * sizeof(double));
   s->root = malloc(((size_t)p->particles + 1) * sizeof(int));
-  if (!s->rng || !s->xprev || !s->root) {
+  const size_t np = (size_t)p->particles, nc = (size_t)sf_dem_contact_capacity(s->world);
+  s->keep_x = malloc(np * sizeof(sf_real));
+  s->keep_y = malloc(np * sizeof(sf_real));
+  s->keep_vx = malloc(np * sizeof(sf_real));
+  s->keep_vy = malloc(np * sizeof(sf_real));
+  s->keep_w = malloc(np * sizeof(sf_real));
+  s->keep_rn = malloc(nc * sizeof(sf_real));
+  s->keep_rt = malloc(nc * sizeof(sf_real));
+  s->keep_i = malloc(nc * sizeof(int));
+  s->keep_j = malloc(nc * sizeof(int));
+  s->keep_rng = s->rng ? malloc(sf_rng_state_size(s->rng) + 1) : NULL;
+  if (!s->rng || !s->xprev || !s->root || !s->keep_x || !s->keep_y || !s->keep_vx || !s->keep_vy ||
+      !s->keep_w || !s->keep_rn || !s->keep_rt || !s->keep_i || !s->keep_j || !s->keep_rng) {
     sf_silo_destroy(&s);
     return sf_error_set(err, SF_ERR_NOMEM, "discrete silo: out of memory");
   }
@@ -154,6 +172,9 @@ void sf_silo_destroy(sf_silo **silo) {
   sf_rng_destroy(&(*silo)->rng);
   free((*silo)->xprev);
   free((*silo)->root);
+  sf_silo *s = *silo;
+  free(s->keep_x); free(s->keep_y); free(s->keep_vx); free(s->keep_vy); free(s->keep_w);
+  free(s->keep_rn); free(s->keep_rt); free(s->keep_i); free(s->keep_j); free(s->keep_rng);
   free(*silo);
   *silo = NULL;
 }
@@ -543,9 +564,68 @@ static sf_status reinsert(sf_silo *s, int k, sf_error *err) {
   return SF_OK;
 }
 
+/* The state before a step (disks, warm-start list; the RNG when a re-insertion draws), and its
+ * restoration when the step fails. */
+typedef struct silo_kept {
+  int n, ncontacts;
+  double t;
+  int64_t step;
+  bool rng;
+} silo_kept;
+
+static silo_kept keep_state(sf_silo *s) {
+  sf_dem_state_view v = sf_dem_state(s->world);
+  const size_t n = (size_t)v.n * sizeof(sf_real), nc = (size_t)v.ncontacts;
+  memcpy(s->keep_x, v.x, n);
+  memcpy(s->keep_y, v.y, n);
+  memcpy(s->keep_vx, v.vx, n);
+  memcpy(s->keep_vy, v.vy, n);
+  memcpy(s->keep_w, v.w, n);
+  memcpy(s->keep_i, v.body_i, nc * sizeof(int));
+  memcpy(s->keep_j, v.body_j, nc * sizeof(int));
+  memcpy(s->keep_rn, v.rn, nc * sizeof(sf_real));
+  memcpy(s->keep_rt, v.rt, nc * sizeof(sf_real));
+  silo_kept k = {v.n, v.ncontacts, v.t, v.step, false};
+  return k;
+}
+
+static void restore_state(sf_silo *s, const silo_kept *k) {
+  sf_dem_state_view v = sf_dem_state(s->world);
+  const size_t n = (size_t)k->n * sizeof(sf_real), nc = (size_t)k->ncontacts;
+  memcpy(v.x, s->keep_x, n);
+  memcpy(v.y, s->keep_y, n);
+  memcpy(v.vx, s->keep_vx, n);
+  memcpy(v.vy, s->keep_vy, n);
+  memcpy(v.w, s->keep_w, n);
+  memcpy(v.body_i, s->keep_i, nc * sizeof(int));
+  memcpy(v.body_j, s->keep_j, nc * sizeof(int));
+  memcpy(v.rn, s->keep_rn, nc * sizeof(sf_real));
+  memcpy(v.rt, s->keep_rt, nc * sizeof(sf_real));
+  sf_error ignored; /* the sizes and contacts are those the world had before the step */
+  sf_status st = sf_dem_restore(s->world, k->n, k->ncontacts, k->t, k->step, &ignored);
+  SF_ASSERT(st == SF_OK);
+  if (k->rng) {
+    st = sf_rng_state_load(s->rng, s->keep_rng, sf_rng_state_size(s->rng), &ignored);
+    SF_ASSERT(st == SF_OK);
+  }
+  (void)st;
+}
+
+static sf_status step_or_fail(sf_silo *s, sf_silo_step_info *info, silo_kept *kept, sf_error *err);
+
 sf_status sf_silo_step(sf_silo *s, sf_silo_step_info *info, sf_error *err) {
-  sf_dem_bodies b = sf_dem_get_bodies(s->world);
   memset(info, 0, sizeof *info);
+  silo_kept kept = keep_state(s);
+  sf_status st = step_or_fail(s, info, &kept, err);
+  if (st != SF_OK) {
+    restore_state(s, &kept);
+    memset(info, 0, sizeof *info);
+  }
+  return st;
+}
+
+static sf_status step_or_fail(sf_silo *s, sf_silo_step_info *info, silo_kept *kept, sf_error *err) {
+  sf_dem_bodies b = sf_dem_get_bodies(s->world);
   memcpy(s->xprev, b.x, (size_t)b.n * sizeof(double));
   sf_status st = sf_dem_step(s->world, &info->dem, err);
   if (st != SF_OK) return st;
@@ -564,7 +644,11 @@ sf_status sf_silo_step(sf_silo *s, sf_silo_step_info *info, sf_error *err) {
   bool marked = false;
   for (int k = 0; k < b.n; k++) {
     if (b.x[k] > xclear && b.y[k] < 0.0) {
-      if (!marked) mark_column(s);
+      if (!marked) {
+        mark_column(s);
+        sf_rng_state_save(s->rng, s->keep_rng);
+        kept->rng = true;
+      }
       marked = true;
       st = reinsert(s, k, err);
       if (st != SF_OK) return st;
@@ -575,6 +659,8 @@ sf_status sf_silo_step(sf_silo *s, sf_silo_step_info *info, sf_error *err) {
     return sf_error_set(err, SF_ERR_NUMERIC, "disk count %d (expected %d) or total mass %.17g kg/m "
                         "(expected %.17g) changed at t = %.6g s: a disk was lost", b.n, s->p.particles,
                         total, s->total_mass, sf_dem_time(s->world));
+  /* the check the next step would begin with: a state this step damaged fails this step */
+  if ((st = sf_dem_check_state(s->world, err)) != SF_OK) return st;
   s->counters.mass_out += info->mass_crossed;
   s->counters.disks_out += info->disks_crossed;
   s->counters.reinserted += info->reinserted;

@@ -70,12 +70,17 @@ typedef struct run_state {
   sf_dem *world;
   int64_t steps, step;        /* target and done since opening */
   double dt, phi_b, column_top;
+  /* the time of step n is t_base + (n - step_base) dt: 0 and 0 unless a --resume changed dt
+   * (then the checkpoint's time and step) */
+  double t_base;
+  int64_t step_base;
+  double window_end;          /* end of the accumulators' time window (fixed by the first segment) */
   double wall0, wall_before;  /* this process's start; wall seconds of the earlier segments (--resume) */
   int deposit_steps;
   bool deposit_cached;
   /* per-row accumulators */
   double row_it, row_res, row_contacts;
-  int64_t row_unconverged, row_reinserted;
+  int64_t row_unconverged, row_reinserted, row_steps;
   /* totals */
   double it_sum, contacts_sum;
   double res_sum;   /* final e_k summed over res_steps steps (all of them, unless resumed from an
@@ -102,6 +107,10 @@ typedef struct run_state {
   char dir[SF_PATH_MAX];
 } run_state;
 
+static double run_time(const run_state *r, int64_t step) {
+  return r->t_base + (double)(step - r->step_base) * r->dt;
+}
+
 static sf_status join(char *out, const run_state *r, const char *name, sf_error *err) {
   return sf_path_join(out, SF_PATH_MAX, r->dir, name, err);
 }
@@ -120,6 +129,12 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
   if ((s = sf_silo_write_state(r->silo, cw, err)) ||
       (s = sf_checkpoint_set_string(cw, "model", "discrete", err)) ||
       (s = sf_checkpoint_set_int64(cw, "run_step", r->step, err)) ||
+      (s = sf_checkpoint_set_double(cw, "run_t", run_time(r, r->step), err)) ||
+      (s = sf_checkpoint_set_double(cw, "run_dt", r->dt, err)) ||
+      (s = sf_checkpoint_set_double(cw, "time_base_t", r->t_base, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "time_base_step", r->step_base, err)) ||
+      (s = sf_checkpoint_set_double(cw, "window_end", r->window_end, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "row_steps", r->row_steps, err)) ||
       (s = sf_checkpoint_set_double(cw, "mass_out", k->mass_out, err)) ||
       (s = sf_checkpoint_set_int64(cw, "disks_out", k->disks_out, err)) ||
       (s = sf_checkpoint_set_int64(cw, "reinserted", k->reinserted, err)) ||
@@ -202,6 +217,8 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
     sf_log_warn(r->env->log, "%s has no res_sum (an older siloflow wrote it): mean_final_residual "
                 "will cover the steps from this resume only", path);
   }
+  /* steps since the last flow row; an older checkpoint has none: from the rows' times */
+  bool have_row_steps = sf_checkpoint_get_int64(cr, "row_steps", &r->row_steps, NULL) == SF_OK;
   r->deposit_steps = (int)dep;
   r->deposit_cached = cached != 0;
   r->png_index = (int)png;
@@ -227,6 +244,7 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
     return sf_error_set(err, SF_ERR_IO, "%s: flow rows do not fit this case", path);
   }
   r->nrows = (int64_t)(nrows_len / SF_NCOLS);
+  if (!have_row_steps) r->row_steps = -1; /* set below, from the last row */
   if ((s = sf_checkpoint_read_double(cr, "flow_rows", r->rows, nrows_len, err)) ||
       (s = sf_checkpoint_read_double(cr, "outlet/sums", r->outlet_acc->sums, nin * r->outlet_acc->width, err)) ||
       (s = sf_checkpoint_read_double(cr, "outlet/covered", r->outlet_acc->covered, nin, err)) ||
@@ -236,6 +254,10 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
     return s;
   }
   sf_checkpoint_close(&cr);
+  if (r->row_steps < 0)
+    r->row_steps = r->step - (r->nrows > 0 ? llround(r->rows[(r->nrows - 1) * SF_NCOLS] / r->dt) : 0);
+  if (r->row_steps < 0 || r->row_steps > r->step)
+    return sf_error_set(err, SF_ERR_IO, "%s: row_steps out of range (corrupt checkpoint)", path);
   k->open = 1;
   sf_silo_open(r->silo);
   return SF_OK;
@@ -435,7 +457,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
     s = sf_error_set(err, SF_ERR_NOMEM, "outlet profiles: too many bins");
     goto done;
   }
-  double w0 = sr.found ? sr.t_start : 0.0, w1 = sr.found ? sr.t_end : r->step * r->dt;
+  double w0 = sr.found ? sr.t_start : 0.0, w1 = sr.found ? sr.t_end : run_time(r, r->step);
   bool have = sf_window_acc_mean(r->outlet_acc, w0, w1, om, NULL, NULL);
   double cov_sum = 0.0, u_sum = 0.0, v_sum = 0.0, phi_sum = 0.0, sp_sum = 0.0;
   sf_geometry_outlet_bins(nb, y_over_R);
@@ -589,10 +611,62 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   sf_silo_params sp = sf_silo_params_from_case(c);
   sp.threads = omp_get_max_threads();
   r.dt = c->numerics.dt;
-  r.steps = c->numerics.steps > 0 ? c->numerics.steps : (int64_t)llround(c->numerics.t_end / r.dt);
   sf_status s = sf_silo_create(&sp, &r.silo, err);
   if (s != SF_OK) return s;
   r.world = sf_silo_world(r.silo);
+  r.window_end = NAN;
+  if (env->resume) {
+    /* column_top (sizes the field accumulator), the time base and the window come from the
+     * checkpoint: read them before anything is sized */
+    char path[SF_PATH_MAX];
+    sf_checkpoint_reader *cr = NULL;
+    if ((s = join(path, &r, "checkpoint.h5", err)) != SF_OK ||
+        (s = sf_checkpoint_open(&cr, path, err)) != SF_OK ||
+        (s = sf_checkpoint_get_double(cr, "column_top", &r.column_top, err)) != SF_OK) {
+      sf_checkpoint_close(&cr);
+      run_free(&r);
+      return s;
+    }
+    /* all optional: a checkpoint of an older siloflow has none (same dt assumed) */
+    double ck_dt = NAN, ck_t = NAN;
+    int64_t ck_step = -1;
+    if (sf_checkpoint_get_double(cr, "time_base_t", &r.t_base, NULL) != SF_OK ||
+        sf_checkpoint_get_int64(cr, "time_base_step", &r.step_base, NULL) != SF_OK) {
+      r.t_base = 0.0;
+      r.step_base = 0;
+    }
+    if (sf_checkpoint_get_double(cr, "window_end", &r.window_end, NULL) != SF_OK) r.window_end = NAN;
+    if (sf_checkpoint_get_double(cr, "run_dt", &ck_dt, NULL) != SF_OK) ck_dt = NAN;
+    if (sf_checkpoint_get_double(cr, "run_t", &ck_t, NULL) != SF_OK) ck_t = NAN;
+    if (sf_checkpoint_get_int64(cr, "run_step", &ck_step, NULL) != SF_OK) ck_step = -1;
+    sf_checkpoint_close(&cr);
+    const double wall_top = sf_silo_get_layout(r.silo)->wall_top;
+    if (!(r.column_top > 0.0 && r.column_top <= wall_top)) {
+      run_free(&r);
+      return sf_error_set(err, SF_ERR_IO, "%s: column_top = %g m, not in (0, %g] m (the silo's walls): "
+                          "corrupt checkpoint", path, r.column_top, wall_top);
+    }
+    if (!(isfinite(r.t_base) && r.t_base >= 0.0) || r.step_base < 0 ||
+        !(isnan(r.window_end) || r.window_end > 0.0)) {
+      run_free(&r);
+      return sf_error_set(err, SF_ERR_IO, "%s: time_base_t, time_base_step or window_end out of range "
+                          "(corrupt checkpoint)", path);
+    }
+    if (isfinite(ck_dt) && ck_dt != r.dt) {
+      if (!(isfinite(ck_t) && ck_t >= 0.0) || ck_step < 0) {
+        run_free(&r);
+        return sf_error_set(err, SF_ERR_IO, "%s: run_t or run_step out of range (corrupt checkpoint)", path);
+      }
+      r.t_base = ck_t;
+      r.step_base = ck_step;
+      sf_log_info(env->log, "numerics.dt changed from %g s to %g s: the run continues from step %lld "
+                  "(t = %.6g s) with the new time step", ck_dt, r.dt, (long long)ck_step, ck_t);
+    }
+  }
+  /* numerics.steps counts steps; t_end counts time, whatever time steps came before */
+  r.steps = c->numerics.steps > 0 ? c->numerics.steps
+                                  : r.step_base + (int64_t)llround((c->numerics.t_end - r.t_base) / r.dt);
+  if (r.steps < r.step_base) r.steps = r.step_base;
   r.plotter = c->output.figures ? sf_plotter_create(env->log) : NULL;
   r.bins = c->output.outlet_bins;
   r.rows_cap = r.steps / SF_ROW_EVERY + 2;
@@ -602,7 +676,12 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     run_free(&r);
     return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   }
-  const double T = r.steps * r.dt;
+  const double T_case = run_time(&r, r.steps);
+  if (isnan(r.window_end)) r.window_end = T_case;
+  else if (fabs(r.window_end - T_case) > 1e-9 * T_case)
+    sf_log_warn(env->log, "the run now ends at t = %.6g s, its first part planned %.6g s: the outlet "
+                "profiles and fields average over [0, %.6g] s only", T_case, r.window_end, r.window_end);
+  const double T = r.window_end;
   const sf_silo_layout *geo = sf_silo_get_layout(r.silo);
 
   /* state: checkpoint, or deposition (cache) and opening */
@@ -627,25 +706,6 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   /* field grid: cells of size d over [0, L] x [0, H] */
   r.fnx = (int)fmax(2.0, round(c->geometry.L / c->material.d));
   double dxf = c->geometry.L / r.fnx;
-  if (env->resume) {
-    /* column_top comes from the checkpoint: read it first with the accumulators sized below */
-    char path[SF_PATH_MAX];
-    sf_checkpoint_reader *cr = NULL;
-    if ((s = join(path, &r, "checkpoint.h5", err)) != SF_OK ||
-        (s = sf_checkpoint_open(&cr, path, err)) != SF_OK ||
-        (s = sf_checkpoint_get_double(cr, "column_top", &r.column_top, err)) != SF_OK) {
-      sf_checkpoint_close(&cr);
-      run_free(&r);
-      return s;
-    }
-    sf_checkpoint_close(&cr);
-    const double wall_top = sf_silo_get_layout(r.silo)->wall_top;
-    if (!(r.column_top > 0.0 && r.column_top <= wall_top)) {
-      run_free(&r);
-      return sf_error_set(err, SF_ERR_IO, "%s: column_top = %g m, not in (0, %g] m (the silo's walls): "
-                          "corrupt checkpoint", path, r.column_top, wall_top);
-    }
-  }
   r.fny = (int)fmax(2.0, ceil(r.column_top * 1.05 / dxf));
   r.fH = r.fny * dxf;
   r.field_buf = malloc((size_t)SF_SILO_FIELD_WIDTH * r.fnx * r.fny * sizeof(double));
@@ -662,7 +722,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       return s;
     }
     sf_log_info(env->log, "resumed at step %lld of %lld (t = %.4g s)", (long long)r.step, (long long)r.steps,
-                r.step * r.dt);
+                run_time(&r, r.step));
   }
   char path[SF_PATH_MAX];
   if ((s = sf_rundir_subdir(r.dir, "particles", NULL, 0, err)) != SF_OK ||
@@ -705,22 +765,32 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       s = write_checkpoint(&r, err);
       if (s == SF_OK)
         s = sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted at t = %.4g s (step %lld of %lld); checkpoint "
-                         "written", r.step * r.dt, (long long)r.step, (long long)r.steps);
+                         "written", run_time(&r, r.step), (long long)r.step, (long long)r.steps);
       run_free(&r);
       return s;
     }
-    const double t0 = r.step * r.dt;
+    const double t0 = run_time(&r, r.step);
     s = sf_silo_step(r.silo, &si, err);
     if (s != SF_OK) {
+      /* the silo is back at the state before the failed step: the last good state, saved as
+       * the continuum driver does, so that --resume (with a smaller dt) continues from it */
       sf_progress_end(&prog, (double)r.step);
       char msg[sizeof err->message];
       snprintf(msg, sizeof msg, "%s", err->message);
-      sf_error_set(err, s, "%s (the last good state is the last checkpoint.h5)", msg);
+      sf_error ck;
+      sf_status cs = write_checkpoint(&r, &ck);
+      if (cs == SF_OK)
+        sf_error_set(err, s, "%s; the last good state (step %lld, t = %.6g s) is in checkpoint.h5", msg,
+                     (long long)r.step, run_time(&r, r.step));
+      else
+        sf_error_set(err, s, "%s; the last good state (step %lld) could not be saved: %s", msg,
+                     (long long)r.step, ck.message);
       run_free(&r);
       return s;
     }
     r.step++;
-    const double t1 = r.step * r.dt;
+    r.row_steps++;
+    const double t1 = run_time(&r, r.step);
     r.it_sum += si.dem.nlgs.iterations;
     r.contacts_sum += si.dem.contacts;
     r.row_it += si.dem.nlgs.iterations;
@@ -748,7 +818,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       double out = sf_silo_get_counters(r.silo)->mass_out;
       double prev_t = r.nrows > 0 ? r.rows[(r.nrows - 1) * SF_NCOLS] : 0.0;
       double prev_out = r.nrows > 0 ? r.rows[(r.nrows - 1) * SF_NCOLS + 2] : 0.0;
-      int64_t nstep = (int64_t)llround((t1 - prev_t) / r.dt);
+      int64_t nstep = r.row_steps;
       double *row = r.rows + r.nrows * SF_NCOLS;
       row[0] = t1;
       row[1] = inside;
@@ -767,7 +837,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       }
       r.nrows++;
       r.row_it = r.row_contacts = r.row_res = 0.0;
-      r.row_unconverged = r.row_reinserted = 0;
+      r.row_unconverged = r.row_reinserted = r.row_steps = 0;
       char extra[96];
       snprintf(extra, sizeof extra, "Q_i = %.3g kg/(m s), %.0f sweeps/step", row[3], row[6]);
       sf_progress_update(&prog, (double)r.step, extra);
@@ -794,7 +864,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     }
   }
   sf_progress_end(&prog, (double)r.step);
-  write_png_snapshot(&r, r.step * r.dt);
+  write_png_snapshot(&r, run_time(&r, r.step));
   if (r.capped > 0)
     sf_log_warn(env->log, "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
                 "tolerance %g: the flow rate depends on the cap (docs/discrete.md, \"Convergence of the "
