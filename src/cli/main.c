@@ -1,4 +1,5 @@
 /* main.c — the `siloflow` executable: dispatches to one command of the table in cli.c. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -18,8 +19,27 @@ static void print_usage(FILE *out) {
                "4 input/output error.\n");
 }
 
+/* Standard output is output like any file: what a full disk or a closed pipe refused is an
+ * input/output error (exit status 4), not a success with the output lost. */
+static int finish(int status) {
+  errno = 0;
+  if (fflush(stdout) != 0 || ferror(stdout)) {
+    const int e = errno;
+    fprintf(stderr, "siloflow: error: cannot write to standard output: %s\n",
+            e ? strerror(e) : "write error");
+    return status == 0 ? 4 : status;
+  }
+  return status;
+}
+
+static int dispatch(int argc, char **argv);
+
 int main(int argc, char **argv) {
   sf_init();
+  return finish(dispatch(argc, argv));
+}
+
+static int dispatch(int argc, char **argv) {
   if (argc < 2) {
     print_usage(stderr);
     return 2;
