@@ -193,7 +193,7 @@ static void figure_errors_are_reported(sf_test *t) {
   const sf_series bad[] = {{"neg", neg, neg, NULL, 3, SF_SERIES_POINTS}};
   sf_figure fails = {.logx = true, .logy = true, .series = bad, .nseries = 1};
   tio_path(png, sizeof png, scratch, "fails.png");
-  SF_CHECK(t, tio_write(png, "old", 3));
+  SF_CHECK(t, tio_write(png, "\x89PNG old", 8)); /* an earlier picture (PNG signature) */
   SF_CHECK_INT(t, sf_figure_write(p, &fails, png, &err), SF_ERR_IO);
   SF_CHECK(t, strstr(err.message, "gnuplot") != NULL);
   SF_CHECK(t, !tio_exists(png));

@@ -15,6 +15,7 @@
 #include "cli/cli.h"
 #include "run/run_env.h"
 #include "siloflow/case.h"
+#include "io/io_util.h"
 #include "io/rundir.h"
 
 enum { MAX_OVERRIDES = 256 };
@@ -75,6 +76,19 @@ static sf_status load_resumed_case(sf_case *c, const char *dir, const char *case
                           path);
   }
   return SF_OK;
+}
+
+/* early: before the run directory is made (a directory that does not exist yet may be the
+ * run's own, made next) */
+static sf_status check_progress_file(const char *path, const char *run_dir, bool early, sf_error *err) {
+  if (sf_rundir_is_run_path(run_dir, path))
+    return sf_error_set(err, SF_ERR_INPUT, "--progress-file %s is one of the run's own files in %s: give a "
+                        "path outside them", path, run_dir);
+  char parent[SF_PATH_MAX];
+  struct stat st;
+  if (early && (sf_io_dirname(path, parent, sizeof parent, err) != SF_OK || stat(parent, &st) != 0))
+    return SF_OK;
+  return sf_io_check_own_file(path, "fraction ", "--progress-file", err);
 }
 
 static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
@@ -145,9 +159,18 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   else if (sf_rundir_default_name(c.info.name[0] ? c.info.name : (case_arg ? case_arg : "run"), dir,
                                   sizeof dir, &err) != SF_OK)
     return fail(NULL, &err);
+  /* the progress file: none of the run's own files, and a new file or one a run wrote (never
+   * a device, a FIFO, a link or another file) in a directory that exists; checked before
+   * --force empties the directory, and again once it exists (it may be the new run's) */
+  if (progress_file && (s = check_progress_file(progress_file, dir, true, &err)) != SF_OK)
+    return fail(NULL, &err);
   if (!resume) {
     s = sf_rundir_open(dir, force ? SF_RUNDIR_FORCE : SF_RUNDIR_NEW, &lock_fd, &err);
     if (s != SF_OK) return fail(NULL, &err);
+  }
+  if (progress_file && (s = check_progress_file(progress_file, dir, false, &err)) != SF_OK)
+    return fail(NULL, &err);
+  if (!resume) {
     char path[SF_PATH_MAX];
     s = sf_path_join(path, sizeof path, dir, "case.ini", &err);
     if (s == SF_OK) s = sf_case_write(&c, path, &err);

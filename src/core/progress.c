@@ -4,8 +4,10 @@
 #define _POSIX_C_SOURCE 200809L
 #include "core/progress.h"
 
+#include <fcntl.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -42,8 +44,22 @@ static void write_status(sf_progress *p, double value) {
   double now = sf_wall_time();
   char tmp[1100];
   snprintf(tmp, sizeof tmp, "%s.tmp", p->status_path);
-  FILE *f = fopen(tmp, "w");
-  if (!f) return;
+  /* only regular files: never through a link or into a FIFO or device (the path was checked
+   * when the run began; this keeps a later swap from making the run replace one) */
+  struct stat st;
+  if (lstat(p->status_path, &st) == 0 && !S_ISREG(st.st_mode)) return;
+  int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_NONBLOCK, 0666);
+  if (fd < 0) return;
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd);
+    return;
+  }
+  FILE *f = fdopen(fd, "w");
+  if (!f) {
+    close(fd);
+    remove(tmp);
+    return;
+  }
   double done = p->total > 0 ? value / p->total : 1.0; /* of the whole run, not of this attempt */
   done = done < 0 ? 0 : done > 1 ? 1 : done;
   double start = p->total > 0 ? p->start_value / p->total : 1.0;

@@ -361,6 +361,15 @@ sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_p
   if (snprintf(dat, sizeof dat, "%.*s.dat", (int)(len - 4), png_path) >= (int)sizeof dat ||
       snprintf(gp, sizeof gp, "%.*s.gp", (int)(len - 4), png_path) >= (int)sizeof gp)
     return sf_error_set(err, SF_ERR_IO, "figure path too long: '%s'", png_path);
+  /* the three files are the figure's own: new, or written by an earlier siloflow figure of
+   * the same name (never a device, a FIFO, a link or a file of other content) */
+  char sig_dat[SF_PATH_MAX + 16], sig_gp[SF_PATH_MAX + 16];
+  snprintf(sig_dat, sizeof sig_dat, "# %.40s.dat:", stem);
+  snprintf(sig_gp, sizeof sig_gp, "# %.40s.gp:", stem);
+  if ((s = sf_io_check_own_file(png_path, "\x89PNG", "figure", err)) != SF_OK ||
+      (s = sf_io_check_own_file(dat, strlen(stem) <= 40 ? sig_dat : "# ", "figure data", err)) != SF_OK ||
+      (s = sf_io_check_own_file(gp, strlen(stem) <= 40 ? sig_gp : "# ", "figure script", err)) != SF_OK)
+    return s;
   int width = fig->width_px > 0 ? fig->width_px : 800;
   int height = fig->height_px > 0 ? fig->height_px : 600;
   s = write_data(fig, dat, stem, err);

@@ -9,6 +9,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "io/io_util.h"
 
+#include "siloflow/assert.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -64,6 +66,40 @@ sf_status sf_io_dirname(const char *path, char *out, size_t size, sf_error *err)
   if (n >= size) return sf_error_set(err, SF_ERR_IO, "path too long: '%s'", path);
   memcpy(out, path, n);
   out[n] = '\0';
+  return SF_OK;
+}
+
+static const char *file_kind(mode_t m) {
+  return S_ISLNK(m) ? "a symbolic link" : S_ISCHR(m) || S_ISBLK(m) ? "a device node" : S_ISFIFO(m) ? "a FIFO"
+         : S_ISSOCK(m) ? "a socket" : S_ISDIR(m) ? "a directory" : "not a regular file";
+}
+
+sf_status sf_io_check_own_file(const char *path, const char *signature, const char *what, sf_error *err) {
+  struct stat st;
+  if (lstat(path, &st) != 0) {
+    if (errno != ENOENT)
+      return sf_error_set(err, SF_ERR_IO, "%s %s: %s", what, path, strerror(errno));
+    char dir[SF_PATH_MAX];
+    sf_status s = sf_io_dirname(path, dir, sizeof dir, err);
+    if (s != SF_OK) return s;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+      return sf_error_set(err, SF_ERR_IO, "%s %s: the directory '%s' does not exist", what, path, dir);
+    return SF_OK;
+  }
+  if (!S_ISREG(st.st_mode))
+    return sf_error_set(err, SF_ERR_INPUT, "%s %s is %s: siloflow writes only regular files it created; "
+                        "give a new file's path", what, path, file_kind(st.st_mode));
+  if (!signature || st.st_size == 0) return SF_OK;
+  const size_t n = strlen(signature);
+  char head[64];
+  SF_ASSERT(n <= sizeof head);
+  int fd = open(path, O_RDONLY | O_NOFOLLOW | O_NONBLOCK);
+  if (fd < 0) return sf_error_set(err, SF_ERR_IO, "%s %s: %s", what, path, strerror(errno));
+  ssize_t got = read(fd, head, n);
+  close(fd);
+  if (got != (ssize_t)n || memcmp(head, signature, n) != 0)
+    return sf_error_set(err, SF_ERR_EXISTS, "%s %s exists and is not a file siloflow wrote: not replaced; "
+                        "give a new file's path or remove it", what, path);
   return SF_OK;
 }
 

@@ -35,6 +35,15 @@ sf_status sf_io_commit_rename(const char *tmp, const char *path, sf_error *err);
  * the NUL. */
 sf_status sf_io_read_file(const char *path, char **data, size_t *size, sf_error *err);
 
+/* Whether the program may write (create or replace) the file at path: SF_OK when nothing is
+ * there and its directory exists, or when a regular file (not a symbolic link) is there that
+ * is empty or begins with `signature` (what siloflow writes into such a file; NULL: any
+ * regular file). Otherwise, with `what` (e.g. "--progress-file") in the message:
+ * SF_ERR_INPUT for a symbolic link, a device node, a FIFO, a socket or a directory;
+ * SF_ERR_EXISTS for another file; SF_ERR_IO for a missing directory or a path that cannot
+ * be examined. */
+sf_status sf_io_check_own_file(const char *path, const char *signature, const char *what, sf_error *err);
+
 /* A file being written for atomic replacement. */
 typedef struct sf_atomic_file {
   FILE *f; /* write through this */

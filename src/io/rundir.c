@@ -125,6 +125,27 @@ static bool is_run_file(const char *name) {
   return false;
 }
 
+static bool same_dir(const char *a, const char *b) {
+  struct stat sa, sb;
+  return stat(a, &sa) == 0 && stat(b, &sb) == 0 && S_ISDIR(sa.st_mode) && sa.st_dev == sb.st_dev &&
+         sa.st_ino == sb.st_ino;
+}
+
+bool sf_rundir_is_run_path(const char *run_dir, const char *path) {
+  char dir[SF_PATH_MAX], parent[SF_PATH_MAX];
+  if (sf_io_dirname(path, dir, sizeof dir, NULL) != SF_OK) return false;
+  const char *slash = strrchr(path, '/');
+  const char *base = slash ? slash + 1 : path;
+  if (same_dir(dir, run_dir)) return is_run_file(base) || strcmp(base, SF_RUNDIR_MARKER) == 0;
+  /* inside a sub-folder the run fills */
+  const char *dslash = strrchr(dir, '/');
+  const char *dbase = dslash ? dslash + 1 : dir;
+  if (strcmp(dbase, "fields") != 0 && strcmp(dbase, "particles") != 0 && strcmp(dbase, "figures") != 0)
+    return false;
+  if (sf_io_dirname(dir, parent, sizeof parent, NULL) != SF_OK) return false;
+  return same_dir(parent, run_dir);
+}
+
 /* Removes the run's files at the top of dir (whole trees for fields/, particles/, figures/). */
 static sf_status remove_run_files(const char *dir, sf_error *err) {
   DIR *d = opendir(dir);

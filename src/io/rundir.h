@@ -25,6 +25,7 @@
 #ifndef SILOFLOW_RUNDIR_H
 #define SILOFLOW_RUNDIR_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -62,6 +63,10 @@ sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, siz
 /* Creates directory path and its missing parents (like `mkdir -p`); SF_ERR_IO with the
  * path and strerror on failure. */
 sf_status sf_mkdir_p(const char *path, sf_error *err);
+
+/* Whether path names a file the run in run_dir writes (a name of the list above at the top
+ * of run_dir, the marker, or anything inside its fields/, particles/, figures/). */
+bool sf_rundir_is_run_path(const char *run_dir, const char *path);
 
 /* Writes "dir/name" into out (size bytes); SF_ERR_IO if it does not fit. */
 sf_status sf_path_join(char *out, size_t size, const char *dir, const char *name, sf_error *err);
