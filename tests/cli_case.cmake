@@ -25,3 +25,7 @@ sf_cli_case_test(man_case_file 0 "^\\.SH CASE FILE$" man)
 add_test(NAME cli_case_man_renders
          COMMAND sh -c "command -v groff >/dev/null || exit 77; \"$1\" man > siloflow-test.1 && groff -man -Tutf8 -ww -z siloflow-test.1 2>&1 | tee groff.log && test ! -s groff.log" sh ${SF_CLI})
 set_tests_properties(cli_case_man_renders PROPERTIES LABELS "fast" SKIP_RETURN_CODE 77)
+# More --set options than run takes (256) is refused, not the rest dropped without a word.
+add_test(NAME cli_run_too_many_sets
+         COMMAND sh -c "rm -rf too_many_sets; set --; i=0; while [ $i -lt 257 ]; do set -- \"$@\" --set numerics.cells=16; i=$((i+1)); done; out=$(\"$0\" run continuum-2d-quick -o too_many_sets \"$@\" 2>&1); s=$?; echo \"$out\" | tail -3; test $s -eq 2 && echo \"$out\" | grep -q 'more than 256 --set'" ${SF_CLI})
+set_tests_properties(cli_run_too_many_sets PROPERTIES LABELS "fast" TIMEOUT 60)

@@ -100,7 +100,12 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     const char *value = NULL;
     if (sf_cli_take(argc, argv, &i, "-o", &value, &bad)) dir_arg = value;
     else if (sf_cli_take(argc, argv, &i, "--set", &value, &bad)) {
-      if (value && n_overrides < MAX_OVERRIDES) overrides[n_overrides++] = value;
+      if (value && n_overrides == MAX_OVERRIDES) {
+        fprintf(stderr, "siloflow run: more than %d --set options: put the keys in a case file "
+                "(see 'siloflow cases --show NAME')\n", MAX_OVERRIDES);
+        return 2;
+      }
+      if (value) overrides[n_overrides++] = value;
     } else if (sf_cli_take(argc, argv, &i, "--force", NULL, &bad)) force = true;
     else if (sf_cli_take(argc, argv, &i, "--resume", NULL, &bad)) resume = true;
     else if (sf_cli_take(argc, argv, &i, "--quiet", NULL, &bad)) quiet = true;
