@@ -444,7 +444,9 @@ static void closed_silo_at_rest(sf_test *t) {
 
 /* A run that ends while the discharge is still accelerating must say so in status and
  * report no flow rate (docs/outputs.md: "ok" or a short reason, never a number it cannot
- * support); the run itself succeeds. */
+ * support). It keeps its outputs, but it is not reported as a success: exit status 3 (as the
+ * sweep runner counts it), and the last line of its output says that no steady discharge
+ * was found. */
 static void unsteady_run_reports_reason(sf_test *t) {
   char args[2048];
   snprintf(args, sizeof args,
@@ -452,7 +454,20 @@ static void unsteady_run_reports_reason(sf_test *t) {
            "numerics.t_end=0.2 "
            "--set numerics.dt_max=2ms",
            work_dir);
-  SF_CHECK_INT(t, run_cli("unsteady", NULL, args), 0);
+  SF_CHECK_INT(t, run_cli("unsteady", NULL, args), 3);
+  char out_path[2048], text[8192] = "";
+  snprintf(out_path, sizeof out_path, "%s/unsteady.out", work_dir);
+  FILE *f = fopen(out_path, "r");
+  size_t got = f ? fread(text, 1, sizeof text - 1, f) : 0;
+  if (f) fclose(f);
+  text[got] = '\0';
+  while (got > 0 && text[got - 1] == '\n') text[--got] = '\0';
+  const char *last = strrchr(text, '\n');
+  last = last ? last + 1 : text;
+  fprintf(stderr, "  unsteady run, last line: %s\n", last);
+  SF_CHECK(t, strstr(last, "no steady discharge") != NULL);
+  SF_CHECK(t, strstr(text, "done: results") == NULL);
+  SF_CHECK(t, file_exists("unsteady", "flow.csv") && file_exists("unsteady", "outlet.csv"));
   cJSON *j = read_summary(t, "unsteady");
   if (j) {
     const char *status = sf_json_string(j, "status");

@@ -67,16 +67,21 @@ static void use_test_cache(void) { setenv("SILOFLOW_CACHE", "discrete_test_cache
 
 /* Runs c into a fresh dir and reads its summary.json (NULL, with a failed check, if either
  * fails). */
-static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
+static cJSON *run_summary_expect(sf_test *t, const sf_case *c, const char *dir, sf_status expect) {
   sf_error err;
+  sf_error_clear(&err);
   sf_status s = run(c, dir, false, -1, &err);
   if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
+  SF_CHECK_INT(t, s, expect);
   char path[512];
   snprintf(path, sizeof path, "%s/summary.json", dir);
   cJSON *j = NULL;
   SF_CHECK(t, sf_json_read_file(path, &j, NULL) == SF_OK);
   return j;
+}
+
+static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
+  return run_summary_expect(t, c, dir, SF_OK);
 }
 
 static double *read_array(const char *path, const char *name, size_t *n) {
@@ -315,20 +320,22 @@ static void narrow_outlet_clogs(sf_test *t) {
 }
 
 /* A run in which no disk reaches the outlet line (here: two steps after the opening) has no
- * outlet profile. It is still a result: summary.json is written with a status saying that no
- * steady window was found, the flow-rate figure is drawn and the profile figures are left out
- * (before, gnuplot's "x range is invalid" on the all-NaN profile ended the run without a
- * summary). */
+ * outlet profile and no flow rate. It keeps its outputs: summary.json is written with a status
+ * saying that no steady discharge was found, the flow-rate figure is drawn and the profile
+ * figures are left out (before, gnuplot's "x range is invalid" on the all-NaN profile ended
+ * the run without a summary). It is not a success: the run returns SF_ERR_NO_RESULT (exit
+ * status 3, docs/outputs.md), as the sweep runner counts it. */
 static void run_without_outflow_writes_its_summary(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 2);
   c.output.figures = true;
-  cJSON *j = run_summary(t, &c, "discrete_run_no_outflow");
+  cJSON *j = run_summary_expect(t, &c, "discrete_run_no_outflow", SF_ERR_NO_RESULT);
   if (!j) return;
   const char *status = sf_json_string(j, "status");
   printf("  no outflow: status '%s', %g disks out\n", status ? status : "(none)", sf_json_number(j, "disks_out"));
-  SF_CHECK(t, status && strncmp(status, "no steady window", 16) == 0);
+  SF_CHECK(t, status && strncmp(status, "no steady discharge: ", 21) == 0);
+  SF_CHECK(t, isnan(sf_json_number(j, "mass_flow_rate")));
   SF_CHECK(t, sf_json_number(j, "disks_out") == 0.0);
   SF_CHECK(t, isnan(sf_json_number(j, "u_mean")));
   struct stat st;

@@ -4,7 +4,7 @@
  * also written a human-readable message (what went wrong and what the user should
  * change) into the sf_error it was given, if any. The list below is the single
  * source of the codes, their messages and the process exit status they map to
- * (docs/outputs.md: 2 bad input, 3 numerical failure, 4 input/output error). */
+ * (docs/outputs.md: 2 bad input, 3 numerical failure or no result, 4 input/output error). */
 #ifndef SILOFLOW_STATUS_H
 #define SILOFLOW_STATUS_H
 
@@ -21,7 +21,8 @@
   X(SF_ERR_IO, 4, "input/output error")                                          \
   X(SF_ERR_EXISTS, 2, "output exists and would be overwritten")                  \
   X(SF_ERR_NOMEM, 4, "out of memory")                                            \
-  X(SF_ERR_INTERRUPTED, 130, "interrupted by a signal")
+  X(SF_ERR_INTERRUPTED, 130, "interrupted by a signal")                        \
+  X(SF_ERR_NO_RESULT, 3, "the run finished without a result")
 
 typedef enum {
 #define SF_STATUS_ENUM(name, code, text) name,

@@ -178,7 +178,9 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   fputs(
       ".SH EXIT STATUS\n.TP\n.B 0\ndone\n.TP\n.B 2\nbad command line or case (the message "
       "names the file, line, key and the accepted range or the nearest valid key)\n.TP\n.B 3\n"
-      "numerical failure (the last good state is kept)\n.TP\n.B 4\ninput/output error\n",
+      "no result: a numerical failure (the last good state is kept), or no steady discharge by "
+      "the end of the run (the outputs are kept; summary.json status says why)\n.TP\n.B 4\n"
+      "input/output error\n",
       out);
   fputs(".SH FILES\n", out);
   roff_line(out,

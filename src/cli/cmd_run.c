@@ -218,8 +218,10 @@ const sf_cli_command sf_cmd_run = {
     "--progress-file FILE is rewritten every 10 s and at the end with 'fraction F',\n"
     "'value V total T', 'elapsed S' and 'start F0' lines (the sweep runner's ETA\n"
     "reads it; F0 is the fraction this attempt started from).\n"
-    "Exit status: 0 done, 2 bad command line or case, 3 numerical failure (the last\n"
-    "good state is kept), 4 input/output error, 130 interrupted (resumable).",
+    "Exit status: 0 done, 2 bad command line or case, 3 no result: a numerical\n"
+    "failure (the last good state is kept) or no steady discharge by the end (the\n"
+    "outputs are kept; summary.json status says why), 4 input/output error,\n"
+    "130 interrupted (resumable).",
     options,
     cmd_main,
 };

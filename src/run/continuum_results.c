@@ -350,8 +350,6 @@ sf_status sf_cr_write_results(sf_cr *r, double wall_seconds, sf_error *err) {
     sf_log_info(r->env->log, "steady window [%.4g, %.4g] s: Q = %.6g +- %.2g kg/s%s",
                 res.steady.t_start, res.steady.t_end, res.steady.rate, res.steady.rate_stderr,
                 r->c->model.dimension == SF_DIM_2D ? " per m" : "");
-  else
-    sf_log_warn(r->env->log, "no steady discharge: %s", res.steady.reason);
   st = outlet_profiles(r, &res, err);
   if (st == SF_OK) st = mean_fields(r, &res, err);
   if (st == SF_OK) st = write_outlet_csv(r, &res, err);
@@ -363,6 +361,13 @@ sf_status sf_cr_write_results(sf_cr *r, double wall_seconds, sf_error *err) {
   if (st == SF_OK && plotter) st = outlet_figure(r, &res, plotter, err);
   sf_plotter_destroy(&plotter);
   if (st == SF_OK) st = write_summary(r, &res, wall_seconds, err);
+  /* No success without a result (docs/outputs.md): every output is kept, the summary's
+   * status gives the reason, and the run ends with SF_ERR_NO_RESULT (exit status 3). */
+  if (st == SF_OK && !res.steady.found)
+    st = sf_error_set(err, SF_ERR_NO_RESULT,
+                      "no steady discharge: %s; no flow rate (summary.json status says so, the "
+                      "outputs are kept in %s; a longer numerics.t_end may reach one)",
+                      res.steady.reason[0] ? res.steady.reason : "no window found", r->env->dir);
   results_free(&res);
   return st;
 }

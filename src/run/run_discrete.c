@@ -423,7 +423,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   }
   char status[200];
   if (status_text) snprintf(status, sizeof status, "%s", status_text);
-  else if (!sr.found) snprintf(status, sizeof status, "no steady window: %s", sr.reason);
+  else if (!sr.found) snprintf(status, sizeof status, "no steady discharge: %s", sr.reason);
   else snprintf(status, sizeof status, "ok");
 
   /* outlet profiles over the steady window (or the whole run when none) */
@@ -538,7 +538,12 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   }
   if ((s = join(path, r, "summary.json", err)) == SF_OK) s = sf_json_write_file(j, path, err);
   cJSON_Delete(j);
-  if (s == SF_OK)
+  if (s == SF_OK && !sr.found)
+    sf_log_info(r->env->log, "no flow rate, phi_b = %.4f, %.1f NLGS sweeps per step, %lld capped steps, "
+                "mean final e_k %.2g (tolerance %.2g): %s",
+                r->phi_b, r->it_sum / steps_done, (long long)r->capped, mean_res,
+                c->numerics.nlgs_tolerance, status);
+  else if (s == SF_OK)
     sf_log_info(r->env->log, "Q = %.5g +- %.2g kg/(m s), Q_hb = %.4g, phi_b = %.4f, phi_mean = %.3f, "
                 "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps, "
                 "mean final e_k %.2g (tolerance %.2g): %s",
@@ -546,6 +551,13 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
                 sr.found ? sr.rate / (c->material.rho_p * r->phi_b * sqrt(c->geometry.g) * pow(c->orifice.D, 1.5)) : NAN,
                 r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, mean_res,
                 c->numerics.nlgs_tolerance, status);
+  /* No success without a result (docs/outputs.md): a run that neither found a steady
+   * window nor clogged keeps its outputs and ends with SF_ERR_NO_RESULT (exit status 3). */
+  if (s == SF_OK && !status_text && !sr.found)
+    s = sf_error_set(err, SF_ERR_NO_RESULT,
+                     "%s; no flow rate (summary.json status says so, the outputs are kept in %s; "
+                     "a longer numerics.t_end may reach one)",
+                     status, r->env->dir);
 done:
   free(t); free(out); free(qi); free(h);
   return s;
