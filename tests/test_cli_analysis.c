@@ -168,7 +168,8 @@ static void fit_json_has_parameters_errors_and_quality(sf_test *t) {
 }
 
 static void fit_bad_file_or_columns_exits_2(sf_test *t) {
-  SF_CHECK_INT(t, run("fit --law 3.4 no_such_table.csv", NULL), 2);
+  /* a file that cannot be read is an input/output error, as everywhere else */
+  SF_CHECK_INT(t, run("fit --law 3.4 no_such_table.csv", NULL), 4);
   SF_CHECK_INT(t, run("fit --law A3 cli_fit_34.csv", NULL), 2);  /* no y_over_R column */
   SF_CHECK_INT(t, run("fit --law 3.7 cli_fit_34.csv", NULL), 2); /* unknown law */
   SF_CHECK_INT(t, run("fit cli_fit_34.csv", NULL), 2);           /* no --law */
@@ -178,6 +179,73 @@ static void fit_bad_file_or_columns_exits_2(sf_test *t) {
     fclose(f);
   }
   SF_CHECK_INT(t, run("fit --law 3.4 cli_fit_bad.csv", NULL), 2);
+}
+
+/* Rows at a single A cannot determine the two constants of law 3.4 (it "converged" with
+ * R^2 = 0 and 63 % / 144 % standard errors): the fit is refused, exit status 2. */
+static void fit_at_a_single_A_is_refused(sf_test *t) {
+  FILE *f = fopen("cli_fit_one_A.csv", "w");
+  if (!f) return;
+  fprintf(f, "D,W,Q\n0.01,0.004,0.00200\n0.01,0.004,0.00210\n0.01,0.004,0.00205\n"
+             "0.01,0.004,0.00198\n");
+  fclose(f);
+  char *out = NULL;
+  SF_CHECK_INT(t, run("fit --law 3.4 cli_fit_one_A.csv", &out), 2);
+  SF_CHECK(t, out && !strstr(out, "c_W")); /* no constants reported */
+  free(out);
+  /* one parameter (law 3.2) is determined by one A */
+  SF_CHECK_INT(t, run("fit --law 3.2 cli_fit_one_A.csv", NULL), 0);
+}
+
+/* Skipped rows are named by their line with the reason (a negative D is not "outside the A
+ * filter"), and a UTF-8 byte-order mark before the header is not part of the name "D". */
+static void fit_names_skipped_rows_and_strips_a_bom(sf_test *t) {
+  FILE *f = fopen("cli_fit_bom.csv", "w");
+  if (!f) return;
+  fprintf(f, "\xEF\xBB\xBF" "D,W,Q\n0.01,0.004,0.002\n-0.02,0.004,0.0021\n0.02,0.004,0.005\n"
+             "0.03,0.004,0.009\n,0.004,0.001\n0.015,0.004,0.003\n0.05,0.004,0.0001\n");
+  fclose(f);
+  char *out = NULL;
+  SF_CHECK_INT(t, run("fit --law 3.4 --A-max 10 cli_fit_bom.csv", &out), 0);
+  printf("%s", out ? out : "");
+  SF_CHECK(t, out && strstr(out, "3 rows skipped"));
+  SF_CHECK(t, out && strstr(out, "line 3: D = -0.02 is not positive"));
+  SF_CHECK(t, out && strstr(out, "line 6: D is empty or NaN"));
+  SF_CHECK(t, out && strstr(out, "line 8: A = 12.5 is outside the A filter"));
+  SF_CHECK(t, out && strstr(out, "c_D        = ") && strstr(strstr(out, "c_D        = "), "R^2 = "));
+  free(out);
+  SF_CHECK_INT(t, run("fit --law 3.4 --A-max 10 cli_fit_bom.csv --json", &out), 0);
+  cJSON *o = out ? cJSON_Parse(out) : NULL;
+  const cJSON *rows = cJSON_GetObjectItemCaseSensitive(o, "skipped_rows");
+  SF_CHECK(t, cJSON_IsString(rows) && strstr(rows->valuestring, "line 3: D = -0.02"));
+  SF_CHECK(t, cJSON_IsFalse(cJSON_GetObjectItemCaseSensitive(o, "r2_below_threshold")));
+  cJSON_Delete(o);
+  free(out);
+}
+
+/* A fit whose law does not describe the data (here a lopsided outlet profile, as the
+ * continuum's, fitted with the symmetric A4 profile) says so: R^2 below the threshold gives
+ * a warning and r2_below_threshold in the JSON. */
+static void fit_below_the_R2_threshold_warns(sf_test *t) {
+  FILE *f = fopen("cli_fit_lopsided.csv", "w");
+  if (!f) return;
+  fprintf(f, "y_over_R,u\n");
+  for (int i = 0; i < 21; i++) {
+    double s = -0.95 + 0.095 * i;
+    fprintf(f, "%.17g,%.17g\n", s, 0.2 + 0.8 * (1 + s) * (1 + s) * (1 - s) * (1 - s > 0));
+  }
+  fclose(f);
+  char *out = NULL;
+  SF_CHECK_INT(t, run("fit --law A4 cli_fit_lopsided.csv --json", &out), 0);
+  cJSON *o = out ? cJSON_Parse(out) : NULL;
+  printf("  lopsided profile: R^2 = %g\n", number(o, "r2"));
+  SF_CHECK(t, number(o, "r2") < 0.9);
+  SF_CHECK(t, cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(o, "r2_below_threshold")));
+  cJSON_Delete(o);
+  free(out);
+  SF_CHECK_INT(t, run("fit --law A4 cli_fit_lopsided.csv", &out), 0);
+  SF_CHECK(t, out && strstr(out, "warning: R^2 = ") && strstr(out, "do not use its constants"));
+  free(out);
 }
 
 static void fit_outlet_means_gives_four_laws(sf_test *t) {
@@ -220,6 +288,9 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(predict_bad_input_exits_2),
                                         SF_TEST_ENTRY(fit_json_has_parameters_errors_and_quality),
                                         SF_TEST_ENTRY(fit_bad_file_or_columns_exits_2),
+                                        SF_TEST_ENTRY(fit_at_a_single_A_is_refused),
+                                        SF_TEST_ENTRY(fit_names_skipped_rows_and_strips_a_bom),
+                                        SF_TEST_ENTRY(fit_below_the_R2_threshold_warns),
                                         SF_TEST_ENTRY(fit_outlet_means_gives_four_laws)};
   return sf_test_run(argc - 1, argv + 1, tests, sizeof tests / sizeof tests[0]);
 }

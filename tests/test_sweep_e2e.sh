@@ -75,6 +75,10 @@ check "report.md holds c_D = $c_D" grep -q "| 3.4 | c_D | $c_D |" out/report.md
 check "report.html holds c_D = $c_D" grep -q "<td>c_D</td><td>$c_D</td>" out/report.html
 check "report.html embeds its figures" grep -q 'src="data:image/png;base64,iVBORw0KGgo' out/report.html
 check "fits.json has standard errors" grep -q '"standard_errors"' out/analysis/fits.json
+check "fits.json flags fits below the R^2 threshold" grep -q '"r2_below_threshold"' out/analysis/fits.json
+check "comparison.csv has the R^2 of the profile fits" grep -q ',nu_phi_r2,nu_u_r2$' out/analysis/comparison.csv
+check "the report gives the R^2 of each profile exponent" grep -q '^| D=0.75_W=0.25 |.*| [0-9.]* +- [0-9.]*, R^2 [0-9.]*' out/report.md
+check "the report flags an exponent fitted below the R^2 threshold" grep -q 'R^2 0\.[0-8][0-9]*: not trusted' out/report.md
 npng=0
 for png in out/analysis/figures/*.png; do
   check "$(basename "$png") is a PNG with its script and data" is_png "$png"

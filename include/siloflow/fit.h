@@ -65,6 +65,8 @@ typedef struct sf_fit_result {
   double std_error[SF_FIT_MAX_PARAMS];
   size_t n;            /* data points used */
   size_t skipped;      /* rows skipped for NaN or out-of-filter values */
+  char skipped_rows[400]; /* the skipped rows by line, with the reason ("line 4: D = -0.01 is
+                           * not positive; ..."), "" when none; cut with "..." when long */
   double chi2;         /* sum of squared (weighted) residuals at the minimum */
   double rms_residual; /* sqrt(sum r_i^2 / n), unweighted, in the residual's quantity */
   double r2;           /* coefficient of determination in the residual's quantity */
@@ -93,6 +95,10 @@ typedef struct sf_fit_problem {
   const double *initial;    /* p starting values */
   int max_iterations;       /* 0: 500 */
 } sf_fit_problem;
+
+/* Below this R^2 a fitted law does not describe its data: its constants are reported with a
+ * warning (docs/fit.md, "Trust"). */
+#define SF_FIT_R2_WARN 0.9
 
 /* Fits; res gets the parameters and statistics (not the plot data). SF_ERR_INPUT for
  * too few points, SF_ERR_NOT_CONVERGED (res still filled, converged = false) when the

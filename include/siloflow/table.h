@@ -4,6 +4,7 @@
  * Format: the first line that is neither blank nor a comment holds the column names,
  * separated by commas; every following line holds one number per column. Lines whose
  * first non-blank character is '#' are comments and are skipped, as are blank lines.
+ * A UTF-8 byte-order mark at the start of the text is ignored.
  * Cells are trimmed of white space (and of one pair of double quotes); an empty cell
  * or "nan" (any case) is a NaN, "inf"/"-inf" are infinities. Column names are looked
  * up exactly first, then without regard to case ("q" finds "Q"); two columns may differ
@@ -33,6 +34,7 @@ typedef struct sf_table {
   double *values;   /* ncols * nrows: column c is values[c * nrows ... c * nrows + nrows - 1] */
   char **text_cell; /* ncols: NULL for a numeric column, else the message naming its first
                      * text cell ("runs.csv:3: column 2 ('b'): 'x7' is not a number") */
+  size_t *line;     /* nrows: the 1-based line of the text each row was read from */
   char origin[256]; /* the file name (or the origin given to sf_table_parse) */
 } sf_table;
 

@@ -15,6 +15,7 @@
  * (a two-step weighted least squares); its covariance gives the shared beta's error. */
 #include <gsl/gsl_sf_gamma.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -249,6 +250,58 @@ static void points_free(points *pts) {
   memset(pts, 0, sizeof *pts);
 }
 
+/* Counts row r of t as skipped and names it, by its line in the file, with the reason. */
+static void skip_row(sf_fit_result *res, const sf_table *t, size_t r, const char *fmt, ...) {
+  res->skipped++;
+  size_t used = strlen(res->skipped_rows), room = sizeof res->skipped_rows;
+  if (used + 4 >= room) return; /* already cut */
+  char why[160];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(why, sizeof why, fmt, ap);
+  va_end(ap);
+  char item[200];
+  int len = t->line ? snprintf(item, sizeof item, "%sline %zu: %s", used ? "; " : "", t->line[r], why)
+                    : snprintf(item, sizeof item, "%srow %zu: %s", used ? "; " : "", r + 1, why);
+  if (len > 0 && used + (size_t)len + 5 < room)
+    memcpy(res->skipped_rows + used, item, (size_t)len + 1);
+  else
+    snprintf(res->skipped_rows + used, room - used, "; ...");
+}
+
+/* Why a value a law needs is unusable ("is empty or NaN", "= -0.01 is not positive"). */
+static const char *bad_value(double v, bool need_positive, char *buf, size_t n) {
+  if (isnan(v)) snprintf(buf, n, "is empty or NaN");
+  else if (!isfinite(v)) snprintf(buf, n, "is infinite");
+  else if (need_positive && !(v > 0)) snprintf(buf, n, "= %g is not positive", v);
+  else buf[0] = '\0';
+  return buf;
+}
+
+/* A law with p parameters needs the points at p distinct abscissae at least (a two-parameter
+ * law on rows at a single A fits anything: its constants are not identifiable). */
+static sf_status check_identifiable(const double *x, size_t n, size_t p, const char *const *names,
+                                    const char *xname, sf_fit_result *res, sf_error *err) {
+  size_t distinct = 0;
+  for (size_t i = 0; i < n && distinct < p; i++) {
+    bool seen = false;
+    for (size_t k = 0; k < i && !seen; k++) seen = fabs(x[k] - x[i]) <= 1e-12 * fmax(fabs(x[i]), 1e-300);
+    if (!seen) distinct++;
+  }
+  if (n == 0 || distinct >= p) return SF_OK;
+  char list[96] = "";
+  for (size_t j = 0; j < p; j++)
+    snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", j ? ", " : "", names[j]);
+  snprintf(res->message, sizeof res->message, "not identifiable: %zu parameters, %zu distinct %s",
+           p, distinct, xname);
+  return sf_error_set(err, SF_ERR_INPUT,
+                      "law %s has %zu parameters (%s) but its %zu points lie at %zu distinct value%s "
+                      "of %s (%s = %g): the data cannot determine them; add rows at other values "
+                      "of %s or fit a law with fewer parameters",
+                      res->law_name, p, list, n, distinct, distinct == 1 ? "" : "s", xname, xname,
+                      x[0], xname);
+}
+
 static double row_or(const double *col, size_t r, double fallback) {
   return col ? col[r] : fallback;
 }
@@ -292,6 +345,8 @@ typedef struct {
 static sf_status solve_curve(const points *pts, size_t p, sf_fit_model_fn model,
                              const char *const *names, const double *init, plot_axes axes,
                              sf_fit_result *res, sf_error *err) {
+  sf_status s = check_identifiable(pts->x, pts->n, p, names, axes.xlabel, res, err);
+  if (s != SF_OK) return s;
   model_data md = {pts->x, NULL, 0};
   sf_fit_problem prob = {0};
   prob.n = pts->n;
@@ -301,7 +356,7 @@ static sf_status solve_curve(const points *pts, size_t p, sf_fit_model_fn model,
   prob.data = &md;
   prob.names = names;
   prob.initial = init;
-  sf_status s = sf_fit_solve(&prob, res, err);
+  s = sf_fit_solve(&prob, res, err);
   if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
     sf_status k = keep_plot_data(res, pts->x, pts->y, pts->n, axes.xlabel, axes.ylabel, axes.logx,
                                  axes.logy, err);
@@ -397,7 +452,7 @@ typedef struct {
 
 /* Collects (A, Q_A) points; with correction, Q_A / (G_D G_W). */
 static sf_status collect_flow(const sf_table *t, const sf_fit_options *opt, const char *law,
-                              points *pts, size_t *skipped, sf_error *err) {
+                              points *pts, sf_fit_result *res, sf_error *err) {
   flow_columns c = {0};
   c.D = column_any(t, COL_D);
   c.W = column_any(t, COL_W);
@@ -423,11 +478,23 @@ static sf_status collect_flow(const sf_table *t, const sf_fit_options *opt, cons
   sf_status s = points_alloc(pts, t->nrows, err);
   if (s != SF_OK) return s;
   sf_predict_constants k = sf_predict_constants_of(opt->geometry);
-  *skipped = 0;
   for (size_t r = 0; r < t->nrows; r++) {
     double A, QA;
+    char why[64];
     if (dimensional) {
       double D = c.D[r], W = c.W[r], Q = c.Q[r];
+      if (bad_value(D, true, why, sizeof why)[0]) {
+        skip_row(res, t, r, "D %s", why);
+        continue;
+      }
+      if (bad_value(W, true, why, sizeof why)[0]) {
+        skip_row(res, t, r, "W %s", why);
+        continue;
+      }
+      if (bad_value(Q, true, why, sizeof why)[0]) {
+        skip_row(res, t, r, "Q %s", why);
+        continue;
+      }
       double phi = row_or(c.phi_b, r, opt->phi_b), rho = row_or(c.rho_p, r, opt->rho_p);
       A = D / W;
       QA = Q / sf_flow_unit_A(rho, phi, opt->g, W);
@@ -438,10 +505,19 @@ static sf_status collect_flow(const sf_table *t, const sf_fit_options *opt, cons
     } else {
       A = c.A[r];
       QA = c.Q_A[r];
+      if (bad_value(A, true, why, sizeof why)[0]) {
+        skip_row(res, t, r, "A %s", why);
+        continue;
+      }
+    }
+    if (bad_value(QA, true, why, sizeof why)[0]) {
+      skip_row(res, t, r, "Q_A %s", why);
+      continue;
     }
     bool in_filter = (opt->A_min <= 0 || A >= opt->A_min) && (opt->A_max <= 0 || A <= opt->A_max);
-    if (!(isfinite(A) && isfinite(QA) && A > 0 && QA > 0) || !in_filter) {
-      (*skipped)++;
+    if (!in_filter) {
+      skip_row(res, t, r, "A = %g is outside the A filter [%g, %g]", A, opt->A_min > 0 ? opt->A_min : 0.0,
+               opt->A_max > 0 ? opt->A_max : INFINITY);
       continue;
     }
     pts->x[pts->n] = A;
@@ -461,13 +537,14 @@ static sf_status fit_flow_law(sf_fit_law law, const sf_table *t, const sf_fit_op
                                        : "Q_A = c_D A^1.5 / sqrt(1 + (c_D/c_W)^2 A)";
   set_law(res, law, eq, opt->size_correction ? "ln(Q_A / (G_D G_W))" : "ln Q_A");
   points pts = {0};
-  size_t skipped = 0;
-  sf_status s = collect_flow(t, opt, sf_fit_law_name(law), &pts, &skipped, err);
+  sf_status s = collect_flow(t, opt, sf_fit_law_name(law), &pts, res, err);
+  if (s == SF_OK)
+    s = check_identifiable(pts.x, pts.n, law == SF_LAW_3_4 ? 2 : 1, law == SF_LAW_3_4 ? names34 : names32,
+                           "A", res, err);
   if (s != SF_OK) {
     points_free(&pts);
     return s;
   }
-  res->skipped = skipped;
   double *ly = malloc((pts.n ? pts.n : 1) * sizeof *ly);
   if (!ly) {
     points_free(&pts);
@@ -549,7 +626,7 @@ static sf_status fit_size_law(sf_fit_law law, const sf_table *t, const sf_fit_op
                         : saturating(k.alpha_D, k.beta_D, D[r] / d[r]);
     double x = (is_D ? D[r] : W[r]) / d[r], y = Q[r] / (law34 * other);
     if (!(isfinite(x) && isfinite(y) && x > 0)) {
-      res->skipped++;
+      skip_row(res, t, r, "D, W, d or Q is empty, NaN or not positive");
       continue;
     }
     pts.x[pts.n] = x;
@@ -587,7 +664,8 @@ static sf_status fit_profile_law(sf_fit_law law, const sf_table *t, sf_fit_resul
   }
   for (size_t r = 0; r < t->nrows; r++) {
     if (!(isfinite(s_col[r]) && isfinite(y_col[r]) && fabs(s_col[r]) <= 1.0)) {
-      res->skipped++;
+      skip_row(res, t, r, "%s", !isfinite(s_col[r]) || fabs(s_col[r]) > 1.0 ? "y_over_R is empty, NaN or outside [-1, 1]"
+                                : is_phi ? "phi is empty or NaN" : "u is empty or NaN");
       continue;
     }
     pts.x[pts.n] = s_col[r];
@@ -635,7 +713,7 @@ static const xi_law xi_laws[4] = {
 
 /* The normalised points of law k (0..3); false when its columns are absent. */
 static bool collect_xi(const sf_table *t, int k, const sf_fit_options *opt, points *pts,
-                       size_t *skipped) {
+                       sf_fit_result *res) {
   const double *D = column_any(t, COL_D), *d = column_any(t, COL_d);
   const double *phi_b = column_any(t, COL_PHI_B), *rho = column_any(t, COL_RHO);
   const double *col = k == 0   ? column_any(t, COL_PHI_MEAN)
@@ -654,7 +732,7 @@ static bool collect_xi(const sf_table *t, int k, const sf_fit_options *opt, poin
       scale = sqrt(opt->g * D[r]);
     double y = col[r] / scale;
     if (!(isfinite(x) && isfinite(y) && x > 0)) {
-      (*skipped)++;
+      skip_row(res, t, r, "D, d or the law's column is empty, NaN or not positive");
       continue;
     }
     pts->x[pts->n] = x;
@@ -699,8 +777,9 @@ static sf_status fit_xi_laws(sf_fit_law law, const sf_table *t, const sf_fit_opt
   char first_failure[600] = "";
   for (int k = first; k <= last && s == SF_OK; k++) {
     s = points_alloc(&pts[k], t->nrows, err);
-    size_t skipped = 0;
-    if (s == SF_OK && collect_xi(t, k, opt, &pts[k], &skipped)) {
+    sf_fit_result skips; /* the skipped rows, before set_law clears the result */
+    memset(&skips, 0, sizeof skips);
+    if (s == SF_OK && collect_xi(t, k, opt, &pts[k], &skips)) {
       if (npresent >= max_results) {
         s = sf_error_set(err, SF_ERR_INPUT, "room for %d results only", max_results);
         break;
@@ -708,7 +787,8 @@ static sf_status fit_xi_laws(sf_fit_law law, const sf_table *t, const sf_fit_opt
       sf_fit_result *res = &results[npresent];
       const xi_law *L = &xi_laws[k];
       set_law(res, L->law, L->equation, L->residual);
-      res->skipped = skipped;
+      res->skipped = skips.skipped;
+      memcpy(res->skipped_rows, skips.skipped_rows, sizeof res->skipped_rows);
       present[npresent++] = k;
       s = fit_xi_single(k, &pts[k], res, err);
       if (s == SF_OK || s == SF_ERR_NOT_CONVERGED) {
@@ -838,7 +918,7 @@ static sf_status fit_38(const sf_table *t, const sf_fit_options *opt, sf_fit_res
   for (size_t r = 0; r < t->nrows; r++) {
     double x = sqrt(opt->g * D[r]);
     if (!(isfinite(x) && isfinite(U[r]))) {
-      res->skipped++;
+      skip_row(res, t, r, "%s", !isfinite(x) ? "D is empty, NaN or negative" : "U_0 is empty or NaN");
       continue;
     }
     pts.x[pts.n] = x;
@@ -882,8 +962,17 @@ static sf_status fit_310(const sf_table *t, const sf_fit_options *opt, sf_fit_re
     double theta = th_rad ? th_rad[r] : th_deg[r] * 3.14159265358979323846 / 180.0;
     double sn = sin(theta);
     bool in_filter = (opt->A_min <= 0 || a >= opt->A_min) && (opt->A_max <= 0 || a <= opt->A_max);
-    if (!(isfinite(a) && isfinite(sn) && sn > 0 && a >= 0) || !in_filter) {
-      res->skipped++;
+    if (!(isfinite(a) && a >= 0)) {
+      skip_row(res, t, r, "A (or D/W) is empty, NaN or negative");
+      continue;
+    }
+    if (!(isfinite(sn) && sn > 0)) {
+      skip_row(res, t, r, "theta is empty, NaN or gives sin(theta) <= 0");
+      continue;
+    }
+    if (!in_filter) {
+      skip_row(res, t, r, "A = %g is outside the A filter [%g, %g]", a, opt->A_min > 0 ? opt->A_min : 0.0,
+               opt->A_max > 0 ? opt->A_max : INFINITY);
       continue;
     }
     pts.x[pts.n] = a;

@@ -187,6 +187,7 @@ typedef struct sf_sweep_point {
   double wall;                /* the run's wall time, s */
   bool has_profile;           /* an outlet.csv was read */
   double nu_phi, nu_phi_err, nu_u, nu_u_err;         /* A3/A4 exponents and standard errors */
+  double nu_phi_r2, nu_u_r2;                         /* R^2 of the A3/A4 fits */
   double profile_phi_mean, profile_u_mean;           /* A3/A4 fitted means */
 } sf_sweep_point;
 

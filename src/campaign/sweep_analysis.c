@@ -309,6 +309,7 @@ static void profile_fits(const sf_sweep *s, sf_sweep_analysis *a, double g, sf_l
   for (size_t k = 0; k < a->npoints; k++) {
     sf_sweep_point *p = &a->points[k];
     p->nu_phi = p->nu_phi_err = p->nu_u = p->nu_u_err = p->profile_phi_mean = p->profile_u_mean = NAN;
+    p->nu_phi_r2 = p->nu_u_r2 = NAN;
     char path[1200];
     snprintf(path, sizeof path, "%s/outlet.csv", s->runs[p->run].dir);
     struct stat st;
@@ -330,6 +331,10 @@ static void profile_fits(const sf_sweep *s, sf_sweep_analysis *a, double g, sf_l
       if ((fs == SF_OK || fs == SF_ERR_NOT_CONVERGED) && n == 1) {
         double *nu = which ? &p->nu_u : &p->nu_phi, *nu_err = which ? &p->nu_u_err : &p->nu_phi_err;
         double *mean = which ? &p->profile_u_mean : &p->profile_phi_mean;
+        *(which ? &p->nu_u_r2 : &p->nu_phi_r2) = res.r2;
+        if (isfinite(res.r2) && res.r2 < SF_FIT_R2_WARN)
+          sf_log_warn(log, "sweep analysis: %s: law %s fits with R^2 = %.3f only (below %.2f): %s is not trusted",
+                      path, res.law_name, res.r2, SF_FIT_R2_WARN, which ? "nu_u" : "nu_phi");
         for (int q = 0; q < res.nparams; q++) {
           if (strncmp(res.names[q], "nu", 2) == 0) {
             *nu = res.value[q];

@@ -45,6 +45,7 @@ static cJSON *fit_json(const sf_sweep_fit *f) {
   cJSON_AddNumberToObject(o, "n", (double)r->n);
   sf_json_set_number(o, "rms_residual", r->rms_residual);
   sf_json_set_number(o, "r2", r->r2);
+  cJSON_AddBoolToObject(o, "r2_below_threshold", isfinite(r->r2) && r->r2 < SF_FIT_R2_WARN);
   cJSON_AddBoolToObject(o, "converged", r->converged);
   return o;
 }
@@ -66,12 +67,12 @@ sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_result
   FILE *f = fopen(path, "w");
   if (!f) return sf_error_set(err, SF_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
   fputs("# simulation and predictor on common dimensionless axes (docs/sweep.md)\n"
-        "run,group,D_over_d,A,Q_hb,Q_hb_predicted,Q_hb_ratio,Q_A,u_D_over_sqrt_gd,nu_phi,nu_u\n",
+        "run,group,D_over_d,A,Q_hb,Q_hb_predicted,Q_hb_ratio,Q_A,u_D_over_sqrt_gd,nu_phi,nu_u,nu_phi_r2,nu_u_r2\n",
         f);
   for (size_t k = 0; k < a->npoints; k++) {
     const sf_sweep_point *p = &a->points[k];
     double v[] = {p->D / p->d, p->A, p->Q_hb, p->Q_hb_predicted, p->Q_hb / p->Q_hb_predicted, p->Q_A,
-                  p->u_D / sqrt(p->g * p->d), p->nu_phi, p->nu_u};
+                  p->u_D / sqrt(p->g * p->d), p->nu_phi, p->nu_u, p->nu_phi_r2, p->nu_u_r2};
     fprintf(f, "%s,%s", s->runs[p->run].name, sf_sweep_group_name(p->group));
     for (size_t c = 0; c < sizeof v / sizeof v[0]; c++) {
       if (isfinite(v[c])) fprintf(f, ",%.10g", v[c]);
@@ -248,6 +249,11 @@ static void section_fits(doc *d, const sf_sweep_analysis *a) {
       continue;
     }
     const sf_fit_result *r = &f->result;
+    if (isfinite(r->r2) && r->r2 < SF_FIT_R2_WARN) {
+      size_t used = strlen(cells[8]);
+      snprintf(cells[8] + used, 256 - used, "%sR^2 below %.2f: the law does not describe these runs, do not use "
+               "these constants", used ? "; " : "", SF_FIT_R2_WARN);
+    }
     for (int q = 0; q < r->nparams; q++) {
       snprintf(cells[2], 256, "%s", r->names[q]);
       fmt_num(cells[3], 256, r->value[q], "%.4g");
@@ -262,13 +268,23 @@ static void section_fits(doc *d, const sf_sweep_analysis *a) {
   doc_table_end(d);
 }
 
+/* "0.52 +- 0.03, R^2 0.998", flagged when R^2 is below the threshold (fit.h). */
+static void profile_cell(char *cell, double nu, double err, double r2) {
+  if (!isfinite(nu)) snprintf(cell, 256, "not fitted");
+  else if (isfinite(r2) && r2 < SF_FIT_R2_WARN)
+    snprintf(cell, 256, "%.3g +- %.2g, R^2 %.2f: not trusted (below %.2f)", nu, err, r2, SF_FIT_R2_WARN);
+  else if (isfinite(r2)) snprintf(cell, 256, "%.3g +- %.2g, R^2 %.3f", nu, err, r2);
+  else snprintf(cell, 256, "%.3g +- %.2g", nu, err);
+}
+
 static void section_profiles(doc *d, const sf_sweep *s, const sf_sweep_analysis *a) {
   size_t n = 0;
   for (size_t k = 0; k < a->npoints; k++) n += a->points[k].has_profile;
   if (n == 0) return;
   doc_heading(d, 2, "Outlet profile exponents (A3, A4)");
   doc_para(d, "phi(y) = phi_mean gamma(nu_phi) [1 - (y/R)^2]^nu_phi and u(y) = u_mean gamma(nu_u) [1 - (y/R)^2]^nu_u "
-              "fitted on each run's outlet.csv (value +- standard error).");
+              "fitted on each run's outlet.csv (value +- standard error, and the fit's R^2; below R^2 = 0.9 the "
+              "symmetric profile does not describe the outlet and the exponent is not to be used).");
   static const char *const head[] = {"run", "phi_mean (A3)", "nu_phi", "u_mean (A4), m/s", "nu_u"};
   doc_table_begin(d, head, 5);
   for (size_t k = 0; k < a->npoints; k++) {
@@ -277,11 +293,9 @@ static void section_profiles(doc *d, const sf_sweep *s, const sf_sweep_analysis 
     char cells[5][256];
     snprintf(cells[0], 256, "%s", s->runs[p->run].name);
     fmt_num(cells[1], 256, p->profile_phi_mean, "%.4g");
-    if (isfinite(p->nu_phi)) snprintf(cells[2], 256, "%.3g +- %.2g", p->nu_phi, p->nu_phi_err);
-    else snprintf(cells[2], 256, "not fitted");
+    profile_cell(cells[2], p->nu_phi, p->nu_phi_err, p->nu_phi_r2);
     fmt_num(cells[3], 256, p->profile_u_mean, "%.4g");
-    if (isfinite(p->nu_u)) snprintf(cells[4], 256, "%.3g +- %.2g", p->nu_u, p->nu_u_err);
-    else snprintf(cells[4], 256, "not fitted");
+    profile_cell(cells[4], p->nu_u, p->nu_u_err, p->nu_u_r2);
     doc_table_row(d, cells, 5);
   }
   doc_table_end(d);

@@ -42,8 +42,11 @@ static const char details[] =
     "GD/GW: D, W, d, Q; A3: y_over_R, phi; A4: y_over_R, u (outlet.csv); A5-A8: D, d and\n"
     "phi_mean, u_mean, v_mean, Q [phi_b, rho_p]; 3.8: D, U_0; 3.10: A (or D, W) and theta_deg.\n"
     "The fits are non-linear least squares (GSL multifit_nlinear, trust region); standard\n"
-    "errors are from the covariance scaled by chi2/(n-p). Exit status 2 for a bad file or\n"
-    "missing columns, 3 when the fit does not converge. See docs/fit.md.";
+    "errors are from the covariance scaled by chi2/(n-p). Every constant is printed with\n"
+    "the fit's R^2; below R^2 = 0.9 a warning says not to use the constants. Skipped rows\n"
+    "are named by line, with the reason. Exit status 2 for a bad file, missing columns or\n"
+    "a law whose parameters the rows cannot determine (e.g. law 3.4 on rows at one A),\n"
+    "3 when the fit does not converge, 4 when the file cannot be read. See docs/fit.md.";
 
 typedef struct {
   sf_fit_law law;
@@ -131,6 +134,7 @@ static cJSON *result_json(const sf_fit_result *r, const char *file) {
   cJSON_AddStringToObject(o, "file", file);
   cJSON_AddNumberToObject(o, "n", (double)r->n);
   cJSON_AddNumberToObject(o, "skipped", (double)r->skipped);
+  cJSON_AddStringToObject(o, "skipped_rows", r->skipped_rows);
   cJSON *p = cJSON_AddObjectToObject(o, "parameters"), *e = cJSON_AddObjectToObject(o, "stderr");
   for (int j = 0; j < r->nparams; j++) {
     cJSON_AddNumberToObject(p, r->names[j], r->value[j]);
@@ -138,6 +142,7 @@ static cJSON *result_json(const sf_fit_result *r, const char *file) {
   }
   cJSON_AddNumberToObject(o, "rms_residual", r->rms_residual);
   cJSON_AddNumberToObject(o, "r2", r->r2);
+  cJSON_AddBoolToObject(o, "r2_below_threshold", isfinite(r->r2) && r->r2 < SF_FIT_R2_WARN);
   cJSON_AddNumberToObject(o, "chi2", r->chi2);
   cJSON_AddBoolToObject(o, "converged", r->converged);
   cJSON_AddNumberToObject(o, "iterations", r->iterations);
@@ -148,13 +153,27 @@ static cJSON *result_json(const sf_fit_result *r, const char *file) {
 static void print_text(const sf_fit_result *r, const char *file) {
   printf("law %s: %s\n", r->law_name, r->equation);
   printf("  %s: %zu points%s", file, r->n, r->skipped ? "" : "\n");
-  if (r->skipped) printf(" (%zu rows skipped: NaN or outside the A filter)\n", r->skipped);
+  if (r->skipped) printf(" (%zu rows skipped: %s)\n", r->skipped, r->skipped_rows);
   for (int j = 0; j < r->nparams; j++)
-    printf("  %-10s = %-12.6g +- %.3g (%.2g %%)\n", r->names[j], r->value[j], r->std_error[j],
-           r->value[j] != 0 ? 100 * r->std_error[j] / fabs(r->value[j]) : INFINITY);
+    printf("  %-10s = %-12.6g +- %.3g (%.2g %%), R^2 = %.4f\n", r->names[j], r->value[j],
+           r->std_error[j], r->value[j] != 0 ? 100 * r->std_error[j] / fabs(r->value[j]) : INFINITY,
+           r->r2);
   printf("  residuals in %s: rms %.4g, chi2 %.4g, R^2 = %.6f\n", r->residual, r->rms_residual,
          r->chi2, r->r2);
   printf("  %s\n", r->message);
+  if (isfinite(r->r2) && r->r2 < SF_FIT_R2_WARN)
+    printf("  warning: R^2 = %.4f is below %.2f: law %s does not describe these data, do not use "
+           "its constants (docs/fit.md, \"Trust\")\n",
+           r->r2, SF_FIT_R2_WARN, r->law_name);
+}
+
+/* The warning of a fit below the R^2 threshold, on standard error (also with --json). */
+static void warn_low_r2(const sf_fit_result *r) {
+  if (isfinite(r->r2) && r->r2 < SF_FIT_R2_WARN)
+    fprintf(stderr,
+            "siloflow fit: warning: law %s: R^2 = %.4f is below %.2f: the law does not describe "
+            "these data, do not use its constants\n",
+            r->law_name, r->r2, SF_FIT_R2_WARN);
 }
 
 /* One curve of n points over [lo, hi] (log-spaced when logx). */
@@ -295,10 +314,12 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   if (rc) return rc;
   sf_table *table = NULL;
   sf_error err;
-  if (sf_table_read(a.file, &table, &err) != SF_OK) {
-    /* A missing or malformed table is a command-line problem: exit 2. */
+  sf_status rs = sf_table_read(a.file, &table, &err);
+  if (rs != SF_OK) {
+    /* A malformed table is bad input (exit 2); a file that cannot be read is an I/O error
+     * (exit 4), as everywhere else. */
     fprintf(stderr, "siloflow fit: %s\n", err.message);
-    return 2;
+    return sf_status_exit_code(rs);
   }
   sf_fit_result res[4];
   memset(res, 0, sizeof res);
@@ -311,6 +332,7 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     if (st == SF_ERR_NOT_CONVERGED)
       fprintf(stderr, "siloflow fit: law %s: %s; the values below are where the solver stopped\n",
               sf_fit_law_name(a.law), err.message);
+    for (int k = 0; k < nres; k++) warn_low_r2(&res[k]);
     if (!a.json)
       for (int k = 0; k < nres; k++) print_text(&res[k], a.file);
     if (a.json || a.output) rc = write_json(&a, res, nres);

@@ -19,6 +19,7 @@ void sf_table_destroy(sf_table **table) {
   free(t->names);
   free(t->text_cell);
   free(t->values);
+  free(t->line);
   free(t);
   *table = NULL;
 }

@@ -111,11 +111,15 @@ sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, s
   if (!t) return sf_error_set(err, SF_ERR_NOMEM, "out of memory reading %s", origin);
   snprintf(t->origin, sizeof t->origin, "%s", origin ? origin : "(table)");
   double *rows = NULL; /* row-major while reading */
-  size_t cap = 0;
+  size_t *lines = NULL;
+  size_t cap = 0, line_cap = 0;
   sf_status s = SF_OK;
   bool have_header = false;
   size_t line = 0;
   const char *p = text;
+  /* A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column's name. */
+  if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF)
+    p += 3;
   while (*p && s == SF_OK) {
     const char *end = p;
     while (*end && *end != '\n') end++;
@@ -143,6 +147,17 @@ sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, s
           rows = grown;
           cap = ncap;
         }
+        if (t->nrows + 1 > line_cap) {
+          size_t ncap = line_cap ? 2 * line_cap : 64;
+          size_t *grown = realloc(lines, ncap * sizeof *lines);
+          if (!grown) {
+            s = sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+            break;
+          }
+          lines = grown;
+          line_cap = ncap;
+        }
+        lines[t->nrows] = line;
         const char *c0 = p;
         for (size_t c = 0; c < t->ncols; c++) {
           const char *c1 = c0;
@@ -184,6 +199,12 @@ sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, s
       for (size_t c = 0; c < t->ncols; c++) t->values[c * t->nrows + r] = rows[r * t->ncols + c];
   }
   free(rows);
+  if (s == SF_OK) {
+    t->line = lines ? lines : malloc(sizeof *t->line);
+    lines = NULL;
+    if (!t->line) s = sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+  }
+  free(lines);
   if (s != SF_OK) {
     sf_table_destroy(&t);
     return s;
