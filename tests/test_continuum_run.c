@@ -480,6 +480,38 @@ static void unsteady_run_reports_reason(sf_test *t) {
   }
 }
 
+/* Shared machines: without OMP_WAIT_POLICY in the environment the program runs with the
+ * passive wait policy (it executes itself once more with the variable set, since libgomp reads
+ * it before main); a policy the user set is kept. The run's log says which one it had. */
+static bool log_has(const char *run, const char *needle) {
+  char path[2048], text[16384];
+  path_in(path, sizeof path, run, "log.txt");
+  FILE *f = fopen(path, "r");
+  if (!f) return false;
+  size_t got = fread(text, 1, sizeof text - 1, f);
+  fclose(f);
+  text[got] = '\0';
+  return strstr(text, needle) != NULL;
+}
+
+static void wait_policy_defaults_to_passive(sf_test *t) {
+  char args[2048];
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/policy_default' --force --quiet --threads 2 --set "
+           "numerics.t_end=0.02",
+           work_dir);
+  int rc = run_cli("policy_default", "env -u OMP_WAIT_POLICY", args);
+  SF_CHECK(t, rc == 0 || rc == 3); /* too short for a steady window: no result, exit 3 */
+  SF_CHECK(t, log_has("policy_default", "OpenMP wait policy passive"));
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/policy_user' --force --quiet --threads 2 --set "
+           "numerics.t_end=0.02",
+           work_dir);
+  rc = run_cli("policy_user", "OMP_WAIT_POLICY=active", args);
+  SF_CHECK(t, rc == 0 || rc == 3);
+  SF_CHECK(t, log_has("policy_user", "OpenMP wait policy active"));
+}
+
 /* A genuine numerical failure: one preconditioned iteration per solve cannot reach a
  * relative residual of 1e-14, a miss far beyond the solver's factor 1e3 of grace, so the
  * step fails with SF_ERR_NOT_CONVERGED. The run must stop with exit status 3, say when and
@@ -529,6 +561,7 @@ int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(run_directory_complete),      SF_TEST_ENTRY(volume_balance),
       SF_TEST_ENTRY(resume_bit_identical),        SF_TEST_ENTRY(closed_silo_at_rest),
+      SF_TEST_ENTRY(wait_policy_defaults_to_passive),
       SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

@@ -165,8 +165,10 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     fprintf(stderr, "siloflow run: cannot open the log %s/log.txt\n", dir);
     return 4;
   }
-  sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s)", resume ? "resuming" : "running",
-              c.info.name, c.source.origin, dir, omp_get_max_threads());
+  const char *wait_policy = getenv("OMP_WAIT_POLICY");
+  sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s), OpenMP wait policy %s",
+              resume ? "resuming" : "running", c.info.name, c.source.origin, dir,
+              omp_get_max_threads(), wait_policy ? wait_policy : "(library default)");
 
   install_handlers();
   sf_run_env env = {

@@ -1,6 +1,15 @@
-/* main.c — the `siloflow` executable: dispatches to one command of the table in cli.c. */
+/* main.c — the `siloflow` executable: dispatches to one command of the table in cli.c.
+ *
+ * Shared machines: libgomp's default lets an idle OpenMP thread spin for a while before it
+ * sleeps, which on cores shared with other jobs made runs 3 to 40 times slower than with
+ * OMP_WAIT_POLICY=passive (bench/RESULTS.md). libgomp reads the variable when it is loaded,
+ * before main, so when the user has not set it the program sets it to passive and executes
+ * itself once again (docs/outputs.md, "Environment"). A user's own setting is kept. */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
 #include "siloflow/init.h"
@@ -18,7 +27,18 @@ static void print_usage(FILE *out) {
                "4 input/output error.\n");
 }
 
+/* Re-executes the program with OMP_WAIT_POLICY=passive unless the variable is set; returns
+ * only when that is not needed or not possible (then the run goes on with the default). */
+static void ensure_wait_policy(char **argv) {
+  if (getenv("OMP_WAIT_POLICY")) return;
+  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  if (strchr(argv[0], '/')) execv(argv[0], argv);
+  else execvp(argv[0], argv);
+}
+
 int main(int argc, char **argv) {
+  ensure_wait_policy(argv);
   sf_init();
   if (argc < 2) {
     print_usage(stderr);
