@@ -25,3 +25,17 @@ sf_cli_case_test(man_case_file 0 "^\\.SH CASE FILE$" man)
 add_test(NAME cli_case_man_renders
          COMMAND sh -c "command -v groff >/dev/null || exit 77; \"$1\" man > siloflow-test.1 && groff -man -Tutf8 -ww -z siloflow-test.1 2>&1 | tee groff.log && test ! -s groff.log" sh ${SF_CLI})
 set_tests_properties(cli_case_man_renders PROPERTIES LABELS "fast" SKIP_RETURN_CODE 77)
+
+# A user's first hour: "did you mean" for a mistyped command, case or sweep name; 3D refused
+# at validation until a 3D solver exists; a case file without a name is named after its file;
+# `--threads 0` means what numerics.threads = 0 means; the man page's exit 130, ENVIRONMENT
+# and EXAMPLES.
+sf_cli_case_test(command_near_miss 2 "unknown command 'rnu'.*did you mean 'run'" rnu)
+sf_cli_case_test(case_near_miss 2 "did you mean 'discrete-2d-quick'" cases --show discrete-2d-quik)
+sf_cli_case_test(sweep_near_miss 2 "did you mean 'table1-quick'" sweep table1-quik)
+sf_cli_case_test(dimension_3_refused 2 "model\\.dimension = 3: no 3D solver exists yet" cases --show continuum-pseudo3d --set model.dimension=3)
+sf_cli_case_test(unnamed_file_named_after_it 0 "^name = unnamed-silo$" cases --show ${CMAKE_CURRENT_SOURCE_DIR}/data/case/unnamed-silo.ini)
+sf_cli_case_test(threads_0_is_all_cores 3 "with [0-9]+ thread\\(s\\)" run continuum-2d-quick -o cli_case_threads0 --force --threads 0 --set numerics.t_end=0.02)
+sf_cli_case_test(man_exit_130 0 "^\\.B 130$" man)
+sf_cli_case_test(man_environment 0 "^\\.B SILOFLOW_CACHE$" man)
+sf_cli_case_test(man_examples 0 "^\\.SH EXAMPLES$" man)

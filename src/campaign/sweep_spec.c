@@ -797,6 +797,17 @@ static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load
     size_t len = strlen(names);
     snprintf(names + len, sizeof names - len, "%s%s", len ? ", " : "", b->name);
   }
+  const char *nearest = NULL;
+  size_t best = (size_t)-1, dist = 0;
+  for (const sf_builtin_text *b = sf_builtin_sweeps(); b->name; b++)
+    if (sf_is_near_miss(name_or_path, b->name, &dist) && dist < best) {
+      best = dist;
+      nearest = b->name;
+    }
+  if (nearest)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "no sweep file or built-in sweep named '%s'; did you mean '%s'? (built-in: %s)",
+                        name_or_path, nearest, names[0] ? names : "none");
   return sf_error_set(err, SF_ERR_INPUT, "no sweep file or built-in sweep named '%s' (built-in: %s)",
                       name_or_path, names[0] ? names : "none");
 }

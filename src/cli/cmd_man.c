@@ -180,8 +180,41 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
       "names the file, line, key and the accepted range or the nearest valid key)\n.TP\n.B 3\n"
       "no result: a numerical failure (the last good state is kept), or no steady discharge by "
       "the end of the run (the outputs are kept; summary.json status says why)\n.TP\n.B 4\n"
-      "input/output error\n",
+      "input/output error\n.TP\n.B 130\nSIGINT or SIGTERM stopped a run after saving its "
+      "checkpoint; 'siloflow run \\-\\-resume \\-o DIR' continues it\n",
       out);
+  fputs(".SH ENVIRONMENT\n", out);
+  fputs(".TP\n.B OMP_WAIT_POLICY\n", out);
+  roff_line(out,
+            "When it is not set, siloflow sets it to passive and executes itself once more, so "
+            "that idle OpenMP threads sleep rather than spin on cores shared with other jobs; a "
+            "value set by the user is kept.");
+  fputs(".TP\n.B OMP_NUM_THREADS\n", out);
+  roff_line(out,
+            "Threads of a run when neither --threads nor numerics.threads gives a number "
+            "(default: all cores). The other OMP_* variables are read by the OpenMP library.");
+  fputs(".TP\n.B SILOFLOW_CACHE\n", out);
+  roff_line(out,
+            "Directory of the discrete packing cache (default $XDG_CACHE_HOME/siloflow, else "
+            "~/.cache/siloflow).");
+  fputs(".SH EXAMPLES\n", out);
+  static const char *const examples[][2] = {
+      {"siloflow cases", "the built-in cases"},
+      {"siloflow run continuum-2d-quick -o runs/quick", "a coarse continuum silo in about a second"},
+      {"siloflow run continuum-2d --set orifice.D=0.4375", "the reference case with another orifice"},
+      {"siloflow run --resume -o runs/quick", "continue an interrupted run from its checkpoint"},
+      {"siloflow predict --geometry rect --D 10mm --W 3.5mm --d 190um", "an engineering prediction"},
+      {"siloflow sweep table1-continuum-2d -j 2", "a campaign: runs, fits, figures, report"},
+      {"siloflow sweep table1-pseudo3d-quick -j 2", "9 coarse pseudo-3D runs and their fits"},
+      {"siloflow fit --law 3.4 runs/sweeps/table1-pseudo3d-quick/analysis/fit-continuum-pseudo3d.csv",
+       "fit law 3.4 to the table of that sweep's runs"},
+      {"siloflow man > siloflow.1; man -l siloflow.1", "read this page"},
+  };
+  for (size_t i = 0; i < sizeof examples / sizeof examples[0]; i++) {
+    fputs(".TP\n.B ", out);
+    roff_line(out, examples[i][0]);
+    roff_line(out, examples[i][1]);
+  }
   fputs(".SH FILES\n", out);
   roff_line(out,
             "A run writes into its run directory (default runs/CASE-TIMESTAMP/): case.ini "

@@ -24,7 +24,7 @@ static const sf_cli_option options[] = {
     {"--set", "SECTION.KEY=VALUE", "override one key of the case (repeatable)"},
     {"--force", NULL, "empty an existing run directory first"},
     {"--resume", NULL, "continue the run in DIR from its checkpoint.h5"},
-    {"--threads", "N", "OpenMP threads (overrides numerics.threads)"},
+    {"--threads", "N", "OpenMP threads (overrides numerics.threads; 0 = OMP_NUM_THREADS or all cores)"},
     {"--quiet", NULL, "no progress display, warnings and errors only"},
     {"--progress-file", "FILE", "keep FILE up to date with the run's progress (fraction done, elapsed)"},
     {NULL, NULL, NULL},
@@ -110,12 +110,14 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     fprintf(stderr, "siloflow run: --resume needs the run directory: -o DIR\n");
     return 2;
   }
-  int threads = 0;
+  int threads = -1; /* -1: not given, numerics.threads decides */
   if (threads_arg) {
     char *end = NULL;
     long t = strtol(threads_arg, &end, 10);
-    if (!end || *end != '\0' || t < 1 || t > 1024) {
-      fprintf(stderr, "siloflow run: --threads takes a whole number from 1 to 1024, not '%s'\n",
+    if (!end || end == threads_arg || *end != '\0' || t < 0 || t > 1024) {
+      fprintf(stderr,
+              "siloflow run: --threads takes a whole number from 0 (OMP_NUM_THREADS or all "
+              "cores, as numerics.threads = 0) to 1024, not '%s'\n",
               threads_arg);
       return 2;
     }
@@ -154,7 +156,10 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     if (s != SF_OK) return fail(NULL, &err);
   }
 
-  if (threads == 0) threads = c.numerics.threads;
+  /* --threads N overrides numerics.threads, 0 included (the key's meaning: OMP_NUM_THREADS,
+   * else all cores), so the case's own count is dropped too. */
+  if (threads < 0) threads = c.numerics.threads;
+  else c.numerics.threads = threads;
   if (threads > 0) omp_set_num_threads(threads);
 
   sf_logger log;

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "core/text.h"
 #include "siloflow/init.h"
 
 static void print_usage(FILE *out) {
@@ -23,8 +24,8 @@ static void print_usage(FILE *out) {
   for (const sf_cli_command *const *c = sf_cli_commands(); *c; c++)
     fprintf(out, "  %-9s %s\n", (*c)->name, (*c)->summary);
   fprintf(out, "\n'siloflow COMMAND --help' describes one command; 'siloflow --version' prints the "
-               "version.\nExit status: 0 done, 2 bad command line or case, 3 numerical failure, "
-               "4 input/output error.\n");
+               "version.\nExit status: 0 done, 2 bad command line or case, 3 no result (numerical "
+               "failure, or no steady discharge), 4 input/output error, 130 interrupted.\n");
 }
 
 /* Re-executes the program with OMP_WAIT_POLICY=passive unless the variable is set; returns
@@ -64,6 +65,17 @@ int main(int argc, char **argv) {
       return (*c)->main(*c, argc - 1, argv + 1);
     }
   }
-  fprintf(stderr, "siloflow: unknown command '%s'; see 'siloflow --help'\n", argv[1]);
+  const char *nearest = NULL;
+  size_t best = (size_t)-1, dist = 0;
+  for (const sf_cli_command *const *c = sf_cli_commands(); *c; c++)
+    if (sf_is_near_miss(argv[1], (*c)->name, &dist) && dist < best) {
+      best = dist;
+      nearest = (*c)->name;
+    }
+  if (nearest)
+    fprintf(stderr, "siloflow: unknown command '%s'; did you mean '%s'? (see 'siloflow --help')\n",
+            argv[1], nearest);
+  else
+    fprintf(stderr, "siloflow: unknown command '%s'; see 'siloflow --help'\n", argv[1]);
   return 2;
 }

@@ -617,6 +617,24 @@ sf_status sf_case_load_string(sf_case *c, const char *text, const char *origin, 
   return status;
 }
 
+/* A case file without [case] name is named after its file: the base name without ".ini",
+ * characters other than letters, digits, '.', '_', '-' replaced by '_' (docs/cases.md). */
+static void name_after_file(sf_case *c, const char *path) {
+  const char *base = strrchr(path, '/');
+  base = base ? base + 1 : path;
+  size_t len = strlen(base);
+  if (len > 4 && strcmp(base + len - 4, ".ini") == 0) len -= 4;
+  if (len == 0) return;
+  if (len >= sizeof c->info.name) len = sizeof c->info.name - 1;
+  for (size_t i = 0; i < len; i++) {
+    char ch = base[i];
+    bool ok = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') ||
+              ch == '.' || ch == '_' || ch == '-';
+    c->info.name[i] = ok ? ch : '_';
+  }
+  c->info.name[len] = '\0';
+}
+
 sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
   SF_ASSERT(c && path);
   struct stat st;
@@ -651,6 +669,8 @@ sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
     status = sf_case_load_string(c, text, path, err);
   }
   free(text);
+  if (status == SF_OK && c->source.line[key_index(KEY(info, name))] == 0)
+    name_after_file(c, path);
   return status;
 }
 
@@ -742,6 +762,18 @@ sf_status sf_case_load(sf_case *c, const char *name_or_path, sf_error *err) {
   bool looks_like_path = strchr(name_or_path, '/') != NULL ||
                          (len > 4 && strcmp(name_or_path + len - 4, ".ini") == 0);
   if (looks_like_path) return sf_case_load_file(c, name_or_path, err); /* "does not exist" */
+  const char *nearest = NULL;
+  size_t best = (size_t)-1, dist = 0;
+  for (const sf_builtin_text *b = sf_builtin_cases(); b->name; b++)
+    if (sf_is_near_miss(name_or_path, b->name, &dist) && dist < best) {
+      best = dist;
+      nearest = b->name;
+    }
+  if (nearest)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "no case file or built-in case named '%.200s'; did you mean '%s'? "
+                        "('siloflow cases' lists them)",
+                        name_or_path, nearest);
   return sf_error_set(err, SF_ERR_INPUT,
                       "no case file or built-in case named '%.200s' (built-in: %s)", name_or_path,
                       used ? list : "none");
@@ -843,6 +875,15 @@ sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) 
   if (!continuum && c->model.dimension != SF_DIM_2D)
     return cross_error(&v, err, ktype, kdim, "the discrete model is two-dimensional",
                        "model.dimension = 2 with model.type = discrete");
+  if (c->model.dimension == SF_DIM_3D) {
+    /* The key names 3D, which the geometry describes, but no solver runs it yet: refuse it
+     * here, before a run directory is made, not when the solver starts. */
+    where(&v, kdim, loc, sizeof loc);
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "%s: model.dimension = 3: no 3D solver exists yet; accepted: 2 or "
+                        "pseudo-3d (thickness-averaged, with side-wall friction)",
+                        loc);
+  }
   if (c->model.dimension != SF_DIM_2D && !(g->W > 0))
     return cross_error(&v, err, kdim, kW, "a pseudo-3d or 3D silo needs its thickness",
                        "geometry.W > 0 unless model.dimension = 2");

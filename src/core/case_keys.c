@@ -33,7 +33,7 @@
 static const sf_key keys[] = {
     /* [case] */
     {"case", "name", SF_KEY_STRING, SF_UNIT_NONE, "case", 0, 0, "63",
-     "short name (letters, digits, '.', '_', '+', '-'), used in the default run directory (both)",
+     "short name (letters, digits, '.', '_', '+', '-'), used in the default run directory; a case file without it is named after the file (both)",
      K(info, name)},
     {"case", "description", SF_KEY_STRING, SF_UNIT_NONE, "siloflow case", 0, 0, "180",
      "one-line description shown by `siloflow cases` (both)", K(info, description)},
@@ -43,7 +43,7 @@ static const sf_key keys[] = {
      "model: continuum (mu(I) Navier-Stokes with VOF) or discrete (2D contact dynamics)",
      K(model, kind)},
     {"model", "dimension", SF_KEY_ENUM, SF_UNIT_NONE, "2", 0, 0, "2|pseudo-3d|3",
-     "2 = pure 2D, pseudo-3d = thickness-averaged with side-wall friction (continuum), 3 = 3D",
+     "2 = pure 2D, pseudo-3d = thickness-averaged with side-wall friction (continuum), 3 = 3D (refused: no 3D solver yet)",
      K(model, dimension)},
 
     /* [geometry] */

@@ -47,3 +47,9 @@ int sf_compare_nocase(const char *a, const char *b) {
     if (ca != cb || ca == 0) return ca - cb;
   }
 }
+
+int sf_is_near_miss(const char *name, const char *candidate, size_t *distance) {
+  size_t d = sf_edit_distance(name, candidate), len = strlen(name);
+  if (distance) *distance = d;
+  return d > 0 && (d <= 2 || 3 * d <= len) && d < len;
+}

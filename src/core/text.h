@@ -6,6 +6,9 @@
 
 /* Levenshtein distance between a and b (case-sensitive), for "did you mean" hints. */
 size_t sf_edit_distance(const char *a, const char *b);
+/* Whether candidate is close enough to name, a mistyped word, to be offered as "did you mean":
+ * at most 2 edits, or at most a third of the name's length. */
+int sf_is_near_miss(const char *name, const char *candidate, size_t *distance);
 /* Copies src into dst (size n), trimming leading and trailing white space. */
 void sf_trim_copy(char *dst, size_t n, const char *src);
 
