@@ -84,6 +84,10 @@ static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
   return run_summary_expect(t, c, dir, SF_OK);
 }
 
+/* A run that reached its last step with all its outputs: SF_OK, or, for the short runs of
+ * these tests, SF_ERR_NO_RESULT (too few samples for a steady window; docs/outputs.md). */
+static bool finished(sf_status s) { return s == SF_OK || s == SF_ERR_NO_RESULT; }
+
 static double *read_array(const char *path, const char *name, size_t *n) {
   sf_checkpoint_reader *r = NULL;
   if (sf_checkpoint_open(&r, path, NULL) != SF_OK) return NULL;
@@ -113,7 +117,7 @@ static void silo_run_writes_outputs(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 200);
-  cJSON *j = run_summary(t, &c, "discrete_run_a");
+  cJSON *j = run_summary_expect(t, &c, "discrete_run_a", SF_ERR_NO_RESULT); /* 200 steps: no window */
   if (!j) return;
   SF_CHECK(t, strcmp(sf_json_string(j, "model"), "discrete") == 0);
   SF_CHECK_CLOSE(t, sf_json_number(j, "particles"), 500, 0);
@@ -166,8 +170,8 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
   sf_case c;
   small_case(&c, 100);
   sf_error err;
-  SF_CHECK(t, run(&c, "discrete_run_c1", false, -1, &err) == SF_OK);
-  SF_CHECK(t, run(&c, "discrete_run_c2", false, -1, &err) == SF_OK);
+  SF_CHECK(t, finished(run(&c, "discrete_run_c1", false, -1, &err)));
+  SF_CHECK(t, finished(run(&c, "discrete_run_c2", false, -1, &err)));
   cJSON *j = NULL;
   SF_CHECK(t, sf_json_read_file("discrete_run_c2/summary.json", &j, NULL) == SF_OK);
   if (j) {
@@ -239,10 +243,10 @@ static void corrupt_rng_state_is_refused(sf_test *t) {
   if (d) closedir(d);
   SF_CHECK(t, entry[0] && corrupt_rng(entry));
   s = run(&c, "discrete_run_k2", false, -1, &err);
-  if (s != SF_OK) printf("  run with the corrupt cache entry: %s\n", err.message);
-  SF_CHECK_INT(t, s, SF_OK);
+  if (!finished(s)) printf("  run with the corrupt cache entry: %s\n", err.message);
+  SF_CHECK(t, finished(s));
   SF_CHECK(t, !packing_from_cache("discrete_run_k2"));
-  SF_CHECK_INT(t, run(&c, "discrete_run_k3", false, -1, &err), SF_OK);
+  SF_CHECK(t, finished(run(&c, "discrete_run_k3", false, -1, &err)));
   SF_CHECK(t, packing_from_cache("discrete_run_k3"));
 }
 
@@ -253,7 +257,7 @@ static void resume_is_bit_identical(sf_test *t) {
   sf_case c;
   small_case(&c, 240);
   sf_error err;
-  SF_CHECK(t, run(&c, "discrete_run_full", false, -1, &err) == SF_OK);
+  SF_CHECK(t, finished(run(&c, "discrete_run_full", false, -1, &err)));
   sf_status s = run(&c, "discrete_run_part", false, 120, &err);
   SF_CHECK(t, s == SF_ERR_INTERRUPTED);
   /* the wall time of the first segment, kept in the checkpoint */
@@ -267,8 +271,8 @@ static void resume_is_bit_identical(sf_test *t) {
   double t0 = sf_wall_time();
   s = run(&c, "discrete_run_part", true, -1, &err);
   double wall_second = sf_wall_time() - t0;
-  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
+  if (!finished(s)) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, finished(s));
   /* summary.json's wall_seconds is the whole run's: both segments (the second measured here
    * around the call, so slightly longer than the run's own count of it). Counting the second
    * alone, as before, fails the lower bound: both segments are 120 steps. */
