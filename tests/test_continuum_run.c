@@ -444,7 +444,9 @@ static void closed_silo_at_rest(sf_test *t) {
 
 /* A run that ends while the discharge is still accelerating must say so in status and
  * report no flow rate (docs/outputs.md: "ok" or a short reason, never a number it cannot
- * support); the run itself succeeds. */
+ * support). It keeps its outputs, but it is not reported as a success: exit status 3 (as the
+ * sweep runner counts it), and the last line of its output says that no steady discharge
+ * was found. */
 static void unsteady_run_reports_reason(sf_test *t) {
   char args[2048];
   snprintf(args, sizeof args,
@@ -452,7 +454,20 @@ static void unsteady_run_reports_reason(sf_test *t) {
            "numerics.t_end=0.2 "
            "--set numerics.dt_max=2ms",
            work_dir);
-  SF_CHECK_INT(t, run_cli("unsteady", NULL, args), 0);
+  SF_CHECK_INT(t, run_cli("unsteady", NULL, args), 3);
+  char out_path[2048], text[8192] = "";
+  snprintf(out_path, sizeof out_path, "%s/unsteady.out", work_dir);
+  FILE *f = fopen(out_path, "r");
+  size_t got = f ? fread(text, 1, sizeof text - 1, f) : 0;
+  if (f) fclose(f);
+  text[got] = '\0';
+  while (got > 0 && text[got - 1] == '\n') text[--got] = '\0';
+  const char *last = strrchr(text, '\n');
+  last = last ? last + 1 : text;
+  fprintf(stderr, "  unsteady run, last line: %s\n", last);
+  SF_CHECK(t, strstr(last, "no steady discharge") != NULL);
+  SF_CHECK(t, strstr(text, "done: results") == NULL);
+  SF_CHECK(t, file_exists("unsteady", "flow.csv") && file_exists("unsteady", "outlet.csv"));
   cJSON *j = read_summary(t, "unsteady");
   if (j) {
     const char *status = sf_json_string(j, "status");
@@ -463,6 +478,38 @@ static void unsteady_run_reports_reason(sf_test *t) {
     SF_CHECK(t, sf_json_number(j, "outflow_total") > 0); /* it had started to flow */
     cJSON_Delete(j);
   }
+}
+
+/* Shared machines: without OMP_WAIT_POLICY in the environment the program runs with the
+ * passive wait policy (it executes itself once more with the variable set, since libgomp reads
+ * it before main); a policy the user set is kept. The run's log says which one it had. */
+static bool log_has(const char *run, const char *needle) {
+  char path[2048], text[16384];
+  path_in(path, sizeof path, run, "log.txt");
+  FILE *f = fopen(path, "r");
+  if (!f) return false;
+  size_t got = fread(text, 1, sizeof text - 1, f);
+  fclose(f);
+  text[got] = '\0';
+  return strstr(text, needle) != NULL;
+}
+
+static void wait_policy_defaults_to_passive(sf_test *t) {
+  char args[2048];
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/policy_default' --force --quiet --threads 2 --set "
+           "numerics.t_end=0.02",
+           work_dir);
+  int rc = run_cli("policy_default", "env -u OMP_WAIT_POLICY", args);
+  SF_CHECK(t, rc == 0 || rc == 3); /* too short for a steady window: no result, exit 3 */
+  SF_CHECK(t, log_has("policy_default", "OpenMP wait policy passive"));
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/policy_user' --force --quiet --threads 2 --set "
+           "numerics.t_end=0.02",
+           work_dir);
+  rc = run_cli("policy_user", "OMP_WAIT_POLICY=active", args);
+  SF_CHECK(t, rc == 0 || rc == 3);
+  SF_CHECK(t, log_has("policy_user", "OpenMP wait policy active"));
 }
 
 /* A genuine numerical failure: one preconditioned iteration per solve cannot reach a
@@ -514,6 +561,7 @@ int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(run_directory_complete),      SF_TEST_ENTRY(volume_balance),
       SF_TEST_ENTRY(resume_bit_identical),        SF_TEST_ENTRY(closed_silo_at_rest),
+      SF_TEST_ENTRY(wait_policy_defaults_to_passive),
       SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

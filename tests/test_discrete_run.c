@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "run/packing_cache.h"
 #include "run/run_discrete.h"
@@ -67,17 +68,26 @@ static void use_test_cache(void) { setenv("SILOFLOW_CACHE", "discrete_test_cache
 
 /* Runs c into a fresh dir and reads its summary.json (NULL, with a failed check, if either
  * fails). */
-static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
+static cJSON *run_summary_expect(sf_test *t, const sf_case *c, const char *dir, sf_status expect) {
   sf_error err;
+  sf_error_clear(&err);
   sf_status s = run(c, dir, false, -1, &err);
   if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
+  SF_CHECK_INT(t, s, expect);
   char path[512];
   snprintf(path, sizeof path, "%s/summary.json", dir);
   cJSON *j = NULL;
   SF_CHECK(t, sf_json_read_file(path, &j, NULL) == SF_OK);
   return j;
 }
+
+static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
+  return run_summary_expect(t, c, dir, SF_OK);
+}
+
+/* A run that reached its last step with all its outputs: SF_OK, or, for the short runs of
+ * these tests, SF_ERR_NO_RESULT (too few samples for a steady window; docs/outputs.md). */
+static bool finished(sf_status s) { return s == SF_OK || s == SF_ERR_NO_RESULT; }
 
 static double *read_array(const char *path, const char *name, size_t *n) {
   sf_checkpoint_reader *r = NULL;
@@ -108,7 +118,7 @@ static void silo_run_writes_outputs(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 200);
-  cJSON *j = run_summary(t, &c, "discrete_run_a");
+  cJSON *j = run_summary_expect(t, &c, "discrete_run_a", SF_ERR_NO_RESULT); /* 200 steps: no window */
   if (!j) return;
   SF_CHECK(t, strcmp(sf_json_string(j, "model"), "discrete") == 0);
   SF_CHECK_CLOSE(t, sf_json_number(j, "particles"), 500, 0);
@@ -161,8 +171,8 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
   sf_case c;
   small_case(&c, 100);
   sf_error err;
-  SF_CHECK(t, run(&c, "discrete_run_c1", false, -1, &err) == SF_OK);
-  SF_CHECK(t, run(&c, "discrete_run_c2", false, -1, &err) == SF_OK);
+  SF_CHECK(t, finished(run(&c, "discrete_run_c1", false, -1, &err)));
+  SF_CHECK(t, finished(run(&c, "discrete_run_c2", false, -1, &err)));
   cJSON *j = NULL;
   SF_CHECK(t, sf_json_read_file("discrete_run_c2/summary.json", &j, NULL) == SF_OK);
   if (j) {
@@ -234,10 +244,10 @@ static void corrupt_rng_state_is_refused(sf_test *t) {
   if (d) closedir(d);
   SF_CHECK(t, entry[0] && corrupt_rng(entry));
   s = run(&c, "discrete_run_k2", false, -1, &err);
-  if (s != SF_OK) printf("  run with the corrupt cache entry: %s\n", err.message);
-  SF_CHECK_INT(t, s, SF_OK);
+  if (!finished(s)) printf("  run with the corrupt cache entry: %s\n", err.message);
+  SF_CHECK(t, finished(s));
   SF_CHECK(t, !packing_from_cache("discrete_run_k2"));
-  SF_CHECK_INT(t, run(&c, "discrete_run_k3", false, -1, &err), SF_OK);
+  SF_CHECK(t, finished(run(&c, "discrete_run_k3", false, -1, &err)));
   SF_CHECK(t, packing_from_cache("discrete_run_k3"));
 }
 
@@ -248,7 +258,7 @@ static void resume_is_bit_identical(sf_test *t) {
   sf_case c;
   small_case(&c, 240);
   sf_error err;
-  SF_CHECK(t, run(&c, "discrete_run_full", false, -1, &err) == SF_OK);
+  SF_CHECK(t, finished(run(&c, "discrete_run_full", false, -1, &err)));
   sf_status s = run(&c, "discrete_run_part", false, 120, &err);
   SF_CHECK(t, s == SF_ERR_INTERRUPTED);
   /* the wall time of the first segment, kept in the checkpoint */
@@ -262,8 +272,8 @@ static void resume_is_bit_identical(sf_test *t) {
   double t0 = sf_wall_time();
   s = run(&c, "discrete_run_part", true, -1, &err);
   double wall_second = sf_wall_time() - t0;
-  if (s != SF_OK) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
+  if (!finished(s)) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, finished(s));
   /* summary.json's wall_seconds is the whole run's: both segments (the second measured here
    * around the call, so slightly longer than the run's own count of it). Counting the second
    * alone, as before, fails the lower bound: both segments are 120 steps. */
@@ -315,20 +325,22 @@ static void narrow_outlet_clogs(sf_test *t) {
 }
 
 /* A run in which no disk reaches the outlet line (here: two steps after the opening) has no
- * outlet profile. It is still a result: summary.json is written with a status saying that no
- * steady window was found, the flow-rate figure is drawn and the profile figures are left out
- * (before, gnuplot's "x range is invalid" on the all-NaN profile ended the run without a
- * summary). */
+ * outlet profile and no flow rate. It keeps its outputs: summary.json is written with a status
+ * saying that no steady discharge was found, the flow-rate figure is drawn and the profile
+ * figures are left out (before, gnuplot's "x range is invalid" on the all-NaN profile ended
+ * the run without a summary). It is not a success: the run returns SF_ERR_NO_RESULT (exit
+ * status 3, docs/outputs.md), as the sweep runner counts it. */
 static void run_without_outflow_writes_its_summary(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 2);
   c.output.figures = true;
-  cJSON *j = run_summary(t, &c, "discrete_run_no_outflow");
+  cJSON *j = run_summary_expect(t, &c, "discrete_run_no_outflow", SF_ERR_NO_RESULT);
   if (!j) return;
   const char *status = sf_json_string(j, "status");
   printf("  no outflow: status '%s', %g disks out\n", status ? status : "(none)", sf_json_number(j, "disks_out"));
-  SF_CHECK(t, status && strncmp(status, "no steady window", 16) == 0);
+  SF_CHECK(t, status && strncmp(status, "no steady discharge: ", 21) == 0);
+  SF_CHECK(t, isnan(sf_json_number(j, "mass_flow_rate")));
   SF_CHECK(t, sf_json_number(j, "disks_out") == 0.0);
   SF_CHECK(t, isnan(sf_json_number(j, "u_mean")));
   struct stat st;
@@ -506,10 +518,13 @@ static void blow_up_keeps_the_last_good_state(sf_test *t) {
     if (!same) printf("  %s differs from the run stopped at step %lld\n", names[q], (long long)k);
     SF_CHECK(t, same);
   }
+  /* the resumed run reaches its end; 400 short steps find no steady discharge, which is the
+   * "no result" status with every output written (docs/outputs.md), not a failure */
   c.numerics.dt = 1e-3;
   s = run(&c, "discrete_run_blowup", true, -1, &err);
-  if (s != SF_OK) printf("  resume with dt = 1 ms: %s\n", err.message);
-  SF_CHECK(t, s == SF_OK);
+  if (s != SF_OK && s != SF_ERR_NO_RESULT) printf("  resume with dt = 1 ms: %s\n", err.message);
+  SF_CHECK(t, s == SF_OK || s == SF_ERR_NO_RESULT);
+  SF_CHECK(t, access("discrete_run_blowup/summary.json", F_OK) == 0);
 }
 
 int main(int argc, char **argv) {

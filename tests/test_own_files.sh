@@ -16,7 +16,8 @@ check() { # check DESCRIPTION COMMAND...
   shift
   if "$@"; then echo "ok      $what"; else echo "FAILED  $what"; failures=$((failures + 1)); fi
 }
-# a run of a few steps of 300 disks
+# a run of a few steps of 300 disks: too short for a steady discharge, so it ends with exit 3
+# ("no result", docs/outputs.md); a progress file that is accepted is one the run wrote to the end
 small=(discrete-2d-quick --set numerics.particles=300 --set numerics.steps=20 --set output.figures=false
        --set output.field_interval=0 --quiet)
 
@@ -50,11 +51,11 @@ check "--progress-file in a missing directory: says so" grep -q "does not exist"
 
 "$exe" run "${small[@]}" -o run_ok --progress-file progress > out.txt 2>&1
 rc=$?
-check "--progress-file new file: exit 0" test $rc -eq 0
+check "--progress-file new file: accepted (exit 3, no result)" test $rc -eq 3
 check "--progress-file new file: written" grep -q '^fraction 1' progress
 "$exe" run "${small[@]}" -o run_ok --force --progress-file progress > out.txt 2>&1
 rc=$?
-check "--progress-file its own earlier file: replaced (exit 0)" test $rc -eq 0
+check "--progress-file its own earlier file: replaced (exit 3, no result)" test $rc -eq 3
 "$exe" run "${small[@]}" -o run_ok --force --progress-file run_ok/case.ini > out.txt 2>&1
 rc=$?
 check "--progress-file RUN/case.ini: exit 2" test $rc -eq 2
@@ -65,7 +66,7 @@ rc=$?
 check "--progress-file NEWRUN/summary.json: exit 2" test $rc -eq 2
 "$exe" run "${small[@]}" -o run_new2 --progress-file run_new2/progress > out.txt 2>&1
 rc=$?
-check "--progress-file inside a new run directory: exit 0" test $rc -eq 0
+check "--progress-file inside a new run directory: accepted (exit 3, no result)" test $rc -eq 3
 
 if test -p fifo && grep -q "is a FIFO" fifo_out.txt && test -c /dev/null; then
   "$exe" run "${small[@]}" -o run_null --progress-file /dev/null > out.txt 2>&1

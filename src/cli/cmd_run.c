@@ -25,7 +25,7 @@ static const sf_cli_option options[] = {
     {"--set", "SECTION.KEY=VALUE", "override one key of the case (repeatable)"},
     {"--force", NULL, "empty an existing run directory first"},
     {"--resume", NULL, "continue the run in DIR from its checkpoint.h5"},
-    {"--threads", "N", "OpenMP threads (overrides numerics.threads)"},
+    {"--threads", "N", "OpenMP threads (overrides numerics.threads; 0 = OMP_NUM_THREADS or all cores)"},
     {"--quiet", NULL, "no progress display, warnings and errors only"},
     {"--progress-file", "FILE", "keep FILE up to date with the run's progress (fraction done, elapsed)"},
     {NULL, NULL, NULL},
@@ -129,12 +129,14 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     fprintf(stderr, "siloflow run: --resume needs the run directory: -o DIR\n");
     return 2;
   }
-  int threads = 0;
+  int threads = -1; /* -1: not given, numerics.threads decides */
   if (threads_arg) {
     char *end = NULL;
     long t = strtol(threads_arg, &end, 10);
-    if (!end || *end != '\0' || t < 1 || t > 1024) {
-      fprintf(stderr, "siloflow run: --threads takes a whole number from 1 to 1024, not '%s'\n",
+    if (!end || end == threads_arg || *end != '\0' || t < 0 || t > 1024) {
+      fprintf(stderr,
+              "siloflow run: --threads takes a whole number from 0 (OMP_NUM_THREADS or all "
+              "cores, as numerics.threads = 0) to 1024, not '%s'\n",
               threads_arg);
       return 2;
     }
@@ -182,7 +184,10 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     if (s != SF_OK) return fail(NULL, &err);
   }
 
-  if (threads == 0) threads = c.numerics.threads;
+  /* --threads N overrides numerics.threads, 0 included (the key's meaning: OMP_NUM_THREADS,
+   * else all cores), so the case's own count is dropped too. */
+  if (threads < 0) threads = c.numerics.threads;
+  else c.numerics.threads = threads;
   if (threads > 0) omp_set_num_threads(threads);
 
   sf_logger log;
@@ -193,8 +198,10 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     fprintf(stderr, "siloflow run: cannot open the log %s/log.txt\n", dir);
     return 4;
   }
-  sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s)", resume ? "resuming" : "running",
-              c.info.name, c.source.origin, dir, omp_get_max_threads());
+  const char *wait_policy = getenv("OMP_WAIT_POLICY");
+  sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s), OpenMP wait policy %s",
+              resume ? "resuming" : "running", c.info.name, c.source.origin, dir,
+              omp_get_max_threads(), wait_policy ? wait_policy : "(library default)");
 
   install_handlers();
   sf_run_env env = {
@@ -246,8 +253,10 @@ const sf_cli_command sf_cmd_run = {
     "--progress-file FILE is rewritten every 10 s and at the end with 'fraction F',\n"
     "'value V total T', 'elapsed S' and 'start F0' lines (the sweep runner's ETA\n"
     "reads it; F0 is the fraction this attempt started from).\n"
-    "Exit status: 0 done, 2 bad command line or case, 3 numerical failure (the last\n"
-    "good state is kept), 4 input/output error, 130 interrupted (resumable).",
+    "Exit status: 0 done, 2 bad command line or case, 3 no result: a numerical\n"
+    "failure (the last good state is kept) or no steady discharge by the end (the\n"
+    "outputs are kept; summary.json status says why), 4 input/output error,\n"
+    "130 interrupted (resumable).",
     options,
     cmd_main,
 };

@@ -1,9 +1,19 @@
-/* main.c — the `siloflow` executable: dispatches to one command of the table in cli.c. */
+/* main.c — the `siloflow` executable: dispatches to one command of the table in cli.c.
+ *
+ * Shared machines: libgomp's default lets an idle OpenMP thread spin for a while before it
+ * sleeps, which on cores shared with other jobs made runs 3 to 40 times slower than with
+ * OMP_WAIT_POLICY=passive (bench/RESULTS.md). libgomp reads the variable when it is loaded,
+ * before main, so when the user has not set it the program sets it to passive and executes
+ * itself once again (docs/outputs.md, "Environment"). A user's own setting is kept. */
+#define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
+#include "core/text.h"
 #include "siloflow/init.h"
 
 static void print_usage(FILE *out) {
@@ -15,8 +25,18 @@ static void print_usage(FILE *out) {
   for (const sf_cli_command *const *c = sf_cli_commands(); *c; c++)
     fprintf(out, "  %-9s %s\n", (*c)->name, (*c)->summary);
   fprintf(out, "\n'siloflow COMMAND --help' describes one command; 'siloflow --version' prints the "
-               "version.\nExit status: 0 done, 2 bad command line or case, 3 numerical failure, "
-               "4 input/output error.\n");
+               "version.\nExit status: 0 done, 2 bad command line or case, 3 no result (numerical "
+               "failure, or no steady discharge), 4 input/output error, 130 interrupted.\n");
+}
+
+/* Re-executes the program with OMP_WAIT_POLICY=passive unless the variable is set; returns
+ * only when that is not needed or not possible (then the run goes on with the default). */
+static void ensure_wait_policy(char **argv) {
+  if (getenv("OMP_WAIT_POLICY")) return;
+  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  if (strchr(argv[0], '/')) execv(argv[0], argv);
+  else execvp(argv[0], argv);
 }
 
 /* Standard output is output like any file: what a full disk or a closed pipe refused is an
@@ -35,6 +55,7 @@ static int finish(int status) {
 static int dispatch(int argc, char **argv);
 
 int main(int argc, char **argv) {
+  ensure_wait_policy(argv);
   sf_init();
   return finish(dispatch(argc, argv));
 }
@@ -64,6 +85,17 @@ static int dispatch(int argc, char **argv) {
       return (*c)->main(*c, argc - 1, argv + 1);
     }
   }
-  fprintf(stderr, "siloflow: unknown command '%s'; see 'siloflow --help'\n", argv[1]);
+  const char *nearest = NULL;
+  size_t best = (size_t)-1, dist = 0;
+  for (const sf_cli_command *const *c = sf_cli_commands(); *c; c++)
+    if (sf_is_near_miss(argv[1], (*c)->name, &dist) && dist < best) {
+      best = dist;
+      nearest = (*c)->name;
+    }
+  if (nearest)
+    fprintf(stderr, "siloflow: unknown command '%s'; did you mean '%s'? (see 'siloflow --help')\n",
+            argv[1], nearest);
+  else
+    fprintf(stderr, "siloflow: unknown command '%s'; see 'siloflow --help'\n", argv[1]);
   return 2;
 }
