@@ -56,6 +56,11 @@ check "the impossible run is reported with its reason" grep -q 'FAILED *D=9_W=1 
 check "results.csv: header + 5 rows" test "$(wc -l < out/results.csv)" -eq 6
 check "results.csv: 4 runs done" test "$(grep -c '^D=[0-9.]*_W=[0-9.]*,done,' out/results.csv)" -eq 4
 check "results.csv: the impossible run failed" grep -q '^D=9_W=1,failed,9,1,.*exit 2' out/results.csv
+# results.csv reads back as a table (text columns such as state_hash included) and fits
+"$exe" fit --law 3.4 out/results.csv > fit.out 2>&1
+rc=$?
+cat fit.out
+check "results.csv: siloflow fit reads it (exit 0)" test $rc -eq 0
 for run in D=0.4375_W=0.25 D=0.75_W=0.25 D=0.4375_W=1 D=0.75_W=1; do
   check "$run has a summary with status ok" grep -q '"status":[[:space:]]*"ok"' "out/$run/summary.json"
 done

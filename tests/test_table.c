@@ -38,6 +38,25 @@ static void parses_header_comments_and_nan(sf_test *t) {
   SF_CHECK(t, tab == NULL);
 }
 
+/* A quoted cell may hold commas (results.csv quotes a failed run's reason), and a hash such
+ * as summary.json's state_hash is a text cell, not a malformed number. */
+static void quoted_cells_and_text_columns(sf_test *t) {
+  const char *text =
+      "run,failure,D,state_hash\n"
+      "a,,0.5,fnv1a:84a29377c9531dd1\n"
+      "b,\"exit 2: orifice [0.1, 9.1] m, \"\"H\"\"\",9,\n";
+  sf_table *tab = NULL;
+  sf_error err;
+  SF_CHECK_INT(t, sf_table_parse(text, "results.csv", &tab, &err), SF_OK);
+  if (!tab) return;
+  SF_CHECK_INT(t, tab->ncols, 4);
+  SF_CHECK_INT(t, tab->nrows, 2);
+  const double *D = sf_table_column(tab, "D");
+  SF_CHECK(t, D && D[0] == 0.5 && D[1] == 9);
+  SF_CHECK(t, sf_table_column(tab, "failure") == NULL && sf_table_column(tab, "state_hash") == NULL);
+  sf_table_destroy(&tab);
+}
+
 static void errors_name_file_line_and_column(sf_test *t) {
   sf_table *tab = NULL;
   sf_error err;
@@ -119,6 +138,7 @@ static void reads_files(sf_test *t) {
 
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {SF_TEST_ENTRY(parses_header_comments_and_nan),
+                                        SF_TEST_ENTRY(quoted_cells_and_text_columns),
                                         SF_TEST_ENTRY(errors_name_file_line_and_column),
                                         SF_TEST_ENTRY(require_lists_the_columns),
                                         SF_TEST_ENTRY(reads_files)};

@@ -42,11 +42,21 @@ static bool is_blank_or_comment(const char *begin, const char *end) {
   return begin == end || *begin == '#';
 }
 
+/* The end of the cell that starts at p on the line [p, stop): the next comma outside double
+ * quotes, or stop. A quoted cell ("a, b", with "" for a quote inside) may hold commas. */
+static const char *cell_end(const char *p, const char *stop) {
+  bool quoted = false;
+  for (; p < stop; p++) {
+    if (*p == '"') quoted = !quoted; /* "" inside a quoted cell toggles twice */
+    else if (*p == ',' && !quoted) break;
+  }
+  return p;
+}
+
 /* Number of cells of the line [begin, end). */
 static size_t count_cells(const char *begin, const char *end) {
   size_t n = 1;
-  for (const char *p = begin; p < end; p++)
-    if (*p == ',') n++;
+  for (const char *p = cell_end(begin, end); p < end; p = cell_end(p + 1, end)) n++;
   return n;
 }
 
@@ -78,8 +88,7 @@ static sf_status parse_header(sf_table *t, const char *begin, const char *end, s
   if (!t->names || !t->text_cell) return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
   const char *p = begin;
   for (size_t c = 0; c < t->ncols; c++) {
-    const char *q = p;
-    while (q < end && *q != ',') q++;
+    const char *q = cell_end(p, end);
     char name[256];
     (void)cell_text(p, q, name, sizeof name); /* names are cut at 255 characters */
     if (name[0] == '\0') {
@@ -160,8 +169,7 @@ sf_status sf_table_parse(const char *text, const char *origin, sf_table **out, s
         lines[t->nrows] = line;
         const char *c0 = p;
         for (size_t c = 0; c < t->ncols; c++) {
-          const char *c1 = c0;
-          while (c1 < stop && *c1 != ',') c1++;
+          const char *c1 = cell_end(c0, stop);
           char cell[128];
           bool fits = cell_text(c0, c1, cell, sizeof cell);
           double v;

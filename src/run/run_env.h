@@ -56,6 +56,7 @@ sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bo
                               double mass_flow_rate, double mass_flow_rate_stderr,
                               double t_start, double t_end);
 
-/* state_hash: the hash of the final solver state (hash.h) as 16 hex digits; equal for
- * bit-identical runs (the answer files of tests/answers/ compare it per build type). */
+/* state_hash: the hash of the final solver state (hash.h) as "fnv1a:" and 16 hex digits (a
+ * text cell, never taken for a number in results.csv); equal for bit-identical runs (the
+ * answer files of tests/answers/ compare it per build type). */
 sf_status sf_summary_add_state_hash(cJSON *summary, uint64_t hash);

@@ -54,7 +54,7 @@ sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bo
 }
 
 sf_status sf_summary_add_state_hash(cJSON *summary, uint64_t hash) {
-  char text[17];
-  snprintf(text, sizeof text, "%016" PRIx64, hash);
+  char text[24];
+  snprintf(text, sizeof text, "fnv1a:%016" PRIx64, hash);
   return sf_json_set_string(summary, "state_hash", text);
 }
