@@ -16,6 +16,15 @@ option(SF_SLOW_TESTS "Register the slow validation tier (make validate)" OFF)
 option(SF_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
 option(SF_BENCH "Build the benchmarks" ON)
 option(SF_EXPERIMENTS "Build the research programs of experiments/ (make experiments)" OFF)
+# Debug arena: sf_arena_alloc fills new memory with signalling NaNs instead of handing out
+# whatever was there, so that a read before write traps (Debug builds trap FP exceptions).
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set(SF_ARENA_POISON_DEFAULT ON)
+else()
+  set(SF_ARENA_POISON_DEFAULT OFF)
+endif()
+option(SF_ARENA_POISON "Fill arena allocations with signalling NaNs (default ON in Debug)"
+       ${SF_ARENA_POISON_DEFAULT})
 
 include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)
@@ -73,6 +82,9 @@ target_include_directories(siloflow
 target_compile_options(siloflow PRIVATE ${SF_WARNINGS})
 target_compile_definitions(siloflow PRIVATE SF_VERSION_STRING="${PROJECT_VERSION}"
                            $<$<CONFIG:Debug>:SF_TRAP_FPE>)
+if(SF_ARENA_POISON)
+  target_compile_definitions(siloflow PRIVATE SF_ARENA_POISON)
+endif()
 target_link_libraries(siloflow PUBLIC PkgConfig::GSL PkgConfig::INIH PkgConfig::CJSON
                       ${HDF5_C_LIBRARIES} OpenMP::OpenMP_C m)
 set_target_properties(siloflow PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)

@@ -6,7 +6,8 @@ function(sf_add_test_exe name)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/tests)
   target_compile_options(${name} PRIVATE ${SF_WARNINGS})
   target_compile_definitions(${name} PRIVATE SF_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
-                             SF_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+                             SF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             $<$<BOOL:${SF_ARENA_POISON}>:SF_ARENA_POISON>)
   target_link_libraries(${name} PRIVATE siloflow)
 endfunction()
 

@@ -30,12 +30,25 @@ static void arena_aligns_and_grows(sf_test *t) {
   double *first = sf_arena_doubles(a, 10);
   for (int i = 0; i < 10; i++) first[i] = i;
   for (int k = 0; k < 100; k++) {
-    unsigned char *p = sf_arena_alloc(a, 1000 + (size_t)k);
+    /* every other block uninitialised (sf_arena_alloc), the others zeroed */
+    unsigned char *p = k % 2 ? sf_arena_alloc(a, 1000 + (size_t)k)
+                             : sf_arena_alloc_zeroed(a, 1000 + (size_t)k);
     SF_CHECK(t, ((uintptr_t)p % 64) == 0);
-    SF_CHECK(t, p[0] == 0 && p[999] == 0);
-    memset(p, 0xAB, 1000);
+    if (k % 2 == 0) SF_CHECK(t, p[0] == 0 && p[999] == 0 && p[999 + k] == 0);
+    memset(p, 0xAB, 1000 + (size_t)k);
   }
   for (int i = 0; i < 10; i++) SF_CHECK_CLOSE(t, first[i], (double)i, 0.0);
+  double *z = sf_arena_doubles_zeroed(a, 100);
+  for (int i = 0; i < 100; i++) SF_CHECK(t, z[i] == 0.0);
+#ifdef SF_ARENA_POISON
+  /* the debug arena: signalling NaNs, every 8 bytes */
+  double *u = sf_arena_doubles(a, 100);
+  for (int i = 0; i < 100; i++) {
+    uint64_t bits;
+    memcpy(&bits, &u[i], sizeof bits);
+    SF_CHECK(t, bits == UINT64_C(0x7FF4000000000000));
+  }
+#endif
   SF_CHECK(t, sf_arena_used(a) >= 100 * 1000);
   sf_arena_destroy(&a);
   SF_CHECK(t, a == NULL);

@@ -106,7 +106,8 @@ static result solve(const problem *p, int n, bool krylov) {
     for (int i = 0; i <= n; i++) ax[j * (n + 1) + i] = coef(p, i * h, (j + 0.5) * h);
   for (int j = 0; j <= n; j++)
     for (int i = 0; i < n; i++) ay[j * n + i] = coef(p, (i + 0.5) * h, j * h);
-  sf_real *x = sf_arena_doubles(arena, L->plane), *b = sf_arena_doubles(arena, L->plane);
+  /* zeroed: x is the initial guess, and the ghosts of both are read */
+  sf_real *x = sf_arena_doubles_zeroed(arena, L->plane), *b = sf_arena_doubles_zeroed(arena, L->plane);
   const sf_real kk = 0.5 * p->contrast_log10 * log(10.0);
   for (int j = 0; j < n; j++)
     for (int i = 0; i < n; i++) {

@@ -15,10 +15,19 @@ typedef struct sf_arena sf_arena;
 sf_arena *sf_arena_create(size_t initial_bytes);
 /* Frees every block and sets *arena to NULL. */
 void sf_arena_destroy(sf_arena **arena);
-/* `bytes` of zeroed memory aligned to 64 bytes; NULL if out of memory. */
+/* `bytes` of UNINITIALISED memory aligned to 64 bytes; NULL if out of memory. The caller
+ * writes every element before reading it. Built with SF_ARENA_POISON (the default in Debug
+ * builds) the memory is filled with the signalling-NaN pattern 0x7FF4000000000000 every
+ * 8 bytes, so a double read before it is written traps under the Debug FPE traps; other
+ * builds zero it, which no caller may rely on (use the _zeroed variants). */
 void *sf_arena_alloc(sf_arena *arena, size_t bytes);
-/* Convenience: an array of n doubles, zeroed. */
+/* `bytes` of zeroed memory (as sf_arena_alloc, then set to zero): for callers whose initial
+ * value is zero (structs with counters and NULL pointers, accumulators, ghost layers). */
+void *sf_arena_alloc_zeroed(sf_arena *arena, size_t bytes);
+/* Convenience: an array of n doubles, uninitialised (poisoned in debug) as sf_arena_alloc. */
 double *sf_arena_doubles(sf_arena *arena, size_t n);
+/* An array of n doubles, zeroed. */
+double *sf_arena_doubles_zeroed(sf_arena *arena, size_t n);
 /* Bytes handed out so far (for statistics). */
 size_t sf_arena_used(const sf_arena *arena);
 

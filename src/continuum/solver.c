@@ -186,7 +186,7 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   *out = NULL;
   sf_status st = check_params(p, err);
   if (st != SF_OK) return st;
-  sf_continuum *s = sf_arena_alloc(arena, sizeof *s);
+  sf_continuum *s = sf_arena_alloc_zeroed(arena, sizeof *s); /* counters, NULL pointers */
   if (!s) return sf_error_set(err, SF_ERR_NOMEM, "continuum: out of memory");
   s->prm = *p;
   s->log = log;

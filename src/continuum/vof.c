@@ -243,7 +243,7 @@ sf_status sf_vof_create(const sf_vof_def *def, sf_arena *arena, sf_vof **out, sf
   size_t nx = (size_t)def->nx, ny = (size_t)def->ny, nmax = nx > ny ? nx : ny;
   size_t nreal = 3 * nx * ny + (nx + 1) * ny + nx * (ny + 1) + 2 * ny + 2 * nx + nmax;
   size_t bytes = sizeof(struct sf_vof) + 64 + nreal * sizeof(sf_real) + nx * ny + 64;
-  unsigned char *mem = arena ? sf_arena_alloc(arena, bytes) : calloc(1, bytes);
+  unsigned char *mem = arena ? sf_arena_alloc_zeroed(arena, bytes) : calloc(1, bytes);
   if (mem == NULL)
     return sf_error_set(err, SF_ERR_NOMEM, "VOF %zu x %zu: cannot allocate %zu bytes", nx, ny,
                         bytes);

@@ -73,12 +73,31 @@ void *sf_arena_alloc(sf_arena *arena, size_t bytes) {
   void *p = b->data + b->used;
   b->used += rounded;
   arena->total_used += rounded;
+#ifdef SF_ARENA_POISON
+  /* Debug: every 8 bytes a signalling NaN, so that a double read before it is written traps
+   * (SF_TRAP_FPE) or at least propagates a NaN, and an integer or pointer is absurd. */
+  const uint64_t snan = UINT64_C(0x7FF4000000000000);
+  for (size_t k = 0; k < rounded; k += sizeof snan) memcpy((unsigned char *)p + k, &snan, sizeof snan);
+#else
+  /* Otherwise zero, as before: not part of the contract (arena.h), but a read-before-write
+   * that the poisoned Debug tests have not caught still gives reproducible results. */
   memset(p, 0, rounded);
+#endif
+  return p;
+}
+
+void *sf_arena_alloc_zeroed(sf_arena *arena, size_t bytes) {
+  void *p = sf_arena_alloc(arena, bytes);
+  if (p) memset(p, 0, bytes);
   return p;
 }
 
 double *sf_arena_doubles(sf_arena *arena, size_t n) {
   return sf_arena_alloc(arena, n * sizeof(double));
+}
+
+double *sf_arena_doubles_zeroed(sf_arena *arena, size_t n) {
+  return sf_arena_alloc_zeroed(arena, n * sizeof(double));
 }
 
 size_t sf_arena_used(const sf_arena *arena) { return arena->total_used; }

@@ -32,7 +32,7 @@ struct sf_diffusion {
 sf_status sf_diffusion_create(sf_mg *mg, sf_arena *arena, sf_diffusion **out, sf_error *err) {
   *out = NULL;
   SF_ASSERT(sf_mg_ncomp(mg) == 1);
-  sf_diffusion *d = sf_arena_alloc(arena, sizeof *d);
+  sf_diffusion *d = sf_arena_alloc_zeroed(arena, sizeof *d); /* drift off, no drift arrays */
   if (!d) return sf_error_set(err, SF_ERR_NOMEM, "diffusion: out of memory");
   d->mg = mg;
   for (int l = 0; l < sf_mg_level_count(mg); l++) {

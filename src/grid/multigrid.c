@@ -80,7 +80,7 @@ sf_status sf_mg_create(const sf_mg_def *def, sf_arena *arena, sf_mg **out, sf_er
       def->ncomp > SF_MG_MAX_COMPONENTS)
     return sf_error_set(err, SF_ERR_INPUT, "multigrid: bad grid %d x %d, h %g, %d components",
                         def->nx, def->ny, def->h, def->ncomp);
-  sf_mg *mg = sf_arena_alloc(arena, sizeof *mg);
+  sf_mg *mg = sf_arena_alloc_zeroed(arena, sizeof *mg); /* dense == NULL unless allocated */
   if (!mg) return sf_error_set(err, SF_ERR_NOMEM, "multigrid: out of memory");
   mg->ncomp = def->ncomp;
   int maxc = def->max_coarse_unknowns > 0 ? def->max_coarse_unknowns : 128;
@@ -114,7 +114,9 @@ sf_status sf_mg_create(const sf_mg_def *def, sf_arena *arena, sf_mg **out, sf_er
   }
   size_t n0 = mg->lev[0].plane * (size_t)def->ncomp;
   for (int k = 0; k < V_COUNT; k++) {
-    mg->kv[k] = sf_arena_doubles(arena, n0);
+    /* zeroed: V_ZERO is the zero right side, and the whole-plane updates of BiCGStab read the
+     * ghost values of the others, which nothing else writes */
+    mg->kv[k] = sf_arena_doubles_zeroed(arena, n0);
     if (!mg->kv[k]) return sf_error_set(err, SF_ERR_NOMEM, "multigrid: out of memory");
   }
   mg->rowsum = sf_arena_doubles(arena, (size_t)def->ncomp * (size_t)def->ny);
