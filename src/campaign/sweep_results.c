@@ -23,6 +23,7 @@
 #include <sys/stat.h>
 
 #include "campaign/sweep.h"
+#include "core/text.h"
 
 const char *sf_run_state_name(sf_run_state s) {
   switch (s) {
@@ -319,7 +320,7 @@ static void write_real(FILE *f, double x) {
   char buf[40];
   for (int digits = 15; digits <= 17; digits++) {
     snprintf(buf, sizeof buf, "%.*g", digits, x);
-    if (strtod(buf, NULL) == x) break;
+    if (sf_strtod(buf, NULL) == x) break; /* near DBL_MAX a shorter text overflows */
   }
   fputs(buf, f);
 }

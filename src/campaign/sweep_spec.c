@@ -155,7 +155,7 @@ static bool expand_range(parse_state *ps, const char *section, const char *key, 
     sf_trim_copy(t, sizeof t, parts[k]);
     char *end;
     errno = 0;
-    double v = strtod(t, &end);
+    double v = sf_strtod(t, &end);
     if (end == t || errno) {
       fail(ps, section, key, "range '%s': '%s' is not a number", text, t);
       return false;

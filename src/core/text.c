@@ -2,6 +2,8 @@
 #include "core/text.h"
 
 #include <ctype.h>
+#include <errno.h>
+#include <fenv.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -39,4 +41,14 @@ void sf_trim_copy(char *dst, size_t n, const char *src) {
   if (len >= n) len = n - 1;
   memcpy(dst, src, len);
   dst[len] = '\0';
+}
+
+double sf_strtod(const char *text, char **end) {
+  fenv_t env;
+  feholdexcept(&env); /* no traps, flags saved */
+  double v = strtod(text, end);
+  int e = errno;
+  fesetenv(&env); /* traps and flags as they were */
+  errno = e;
+  return v;
 }

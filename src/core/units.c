@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "core/case_internal.h"
+#include "core/text.h"
 
 typedef struct unit_suffix {
   const char *text;
@@ -129,7 +130,7 @@ bool sf_parse_decimal(const char *text, double *value, const char **end) {
   }
   /* strtod reads at least what the grammar above matched (it is a subset of strtod's). */
   char *strtod_end = NULL;
-  double x = strtod(text, &strtod_end);
+  double x = sf_strtod(text, &strtod_end);
   if (strtod_end != p) return false;
   *value = x;
   *end = p;
@@ -174,7 +175,7 @@ sf_status sf_parse_quantity(const char *text, sf_unit unit, double *value, sf_er
 void sf_format_real(double x, char *buf, size_t n) {
   for (int digits = 1; digits <= 17; digits++) {
     snprintf(buf, n, "%.*g", digits, x);
-    if (strtod(buf, NULL) == x) break;
+    if (sf_strtod(buf, NULL) == x) break; /* near DBL_MAX a shorter text overflows */
   }
   /* %g switches to an exponent when the exponent reaches the precision: write 2500 rather
    * than 2.5e+03 (same digits, so the value still reads back exactly). */

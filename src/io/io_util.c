@@ -8,6 +8,7 @@
  * for IEEE 754 binary64 (Goldberg 1991, theorem 15), fewer often do and read better. */
 #define _POSIX_C_SOURCE 200809L
 #include "io/io_util.h"
+#include "core/text.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -23,7 +24,7 @@ int sf_io_format_double(char *buf, double v) {
   int len = 0;
   for (int precision = 15; precision <= 17; precision++) {
     len = snprintf(buf, SF_DOUBLE_CHARS, "%.*g", precision, v);
-    if (strtod(buf, NULL) == v) break;
+    if (sf_strtod(buf, NULL) == v) break; /* near DBL_MAX a shorter text overflows */
   }
   /* A program that called setlocale may have a decimal comma: files always use '.'. */
   for (char *c = buf; *c; c++)

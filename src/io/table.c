@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/text.h"
 #include "siloflow/assert.h"
 
 /* ASCII case-insensitive comparison (strcasecmp is POSIX, not C17). */
@@ -76,7 +77,7 @@ static bool parse_number(const char *cell, double *value) {
   }
   char *end = NULL;
   errno = 0;
-  double v = strtod(cell, &end);
+  double v = sf_strtod(cell, &end);
   if (end == cell || *end != '\0') return false;
   if (errno == ERANGE && fabs(v) > 1.0) return false; /* overflow; underflow to 0 is fine */
   *value = v;
