@@ -5,6 +5,7 @@
  * policy must refuse or allow exactly the cases of OUTPUTS.md. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fenv.h>
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -166,7 +167,10 @@ static void json_round_trip_is_exact(sf_test *t) {
   SF_CHECK_INT(t, sf_json_set_number(obj, "mass_flow_rate", 0.1 + 0.2), SF_OK);
   /* A number stored through plain cJSON (and NaN stored as a number) must be exact too. */
   cJSON_AddNumberToObject(obj, "raw_cjson", 0.1 + 0.2);
+  fenv_t env; /* cJSON converts the number to int too: invalid for NaN, a trap in Debug builds */
+  feholdexcept(&env);
   cJSON_AddNumberToObject(obj, "raw_nan", NAN);
+  fesetenv(&env);
   SF_CHECK_INT(t, sf_json_write_file(obj, path, &err), SF_OK);
   cJSON_Delete(obj);
 

@@ -824,7 +824,9 @@ sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) 
       }
       continue;
     }
-    if ((k->type == SF_KEY_REAL || k->type == SF_KEY_INT) && !(x >= k->min && x <= k->max)) {
+    /* quiet comparisons: a NaN value is out of range, not an FP exception (Debug traps) */
+    if ((k->type == SF_KEY_REAL || k->type == SF_KEY_INT) &&
+        !(isgreaterequal(x, k->min) && islessequal(x, k->max))) {
       char value[64];
       sf_case_value_text(c, k, value, sizeof value);
       where(&v, k, loc, sizeof loc);

@@ -160,7 +160,7 @@ static sf_status write_data(const sf_figure *fig, const char *dat_path, const ch
     for (int j = 0; j < h->ny; j++) {
       for (int i = 0; i < h->nx; i++) {
         double v = h->values[(size_t)j * (size_t)h->nx + (size_t)i];
-        if (h->log_scale && !(v > 0)) v = NAN; /* no colour for log(v <= 0) */
+        if (h->log_scale && !isgreater(v, 0.0)) v = NAN; /* no colour for log(v <= 0), NaN */
         put_value(f, h->x0 + (i + 0.5) * h->dx);
         fputc(' ', f);
         put_value(f, h->y0 + (j + 0.5) * h->dy);

@@ -366,7 +366,7 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid, d
                      .equal_axes = true, .heatmap = &hm, .width_px = 500, .height_px = 1000};
     if ((s = join(path, r, "figures/fields_speed.png", err)) == SF_OK) s = sf_figure_write(r->plotter, &fig, path, err);
   }
-  if (s == SF_OK && stagnant_threshold > 0.0) {
+  if (s == SF_OK && isgreater(stagnant_threshold, 0.0)) { /* NaN when no steady window: quiet */
     const sf_silo_geometry *g = sf_silo_get_geometry(r->silo);
     const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = dx, .dy = dy, .u = u, .v = v, .speed = speed,
                               .fraction = phi, .fraction_min = sf_flow_field_fraction_min(true, r->phi_b),
