@@ -320,6 +320,12 @@ static void guess_saturating(const double *x, const double *y, size_t n, bool wi
     xmin = fmin(xmin, x[i]);
     xmax = fmax(xmax, x[i]);
   }
+  if (n == 0) { /* no points (the fit refuses them): a start without log(0.05 / 0) */
+    *xi = 1.0;
+    *alpha = 0.5;
+    *beta = 1.0;
+    return;
+  }
   if (!(xmin > 0)) xmin = 1e-3 * (xmax > 0 ? xmax : 1.0);
   double lo = log(0.05 / xmax), hi = log(20.0 / xmin), best = INFINITY;
   *xi = 1.0;
