@@ -158,7 +158,8 @@ sf_real sf_mg_norm_max(const sf_mg *mg, int l, const sf_real *x);
 typedef struct sf_diffusion sf_diffusion;
 
 sf_status sf_diffusion_create(sf_mg *mg, sf_arena *arena, sf_diffusion **out, sf_error *err);
-/* Finest-level coefficient arrays for the caller to fill. */
+/* Finest-level coefficient arrays for the caller to fill (interior faces and cells); c0 starts
+ * at zero, so a Poisson operator leaves it alone. */
 sf_real *sf_diffusion_ax(sf_diffusion *d);
 sf_real *sf_diffusion_ay(sf_diffusion *d);
 sf_real *sf_diffusion_c0(sf_diffusion *d);

@@ -43,7 +43,7 @@ sf_status sf_diffusion_create(sf_mg *mg, sf_arena *arena, sf_diffusion **out, sf
     D->wx = sf_arena_doubles(arena, nfx);
     D->ay = sf_arena_doubles(arena, nfy);
     D->wy = sf_arena_doubles(arena, nfy);
-    D->c0 = sf_arena_doubles(arena, L->plane);
+    D->c0 = sf_arena_doubles_zeroed(arena, L->plane); /* zero unless set: Poisson */
     D->inv_diag = sf_arena_doubles(arena, L->plane);
     D->diag = sf_arena_doubles(arena, L->plane);
     if (!D->ax || !D->wx || !D->ay || !D->wy || !D->c0 || !D->inv_diag || !D->diag)
