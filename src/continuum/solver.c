@@ -234,11 +234,11 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   ALLOC(s->bk_vf, nfy);
   s->open_right = sf_arena_alloc(arena, (size_t)ny);
   if (!s->open_right) return sf_error_set(err, SF_ERR_NOMEM, "continuum: out of memory");
-  if (p->setup == SF_SETUP_SILO)
-    for (int j = 0; j < ny; j++) {
-      sf_real yc = (j + 0.5) * s->h;
-      s->open_right[j] = p->orifice_D > 0 && yc > p->orifice_y0 && yc < p->orifice_y0 + p->orifice_D;
-    }
+  for (int j = 0; j < ny; j++) { /* every row: the box and the channel have no orifice */
+    sf_real yc = (j + 0.5) * s->h;
+    s->open_right[j] = p->setup == SF_SETUP_SILO && p->orifice_D > 0 && yc > p->orifice_y0 &&
+                       yc < p->orifice_y0 + p->orifice_D;
+  }
 
   /* multigrid hierarchies and boundary conditions */
   sf_mg_def dp = sf_mg_default_def(nx, ny, s->h);
