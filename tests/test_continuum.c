@@ -555,11 +555,12 @@ static void visc_setup(visc_problem *vp, int n) {
   sf_mg_update_bc(vp->mg);
   if (sf_viscous_init(&vp->v, vp->mg, vp->arena, &err) != SF_OK) abort();
   size_t pl = sf_mg_get_level(vp->mg, 0)->plane;
-  vp->eta = sf_arena_doubles(vp->arena, pl);
-  vp->c0 = sf_arena_doubles(vp->arena, pl);
-  vp->x = sf_arena_doubles(vp->arena, 2 * pl);
-  vp->b = sf_arena_doubles(vp->arena, 2 * pl);
-  vp->w = sf_arena_doubles(vp->arena, 2 * pl);
+  /* zeroed: x is the initial guess, and the tests fill the interior cells only */
+  vp->eta = sf_arena_doubles_zeroed(vp->arena, pl);
+  vp->c0 = sf_arena_doubles_zeroed(vp->arena, pl);
+  vp->x = sf_arena_doubles_zeroed(vp->arena, 2 * pl);
+  vp->b = sf_arena_doubles_zeroed(vp->arena, 2 * pl);
+  vp->w = sf_arena_doubles_zeroed(vp->arena, 2 * pl);
 }
 
 /* Constant eta = 1, c0 = 1, u = sin(pi x) sin(pi y), v = sin(2 pi x) sin(pi y) (zero on the
