@@ -16,6 +16,11 @@ packages=(
 if [ "${SF_WITH_FUZZ:-0}" = 1 ]; then
   packages+=(clang libclang-rt-dev)  # libFuzzer and sanitizers for `make fuzz`
 fi
+if [ "${SF_WITH_CI:-0}" = 1 ]; then  # the CI matrix (scripts/ci-matrix.sh)
+  packages+=(clang                   # the clang builds (OpenMP from libomp-dev above)
+             libclang-rt-dev         # clang's sanitizer runtimes (gcc's libasan/libubsan come with gcc)
+             clang-format)           # scripts/check-format.sh
+fi
 
 missing=()
 for p in "${packages[@]}"; do
