@@ -1,6 +1,9 @@
 # Tests. Each area has a file tests/<area>.cmake that adds its executables with
 # sf_add_test(NAME SOURCES... LABELS ...). Label `fast` marks tests that also run
 # under ASan+UBSan in CI; label `slow` is registered only with SF_SLOW_TESTS (make validate).
+# Beside the tier: `unit` (one module alone), `validation` (against exact solutions or
+# published data), `answers` (stored answers, tests/answers), `e2e` (whole sweeps as processes).
+# Labels are appended after the fact with set_property(TEST ... APPEND PROPERTY LABELS ...).
 function(sf_add_test_exe name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/tests)

@@ -4,3 +4,7 @@ foreach(area table predict fit steady streamline)
   add_test(NAME analysis_${area} COMMAND test_${area})
   set_tests_properties(analysis_${area} PROPERTIES LABELS "fast")
 endforeach()
+# Tiers beside fast/slow: unit tests of one module.
+foreach(area table predict fit steady streamline)
+  set_property(TEST analysis_${area} APPEND PROPERTY LABELS unit)
+endforeach()

@@ -2,3 +2,4 @@
 sf_add_test_exe(test_case ${CMAKE_CURRENT_SOURCE_DIR}/test_case.c)
 add_test(NAME case COMMAND test_case)
 set_tests_properties(case PROPERTIES LABELS "fast")
+set_property(TEST case APPEND PROPERTY LABELS unit)

@@ -12,3 +12,13 @@ if(SF_SLOW_TESTS)
   add_test(NAME continuum_cavity_re1000_ghia COMMAND test_continuum cavity_re1000_ghia)
   set_tests_properties(continuum_cavity_re1000_ghia PROPERTIES LABELS "slow" TIMEOUT 1800)
 endif()
+# Tiers beside fast/slow: checks against exact solutions (Poiseuille, Bagnold, Janssen,
+# manufactured) or published data (Ghia et al. 1982).
+set_property(TEST continuum_poiseuille_second_order continuum_cavity_re100_ghia
+             continuum_bagnold_profile continuum_bagnold_rest_below_mu_s
+             continuum_hele_shaw_sliding_layer continuum_janssen_silo_at_rest
+             continuum_sliding_column_keeps_janssen_pressure continuum_viscous_operator_second_order
+             APPEND PROPERTY LABELS validation)
+if(SF_SLOW_TESTS)
+  set_property(TEST continuum_cavity_re1000_ghia APPEND PROPERTY LABELS validation)
+endif()

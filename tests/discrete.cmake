@@ -21,3 +21,13 @@ foreach(t silo_run_writes_outputs cached_packing_gives_the_same_run resume_is_bi
   add_test(NAME discrete.run.${t} COMMAND test_discrete_run ${t} WORKING_DIRECTORY ${dir})
   set_tests_properties(discrete.run.${t} PROPERTIES LABELS "fast" ENVIRONMENT "OMP_NUM_THREADS=1")
 endforeach()
+# Tiers beside fast/slow: exact answers of simple contact problems (validation) and unit
+# tests of the contact machinery.
+foreach(t disk_dropped_on_floor_stops disk_on_incline_slides_or_rolls
+          head_on_impact_is_perfectly_inelastic local_solver_is_exact)
+  set_property(TEST discrete.${t} APPEND PROPERTY LABELS validation)
+endforeach()
+foreach(t cell_list_equals_brute_force same_seed_same_hash restart_from_state_is_bit_identical
+          contact_problem_replays leaving_the_domain_is_a_numerical_failure)
+  set_property(TEST discrete.${t} APPEND PROPERTY LABELS unit)
+endforeach()

@@ -11,3 +11,4 @@ set_tests_properties(sweep_e2e PROPERTIES LABELS "fast;e2e" TIMEOUT 180)
 # A combined sweep (parts): two continuum and two small discrete runs through `siloflow sweep`.
 add_test(NAME sweep_combined COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_combined.sh ${SF_CLI})
 set_tests_properties(sweep_combined PROPERTIES LABELS "fast;e2e" TIMEOUT 180)
+set_property(TEST sweep APPEND PROPERTY LABELS unit)
