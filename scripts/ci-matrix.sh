@@ -21,10 +21,12 @@ stage() { # stage NAME COMMAND... : runs it, prints "ci: NAME ... s"
   echo "ci: stage $name passed in $((SECONDS - t0)) s"
 }
 
-hashes() { # what check_answer said about the state hash (from ctest's log)
+hashes() { # what check_answer said about the state hash (from ctest's log): "N compared,
+  # 0 differ" includes the hash when one is stored for the build tag; a tag without one is
+  # reported with its value. The checker's own test (a perturbed answer) is left out.
   local log=$1/Testing/Temporary/LastTest.log
-  grep -hE "state_hash|: [0-9]+ compared, [0-9]+ differ" "$log" | grep -v "Q-plus-0.1-percent" |
-    sed 's/^/ci:   /' || true
+  awk '/ Testing: / { skip = /detects_a_0.1_percent/ }
+       !skip && /state_hash|: [0-9]+ compared, [0-9]+ differ/ { print "ci:   " $0 }' "$log" || true
 }
 
 build_and_test() { # build_and_test DIR CC CMAKE-ARGS...
