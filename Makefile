@@ -65,4 +65,4 @@ fuzz:
 	./scripts/run-fuzz.sh build-fuzz $(FUZZ_SECONDS)
 
 clean:
-	rm -rf $(BUILD) build-asan build-validate build-fuzz
+	rm -rf $(BUILD) build-asan build-validate build-fuzz build-ci-*
