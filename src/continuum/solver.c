@@ -191,7 +191,7 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   *out = NULL;
   sf_status st = check_params(p, err);
   if (st != SF_OK) return st;
-  sf_continuum *s = sf_arena_alloc(arena, sizeof *s);
+  sf_continuum *s = sf_arena_alloc_zeroed(arena, sizeof *s); /* counters, NULL pointers */
   if (!s) return sf_error_set(err, SF_ERR_NOMEM, "continuum: out of memory");
   s->prm = *p;
   s->log = log;
@@ -239,11 +239,10 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   ALLOC(s->bk_vf, nfy);
   s->open_right = sf_arena_alloc(arena, (size_t)ny);
   if (!s->open_right) return sf_error_set(err, SF_ERR_NOMEM, "continuum: out of memory");
-  if (p->setup == SF_SETUP_SILO)
-    for (int j = 0; j < ny; j++) {
-      sf_real yc = (j + 0.5) * s->h;
-      s->open_right[j] = sf_geometry_is_open(&p->silo, SF_WALL_RIGHT, yc);
-    }
+  for (int j = 0; j < ny; j++) { /* every row: the box and the channel have no orifice */
+    sf_real yc = (j + 0.5) * s->h;
+    s->open_right[j] = p->setup == SF_SETUP_SILO && sf_geometry_is_open(&p->silo, SF_WALL_RIGHT, yc);
+  }
 
   /* multigrid hierarchies and boundary conditions */
   sf_mg_def dp = sf_mg_default_def(nx, ny, s->h);

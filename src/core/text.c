@@ -2,6 +2,8 @@
 #include "core/text.h"
 
 #include <ctype.h>
+#include <errno.h>
+#include <fenv.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -52,4 +54,14 @@ int sf_is_near_miss(const char *name, const char *candidate, size_t *distance) {
   size_t d = sf_edit_distance(name, candidate), len = strlen(name);
   if (distance) *distance = d;
   return d > 0 && (d <= 2 || 3 * d <= len) && d < len;
+}
+
+double sf_strtod(const char *text, char **end) {
+  fenv_t env;
+  feholdexcept(&env); /* no traps, flags saved */
+  double v = strtod(text, end);
+  int e = errno;
+  fesetenv(&env); /* traps and flags as they were */
+  errno = e;
+  return v;
 }

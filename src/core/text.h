@@ -11,6 +11,9 @@ size_t sf_edit_distance(const char *a, const char *b);
 int sf_is_near_miss(const char *name, const char *candidate, size_t *distance);
 /* Copies src into dst (size n), trimming leading and trailing white space. */
 void sf_trim_copy(char *dst, size_t n, const char *src);
+/* strtod with the floating-point exceptions held: out-of-range input ("1e999") sets errno to
+ * ERANGE as usual instead of trapping in Debug builds (SF_TRAP_FPE traps FE_OVERFLOW). */
+double sf_strtod(const char *text, char **end);
 
 /* ASCII case-insensitive comparison, like strcmp (strcasecmp is POSIX, not C17). */
 int sf_compare_nocase(const char *a, const char *b);

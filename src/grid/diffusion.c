@@ -32,7 +32,7 @@ struct sf_diffusion {
 sf_status sf_diffusion_create(sf_mg *mg, sf_arena *arena, sf_diffusion **out, sf_error *err) {
   *out = NULL;
   SF_ASSERT(sf_mg_ncomp(mg) == 1);
-  sf_diffusion *d = sf_arena_alloc(arena, sizeof *d);
+  sf_diffusion *d = sf_arena_alloc_zeroed(arena, sizeof *d); /* drift off, no drift arrays */
   if (!d) return sf_error_set(err, SF_ERR_NOMEM, "diffusion: out of memory");
   d->mg = mg;
   for (int l = 0; l < sf_mg_level_count(mg); l++) {
@@ -43,7 +43,7 @@ sf_status sf_diffusion_create(sf_mg *mg, sf_arena *arena, sf_diffusion **out, sf
     D->wx = sf_arena_doubles(arena, nfx);
     D->ay = sf_arena_doubles(arena, nfy);
     D->wy = sf_arena_doubles(arena, nfy);
-    D->c0 = sf_arena_doubles(arena, L->plane);
+    D->c0 = sf_arena_doubles_zeroed(arena, L->plane); /* zero unless set: Poisson */
     D->inv_diag = sf_arena_doubles(arena, L->plane);
     D->diag = sf_arena_doubles(arena, L->plane);
     if (!D->ax || !D->wx || !D->ay || !D->wy || !D->c0 || !D->inv_diag || !D->diag)

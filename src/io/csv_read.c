@@ -67,7 +67,7 @@ static bool parse_number(const char *cell, double *value) {
   }
   char *end = NULL;
   errno = 0;
-  double v = strtod(cell, &end);
+  double v = sf_strtod(cell, &end);
   if (end == cell || *end != '\0') return false;
   if (errno == ERANGE && fabs(v) > 1.0) return false; /* overflow; underflow to 0 is fine */
   *value = v;
