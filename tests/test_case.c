@@ -261,6 +261,11 @@ static void parse_errors_name_file_line_key_and_range(sf_test *t) {
   expect_error(t, "[case\n", 1, NULL, "syntax error");
   expect_error(t, "L = 1\n[geometry]\n", 1, "'L'", "did you mean geometry.L");
   expect_error(t, "[geometry]\nL = 1\n  H = 4\n", 3, "[geometry] L", "indented line");
+  /* ... and right after a section header, where inih would take it as a key of its own */
+  expect_error(t, "[geometry]\n  L = 1\n", 2, NULL, "indented line");
+  expect_error(t, "[geometry]\n; note\n\n\tL = 1\n", 4, NULL, "indented line");
+  expect_error(t, "  [geometry]\nL = 1\n", 1, NULL, "indented line");
+  expect_error(t, "[case]\nname = x\n[geometry]\n  L = 1\n", 4, NULL, "indented line");
   char long_line[400];
   snprintf(long_line, sizeof long_line, "[case]\ndescription = %0250d\n", 7);
   expect_error(t, long_line, 2, NULL, "too long");

@@ -6,7 +6,8 @@
  * line number (Debian's libinih is built without INI_HANDLER_LINENO). The reader also
  * checks what inih would silently accept: section headers that name no section, lines
  * longer than inih's 200-byte line buffer (which it would split), and indented lines
- * (which inih appends to the previous value as Python's configparser does).
+ * (which inih appends to the previous value as Python's configparser does, or, right after
+ * a section header, takes as lines of their own).
  *
  * Every error is SF_ERR_INPUT with one message of the form
  *   FILE:LINE: SECTION.KEY = 'VALUE': what is wrong; accepted: RANGE
@@ -422,6 +423,8 @@ typedef struct parse_ctx {
   const char *pos;            /* next byte the reader hands out */
   int line;                   /* line number of the line inih is processing */
   bool line_indented;         /* that line starts with white space and has content */
+  bool after_header;          /* no key line since the start or the last section header:
+                               * inih reads an indented line here as a line of its own */
   int seen[SF_CASE_MAX_KEYS]; /* line where each key was set in this text, 0 none */
   char prev_section[64], prev_name[64];
   int prev_line;
@@ -488,6 +491,15 @@ static char *read_line(char *str, int num, void *stream) {
     }
     len = room; /* a long comment: inih sees its beginning only */
   }
+  if (!ctx->failed && ctx->line_indented && ctx->after_header) {
+    /* inih continues a value only after a key; here it would take the line as it stands */
+    sf_error_set(ctx->err, SF_ERR_INPUT,
+                 "%s:%d: an indented line (leading white space) is not accepted; remove the "
+                 "leading white space",
+                 ctx->origin, ctx->line);
+    fail_at(ctx, ctx->line);
+  }
+  if (!blank && !comment && !ctx->line_indented) ctx->after_header = line[first] == '[';
   if (!ctx->failed && !comment) check_section_header(ctx, line, len);
   memcpy(str, line, len);
   str[len] = '\n';
@@ -596,6 +608,7 @@ sf_status sf_case_load_string(sf_case *c, const char *text, const char *origin, 
   ctx->origin = origin;
   ctx->text = text;
   ctx->pos = text;
+  ctx->after_header = true;
   ctx->err = err ? err : &local;
   int ret = ini_parse_stream(read_line, ctx, handle_pair, ctx);
   sf_status status = SF_OK;
