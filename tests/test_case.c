@@ -6,11 +6,13 @@
  * multiplication, so it is within one ulp (relative 2.2e-16) of the exact decimal value;
  * the checks use 4e-16 (2 ulp) and exact equality where no multiplication happens. Round
  * trips are compared exactly (sf_case_equal compares the bits of every value). */
+#define _POSIX_C_SOURCE 200809L
 #include <inttypes.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "sf_test.h"
 #include "siloflow/case.h"
@@ -313,6 +315,19 @@ static void file_errors_name_file_and_line(sf_test *t) {
   SF_CHECK_MSG(t, err, "is a directory");
   SF_CHECK_INT(t, sf_case_load(&c, SF_TEST_DATA_DIR, &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "is a directory");
+  /* A FIFO nobody writes to is refused at once, not waited on (the test's TIMEOUT catches
+   * a block); so is a character device. */
+  const char *fifo = "test_case_fifo.ini";
+  remove(fifo);
+  SF_CHECK_INT(t, mkfifo(fifo, 0600), 0);
+  SF_CHECK_INT(t, sf_case_load_file(&c, fifo, &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "FIFO");
+  SF_CHECK_MSG(t, err, "not a regular file");
+  SF_CHECK_INT(t, sf_case_load(&c, fifo, &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "FIFO");
+  remove(fifo);
+  SF_CHECK_INT(t, sf_case_load_file(&c, "/dev/null", &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "character device");
   const char *bad = SF_TEST_DATA_DIR "/case/bad_key.ini";
   SF_CHECK_INT(t, sf_case_load_file(&c, bad, &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "bad_key.ini:7:");

@@ -18,6 +18,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
+#include <fcntl.h>
 #include <ini.h>
 #include <inttypes.h>
 #include <math.h>
@@ -27,6 +28,7 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "core/case_internal.h"
 #include "core/text.h"
@@ -630,6 +632,14 @@ sf_status sf_case_load_string(sf_case *c, const char *text, const char *origin, 
   return status;
 }
 
+static const char *file_kind(mode_t mode) {
+  if (S_ISFIFO(mode)) return "FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "character device";
+  if (S_ISBLK(mode)) return "block device";
+  if (S_ISSOCK(mode)) return "socket";
+  return "special file";
+}
+
 sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
   SF_ASSERT(c && path);
   struct stat st;
@@ -640,9 +650,30 @@ sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
   }
   if (S_ISDIR(st.st_mode))
     return sf_error_set(err, SF_ERR_INPUT, "%s: is a directory, not a case file", path);
-  FILE *f = fopen(path, "rb");
-  if (!f)
+  /* Opened without blocking and checked on the open file: a FIFO nobody writes to would
+   * block the open (and the read) forever. */
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0)
     return sf_error_set(err, SF_ERR_IO, "%s: cannot open case file: %s", path, strerror(errno));
+  if (fstat(fd, &st) != 0) {
+    int e = errno;
+    close(fd);
+    return sf_error_set(err, SF_ERR_IO, "%s: cannot read case file: %s", path, strerror(e));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    close(fd);
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "%s: is a %s, not a regular file; accepted: a case file (save the text "
+                        "to a file first)",
+                        path, file_kind(st.st_mode));
+  }
+  int flags = fcntl(fd, F_GETFL);
+  if (flags >= 0) fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  FILE *f = fdopen(fd, "rb");
+  if (!f) {
+    close(fd);
+    return sf_error_set(err, SF_ERR_IO, "%s: cannot open case file: %s", path, strerror(errno));
+  }
   char *text = malloc(SF_CASE_MAX_FILE_BYTES + 1);
   if (!text) {
     fclose(f);
