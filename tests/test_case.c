@@ -402,6 +402,20 @@ static void overrides_apply_and_explain(sf_test *t) {
   SF_CHECK_MSG(t, err, "8 to 4096");
   SF_CHECK_INT(t, sf_case_set(&c, "case.description=x ; y", &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "';'");
+  /* control bytes are refused and shown escaped, never echoed raw to the terminal */
+  static const char *const controlled[] = {"orifice.D=0.3\x1b[2J", "case.description=a\x07" "b",
+                                           "orif\x1b]0;x\x07ice.D=1", "numerics.cells=64\r",
+                                           "case.name=x\x7f"};
+  for (size_t i = 0; i < sizeof controlled / sizeof controlled[0]; i++) {
+    sf_error_clear(&err);
+    SF_CHECK_INT(t, sf_case_set(&c, controlled[i], &err), SF_ERR_INPUT);
+    SF_CHECK_MSG(t, err, "control character");
+    SF_CHECK_MSG(t, err, "\\x");
+    bool raw = false;
+    for (const unsigned char *p = (const unsigned char *)err.message; *p; p++)
+      raw = raw || *p < 0x20 || *p == 0x7f;
+    SF_CHECK(t, !raw);
+  }
 }
 
 /* Validation errors name the file and the line of the key to change, the other key, and

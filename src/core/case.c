@@ -701,6 +701,13 @@ sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
 sf_status sf_case_set(sf_case *c, const char *assignment, sf_error *err) {
   SF_ASSERT(c && assignment);
   char loc[300];
+  char shown[240];
+  /* No key name or value holds a control byte; quoting one raw would drive the terminal. */
+  if (sf_escape_controls(shown, sizeof shown, assignment) > 0)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "--set %.200s: contains a control character (shown as \\xNN); accepted: "
+                        "SECTION.KEY=VALUE in printable characters",
+                        shown);
   snprintf(loc, sizeof loc, "--set %.200s", assignment);
   const char *eq = strchr(assignment, '=');
   if (!eq)

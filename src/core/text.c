@@ -2,6 +2,7 @@
 #include "core/text.h"
 
 #include <ctype.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -46,4 +47,27 @@ int sf_compare_nocase(const char *a, const char *b) {
     int ca = tolower((unsigned char)*a), cb = tolower((unsigned char)*b);
     if (ca != cb || ca == 0) return ca - cb;
   }
+}
+
+size_t sf_escape_controls(char *dst, size_t n, const char *src) {
+  static const char hex[] = "0123456789abcdef";
+  size_t found = 0, j = 0;
+  bool full = n == 0;
+  for (const unsigned char *p = (const unsigned char *)src; *p; p++) {
+    bool control = *p < 0x20 || *p == 0x7f;
+    found += control;
+    if (full) continue; /* no room left: keep counting */
+    if (j + (control ? 4 : 1) >= n) {
+      full = true;
+    } else if (control) {
+      dst[j++] = '\\';
+      dst[j++] = 'x';
+      dst[j++] = hex[*p >> 4];
+      dst[j++] = hex[*p & 15];
+    } else {
+      dst[j++] = (char)*p;
+    }
+  }
+  if (n > 0) dst[j] = '\0';
+  return found;
 }

@@ -12,4 +12,9 @@ void sf_trim_copy(char *dst, size_t n, const char *src);
 /* ASCII case-insensitive comparison, like strcmp (strcasecmp is POSIX, not C17). */
 int sf_compare_nocase(const char *a, const char *b);
 
+/* Copies src into dst (size n) with every ASCII control byte (0x00-0x1f, 0x7f) written as
+ * \xNN, so that quoting user text in a message cannot drive the terminal; truncates to fit.
+ * Returns the number of control bytes found in src. */
+size_t sf_escape_controls(char *dst, size_t n, const char *src);
+
 #endif
