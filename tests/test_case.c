@@ -56,6 +56,11 @@ static void parses_unit_suffixes(sf_test *t) {
   SF_CHECK_REL(t, x, 2.5e-4, ULP2);
   SF_CHECK_INT(t, sf_parse_quantity("0.06", SF_UNIT_LENGTH, &x, &err), SF_OK);
   SF_CHECK(t, x == 0.06);
+  SF_CHECK_INT(t, sf_parse_quantity("8GiB", SF_UNIT_MEMORY, &x, &err), SF_OK);
+  SF_CHECK(t, x == 8589934592.0);
+  SF_CHECK_INT(t, sf_parse_quantity("500 MB", SF_UNIT_MEMORY, &x, &err), SF_OK);
+  SF_CHECK(t, x == 5e8);
+  SF_CHECK_INT(t, sf_parse_quantity("2 GHz", SF_UNIT_MEMORY, &x, &err), SF_ERR_INPUT);
   SF_CHECK_INT(t, sf_parse_quantity("2min", SF_UNIT_WALLTIME, &x, &err), SF_OK);
   SF_CHECK(t, x == 120.0);
   SF_CHECK_INT(t, sf_parse_quantity("2.5 g/cm^3", SF_UNIT_DENSITY, &x, &err), SF_OK);

@@ -19,7 +19,11 @@
  *   unsteady_run_reports_reason  a run that ends while the discharge still accelerates
  *                           reports "no steady discharge: <reason>" and no flow rate;
  *   numerical_failure_exit_3  a solve that cannot converge stops the run with exit status 3,
- *                           a message with time and step, the last good state checkpointed. */
+ *                           a message with time and step, the last good state checkpointed;
+ *   memory_refused_and_setup_interruptible  a case whose memory estimate exceeds
+ *                           numerics.max_memory or the machine's memory is refused (exit 2)
+ *                           before anything is made; a stop requested before the set-up ends
+ *                           the driver before its first step. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -34,6 +38,7 @@
 #include "siloflow/continuum.h"
 #include "siloflow/figure.h"
 #include "io/summary.h"
+#include "run/run_env.h"
 #include "siloflow/csv.h"
 #include "siloflow/table.h"
 #include "siloflow/vof.h"
@@ -503,6 +508,64 @@ static void numerical_failure_exit_3(sf_test *t) {
   }
 }
 
+static bool output_has(const char *name, const char *text) {
+  char path[2048], buf[4096] = "";
+  snprintf(path, sizeof path, "%s/%s.out", work_dir, name);
+  FILE *f = fopen(path, "r");
+  if (f) {
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+  }
+  if (!strstr(buf, text)) fprintf(stderr, "  %s.out lacks '%s':\n%s\n", name, text, buf);
+  return strstr(buf, text) != NULL;
+}
+
+/* A case whose memory estimate exceeds numerics.max_memory, or the machine's memory, is
+ * refused (exit status 2, the estimate and the limit named) before its run directory is
+ * made or anything allocated; a signal that arrived before the set-up stops the driver
+ * before its first step, with nothing saved. */
+static void memory_refused_and_setup_interruptible(sf_test *t) {
+  char args[1024], dir[512];
+  snprintf(dir, sizeof dir, "%s/too_big", work_dir);
+  snprintf(args, sizeof args, "run continuum-2d-quick -o '%s' --quiet --set numerics.max_memory=1MiB",
+           dir);
+  SF_CHECK_INT(t, run_cli("too_big", NULL, args), 2);
+  SF_CHECK(t, output_has("too_big", "the case needs an estimated"));
+  SF_CHECK(t, output_has("too_big", "(a 16 x 32 grid)"));
+  SF_CHECK(t, output_has("too_big", "more than numerics.max_memory (1 MiB)"));
+  struct stat st;
+  SF_CHECK(t, stat(dir, &st) != 0);
+  /* 4096 x 40960000 cells: refused at once against the machine's memory */
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s' --quiet --set numerics.cells=4096 --set geometry.H=1e4",
+           dir);
+  SF_CHECK_INT(t, run_cli("huge_grid", NULL, args), 2);
+  SF_CHECK(t, output_has("huge_grid", "(a 4096 x 40960000 grid), more than the machine's memory"));
+  SF_CHECK(t, stat(dir, &st) != 0);
+  snprintf(args, sizeof args, "run discrete-2d-quick -o '%s' --quiet --set numerics.max_memory=10MB",
+           dir);
+  SF_CHECK_INT(t, run_cli("too_many_disks", NULL, args), 2);
+  SF_CHECK(t, output_has("too_many_disks", "disks), more than numerics.max_memory"));
+  SF_CHECK(t, stat(dir, &st) != 0);
+  /* the quick case fits its default limit (the estimate is checked by every other run) */
+  sf_case c;
+  sf_error err;
+  SF_CHECK_INT(t, sf_case_load(&c, "continuum-2d-quick", &err), SF_OK);
+  SF_CHECK_INT(t, sf_run_check_memory(&c, &err), SF_OK);
+
+  /* the driver itself: stop requested before the set-up */
+  snprintf(dir, sizeof dir, "%s/setup_stop", work_dir);
+  mkdir(dir, 0777);
+  volatile sig_atomic_t stop = 1;
+  sf_run_env env = {.dir = dir, .case_origin = "builtin:continuum-2d-quick", .quiet = true,
+                    .stop_requested = &stop};
+  sf_error_clear(&err);
+  SF_CHECK_INT(t, sf_run_continuum(&c, &env, &err), SF_ERR_INTERRUPTED);
+  SF_CHECK(t, strstr(err.message, "during the set-up") != NULL);
+  SF_CHECK(t, !file_exists("setup_stop", "checkpoint.h5"));
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
     fprintf(stderr, "usage: %s SILOFLOW_EXECUTABLE WORK_DIR [TEST]\n", argv[0]);
@@ -514,6 +577,7 @@ int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(run_directory_complete),      SF_TEST_ENTRY(volume_balance),
       SF_TEST_ENTRY(resume_bit_identical),        SF_TEST_ENTRY(closed_silo_at_rest),
-      SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3)};
+      SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3),
+      SF_TEST_ENTRY(memory_refused_and_setup_interruptible)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

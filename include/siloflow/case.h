@@ -79,6 +79,8 @@ typedef struct sf_numerics_params {
   /* both */
   int threads;           /* OpenMP threads; 0 = OMP_NUM_THREADS or all cores */
   uint64_t seed;         /* random seed */
+  double max_memory;     /* bytes a run may use (estimated before allocating); 0: the
+                          * machine's physical memory */
 } sf_numerics_params;
 
 typedef struct sf_output_params {
@@ -119,7 +121,8 @@ typedef enum {
   SF_UNIT_TIME,      /* s; accepts s, ms, us */
   SF_UNIT_DENSITY,   /* kg/m^3 */
   SF_UNIT_ACCEL,     /* m/s^2 */
-  SF_UNIT_WALLTIME   /* wall-clock s */
+  SF_UNIT_WALLTIME,  /* wall-clock s */
+  SF_UNIT_MEMORY     /* bytes; accepts B, kB, MB, GB, TB, KiB, MiB, GiB, TiB */
 } sf_unit;
 
 typedef struct sf_key {

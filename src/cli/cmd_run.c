@@ -38,6 +38,9 @@ static void on_signal(int sig) {
   stop_requested = 1;
 }
 
+/* SIGINT/SIGTERM ask the driver to checkpoint and stop: it polls the flag between steps and
+ * between the stages of its set-up (a sweep's Ctrl-C reaches a run twice, from the terminal
+ * and from the runner, so a second signal must not end it without its checkpoint). */
 static void install_handlers(void) {
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
@@ -157,6 +160,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     if (s != SF_OK) return fail(NULL, &err);
   }
   s = sf_case_validate(&c, NULL, &err);
+  /* a case too large for the memory is refused before its run directory is made */
+  if (s == SF_OK) s = sf_run_check_memory(&c, &err);
   if (s != SF_OK) return fail(NULL, &err);
 
   char dir[SF_PATH_MAX];

@@ -148,6 +148,10 @@ static const sf_key keys[] = {
      "OpenMP threads; 0 = OMP_NUM_THREADS or all cores (both)", K(numerics, threads)},
     {"numerics", "seed", SF_KEY_UINT64, SF_UNIT_NONE, "1", 0, 18446744073709551615.0, NULL,
      "random seed (discrete deposition, diameters) (both)", K(numerics, seed)},
+    {"numerics", "max_memory", SF_KEY_REAL, SF_UNIT_MEMORY, "0", 0, 1e18, NULL,
+     "memory a run may use, estimated from the grid or the disk count before anything is "
+     "allocated; a larger case is refused; 0 = the machine's physical memory (both)",
+     K(numerics, max_memory)},
 
     /* [output] */
     {"output", "field_interval", SF_KEY_REAL, SF_UNIT_TIME, "0.25", 0, SF_TIME_MAX, NULL,

@@ -28,6 +28,10 @@ static const unit_suffix walltime_suffixes[] = {
 static const unit_suffix density_suffixes[] = {
     {"kg/m^3", 1.0}, {"kg/m3", 1.0}, {"g/cm^3", 1e3}, {"g/cm3", 1e3}, {NULL, 0}};
 static const unit_suffix accel_suffixes[] = {{"m/s^2", 1.0}, {"m/s2", 1.0}, {NULL, 0}};
+static const unit_suffix memory_suffixes[] = {
+    {"B", 1.0},           {"kB", 1e3},          {"MB", 1e6},          {"GB", 1e9},
+    {"TB", 1e12},         {"KiB", 1024.0},      {"MiB", 1048576.0},   {"GiB", 1073741824.0},
+    {"TiB", 1099511627776.0}, {NULL, 0}};
 static const unit_suffix no_suffixes[] = {{NULL, 0}};
 
 static const unit_suffix *suffixes_of(sf_unit u) {
@@ -42,6 +46,8 @@ static const unit_suffix *suffixes_of(sf_unit u) {
       return density_suffixes;
     case SF_UNIT_ACCEL:
       return accel_suffixes;
+    case SF_UNIT_MEMORY:
+      return memory_suffixes;
     case SF_UNIT_NONE:
       break;
   }
@@ -60,6 +66,8 @@ const char *sf_unit_symbol(sf_unit u) {
       return "kg/m^3";
     case SF_UNIT_ACCEL:
       return "m/s^2";
+    case SF_UNIT_MEMORY:
+      return "B";
     case SF_UNIT_NONE:
       break;
   }
@@ -78,6 +86,8 @@ const char *sf_unit_name(sf_unit u) {
       return "density";
     case SF_UNIT_ACCEL:
       return "acceleration";
+    case SF_UNIT_MEMORY:
+      return "memory size";
     case SF_UNIT_NONE:
       break;
   }
@@ -96,6 +106,8 @@ const char *sf_unit_suffixes(sf_unit u) {
       return "kg/m^3, g/cm^3";
     case SF_UNIT_ACCEL:
       return "m/s^2";
+    case SF_UNIT_MEMORY:
+      return "B, kB, MB, GB, TB, KiB, MiB, GiB, TiB";
     case SF_UNIT_NONE:
       break;
   }

@@ -75,6 +75,11 @@ typedef struct sf_cr {
 } sf_cr;
 
 /* Appends one row (s->width values); SF_ERR_NOMEM when it cannot grow. */
+/* Number of intervals of the per-interval field integrals for ncells cells, and their
+ * bytes (setup and the memory estimate of run_memory.c size them alike). */
+int sf_cr_field_intervals(double ncells);
+double sf_cr_field_integral_bytes(double ncells);
+
 sf_status sf_cr_series_push(sf_cr_series *s, const double *row, sf_error *err);
 void sf_cr_series_free(sf_cr_series *s);
 

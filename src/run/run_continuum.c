@@ -44,6 +44,20 @@ enum { SF_CR_OUTLET_INTERVALS = 64, SF_CR_FIELD_INTERVALS_MAX = 32, SF_CR_FIELD_
 /* Memory allowed for the per-interval field integrals (bytes). */
 static const size_t SF_CR_FIELD_BYTES = (size_t)16 << 20;
 
+int sf_cr_field_intervals(double ncells) {
+  /* sf_window_acc_bytes(1, width): (width + 1) doubles per interval */
+  double per_interval = (SF_CR_MEAN_COUNT * ncells + 1) * sizeof(double);
+  if (per_interval > (double)SF_CR_FIELD_BYTES) return SF_CR_FIELD_INTERVALS_MIN;
+  size_t k = SF_CR_FIELD_BYTES / sf_window_acc_bytes(1, SF_CR_MEAN_COUNT * (size_t)ncells);
+  if (k > SF_CR_FIELD_INTERVALS_MAX) k = SF_CR_FIELD_INTERVALS_MAX;
+  if (k < SF_CR_FIELD_INTERVALS_MIN) k = SF_CR_FIELD_INTERVALS_MIN;
+  return (int)k;
+}
+
+double sf_cr_field_integral_bytes(double ncells) {
+  return sf_cr_field_intervals(ncells) * (SF_CR_MEAN_COUNT * ncells + 1) * sizeof(double);
+}
+
 sf_status sf_cr_series_push(sf_cr_series *s, const double *row, sf_error *err) {
   if (s->n == s->capacity) {
     size_t cap = s->capacity ? 2 * s->capacity : 1024;
@@ -65,6 +79,13 @@ void sf_cr_series_free(sf_cr_series *s) {
 
 /* ---- set-up ------------------------------------------------------------------------ */
 
+/* SIGINT/SIGTERM during the set-up: stop between its stages (there is no state to save). */
+static bool setup_interrupted(const sf_cr *r, sf_status *st, sf_error *err) {
+  if (!*r->env->stop_requested) return false;
+  *st = sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted during the set-up, before the first step");
+  return true;
+}
+
 static sf_status setup(sf_cr *r, sf_error *err) {
   const sf_case *c = r->c;
   sf_status st = sf_continuum_params_from_case(c, &r->p, err);
@@ -80,8 +101,9 @@ static sf_status setup(sf_cr *r, sf_error *err) {
 
   r->arena = sf_arena_create((size_t)1 << 20);
   if (!r->arena) return sf_error_set(err, SF_ERR_NOMEM, "cannot create the run's arena");
+  if (setup_interrupted(r, &st, err)) return st;
   st = sf_continuum_create(&r->p, r->arena, r->env->log, &r->solver, err);
-  if (st != SF_OK) return st;
+  if (st != SF_OK || setup_interrupted(r, &st, err)) return st;
   r->nx = sf_continuum_nx(r->solver);
   r->ny = sf_continuum_ny(r->solver);
   r->h = sf_continuum_h(r->solver);
@@ -89,7 +111,7 @@ static sf_status setup(sf_cr *r, sf_error *err) {
 
   sf_vof_def def = sf_vof_default_def(r->nx, r->ny, r->h);
   st = sf_vof_create(&def, r->arena, &r->probe, err);
-  if (st != SF_OK) return st;
+  if (st != SF_OK || setup_interrupted(r, &st, err)) return st;
 
   r->j_lo = -1;
   r->nof = 0;
@@ -101,16 +123,13 @@ static sf_status setup(sf_cr *r, sf_error *err) {
   if (r->j_lo < 0) r->j_lo = 0;
 
   size_t ncells = (size_t)r->nx * (size_t)r->ny;
-  size_t per_interval = sf_window_acc_bytes(1, SF_CR_MEAN_COUNT * ncells);
-  int field_intervals = (int)(SF_CR_FIELD_BYTES / per_interval);
-  if (field_intervals > SF_CR_FIELD_INTERVALS_MAX) field_intervals = SF_CR_FIELD_INTERVALS_MAX;
-  if (field_intervals < SF_CR_FIELD_INTERVALS_MIN) field_intervals = SF_CR_FIELD_INTERVALS_MIN;
+  int field_intervals = sf_cr_field_intervals((double)ncells);
   st = sf_window_acc_create(&r->fields, field_intervals, 0.0, r->t_end, SF_CR_MEAN_COUNT * ncells,
                             err);
   if (st == SF_OK && r->nof > 0)
     st = sf_window_acc_create(&r->outlet, SF_CR_OUTLET_INTERVALS, 0.0, r->t_end,
                               SF_CR_OUT_COUNT * (size_t)r->nof, err);
-  if (st != SF_OK) return st;
+  if (st != SF_OK || setup_interrupted(r, &st, err)) return st;
 
   size_t nscratch = SF_CR_MEAN_COUNT * ncells;
   if (SF_CR_OUT_COUNT * (size_t)r->nof > nscratch) nscratch = SF_CR_OUT_COUNT * (size_t)r->nof;
@@ -546,7 +565,9 @@ sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *er
   sf_cr *r = &run;
   r->c = c;
   r->env = env;
-  sf_status st = setup(r, err);
+  sf_status st = sf_run_check_memory(c, err);
+  if (st != SF_OK) return st;
+  st = setup(r, err);
   if (st == SF_OK && env->resume) {
     st = read_checkpoint(r, err);
     if (st == SF_OK)

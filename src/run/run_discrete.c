@@ -608,10 +608,12 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   r.env = env;
   r.wall0 = wall0;
   snprintf(r.dir, sizeof r.dir, "%s", env->dir);
+  sf_status s = sf_run_check_memory(c, err);
+  if (s != SF_OK) return s;
   sf_silo_params sp = sf_silo_params_from_case(c);
   sp.threads = omp_get_max_threads();
   r.dt = c->numerics.dt;
-  sf_status s = sf_silo_create(&sp, &r.silo, err);
+  s = sf_silo_create(&sp, &r.silo, err);
   if (s != SF_OK) return s;
   r.world = sf_silo_world(r.silo);
   r.window_end = NAN;

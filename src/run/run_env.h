@@ -16,6 +16,7 @@
 
 #include <signal.h>
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "siloflow/case.h"
 #include "siloflow/log.h"
@@ -30,6 +31,15 @@ typedef struct sf_run_env {
   sf_logger *log;       /* the run's logger (stderr + dir/log.txt) */
   volatile sig_atomic_t *stop_requested; /* set by SIGINT/SIGTERM */
 } sf_run_env;
+
+/* The memory the run of case c will need, in bytes, estimated from its grid size or disk
+ * count before anything is allocated (run_memory.c); what names the size ("a 16 x 32
+ * grid", "10000 disks"). On a case the continuum cannot take, *status says why. */
+double sf_run_memory_estimate(const sf_case *c, char *what, size_t n, sf_error *err,
+                              sf_status *status);
+/* SF_ERR_INPUT, with the estimate and the limit, when that estimate exceeds
+ * numerics.max_memory or, where that is 0, the machine's physical memory. */
+sf_status sf_run_check_memory(const sf_case *c, sf_error *err);
 
 /* The model drivers (src/cli/run_continuum.c, src/cli/run_discrete.c). */
 sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *err);
