@@ -20,6 +20,9 @@
  *                           reports "no steady discharge: <reason>" and no flow rate;
  *   numerical_failure_exit_3  a solve that cannot converge stops the run with exit status 3,
  *                           a message with time and step, the last good state checkpointed;
+ *   finished_run_checkpoint  a finished run removes checkpoint.h5 unless
+ *                           output.keep_checkpoint = true; --resume of such a run says why
+ *                           there is nothing to resume (exit 2);
  *   memory_refused_and_setup_interruptible  a case whose memory estimate exceeds
  *                           numerics.max_memory or the machine's memory is refused (exit 2)
  *                           before anything is made; a stop requested before the set-up ends
@@ -55,6 +58,20 @@ static int run_cli(const char *name, const char *env, const char *args) {
   int status = system(cmd);
   if (status == -1 || !WIFEXITED(status)) return -1;
   return WEXITSTATUS(status);
+}
+
+/* Whether WORK_DIR/NAME.out (run_cli's output) holds text; prints the output when not. */
+static bool output_has(const char *name, const char *text) {
+  char path[2048], buf[4096] = "";
+  snprintf(path, sizeof path, "%s/%s.out", work_dir, name);
+  FILE *f = fopen(path, "r");
+  if (f) {
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+  }
+  if (!strstr(buf, text)) fprintf(stderr, "  %s.out lacks '%s':\n%s\n", name, text, buf);
+  return strstr(buf, text) != NULL;
 }
 
 static void path_in(char *out, size_t n, const char *run, const char *file) {
@@ -114,13 +131,14 @@ static void run_directory_complete(sf_test *t) {
                                       "surface.csv",
                                       "fields.pvd",
                                       "fields/fields_000000.vti",
-                                      "checkpoint.h5",
                                       "log.txt"};
   for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
     bool ok = file_exists("full", files[k]);
     if (!ok) fprintf(stderr, "  missing %s\n", files[k]);
     SF_CHECK(t, ok);
   }
+  /* a finished run's checkpoint is removed (output.keep_checkpoint = false) */
+  SF_CHECK(t, !file_exists("full", "checkpoint.h5"));
   static const char *const figures[] = {"flow_rate", "speed_streamlines", "surfaces",
                                         "outlet_profiles"};
   sf_plotter *plotter = sf_plotter_create(NULL);
@@ -391,6 +409,29 @@ static void resume_bit_identical(sf_test *t) {
   cJSON_Delete(b);
 }
 
+/* A finished run removes its checkpoint.h5 unless output.keep_checkpoint = true; resuming
+ * a finished run whose checkpoint is gone says so (exit status 2). */
+static void finished_run_checkpoint(sf_test *t) {
+  char args[2048];
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/dropped' --force --quiet --set numerics.t_end=0.1",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("dropped", NULL, args), 0);
+  SF_CHECK(t, file_exists("dropped", "summary.json"));
+  SF_CHECK(t, !file_exists("dropped", "checkpoint.h5"));
+  snprintf(args, sizeof args, "run --resume -o '%s/dropped' --quiet", work_dir);
+  SF_CHECK_INT(t, run_cli("dropped_resume", NULL, args), 2);
+  SF_CHECK(t, output_has("dropped_resume", "has finished (summary.json) and its checkpoint.h5 was removed"));
+  SF_CHECK(t, output_has("dropped_resume", "output.keep_checkpoint = true"));
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/kept' --force --quiet --set numerics.t_end=0.1 --set "
+           "output.keep_checkpoint=true",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("kept", NULL, args), 0);
+  SF_CHECK(t, file_exists("kept", "summary.json"));
+  SF_CHECK(t, file_exists("kept", "checkpoint.h5"));
+}
+
 /* A closed silo (orifice_D = 0: every wall no-slip, p = 0 only on the open top) starts at
  * rest with the discrete hydrostatic pressure, which balances gravity face by face, so it
  * must stay at rest: no flow, the surface flat at h_p, the content unchanged. With no net
@@ -508,18 +549,6 @@ static void numerical_failure_exit_3(sf_test *t) {
   }
 }
 
-static bool output_has(const char *name, const char *text) {
-  char path[2048], buf[4096] = "";
-  snprintf(path, sizeof path, "%s/%s.out", work_dir, name);
-  FILE *f = fopen(path, "r");
-  if (f) {
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    buf[n] = '\0';
-    fclose(f);
-  }
-  if (!strstr(buf, text)) fprintf(stderr, "  %s.out lacks '%s':\n%s\n", name, text, buf);
-  return strstr(buf, text) != NULL;
-}
 
 /* A case whose memory estimate exceeds numerics.max_memory, or the machine's memory, is
  * refused (exit status 2, the estimate and the limit named) before its run directory is
@@ -578,6 +607,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(run_directory_complete),      SF_TEST_ENTRY(volume_balance),
       SF_TEST_ENTRY(resume_bit_identical),        SF_TEST_ENTRY(closed_silo_at_rest),
       SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3),
-      SF_TEST_ENTRY(memory_refused_and_setup_interruptible)};
+      SF_TEST_ENTRY(memory_refused_and_setup_interruptible),
+      SF_TEST_ENTRY(finished_run_checkpoint)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

@@ -150,7 +150,8 @@ static void silo_run_writes_outputs(sf_test *t) {
   SF_CHECK(t, stat("discrete_run_a/outlet.csv", &st) == 0);
   SF_CHECK(t, stat("discrete_run_a/particles.pvd", &st) == 0);
   SF_CHECK(t, stat("discrete_run_a/particles/particles_000001.vtp", &st) == 0);
-  SF_CHECK(t, stat("discrete_run_a/checkpoint.h5", &st) == 0);
+  /* a finished run's checkpoint is removed (output.keep_checkpoint = false) */
+  SF_CHECK(t, stat("discrete_run_a/checkpoint.h5", &st) != 0);
   SF_CHECK(t, stat("discrete_run_a/fields/fields_steady.vti", &st) == 0 ||
                   stat("discrete_run_a/fields.pvd", &st) != 0);
 }
@@ -160,6 +161,7 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 100);
+  c.output.keep_checkpoint = true; /* the final states are compared */
   sf_error err;
   SF_CHECK(t, run(&c, "discrete_run_c1", false, -1, &err) == SF_OK);
   SF_CHECK(t, run(&c, "discrete_run_c2", false, -1, &err) == SF_OK);
@@ -247,6 +249,7 @@ static void resume_is_bit_identical(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 240);
+  c.output.keep_checkpoint = true; /* the final states are compared */
   sf_error err;
   SF_CHECK(t, run(&c, "discrete_run_full", false, -1, &err) == SF_OK);
   sf_status s = run(&c, "discrete_run_part", false, 120, &err);

@@ -89,6 +89,7 @@ typedef struct sf_output_params {
   double checkpoint_interval; /* wall-clock seconds between checkpoints (0: only at the end) */
   int outlet_bins;            /* bins across the orifice for outlet profiles */
   bool figures;               /* render PNG figures with gnuplot */
+  bool keep_checkpoint;       /* keep checkpoint.h5 once the run has finished */
 } sf_output_params;
 
 /* Upper bound on the number of keys in the table (case_keys.c checks it). */

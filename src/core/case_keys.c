@@ -166,6 +166,10 @@ static const sf_key keys[] = {
      K(output, outlet_bins)},
     {"output", "figures", SF_KEY_BOOL, SF_UNIT_NONE, "true", 0, 0, NULL,
      "render PNG figures with gnuplot at the end of the run (both)", K(output, figures)},
+    {"output", "keep_checkpoint", SF_KEY_BOOL, SF_UNIT_NONE, "false", 0, 0, NULL,
+     "keep checkpoint.h5 once the run has finished (summary.json written); by default it is "
+     "removed, and a finished run cannot be resumed (both)",
+     K(output, keep_checkpoint)},
 
     {NULL, NULL, SF_KEY_REAL, SF_UNIT_NONE, NULL, 0, 0, NULL, NULL, 0},
 };

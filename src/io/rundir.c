@@ -228,8 +228,18 @@ sf_status sf_rundir_open(const char *path, sf_rundir_mode mode, int *lock_fd, sf
     char ck[SF_PATH_MAX];
     sf_status s = sf_path_join(ck, sizeof ck, path, "checkpoint.h5", err);
     if (s != SF_OK) return s;
-    if (stat(ck, &st) != 0 || !S_ISREG(st.st_mode))
+    if (stat(ck, &st) != 0 || !S_ISREG(st.st_mode)) {
+      char summary[SF_PATH_MAX];
+      if (sf_path_join(summary, sizeof summary, path, "summary.json", NULL) == SF_OK &&
+          stat(summary, &st) == 0)
+        return sf_error_set(err, SF_ERR_INPUT,
+                            "nothing to resume: the run in '%s' has finished (summary.json) and its "
+                            "checkpoint.h5 was removed, as a finished run's is unless "
+                            "output.keep_checkpoint = true; start a new run (-o another directory, "
+                            "or --force)",
+                            path);
       return sf_error_set(err, SF_ERR_INPUT, "nothing to resume: '%s' has no checkpoint.h5", path);
+    }
     return lock_marker(path, lock_fd, err);
   }
   if (!exists) {

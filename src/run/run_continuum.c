@@ -594,6 +594,7 @@ sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *er
     st = sf_csv_close(&r->flow_csv, err);
     if (st == SF_OK) st = sf_csv_close(&r->surface_csv, err);
     if (st == SF_OK) st = sf_cr_write_results(r, r->wall_before + sf_wall_time() - wall0, err);
+    if (st == SF_OK) st = sf_run_drop_checkpoint(c, env->dir, err);
   }
   close_all(r);
   return st;

@@ -878,6 +878,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   }
   double wall = r.wall_before + sf_wall_time() - wall0;
   s = write_results(&r, status_text, wall, err);
+  if (s == SF_OK) s = sf_run_drop_checkpoint(c, env->dir, err);
   run_free(&r);
   return s;
 }

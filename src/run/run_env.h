@@ -41,6 +41,10 @@ double sf_run_memory_estimate(const sf_case *c, char *what, size_t n, sf_error *
  * numerics.max_memory or, where that is 0, the machine's physical memory. */
 sf_status sf_run_check_memory(const sf_case *c, sf_error *err);
 
+/* After summary.json: removes dir/checkpoint.h5 of the finished run unless the case sets
+ * output.keep_checkpoint (run_summary.c); a failure to remove it is SF_ERR_IO. */
+sf_status sf_run_drop_checkpoint(const sf_case *c, const char *dir, sf_error *err);
+
 /* The model drivers (src/cli/run_continuum.c, src/cli/run_discrete.c). */
 sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *err);
 sf_status sf_run_discrete(const sf_case *c, const sf_run_env *env, sf_error *err);

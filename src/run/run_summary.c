@@ -2,12 +2,15 @@
  *
  * The flow-rate scalings Q_hb and Q_A are the silo's (geometry.h): in pseudo-3D, Q = rho W Q2D
  * is the mass rate through the whole thickness. */
+#include <errno.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "run/run_env.h"
 #include "siloflow/geometry.h"
+#include "io/rundir.h"
 #include "io/summary.h"
 
 sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
@@ -57,4 +60,17 @@ sf_status sf_summary_add_state_hash(cJSON *summary, uint64_t hash) {
   char text[17];
   snprintf(text, sizeof text, "%016" PRIx64, hash);
   return sf_json_set_string(summary, "state_hash", text);
+}
+
+/* A finished run's checkpoint is only needed to inspect its final state; it was half of a
+ * sweep's disk use. */
+sf_status sf_run_drop_checkpoint(const sf_case *c, const char *dir, sf_error *err) {
+  if (c->output.keep_checkpoint) return SF_OK;
+  char path[SF_PATH_MAX];
+  sf_status st = sf_path_join(path, sizeof path, dir, "checkpoint.h5", err);
+  if (st != SF_OK) return st;
+  if (remove(path) != 0 && errno != ENOENT)
+    return sf_error_set(err, SF_ERR_IO, "cannot remove the finished run's %s: %s", path,
+                        strerror(errno));
+  return SF_OK;
 }
