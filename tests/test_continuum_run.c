@@ -23,6 +23,9 @@
  *   finished_run_checkpoint  a finished run removes checkpoint.h5 unless
  *                           output.keep_checkpoint = true; --resume of such a run says why
  *                           there is nothing to resume (exit 2);
+ *   finished_run_extended   a kept checkpoint lets --resume --set numerics.t_end=LATER extend a
+ *                           finished run (same flow rate as the straight run to 1e-3); a
+ *                           shorter t_end, a removed checkpoint, a discrete run are refused;
  *   memory_refused_and_setup_interruptible  a case whose memory estimate exceeds
  *                           numerics.max_memory or the machine's memory is refused (exit 2)
  *                           before anything is made; a stop requested before the set-up ends
@@ -432,6 +435,87 @@ static void finished_run_checkpoint(sf_test *t) {
   SF_CHECK(t, file_exists("kept", "checkpoint.h5"));
 }
 
+/* A run with its checkpoint kept is extended by --resume --set numerics.t_end=LATER: the
+ * quick case run to 0.5 s and extended to its own t_end (0.958 s) discharges like the run
+ * straight to 0.958 s (not bit for bit: the first run's last step lands on 0.5 s); case.ini
+ * gets the new t_end. A shorter t_end, a finished run whose checkpoint was removed and a
+ * discrete run are refused (exit status 2). */
+static void finished_run_extended(sf_test *t) {
+  if (!quick_run(t)) return;
+  char args[2048];
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/extended' --force --quiet --threads 1 --set "
+           "numerics.t_end=0.5 --set output.keep_checkpoint=true",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extended_first", NULL, args), 0);
+  snprintf(args, sizeof args, "run --resume -o '%s/extended' --threads 1 --set numerics.t_end=0.958",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extended", NULL, args), 0);
+  SF_CHECK(t, output_has("extended", "extending the run from numerics.t_end = 0.5 s to 0.958 s"));
+  cJSON *a = read_summary(t, "full"), *b = read_summary(t, "extended");
+  if (a && b) {
+    SF_CHECK(t, sf_json_number(b, "t_end") == 0.958);
+    SF_CHECK(t, strcmp(sf_json_string(b, "status"), "ok") == 0);
+    double qa = sf_json_number(a, "mass_flow_rate"), qb = sf_json_number(b, "mass_flow_rate");
+    printf("  extended run: Q = %.6g kg/s per m, straight run %.6g\n", qb, qa);
+    SF_CHECK(t, fabs(qb - qa) < 1e-3 * qa);
+  }
+  cJSON_Delete(a);
+  cJSON_Delete(b);
+  sf_table *flow = NULL;
+  char path[2048];
+  path_in(path, sizeof path, "extended", "flow.csv");
+  SF_CHECK(t, sf_table_read(path, &flow, NULL) == SF_OK);
+  if (flow) {
+    const double *time = sf_table_column(flow, "t");
+    SF_CHECK(t, time && time[flow->nrows - 1] == 0.958);
+    sf_table_destroy(&flow);
+  }
+  /* the outlet profiles average the accumulated integrals over the steady window: the
+   * checkpoint's intervals merged into the longer run's (5e-4 from the straight run's;
+   * read into the old layout they would be 10 % off) */
+  sf_table *pa = NULL, *pb = NULL;
+  path_in(path, sizeof path, "full", "outlet.csv");
+  SF_CHECK(t, sf_table_read(path, &pa, NULL) == SF_OK);
+  path_in(path, sizeof path, "extended", "outlet.csv");
+  SF_CHECK(t, sf_table_read(path, &pb, NULL) == SF_OK);
+  if (pa && pb) {
+    const double *ua = sf_table_column(pa, "u"), *ub = sf_table_column(pb, "u");
+    SF_CHECK(t, ua && ub && pa->nrows == pb->nrows && pa->nrows > 0);
+    double worst = 0.0;
+    for (size_t k = 0; ua && ub && k < pa->nrows && k < pb->nrows; k++)
+      worst = fmax(worst, fabs(ub[k] - ua[k]) / fmax(fabs(ua[k]), 1e-3));
+    printf("  extended run: outlet u within %.2e of the straight run's\n", worst);
+    SF_CHECK(t, worst < 1e-2);
+  }
+  sf_table_destroy(&pa);
+  sf_table_destroy(&pb);
+  sf_case c;
+  path_in(path, sizeof path, "extended", "case.ini");
+  SF_CHECK(t, sf_case_load_file(&c, path, NULL) == SF_OK && c.numerics.t_end == 0.958);
+  /* refused: shorter, removed checkpoint, discrete */
+  snprintf(args, sizeof args, "run --resume -o '%s/extended' --quiet --set numerics.t_end=0.7", work_dir);
+  SF_CHECK_INT(t, run_cli("shortened", NULL, args), 2);
+  SF_CHECK(t, output_has("shortened", "can lengthen a run, not shorten it"));
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/extend_dropped' --force --quiet --set numerics.t_end=0.1",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extend_dropped_first", NULL, args), 0);
+  snprintf(args, sizeof args, "run --resume -o '%s/extend_dropped' --quiet --set numerics.t_end=0.2",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extend_dropped", NULL, args), 2);
+  SF_CHECK(t, output_has("extend_dropped", "its checkpoint.h5 was removed"));
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd,
+           "rm -rf '%s/extend_discrete' && mkdir '%s/extend_discrete' && '%s' cases --show "
+           "discrete-2d-quick > '%s/extend_discrete/case.ini' && : > '%s/extend_discrete/checkpoint.h5'",
+           work_dir, work_dir, cli_path, work_dir, work_dir);
+  SF_CHECK(t, system(cmd) == 0);
+  snprintf(args, sizeof args, "run --resume -o '%s/extend_discrete' --quiet --set numerics.t_end=1", work_dir);
+  SF_CHECK_INT(t, run_cli("extend_discrete", NULL, args), 2);
+  SF_CHECK(t, output_has("extend_discrete", "only a continuum run can be extended"));
+}
+
 /* A closed silo (orifice_D = 0: every wall no-slip, p = 0 only on the open top) starts at
  * rest with the discrete hydrostatic pressure, which balances gravity face by face, so it
  * must stay at rest: no flow, the surface flat at h_p, the content unchanged. With no net
@@ -608,6 +692,6 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(resume_bit_identical),        SF_TEST_ENTRY(closed_silo_at_rest),
       SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3),
       SF_TEST_ENTRY(memory_refused_and_setup_interruptible),
-      SF_TEST_ENTRY(finished_run_checkpoint)};
+      SF_TEST_ENTRY(finished_run_checkpoint), SF_TEST_ENTRY(finished_run_extended)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

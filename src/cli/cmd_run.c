@@ -6,6 +6,7 @@
  * to checkpoint and stop, then hand over to the continuum or discrete driver. The
  * driver writes summary.json last; its status becomes the exit status (docs/outputs.md). */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <omp.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -56,9 +57,14 @@ static int fail(const char *context, const sf_error *err) {
   return sf_status_exit_code(err->status);
 }
 
-/* On --resume the run's own case.ini is the case; a CASE given as well must agree with it. */
+/* On --resume the run's own case.ini is the case; a CASE given as well must agree with it,
+ * except for a later numerics.t_end of a continuum run, which extends the run (*extended
+ * set, c the extended case). */
 static sf_status load_resumed_case(sf_case *c, const char *dir, const char *case_arg,
-                                   const char *const *overrides, int n_overrides, sf_error *err) {
+                                   const char *const *overrides, int n_overrides, bool *extended,
+                                   double *t_end_before, sf_error *err) {
+  *extended = false;
+  *t_end_before = 0.0;
   char path[SF_PATH_MAX];
   sf_status s = sf_path_join(path, sizeof path, dir, "case.ini", err);
   if (s != SF_OK) return s;
@@ -72,10 +78,30 @@ static sf_status load_resumed_case(sf_case *c, const char *dir, const char *case
       s = sf_case_set(&given, overrides[i], err);
       if (s != SF_OK) return s;
     }
+    sf_case same_end = given;
+    same_end.numerics.t_end = c->numerics.t_end;
+    const bool only_t_end = !sf_case_equal(&given, c) && sf_case_equal(&same_end, c);
+    if (only_t_end && c->model.kind != SF_MODEL_CONTINUUM)
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "numerics.t_end differs from %s: only a continuum run can be extended "
+                          "by --resume; start a new discrete run",
+                          path);
+    if (only_t_end && !(given.numerics.t_end > c->numerics.t_end))
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "numerics.t_end = %g s is before the run's t_end in %s (%g s); accepted: "
+                          "numerics.t_end > %g s (--resume can lengthen a run, not shorten it)",
+                          given.numerics.t_end, path, c->numerics.t_end, c->numerics.t_end);
+    if (only_t_end) {
+      *extended = true;
+      *t_end_before = c->numerics.t_end;
+      *c = given;
+      return SF_OK;
+    }
     if (!sf_case_equal(&given, c))
       return sf_error_set(err, SF_ERR_INPUT,
                           "the case given differs from %s; resume with the run's own case "
-                          "(give no CASE and no --set) or start a new run",
+                          "(give no CASE and no --set, or only a later --set numerics.t_end=T to "
+                          "extend a continuum run) or start a new run",
                           path);
   }
   return SF_OK;
@@ -150,9 +176,13 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   sf_status s;
   /* the run directory's lock, held until the process ends (rundir.h) */
   int lock_fd = -1;
+  bool extended = false;
+  double t_end_before = 0.0;
   if (resume) {
     s = sf_rundir_open(dir_arg, SF_RUNDIR_RESUME, &lock_fd, &err);
-    if (s == SF_OK) s = load_resumed_case(&c, dir_arg, case_arg, overrides, n_overrides, &err);
+    if (s == SF_OK)
+      s = load_resumed_case(&c, dir_arg, case_arg, overrides, n_overrides, &extended,
+                            &t_end_before, &err);
     if (s != SF_OK) return fail(NULL, &err);
   } else {
     s = sf_case_load(&c, case_arg ? case_arg : "continuum-2d", &err);
@@ -180,10 +210,15 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   }
   if (progress_file && (s = check_progress_file(progress_file, dir, false, &err)) != SF_OK)
     return fail(NULL, &err);
-  if (!resume) {
+  if (!resume || extended) {
+    /* an extended run's case.ini gets the new t_end, and its summary.json goes until the
+     * longer run has finished (a run directory with summary.json is a finished run) */
     char path[SF_PATH_MAX];
     s = sf_path_join(path, sizeof path, dir, "case.ini", &err);
     if (s == SF_OK) s = sf_case_write(&c, path, &err);
+    if (s == SF_OK && extended) s = sf_path_join(path, sizeof path, dir, "summary.json", &err);
+    if (s == SF_OK && extended && remove(path) != 0 && errno != ENOENT)
+      s = sf_error_set(&err, SF_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
     if (s != SF_OK) return fail(NULL, &err);
   }
 
@@ -200,12 +235,16 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   }
   sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s)", resume ? "resuming" : "running",
               c.info.name, c.source.origin, dir, omp_get_max_threads());
+  if (extended)
+    sf_log_info(&log, "extending the run from numerics.t_end = %g s to %g s", t_end_before,
+                c.numerics.t_end);
 
   install_handlers();
   sf_run_env env = {
       .dir = dir,
       .case_origin = c.source.origin,
       .resume = resume,
+      .resumed_t_end = t_end_before,
       .quiet = quiet,
       .progress_file = progress_file,
       .log = &log,
@@ -248,7 +287,8 @@ const sf_cli_command sf_cmd_run = {
     "surface.csv, ParaView files, figures/, checkpoint.h5 and log.txt. An existing\n"
     "non-empty directory is never overwritten: give --force to replace a previous run\n"
     "or --resume to continue it from its checkpoint (SIGINT/SIGTERM save one). A\n"
-    "finished run removes its checkpoint unless output.keep_checkpoint = true.\n"
+    "finished run removes its checkpoint unless output.keep_checkpoint = true; with\n"
+    "it kept, --resume --set numerics.t_end=T extends a continuum run to a later T.\n"
     "--progress-file FILE is rewritten every 10 s and at the end with 'fraction F',\n"
     "'value V total T', 'elapsed S' and 'start F0' lines (the sweep runner's ETA\n"
     "reads it; F0 is the fraction this attempt started from).\n"

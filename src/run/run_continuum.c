@@ -309,6 +309,7 @@ static sf_status write_checkpoint(sf_cr *r, double wall_now, sf_error *err) {
   if (st == SF_OK) st = sf_checkpoint_set_int64(w, "surface_index", r->surface_index, err);
   if (st == SF_OK) st = sf_checkpoint_set_double(w, "wall_seconds", r->wall_before + wall_now, err);
   if (st == SF_OK) st = sf_checkpoint_set_double(w, "dt_last", r->dt_last, err);
+  if (st == SF_OK) st = sf_checkpoint_set_double(w, "t_end", r->c->numerics.t_end, err);
   if (st == SF_OK) st = sf_checkpoint_write_bytes(w, "solver/state", state, bytes, err);
   if (st == SF_OK) st = sf_checkpoint_write_double(w, "driver/balance", balance, 6, err);
   if (st == SF_OK) st = sf_checkpoint_write_double(w, "driver/mg", mg, 3, err);
@@ -353,6 +354,52 @@ static sf_status read_rows(sf_checkpoint_reader *cr, const char *name, sf_cr_ser
   return st;
 }
 
+/* Reads an accumulator's sums and coverage. The checkpoint's accumulator spans [0, t1_old]
+ * in n1 intervals; a run extended to a later t_end (t1_old < acc->t1) gets one of intervals
+ * 2^k times as wide over [0, n2 w] >= [0, t_end], at most n1 of them, the old intervals
+ * merged into them exactly (sums and coverage add), so nothing accumulated is lost. */
+static sf_status read_acc(sf_checkpoint_reader *cr, const char *sums_name, const char *covered_name,
+                          sf_window_acc **acc, double t1_old, sf_error *err) {
+  sf_window_acc *a = *acc;
+  if (t1_old == a->t1) {
+    sf_status st = sf_checkpoint_read_double(cr, sums_name, a->sums, (size_t)a->intervals * a->width, err);
+    if (st == SF_OK) st = sf_checkpoint_read_double(cr, covered_name, a->covered, (size_t)a->intervals, err);
+    return st;
+  }
+  size_t n1 = 0;
+  sf_status st = sf_checkpoint_length(cr, covered_name, &n1, err);
+  if (st != SF_OK) return st;
+  if (n1 < 1 || n1 > (size_t)INT_MAX / 2 || !(t1_old > 0) || !(a->t1 > t1_old))
+    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: %s of %zu intervals over [0, %g] cannot be extended",
+                        covered_name, n1, t1_old);
+  double *sums = malloc(n1 * a->width * sizeof(double)), *covered = malloc(n1 * sizeof(double));
+  if (!sums || !covered) st = sf_error_set(err, SF_ERR_NOMEM, "checkpoint: cannot allocate %s", sums_name);
+  if (st == SF_OK) st = sf_checkpoint_read_double(cr, sums_name, sums, n1 * a->width, err);
+  if (st == SF_OK) st = sf_checkpoint_read_double(cr, covered_name, covered, n1, err);
+  double w1 = t1_old / (double)n1;
+  size_t m = 1, n2 = n1;
+  for (; st == SF_OK; m *= 2) {
+    n2 = (size_t)ceil(a->t1 / (w1 * (double)m) * (1.0 - 1e-12));
+    if (n2 <= n1) break;
+  }
+  if (n2 < (n1 + m - 1) / m) n2 = (n1 + m - 1) / m; /* every old interval has a home */
+  sf_window_acc *b = NULL;
+  if (st == SF_OK)
+    st = sf_window_acc_create(&b, (int)n2, 0.0, (double)n2 * w1 * (double)m, a->width, err);
+  if (st == SF_OK) {
+    for (size_t i = 0; i < n1; i++) {
+      size_t j = i / m;
+      for (size_t c = 0; c < a->width; c++) b->sums[j * a->width + c] += sums[i * a->width + c];
+      b->covered[j] += covered[i];
+    }
+    sf_window_acc_destroy(acc);
+    *acc = b;
+  }
+  free(sums);
+  free(covered);
+  return st;
+}
+
 static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   char path[SF_PATH_MAX], format[64];
   sf_status st = checkpoint_path(r, path, err);
@@ -377,6 +424,20 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   if (st == SF_OK) st = sf_checkpoint_get_int64(cr, "surface_index", &surface_index, err);
   if (st == SF_OK) st = sf_checkpoint_get_double(cr, "wall_seconds", &r->wall_before, err);
   if (st == SF_OK) st = sf_checkpoint_get_double(cr, "dt_last", &r->dt_last, err);
+  /* the t_end the checkpoint's run was going to (absent from older checkpoints: the t_end
+   * of the run's case.ini, which an extension replaced); a later one in the case extends
+   * the run */
+  const double t_end_was = r->env->resumed_t_end > 0 ? r->env->resumed_t_end : r->c->numerics.t_end;
+  double t_end_ck = t_end_was;
+  if (st == SF_OK && sf_checkpoint_get_double(cr, "t_end", &t_end_ck, NULL) != SF_OK)
+    t_end_ck = t_end_was;
+  const bool shortened = st == SF_OK && !(t_end_ck <= r->c->numerics.t_end);
+  if (shortened)
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "numerics.t_end = %g s is before the t_end of the run in %s (%g s); accepted: "
+                      "numerics.t_end >= %g s (--resume can lengthen a run, not shorten it)",
+                      r->c->numerics.t_end, path, t_end_ck, t_end_ck);
+  const double t1_old = t_end_ck == r->c->numerics.t_end ? r->t_end : t_end_ck / r->sc.time;
   if (st == SF_OK) st = sf_checkpoint_length(cr, "solver/state", &bytes, err);
   if (st == SF_OK) {
     state = malloc(bytes ? bytes : 1);
@@ -390,17 +451,9 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   if (st == SF_OK) st = read_rows(cr, "driver/flow", &r->flow, err);
   if (st == SF_OK) st = read_rows(cr, "driver/surface", &r->surface, err);
   if (st == SF_OK && r->outlet)
-    st = sf_checkpoint_read_double(cr, "driver/outlet_sums", r->outlet->sums,
-                                   (size_t)r->outlet->intervals * r->outlet->width, err);
-  if (st == SF_OK && r->outlet)
-    st = sf_checkpoint_read_double(cr, "driver/outlet_covered", r->outlet->covered,
-                                   (size_t)r->outlet->intervals, err);
+    st = read_acc(cr, "driver/outlet_sums", "driver/outlet_covered", &r->outlet, t1_old, err);
   if (st == SF_OK)
-    st = sf_checkpoint_read_double(cr, "driver/field_sums", r->fields->sums,
-                                   (size_t)r->fields->intervals * r->fields->width, err);
-  if (st == SF_OK)
-    st = sf_checkpoint_read_double(cr, "driver/field_covered", r->fields->covered,
-                                   (size_t)r->fields->intervals, err);
+    st = read_acc(cr, "driver/field_sums", "driver/field_covered", &r->fields, t1_old, err);
   if (st == SF_OK && !(field_index >= 0 && field_index <= LONG_MAX && surface_index >= 0 &&
                        surface_index <= LONG_MAX && isfinite(r->wall_before) && r->wall_before >= 0.0 &&
                        isfinite(r->dt_last) && r->dt_last >= 0.0))
@@ -414,6 +467,7 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   sf_checkpoint_close(&cr);
   /* a checkpoint that does not fit this case, or whose values are out of range, is refused as
    * the file it is (exit 4, the file named), like one HDF5 cannot read */
+  if (shortened) return st; /* the case's fault, not the file's */
   if (st == SF_ERR_INPUT && err) {
     if (strstr(err->message, path)) {
       err->status = SF_ERR_IO;

@@ -26,6 +26,8 @@ typedef struct sf_run_env {
   const char *dir;      /* the run directory (exists; policy applied) */
   const char *case_origin; /* file path or "builtin:NAME" */
   bool resume;          /* continue from dir/checkpoint.h5 */
+  double resumed_t_end; /* extending a run (resume, a later numerics.t_end): the t_end its
+                         * case.ini had, s; 0 otherwise */
   bool quiet;           /* no progress bar */
   const char *progress_file; /* NULL, or the progress status file (progress.h) */
   sf_logger *log;       /* the run's logger (stderr + dir/log.txt) */
