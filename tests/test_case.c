@@ -6,11 +6,13 @@
  * multiplication, so it is within one ulp (relative 2.2e-16) of the exact decimal value;
  * the checks use 4e-16 (2 ulp) and exact equality where no multiplication happens. Round
  * trips are compared exactly (sf_case_equal compares the bits of every value). */
+#define _POSIX_C_SOURCE 200809L
 #include <inttypes.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "sf_test.h"
 #include "siloflow/case.h"
@@ -54,6 +56,11 @@ static void parses_unit_suffixes(sf_test *t) {
   SF_CHECK_REL(t, x, 2.5e-4, ULP2);
   SF_CHECK_INT(t, sf_parse_quantity("0.06", SF_UNIT_LENGTH, &x, &err), SF_OK);
   SF_CHECK(t, x == 0.06);
+  SF_CHECK_INT(t, sf_parse_quantity("8GiB", SF_UNIT_MEMORY, &x, &err), SF_OK);
+  SF_CHECK(t, x == 8589934592.0);
+  SF_CHECK_INT(t, sf_parse_quantity("500 MB", SF_UNIT_MEMORY, &x, &err), SF_OK);
+  SF_CHECK(t, x == 5e8);
+  SF_CHECK_INT(t, sf_parse_quantity("2 GHz", SF_UNIT_MEMORY, &x, &err), SF_ERR_INPUT);
   SF_CHECK_INT(t, sf_parse_quantity("2min", SF_UNIT_WALLTIME, &x, &err), SF_OK);
   SF_CHECK(t, x == 120.0);
   SF_CHECK_INT(t, sf_parse_quantity("2.5 g/cm^3", SF_UNIT_DENSITY, &x, &err), SF_OK);
@@ -261,6 +268,11 @@ static void parse_errors_name_file_line_key_and_range(sf_test *t) {
   expect_error(t, "[case\n", 1, NULL, "syntax error");
   expect_error(t, "L = 1\n[geometry]\n", 1, "'L'", "did you mean geometry.L");
   expect_error(t, "[geometry]\nL = 1\n  H = 4\n", 3, "[geometry] L", "indented line");
+  /* ... and right after a section header, where inih would take it as a key of its own */
+  expect_error(t, "[geometry]\n  L = 1\n", 2, NULL, "indented line");
+  expect_error(t, "[geometry]\n; note\n\n\tL = 1\n", 4, NULL, "indented line");
+  expect_error(t, "  [geometry]\nL = 1\n", 1, NULL, "indented line");
+  expect_error(t, "[case]\nname = x\n[geometry]\n  L = 1\n", 4, NULL, "indented line");
   char long_line[400];
   snprintf(long_line, sizeof long_line, "[case]\ndescription = %0250d\n", 7);
   expect_error(t, long_line, 2, NULL, "too long");
@@ -308,6 +320,19 @@ static void file_errors_name_file_and_line(sf_test *t) {
   SF_CHECK_MSG(t, err, "is a directory");
   SF_CHECK_INT(t, sf_case_load(&c, SF_TEST_DATA_DIR, &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "is a directory");
+  /* A FIFO nobody writes to is refused at once, not waited on (the test's TIMEOUT catches
+   * a block); so is a character device. */
+  const char *fifo = "test_case_fifo.ini";
+  remove(fifo);
+  SF_CHECK_INT(t, mkfifo(fifo, 0600), 0);
+  SF_CHECK_INT(t, sf_case_load_file(&c, fifo, &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "FIFO");
+  SF_CHECK_MSG(t, err, "not a regular file");
+  SF_CHECK_INT(t, sf_case_load(&c, fifo, &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "FIFO");
+  remove(fifo);
+  SF_CHECK_INT(t, sf_case_load_file(&c, "/dev/null", &err), SF_ERR_INPUT);
+  SF_CHECK_MSG(t, err, "character device");
   const char *bad = SF_TEST_DATA_DIR "/case/bad_key.ini";
   SF_CHECK_INT(t, sf_case_load_file(&c, bad, &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "bad_key.ini:7:");
@@ -382,6 +407,20 @@ static void overrides_apply_and_explain(sf_test *t) {
   SF_CHECK_MSG(t, err, "8 to 4096");
   SF_CHECK_INT(t, sf_case_set(&c, "case.description=x ; y", &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "';'");
+  /* control bytes are refused and shown escaped, never echoed raw to the terminal */
+  static const char *const controlled[] = {"orifice.D=0.3\x1b[2J", "case.description=a\x07" "b",
+                                           "orif\x1b]0;x\x07ice.D=1", "numerics.cells=64\r",
+                                           "case.name=x\x7f"};
+  for (size_t i = 0; i < sizeof controlled / sizeof controlled[0]; i++) {
+    sf_error_clear(&err);
+    SF_CHECK_INT(t, sf_case_set(&c, controlled[i], &err), SF_ERR_INPUT);
+    SF_CHECK_MSG(t, err, "control character");
+    SF_CHECK_MSG(t, err, "\\x");
+    bool raw = false;
+    for (const unsigned char *p = (const unsigned char *)err.message; *p; p++)
+      raw = raw || *p < 0x20 || *p == 0x7f;
+    SF_CHECK(t, !raw);
+  }
 }
 
 /* Validation errors name the file and the line of the key to change, the other key, and

@@ -19,7 +19,17 @@
  *   unsteady_run_reports_reason  a run that ends while the discharge still accelerates
  *                           reports "no steady discharge: <reason>" and no flow rate;
  *   numerical_failure_exit_3  a solve that cannot converge stops the run with exit status 3,
- *                           a message with time and step, the last good state checkpointed. */
+ *                           a message with time and step, the last good state checkpointed;
+ *   finished_run_checkpoint  a finished run removes checkpoint.h5 unless
+ *                           output.keep_checkpoint = true; --resume of such a run says why
+ *                           there is nothing to resume (exit 2);
+ *   finished_run_extended   a kept checkpoint lets --resume --set numerics.t_end=LATER extend a
+ *                           finished run (same flow rate as the straight run to 1e-3); a
+ *                           shorter t_end, a removed checkpoint, a discrete run are refused;
+ *   memory_refused_and_setup_interruptible  a case whose memory estimate exceeds
+ *                           numerics.max_memory or the machine's memory is refused (exit 2)
+ *                           before anything is made; a stop requested before the set-up ends
+ *                           the driver before its first step. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -34,6 +44,7 @@
 #include "siloflow/continuum.h"
 #include "siloflow/figure.h"
 #include "io/summary.h"
+#include "run/run_env.h"
 #include "siloflow/csv.h"
 #include "siloflow/table.h"
 #include "siloflow/vof.h"
@@ -50,6 +61,20 @@ static int run_cli(const char *name, const char *env, const char *args) {
   int status = system(cmd);
   if (status == -1 || !WIFEXITED(status)) return -1;
   return WEXITSTATUS(status);
+}
+
+/* Whether WORK_DIR/NAME.out (run_cli's output) holds text; prints the output when not. */
+static bool output_has(const char *name, const char *text) {
+  char path[2048], buf[4096] = "";
+  snprintf(path, sizeof path, "%s/%s.out", work_dir, name);
+  FILE *f = fopen(path, "r");
+  if (f) {
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+  }
+  if (!strstr(buf, text)) fprintf(stderr, "  %s.out lacks '%s':\n%s\n", name, text, buf);
+  return strstr(buf, text) != NULL;
 }
 
 static void path_in(char *out, size_t n, const char *run, const char *file) {
@@ -109,13 +134,14 @@ static void run_directory_complete(sf_test *t) {
                                       "surface.csv",
                                       "fields.pvd",
                                       "fields/fields_000000.vti",
-                                      "checkpoint.h5",
                                       "log.txt"};
   for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
     bool ok = file_exists("full", files[k]);
     if (!ok) fprintf(stderr, "  missing %s\n", files[k]);
     SF_CHECK(t, ok);
   }
+  /* a finished run's checkpoint is removed (output.keep_checkpoint = false) */
+  SF_CHECK(t, !file_exists("full", "checkpoint.h5"));
   static const char *const figures[] = {"flow_rate", "speed_streamlines", "surfaces",
                                         "outlet_profiles"};
   sf_plotter *plotter = sf_plotter_create(NULL);
@@ -386,6 +412,113 @@ static void resume_bit_identical(sf_test *t) {
   cJSON_Delete(b);
 }
 
+/* A run that has its result removes its checkpoint.h5 unless output.keep_checkpoint = true;
+ * resuming it once the checkpoint is gone says so (exit status 2). A run that ends without a
+ * result (exit status 3) keeps it, to be extended. */
+static void finished_run_checkpoint(sf_test *t) {
+  char args[2048];
+  snprintf(args, sizeof args, "run continuum-2d-quick -o '%s/dropped' --force --quiet", work_dir);
+  SF_CHECK_INT(t, run_cli("dropped", NULL, args), 0);
+  SF_CHECK(t, file_exists("dropped", "summary.json"));
+  SF_CHECK(t, !file_exists("dropped", "checkpoint.h5"));
+  snprintf(args, sizeof args, "run --resume -o '%s/dropped' --quiet", work_dir);
+  SF_CHECK_INT(t, run_cli("dropped_resume", NULL, args), 2);
+  SF_CHECK(t, output_has("dropped_resume", "has finished (summary.json) and its checkpoint.h5 was removed"));
+  SF_CHECK(t, output_has("dropped_resume", "output.keep_checkpoint = true"));
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/kept' --force --quiet --set output.keep_checkpoint=true",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("kept", NULL, args), 0);
+  SF_CHECK(t, file_exists("kept", "summary.json"));
+  SF_CHECK(t, file_exists("kept", "checkpoint.h5"));
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/no_result' --force --quiet --set numerics.t_end=0.1",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("no_result", NULL, args), 3);
+  SF_CHECK(t, file_exists("no_result", "summary.json"));
+  SF_CHECK(t, file_exists("no_result", "checkpoint.h5"));
+}
+
+/* A run with its checkpoint is extended by --resume --set numerics.t_end=LATER: the quick
+ * case run to 0.5 s (too short for a steady window: no result, exit status 3, checkpoint
+ * kept) and extended to its own t_end (0.958 s) discharges like the run straight to 0.958 s (not bit for bit: the first run's last step lands on 0.5 s); case.ini
+ * gets the new t_end. A shorter t_end, a finished run whose checkpoint was removed and a
+ * discrete run are refused (exit status 2). */
+static void finished_run_extended(sf_test *t) {
+  if (!quick_run(t)) return;
+  char args[2048];
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/extended' --force --quiet --threads 1 --set "
+           "numerics.t_end=0.5 --set output.keep_checkpoint=true",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extended_first", NULL, args), 3);
+  snprintf(args, sizeof args, "run --resume -o '%s/extended' --threads 1 --set numerics.t_end=0.958",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extended", NULL, args), 0);
+  SF_CHECK(t, output_has("extended", "extending the run from numerics.t_end = 0.5 s to 0.958 s"));
+  cJSON *a = read_summary(t, "full"), *b = read_summary(t, "extended");
+  if (a && b) {
+    SF_CHECK(t, sf_json_number(b, "t_end") == 0.958);
+    SF_CHECK(t, strcmp(sf_json_string(b, "status"), "ok") == 0);
+    double qa = sf_json_number(a, "mass_flow_rate"), qb = sf_json_number(b, "mass_flow_rate");
+    printf("  extended run: Q = %.6g kg/s per m, straight run %.6g\n", qb, qa);
+    SF_CHECK(t, fabs(qb - qa) < 1e-3 * qa);
+  }
+  cJSON_Delete(a);
+  cJSON_Delete(b);
+  sf_table *flow = NULL;
+  char path[2048];
+  path_in(path, sizeof path, "extended", "flow.csv");
+  SF_CHECK(t, sf_table_read(path, &flow, NULL) == SF_OK);
+  if (flow) {
+    const double *time = sf_table_column(flow, "t");
+    SF_CHECK(t, time && time[flow->nrows - 1] == 0.958);
+    sf_table_destroy(&flow);
+  }
+  /* the outlet profiles average the accumulated integrals over the steady window: the
+   * checkpoint's intervals merged into the longer run's (5e-4 from the straight run's;
+   * read into the old layout they would be 10 % off) */
+  sf_table *pa = NULL, *pb = NULL;
+  path_in(path, sizeof path, "full", "outlet.csv");
+  SF_CHECK(t, sf_table_read(path, &pa, NULL) == SF_OK);
+  path_in(path, sizeof path, "extended", "outlet.csv");
+  SF_CHECK(t, sf_table_read(path, &pb, NULL) == SF_OK);
+  if (pa && pb) {
+    const double *ua = sf_table_column(pa, "u"), *ub = sf_table_column(pb, "u");
+    SF_CHECK(t, ua && ub && pa->nrows == pb->nrows && pa->nrows > 0);
+    double worst = 0.0;
+    for (size_t k = 0; ua && ub && k < pa->nrows && k < pb->nrows; k++)
+      worst = fmax(worst, fabs(ub[k] - ua[k]) / fmax(fabs(ua[k]), 1e-3));
+    printf("  extended run: outlet u within %.2e of the straight run's\n", worst);
+    SF_CHECK(t, worst < 1e-2);
+  }
+  sf_table_destroy(&pa);
+  sf_table_destroy(&pb);
+  sf_case c;
+  path_in(path, sizeof path, "extended", "case.ini");
+  SF_CHECK(t, sf_case_load_file(&c, path, NULL) == SF_OK && c.numerics.t_end == 0.958);
+  /* refused: shorter, removed checkpoint, discrete */
+  snprintf(args, sizeof args, "run --resume -o '%s/extended' --quiet --set numerics.t_end=0.7", work_dir);
+  SF_CHECK_INT(t, run_cli("shortened", NULL, args), 2);
+  SF_CHECK(t, output_has("shortened", "can lengthen a run, not shorten it"));
+  snprintf(args, sizeof args, "run continuum-2d-quick -o '%s/extend_dropped' --force --quiet",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extend_dropped_first", NULL, args), 0);
+  snprintf(args, sizeof args, "run --resume -o '%s/extend_dropped' --quiet --set numerics.t_end=1.2",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("extend_dropped", NULL, args), 2);
+  SF_CHECK(t, output_has("extend_dropped", "its checkpoint.h5 was removed"));
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd,
+           "rm -rf '%s/extend_discrete' && mkdir '%s/extend_discrete' && '%s' cases --show "
+           "discrete-2d-quick > '%s/extend_discrete/case.ini' && : > '%s/extend_discrete/checkpoint.h5'",
+           work_dir, work_dir, cli_path, work_dir, work_dir);
+  SF_CHECK(t, system(cmd) == 0);
+  snprintf(args, sizeof args, "run --resume -o '%s/extend_discrete' --quiet --set numerics.t_end=1", work_dir);
+  SF_CHECK_INT(t, run_cli("extend_discrete", NULL, args), 2);
+  SF_CHECK(t, output_has("extend_discrete", "only a continuum run can be extended"));
+}
+
 /* A closed silo (orifice_D = 0: every wall no-slip, p = 0 only on the open top) starts at
  * rest with the discrete hydrostatic pressure, which balances gravity face by face, so it
  * must stay at rest: no flow, the surface flat at h_p, the content unchanged. With no net
@@ -550,6 +683,52 @@ static void numerical_failure_exit_3(sf_test *t) {
   }
 }
 
+
+/* A case whose memory estimate exceeds numerics.max_memory, or the machine's memory, is
+ * refused (exit status 2, the estimate and the limit named) before its run directory is
+ * made or anything allocated; a signal that arrived before the set-up stops the driver
+ * before its first step, with nothing saved. */
+static void memory_refused_and_setup_interruptible(sf_test *t) {
+  char args[1024], dir[512];
+  snprintf(dir, sizeof dir, "%s/too_big", work_dir);
+  snprintf(args, sizeof args, "run continuum-2d-quick -o '%s' --quiet --set numerics.max_memory=1MiB",
+           dir);
+  SF_CHECK_INT(t, run_cli("too_big", NULL, args), 2);
+  SF_CHECK(t, output_has("too_big", "the case needs an estimated"));
+  SF_CHECK(t, output_has("too_big", "(a 16 x 32 grid)"));
+  SF_CHECK(t, output_has("too_big", "more than numerics.max_memory (1 MiB)"));
+  struct stat st;
+  SF_CHECK(t, stat(dir, &st) != 0);
+  /* 4096 x 40960000 cells: refused at once against the machine's memory */
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s' --quiet --set numerics.cells=4096 --set geometry.H=1e4",
+           dir);
+  SF_CHECK_INT(t, run_cli("huge_grid", NULL, args), 2);
+  SF_CHECK(t, output_has("huge_grid", "(a 4096 x 40960000 grid), more than the machine's memory"));
+  SF_CHECK(t, stat(dir, &st) != 0);
+  snprintf(args, sizeof args, "run discrete-2d-quick -o '%s' --quiet --set numerics.max_memory=10MB",
+           dir);
+  SF_CHECK_INT(t, run_cli("too_many_disks", NULL, args), 2);
+  SF_CHECK(t, output_has("too_many_disks", "disks), more than numerics.max_memory"));
+  SF_CHECK(t, stat(dir, &st) != 0);
+  /* the quick case fits its default limit (the estimate is checked by every other run) */
+  sf_case c;
+  sf_error err;
+  SF_CHECK_INT(t, sf_case_load(&c, "continuum-2d-quick", &err), SF_OK);
+  SF_CHECK_INT(t, sf_run_check_memory(&c, &err), SF_OK);
+
+  /* the driver itself: stop requested before the set-up */
+  snprintf(dir, sizeof dir, "%s/setup_stop", work_dir);
+  mkdir(dir, 0777);
+  volatile sig_atomic_t stop = 1;
+  sf_run_env env = {.dir = dir, .case_origin = "builtin:continuum-2d-quick", .quiet = true,
+                    .stop_requested = &stop};
+  sf_error_clear(&err);
+  SF_CHECK_INT(t, sf_run_continuum(&c, &env, &err), SF_ERR_INTERRUPTED);
+  SF_CHECK(t, strstr(err.message, "during the set-up") != NULL);
+  SF_CHECK(t, !file_exists("setup_stop", "checkpoint.h5"));
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
     fprintf(stderr, "usage: %s SILOFLOW_EXECUTABLE WORK_DIR [TEST]\n", argv[0]);
@@ -562,6 +741,8 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(run_directory_complete),      SF_TEST_ENTRY(volume_balance),
       SF_TEST_ENTRY(resume_bit_identical),        SF_TEST_ENTRY(closed_silo_at_rest),
       SF_TEST_ENTRY(wait_policy_defaults_to_passive),
-      SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3)};
+      SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3),
+      SF_TEST_ENTRY(memory_refused_and_setup_interruptible),
+      SF_TEST_ENTRY(finished_run_checkpoint), SF_TEST_ENTRY(finished_run_extended)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

@@ -6,7 +6,8 @@
  * line number (Debian's libinih is built without INI_HANDLER_LINENO). The reader also
  * checks what inih would silently accept: section headers that name no section, lines
  * longer than inih's 200-byte line buffer (which it would split), and indented lines
- * (which inih appends to the previous value as Python's configparser does).
+ * (which inih appends to the previous value as Python's configparser does, or, right after
+ * a section header, takes as lines of their own).
  *
  * Every error is SF_ERR_INPUT with one message of the form
  *   FILE:LINE: SECTION.KEY = 'VALUE': what is wrong; accepted: RANGE
@@ -17,6 +18,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
+#include <fcntl.h>
 #include <ini.h>
 #include <inttypes.h>
 #include <math.h>
@@ -26,6 +28,7 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "core/case_internal.h"
 #include "core/text.h"
@@ -422,6 +425,8 @@ typedef struct parse_ctx {
   const char *pos;            /* next byte the reader hands out */
   int line;                   /* line number of the line inih is processing */
   bool line_indented;         /* that line starts with white space and has content */
+  bool after_header;          /* no key line since the start or the last section header:
+                               * inih reads an indented line here as a line of its own */
   int seen[SF_CASE_MAX_KEYS]; /* line where each key was set in this text, 0 none */
   char prev_section[64], prev_name[64];
   int prev_line;
@@ -488,6 +493,15 @@ static char *read_line(char *str, int num, void *stream) {
     }
     len = room; /* a long comment: inih sees its beginning only */
   }
+  if (!ctx->failed && ctx->line_indented && ctx->after_header) {
+    /* inih continues a value only after a key; here it would take the line as it stands */
+    sf_error_set(ctx->err, SF_ERR_INPUT,
+                 "%s:%d: an indented line (leading white space) is not accepted; remove the "
+                 "leading white space",
+                 ctx->origin, ctx->line);
+    fail_at(ctx, ctx->line);
+  }
+  if (!blank && !comment && !ctx->line_indented) ctx->after_header = line[first] == '[';
   if (!ctx->failed && !comment) check_section_header(ctx, line, len);
   memcpy(str, line, len);
   str[len] = '\n';
@@ -596,6 +610,7 @@ sf_status sf_case_load_string(sf_case *c, const char *text, const char *origin, 
   ctx->origin = origin;
   ctx->text = text;
   ctx->pos = text;
+  ctx->after_header = true;
   ctx->err = err ? err : &local;
   int ret = ini_parse_stream(read_line, ctx, handle_pair, ctx);
   sf_status status = SF_OK;
@@ -635,6 +650,14 @@ static void name_after_file(sf_case *c, const char *path) {
   c->info.name[len] = '\0';
 }
 
+static const char *file_kind(mode_t mode) {
+  if (S_ISFIFO(mode)) return "FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "character device";
+  if (S_ISBLK(mode)) return "block device";
+  if (S_ISSOCK(mode)) return "socket";
+  return "special file";
+}
+
 sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
   SF_ASSERT(c && path);
   struct stat st;
@@ -645,9 +668,30 @@ sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
   }
   if (S_ISDIR(st.st_mode))
     return sf_error_set(err, SF_ERR_INPUT, "%s: is a directory, not a case file", path);
-  FILE *f = fopen(path, "rb");
-  if (!f)
+  /* Opened without blocking and checked on the open file: a FIFO nobody writes to would
+   * block the open (and the read) forever. */
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0)
     return sf_error_set(err, SF_ERR_IO, "%s: cannot open case file: %s", path, strerror(errno));
+  if (fstat(fd, &st) != 0) {
+    int e = errno;
+    close(fd);
+    return sf_error_set(err, SF_ERR_IO, "%s: cannot read case file: %s", path, strerror(e));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    close(fd);
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "%s: is a %s, not a regular file; accepted: a case file (save the text "
+                        "to a file first)",
+                        path, file_kind(st.st_mode));
+  }
+  int flags = fcntl(fd, F_GETFL);
+  if (flags >= 0) fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  FILE *f = fdopen(fd, "rb");
+  if (!f) {
+    close(fd);
+    return sf_error_set(err, SF_ERR_IO, "%s: cannot open case file: %s", path, strerror(errno));
+  }
   char *text = malloc(SF_CASE_MAX_FILE_BYTES + 1);
   if (!text) {
     fclose(f);
@@ -677,6 +721,13 @@ sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
 sf_status sf_case_set(sf_case *c, const char *assignment, sf_error *err) {
   SF_ASSERT(c && assignment);
   char loc[300];
+  char shown[240];
+  /* No key name or value holds a control byte; quoting one raw would drive the terminal. */
+  if (sf_escape_controls(shown, sizeof shown, assignment) > 0)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "--set %.200s: contains a control character (shown as \\xNN); accepted: "
+                        "SECTION.KEY=VALUE in printable characters",
+                        shown);
   snprintf(loc, sizeof loc, "--set %.200s", assignment);
   const char *eq = strchr(assignment, '=');
   if (!eq)

@@ -148,6 +148,10 @@ static const sf_key keys[] = {
      "OpenMP threads; 0 = OMP_NUM_THREADS or all cores (both)", K(numerics, threads)},
     {"numerics", "seed", SF_KEY_UINT64, SF_UNIT_NONE, "1", 0, 18446744073709551615.0, NULL,
      "random seed (discrete deposition, diameters) (both)", K(numerics, seed)},
+    {"numerics", "max_memory", SF_KEY_REAL, SF_UNIT_MEMORY, "0", 0, 1e18, NULL,
+     "memory a run may use, estimated from the grid or the disk count before anything is "
+     "allocated; a larger case is refused; 0 = the machine's physical memory (both)",
+     K(numerics, max_memory)},
 
     /* [output] */
     {"output", "field_interval", SF_KEY_REAL, SF_UNIT_TIME, "0.25", 0, SF_TIME_MAX, NULL,
@@ -162,6 +166,10 @@ static const sf_key keys[] = {
      K(output, outlet_bins)},
     {"output", "figures", SF_KEY_BOOL, SF_UNIT_NONE, "true", 0, 0, NULL,
      "render PNG figures with gnuplot at the end of the run (both)", K(output, figures)},
+    {"output", "keep_checkpoint", SF_KEY_BOOL, SF_UNIT_NONE, "false", 0, 0, NULL,
+     "keep checkpoint.h5 once the run has its result (exit status 0); by default it is removed "
+     "then, and the run cannot be resumed; a run that ends without a result keeps it (both)",
+     K(output, keep_checkpoint)},
 
     {NULL, NULL, SF_KEY_REAL, SF_UNIT_NONE, NULL, 0, 0, NULL, NULL, 0},
 };

@@ -4,6 +4,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <fenv.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -64,4 +65,27 @@ double sf_strtod(const char *text, char **end) {
   fesetenv(&env); /* traps and flags as they were */
   errno = e;
   return v;
+}
+
+size_t sf_escape_controls(char *dst, size_t n, const char *src) {
+  static const char hex[] = "0123456789abcdef";
+  size_t found = 0, j = 0;
+  bool full = n == 0;
+  for (const unsigned char *p = (const unsigned char *)src; *p; p++) {
+    bool control = *p < 0x20 || *p == 0x7f;
+    found += control;
+    if (full) continue; /* no room left: keep counting */
+    if (j + (control ? 4 : 1) >= n) {
+      full = true;
+    } else if (control) {
+      dst[j++] = '\\';
+      dst[j++] = 'x';
+      dst[j++] = hex[*p >> 4];
+      dst[j++] = hex[*p & 15];
+    } else {
+      dst[j++] = (char)*p;
+    }
+  }
+  if (n > 0) dst[j] = '\0';
+  return found;
 }

@@ -44,6 +44,20 @@ enum { SF_CR_OUTLET_INTERVALS = 64, SF_CR_FIELD_INTERVALS_MAX = 32, SF_CR_FIELD_
 /* Memory allowed for the per-interval field integrals (bytes). */
 static const size_t SF_CR_FIELD_BYTES = (size_t)16 << 20;
 
+int sf_cr_field_intervals(double ncells) {
+  /* sf_window_acc_bytes(1, width): (width + 1) doubles per interval */
+  double per_interval = (SF_CR_MEAN_COUNT * ncells + 1) * sizeof(double);
+  if (per_interval > (double)SF_CR_FIELD_BYTES) return SF_CR_FIELD_INTERVALS_MIN;
+  size_t k = SF_CR_FIELD_BYTES / sf_window_acc_bytes(1, SF_CR_MEAN_COUNT * (size_t)ncells);
+  if (k > SF_CR_FIELD_INTERVALS_MAX) k = SF_CR_FIELD_INTERVALS_MAX;
+  if (k < SF_CR_FIELD_INTERVALS_MIN) k = SF_CR_FIELD_INTERVALS_MIN;
+  return (int)k;
+}
+
+double sf_cr_field_integral_bytes(double ncells) {
+  return sf_cr_field_intervals(ncells) * (SF_CR_MEAN_COUNT * ncells + 1) * sizeof(double);
+}
+
 sf_status sf_cr_series_push(sf_cr_series *s, const double *row, sf_error *err) {
   if (s->n == s->capacity) {
     size_t cap = s->capacity ? 2 * s->capacity : 1024;
@@ -65,6 +79,13 @@ void sf_cr_series_free(sf_cr_series *s) {
 
 /* ---- set-up ------------------------------------------------------------------------ */
 
+/* SIGINT/SIGTERM during the set-up: stop between its stages (there is no state to save). */
+static bool setup_interrupted(const sf_cr *r, sf_status *st, sf_error *err) {
+  if (!*r->env->stop_requested) return false;
+  *st = sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted during the set-up, before the first step");
+  return true;
+}
+
 static sf_status setup(sf_cr *r, sf_error *err) {
   const sf_case *c = r->c;
   sf_status st = sf_continuum_params_from_case(c, &r->p, err);
@@ -80,8 +101,9 @@ static sf_status setup(sf_cr *r, sf_error *err) {
 
   r->arena = sf_arena_create((size_t)1 << 20);
   if (!r->arena) return sf_error_set(err, SF_ERR_NOMEM, "cannot create the run's arena");
+  if (setup_interrupted(r, &st, err)) return st;
   st = sf_continuum_create(&r->p, r->arena, r->env->log, &r->solver, err);
-  if (st != SF_OK) return st;
+  if (st != SF_OK || setup_interrupted(r, &st, err)) return st;
   r->nx = sf_continuum_nx(r->solver);
   r->ny = sf_continuum_ny(r->solver);
   r->h = sf_continuum_h(r->solver);
@@ -89,7 +111,7 @@ static sf_status setup(sf_cr *r, sf_error *err) {
 
   sf_vof_def def = sf_vof_default_def(r->nx, r->ny, r->h);
   st = sf_vof_create(&def, r->arena, &r->probe, err);
-  if (st != SF_OK) return st;
+  if (st != SF_OK || setup_interrupted(r, &st, err)) return st;
 
   r->j_lo = -1;
   r->nof = 0;
@@ -101,16 +123,13 @@ static sf_status setup(sf_cr *r, sf_error *err) {
   if (r->j_lo < 0) r->j_lo = 0;
 
   size_t ncells = (size_t)r->nx * (size_t)r->ny;
-  size_t per_interval = sf_window_acc_bytes(1, SF_CR_MEAN_COUNT * ncells);
-  int field_intervals = (int)(SF_CR_FIELD_BYTES / per_interval);
-  if (field_intervals > SF_CR_FIELD_INTERVALS_MAX) field_intervals = SF_CR_FIELD_INTERVALS_MAX;
-  if (field_intervals < SF_CR_FIELD_INTERVALS_MIN) field_intervals = SF_CR_FIELD_INTERVALS_MIN;
+  int field_intervals = sf_cr_field_intervals((double)ncells);
   st = sf_window_acc_create(&r->fields, field_intervals, 0.0, r->t_end, SF_CR_MEAN_COUNT * ncells,
                             err);
   if (st == SF_OK && r->nof > 0)
     st = sf_window_acc_create(&r->outlet, SF_CR_OUTLET_INTERVALS, 0.0, r->t_end,
                               SF_CR_OUT_COUNT * (size_t)r->nof, err);
-  if (st != SF_OK) return st;
+  if (st != SF_OK || setup_interrupted(r, &st, err)) return st;
 
   size_t nscratch = SF_CR_MEAN_COUNT * ncells;
   if (SF_CR_OUT_COUNT * (size_t)r->nof > nscratch) nscratch = SF_CR_OUT_COUNT * (size_t)r->nof;
@@ -290,6 +309,7 @@ static sf_status write_checkpoint(sf_cr *r, double wall_now, sf_error *err) {
   if (st == SF_OK) st = sf_checkpoint_set_int64(w, "surface_index", r->surface_index, err);
   if (st == SF_OK) st = sf_checkpoint_set_double(w, "wall_seconds", r->wall_before + wall_now, err);
   if (st == SF_OK) st = sf_checkpoint_set_double(w, "dt_last", r->dt_last, err);
+  if (st == SF_OK) st = sf_checkpoint_set_double(w, "t_end", r->c->numerics.t_end, err);
   if (st == SF_OK) st = sf_checkpoint_write_bytes(w, "solver/state", state, bytes, err);
   if (st == SF_OK) st = sf_checkpoint_write_double(w, "driver/balance", balance, 6, err);
   if (st == SF_OK) st = sf_checkpoint_write_double(w, "driver/mg", mg, 3, err);
@@ -334,6 +354,52 @@ static sf_status read_rows(sf_checkpoint_reader *cr, const char *name, sf_cr_ser
   return st;
 }
 
+/* Reads an accumulator's sums and coverage. The checkpoint's accumulator spans [0, t1_old]
+ * in n1 intervals; a run extended to a later t_end (t1_old < acc->t1) gets one of intervals
+ * 2^k times as wide over [0, n2 w] >= [0, t_end], at most n1 of them, the old intervals
+ * merged into them exactly (sums and coverage add), so nothing accumulated is lost. */
+static sf_status read_acc(sf_checkpoint_reader *cr, const char *sums_name, const char *covered_name,
+                          sf_window_acc **acc, double t1_old, sf_error *err) {
+  sf_window_acc *a = *acc;
+  if (t1_old == a->t1) {
+    sf_status st = sf_checkpoint_read_double(cr, sums_name, a->sums, (size_t)a->intervals * a->width, err);
+    if (st == SF_OK) st = sf_checkpoint_read_double(cr, covered_name, a->covered, (size_t)a->intervals, err);
+    return st;
+  }
+  size_t n1 = 0;
+  sf_status st = sf_checkpoint_length(cr, covered_name, &n1, err);
+  if (st != SF_OK) return st;
+  if (n1 < 1 || n1 > (size_t)INT_MAX / 2 || !(t1_old > 0) || !(a->t1 > t1_old))
+    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: %s of %zu intervals over [0, %g] cannot be extended",
+                        covered_name, n1, t1_old);
+  double *sums = malloc(n1 * a->width * sizeof(double)), *covered = malloc(n1 * sizeof(double));
+  if (!sums || !covered) st = sf_error_set(err, SF_ERR_NOMEM, "checkpoint: cannot allocate %s", sums_name);
+  if (st == SF_OK) st = sf_checkpoint_read_double(cr, sums_name, sums, n1 * a->width, err);
+  if (st == SF_OK) st = sf_checkpoint_read_double(cr, covered_name, covered, n1, err);
+  double w1 = t1_old / (double)n1;
+  size_t m = 1, n2 = n1;
+  for (; st == SF_OK; m *= 2) {
+    n2 = (size_t)ceil(a->t1 / (w1 * (double)m) * (1.0 - 1e-12));
+    if (n2 <= n1) break;
+  }
+  if (n2 < (n1 + m - 1) / m) n2 = (n1 + m - 1) / m; /* every old interval has a home */
+  sf_window_acc *b = NULL;
+  if (st == SF_OK)
+    st = sf_window_acc_create(&b, (int)n2, 0.0, (double)n2 * w1 * (double)m, a->width, err);
+  if (st == SF_OK) {
+    for (size_t i = 0; i < n1; i++) {
+      size_t j = i / m;
+      for (size_t c = 0; c < a->width; c++) b->sums[j * a->width + c] += sums[i * a->width + c];
+      b->covered[j] += covered[i];
+    }
+    sf_window_acc_destroy(acc);
+    *acc = b;
+  }
+  free(sums);
+  free(covered);
+  return st;
+}
+
 static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   char path[SF_PATH_MAX], format[64];
   sf_status st = checkpoint_path(r, path, err);
@@ -358,6 +424,20 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   if (st == SF_OK) st = sf_checkpoint_get_int64(cr, "surface_index", &surface_index, err);
   if (st == SF_OK) st = sf_checkpoint_get_double(cr, "wall_seconds", &r->wall_before, err);
   if (st == SF_OK) st = sf_checkpoint_get_double(cr, "dt_last", &r->dt_last, err);
+  /* the t_end the checkpoint's run was going to (absent from older checkpoints: the t_end
+   * of the run's case.ini, which an extension replaced); a later one in the case extends
+   * the run */
+  const double t_end_was = r->env->resumed_t_end > 0 ? r->env->resumed_t_end : r->c->numerics.t_end;
+  double t_end_ck = t_end_was;
+  if (st == SF_OK && sf_checkpoint_get_double(cr, "t_end", &t_end_ck, NULL) != SF_OK)
+    t_end_ck = t_end_was;
+  const bool shortened = st == SF_OK && !(t_end_ck <= r->c->numerics.t_end);
+  if (shortened)
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "numerics.t_end = %g s is before the t_end of the run in %s (%g s); accepted: "
+                      "numerics.t_end >= %g s (--resume can lengthen a run, not shorten it)",
+                      r->c->numerics.t_end, path, t_end_ck, t_end_ck);
+  const double t1_old = t_end_ck == r->c->numerics.t_end ? r->t_end : t_end_ck / r->sc.time;
   if (st == SF_OK) st = sf_checkpoint_length(cr, "solver/state", &bytes, err);
   if (st == SF_OK) {
     state = malloc(bytes ? bytes : 1);
@@ -371,17 +451,9 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   if (st == SF_OK) st = read_rows(cr, "driver/flow", &r->flow, err);
   if (st == SF_OK) st = read_rows(cr, "driver/surface", &r->surface, err);
   if (st == SF_OK && r->outlet)
-    st = sf_checkpoint_read_double(cr, "driver/outlet_sums", r->outlet->sums,
-                                   (size_t)r->outlet->intervals * r->outlet->width, err);
-  if (st == SF_OK && r->outlet)
-    st = sf_checkpoint_read_double(cr, "driver/outlet_covered", r->outlet->covered,
-                                   (size_t)r->outlet->intervals, err);
+    st = read_acc(cr, "driver/outlet_sums", "driver/outlet_covered", &r->outlet, t1_old, err);
   if (st == SF_OK)
-    st = sf_checkpoint_read_double(cr, "driver/field_sums", r->fields->sums,
-                                   (size_t)r->fields->intervals * r->fields->width, err);
-  if (st == SF_OK)
-    st = sf_checkpoint_read_double(cr, "driver/field_covered", r->fields->covered,
-                                   (size_t)r->fields->intervals, err);
+    st = read_acc(cr, "driver/field_sums", "driver/field_covered", &r->fields, t1_old, err);
   if (st == SF_OK && !(field_index >= 0 && field_index <= LONG_MAX && surface_index >= 0 &&
                        surface_index <= LONG_MAX && isfinite(r->wall_before) && r->wall_before >= 0.0 &&
                        isfinite(r->dt_last) && r->dt_last >= 0.0))
@@ -395,6 +467,7 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   sf_checkpoint_close(&cr);
   /* a checkpoint that does not fit this case, or whose values are out of range, is refused as
    * the file it is (exit 4, the file named), like one HDF5 cannot read */
+  if (shortened) return st; /* the case's fault, not the file's */
   if (st == SF_ERR_INPUT && err) {
     if (strstr(err->message, path)) {
       err->status = SF_ERR_IO;
@@ -546,7 +619,9 @@ sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *er
   sf_cr *r = &run;
   r->c = c;
   r->env = env;
-  sf_status st = setup(r, err);
+  sf_status st = sf_run_check_memory(c, err);
+  if (st != SF_OK) return st;
+  st = setup(r, err);
   if (st == SF_OK && env->resume) {
     st = read_checkpoint(r, err);
     if (st == SF_OK)
@@ -573,6 +648,7 @@ sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *er
     st = sf_csv_close(&r->flow_csv, err);
     if (st == SF_OK) st = sf_csv_close(&r->surface_csv, err);
     if (st == SF_OK) st = sf_cr_write_results(r, r->wall_before + sf_wall_time() - wall0, err);
+    if (st == SF_OK) st = sf_run_drop_checkpoint(c, env->dir, err);
   }
   close_all(r);
   return st;

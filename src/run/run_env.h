@@ -16,6 +16,7 @@
 
 #include <signal.h>
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "siloflow/case.h"
 #include "siloflow/log.h"
@@ -25,11 +26,26 @@ typedef struct sf_run_env {
   const char *dir;      /* the run directory (exists; policy applied) */
   const char *case_origin; /* file path or "builtin:NAME" */
   bool resume;          /* continue from dir/checkpoint.h5 */
+  double resumed_t_end; /* extending a run (resume, a later numerics.t_end): the t_end its
+                         * case.ini had, s; 0 otherwise */
   bool quiet;           /* no progress bar */
   const char *progress_file; /* NULL, or the progress status file (progress.h) */
   sf_logger *log;       /* the run's logger (stderr + dir/log.txt) */
   volatile sig_atomic_t *stop_requested; /* set by SIGINT/SIGTERM */
 } sf_run_env;
+
+/* The memory the run of case c will need, in bytes, estimated from its grid size or disk
+ * count before anything is allocated (run_memory.c); what names the size ("a 16 x 32
+ * grid", "10000 disks"). On a case the continuum cannot take, *status says why. */
+double sf_run_memory_estimate(const sf_case *c, char *what, size_t n, sf_error *err,
+                              sf_status *status);
+/* SF_ERR_INPUT, with the estimate and the limit, when that estimate exceeds
+ * numerics.max_memory or, where that is 0, the machine's physical memory. */
+sf_status sf_run_check_memory(const sf_case *c, sf_error *err);
+
+/* After summary.json: removes dir/checkpoint.h5 of the finished run unless the case sets
+ * output.keep_checkpoint (run_summary.c); a failure to remove it is SF_ERR_IO. */
+sf_status sf_run_drop_checkpoint(const sf_case *c, const char *dir, sf_error *err);
 
 /* The model drivers (src/cli/run_continuum.c, src/cli/run_discrete.c). */
 sf_status sf_run_continuum(const sf_case *c, const sf_run_env *env, sf_error *err);
