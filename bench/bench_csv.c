@@ -18,8 +18,8 @@ bench_csv bench_csv_open(const char *path, const char *benchmark) {
 void bench_csv_row(bench_csv *csv, const char *section, const char *metric, int threads, long size,
                    double value, const char *unit) {
   if (!csv->f) return;
-  fprintf(csv->f, "%s,%s,%s,%d,%ld,%.17g,%s\n", csv->benchmark, section, metric, threads, size, value,
-          unit);
+  fprintf(csv->f, "%s,%s,%s,%d,%ld,%.17g,%s\n", csv->benchmark, section, metric, threads, size,
+          value, unit);
 }
 
 void bench_csv_close(bench_csv *csv) {

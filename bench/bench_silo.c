@@ -1,10 +1,10 @@
 /* bench_silo.c — the silo set-up the discrete benchmarks share (bench_silo.h). */
 #include "bench_silo.h"
 
-#include "run/packing_cache.h"
-
 #include <stdio.h>
 #include <stdlib.h>
+
+#include "run/packing_cache.h"
 
 static void die(const sf_error *err) {
   fprintf(stderr, "%s\n", err->message);
@@ -27,7 +27,9 @@ sf_silo *bench_open_silo(const sf_silo_params *p, const char *cache_dir) {
   sf_error err;
   sf_silo *s = NULL;
   sf_deposit_info di;
-  if (sf_silo_create(p, &s, &err) != SF_OK || sf_silo_deposit(s, cache_dir, &log, &di, &err) != SF_OK) die(&err);
+  if (sf_silo_create(p, &s, &err) != SF_OK ||
+      sf_silo_deposit(s, cache_dir, &log, &di, &err) != SF_OK)
+    die(&err);
   sf_silo_open(s);
   return s;
 }

@@ -16,8 +16,8 @@
  * bench/RESULTS.md; 256 cells take about 10 minutes of CPU). Prints tables; --csv PATH writes the
  * same figures as CSV (bench_csv.h). */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime, CLOCK_MONOTONIC under -std=c17 */
-#include <stdlib.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -27,12 +27,12 @@
 #include "siloflow/init.h"
 
 typedef struct run_result {
-  double wall, cpu;        /* s */
+  double wall, cpu; /* s */
   long steps;
   double cycles_visc, cycles_pres; /* per solve */
-  double q;                /* outflow slope over [t_q0, t_end] */
-  double step_ms;          /* wall ms per step over the measured window */
-  double step_cpu_ms;      /* process CPU ms per step over the measured window */
+  double q;                        /* outflow slope over [t_q0, t_end] */
+  double step_ms;                  /* wall ms per step over the measured window */
+  double step_cpu_ms;              /* process CPU ms per step over the measured window */
   long cells;
 } run_result;
 
@@ -87,7 +87,8 @@ static int run_dt(int nx, int threads, double t_end, double t_q0, double t_meas,
   r->steps = sf_continuum_steps(s);
   r->cycles_visc = (double)cv / r->steps;
   r->cycles_pres = (double)cp / r->steps;
-  r->q = out_q0 >= 0 && sf_continuum_time(s) > tq0 ? (out - out_q0) / (sf_continuum_time(s) - tq0) : 0;
+  r->q =
+      out_q0 >= 0 && sf_continuum_time(s) > tq0 ? (out - out_q0) / (sf_continuum_time(s) - tq0) : 0;
   r->step_ms = nm ? 1e3 * wm / nm : 0;
   r->step_cpu_ms = nm ? 1e3 * cm / nm : 0;
   sf_arena_destroy(&arena);
@@ -104,10 +105,12 @@ int main(int argc, char **argv) {
   int quick = 0, nmax = 0;
   const char *csv_path = NULL;
   for (int i = 1; i < argc; i++) {
-    if (strcmp(argv[i], "--quick") == 0) quick = 1;
+    if (strcmp(argv[i], "--quick") == 0)
+      quick = 1;
     else if (strcmp(argv[i], "--convergence") == 0)
       nmax = i + 1 < argc && argv[i + 1][0] != '-' ? atoi(argv[++i]) : 128;
-    else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) csv_path = argv[++i];
+    else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc)
+      csv_path = argv[++i];
     else {
       fprintf(stderr, "usage: continuum_reference [--quick] [--convergence [NMAX]] [--csv PATH]\n");
       return 2;
@@ -142,7 +145,8 @@ int main(int argc, char **argv) {
     bench_csv_row(&csv, "reference", "wall", 1, 64, r.wall, "s");
     bench_csv_row(&csv, "reference", "cpu", 1, 64, r.cpu, "s");
     bench_csv_row(&csv, "reference", "steps", 1, 64, (double)r.steps, "1");
-    bench_csv_row(&csv, "reference", "cells_steps_per_s", 1, 64, r.cells * (double)r.steps / r.wall, "1/s");
+    bench_csv_row(&csv, "reference", "cells_steps_per_s", 1, 64, r.cells * (double)r.steps / r.wall,
+                  "1/s");
     bench_csv_row(&csv, "reference", "vcycles_viscous", 1, 64, r.cycles_visc, "1");
     bench_csv_row(&csv, "reference", "vcycles_pressure", 1, 64, r.cycles_pres, "1");
     bench_csv_row(&csv, "reference", "Q_hb_slope", 1, 64, r.q / (0.5 * 0.70710678118654752), "1");
@@ -157,17 +161,19 @@ int main(int argc, char **argv) {
            r.step_cpu_ms, 1e3 * r.step_cpu_ms / r.cells, r.cycles_visc, r.cycles_pres);
     bench_csv_row(&csv, "cost_per_step", "wall_per_step", 1, nx, 1e-3 * r.step_ms, "s");
     bench_csv_row(&csv, "cost_per_step", "cpu_per_step", 1, nx, 1e-3 * r.step_cpu_ms, "s");
-    bench_csv_row(&csv, "cost_per_step", "cpu_per_cell_step", 1, nx, 1e-3 * r.step_cpu_ms / r.cells, "s");
+    bench_csv_row(&csv, "cost_per_step", "cpu_per_cell_step", 1, nx, 1e-3 * r.step_cpu_ms / r.cells,
+                  "s");
     bench_csv_row(&csv, "cost_per_step", "vcycles_viscous", 1, nx, r.cycles_visc, "1");
     bench_csv_row(&csv, "cost_per_step", "vcycles_pressure", 1, nx, r.cycles_pres, "1");
     fflush(stdout);
   }
   run_result r1, r2;
   if (run(64, 1, 2.0, 2.0, 0.0, &r1) || run(64, 2, 2.0, 2.0, 0.0, &r2)) return 1;
-  printf("OpenMP, reference case to t = 2: 1 thread %.2f s, 2 threads %.2f s (wall), speed-up %.2f\n"
-         "  (meaningful only on an otherwise idle machine: with more runnable processes than cores\n"
-         "  the threads' barriers serialise; set OMP_WAIT_POLICY=passive there)\n",
-         r1.wall, r2.wall, r1.wall / r2.wall);
+  printf(
+      "OpenMP, reference case to t = 2: 1 thread %.2f s, 2 threads %.2f s (wall), speed-up %.2f\n"
+      "  (meaningful only on an otherwise idle machine: with more runnable processes than cores\n"
+      "  the threads' barriers serialise; set OMP_WAIT_POLICY=passive there)\n",
+      r1.wall, r2.wall, r1.wall / r2.wall);
   bench_csv_row(&csv, "openmp", "wall", 1, 64, r1.wall, "s");
   bench_csv_row(&csv, "openmp", "wall", 2, 64, r2.wall, "s");
   bench_csv_row(&csv, "openmp", "speed_up", 2, 64, r1.wall / r2.wall, "1");

@@ -16,9 +16,9 @@
  * may be shared: repeat with --repeat R and read the min and the median. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
-#include <time.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "bench_csv.h"
 #include "bench_silo.h"
@@ -43,16 +43,24 @@ int main(int argc, char **argv) {
   double omega = 1.0;
   bool skip_reference = false, skip_scaling = false;
   for (int i = 1; i < argc; i++) {
-    if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
-    else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = atoi(argv[++i]);
-    else if (!strcmp(argv[i], "--relaxation") && i + 1 < argc) omega = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--cap") && i + 1 < argc) cap = atoi(argv[++i]);
-    else if (!strcmp(argv[i], "--no-reference")) skip_reference = true;
-    else if (!strcmp(argv[i], "--no-scaling")) skip_scaling = true;
-    else if (!strcmp(argv[i], "--csv") && i + 1 < argc) csv_path = argv[++i];
+    if (!strcmp(argv[i], "--steps") && i + 1 < argc)
+      steps = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
+      repeat = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--relaxation") && i + 1 < argc)
+      omega = atof(argv[++i]);
+    else if (!strcmp(argv[i], "--cap") && i + 1 < argc)
+      cap = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--no-reference"))
+      skip_reference = true;
+    else if (!strcmp(argv[i], "--no-scaling"))
+      skip_scaling = true;
+    else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
+      csv_path = argv[++i];
     else {
-      fprintf(stderr, "usage: discrete_reference [--steps N] [--repeat R] [--relaxation W] [--cap N] "
-                      "[--no-reference] [--no-scaling] [--csv PATH]\n");
+      fprintf(stderr,
+              "usage: discrete_reference [--steps N] [--repeat R] [--relaxation W] [--cap N] "
+              "[--no-reference] [--no-scaling] [--csv PATH]\n");
       return 2;
     }
   }
@@ -62,10 +70,14 @@ int main(int argc, char **argv) {
   const char *cache_dir = sf_packing_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
 
   if (!skip_reference) {
-    printf("reference case: 10000 disks, D = 10 d, tolerance 1e-4 (cap %d), relaxation %g, %d of 20000 "
-           "steps, %d repeat(s)\n", cap > 0 ? cap : 500, omega, steps, repeat);
+    printf(
+        "reference case: 10000 disks, D = 10 d, tolerance 1e-4 (cap %d), relaxation %g, %d of "
+        "20000 "
+        "steps, %d repeat(s)\n",
+        cap > 0 ? cap : 500, omega, steps, repeat);
     for (int threads = 1; threads <= 2; threads++) {
-      double *walls = malloc((size_t)repeat * sizeof(double)), *cpus = malloc((size_t)repeat * sizeof(double));
+      double *walls = malloc((size_t)repeat * sizeof(double)),
+             *cpus = malloc((size_t)repeat * sizeof(double));
       double it = 0, contacts = 0;
       long capped = 0;
       for (int rep = 0; rep < repeat; rep++) {
@@ -92,15 +104,19 @@ int main(int argc, char **argv) {
       qsort(walls, (size_t)repeat, sizeof *walls, cmp);
       qsort(cpus, (size_t)repeat, sizeof *cpus, cmp);
       double wmin = walls[0], wmed = walls[repeat / 2];
-      printf("  %d thread(s): wall min %.2f s median %.2f s (CPU min %.2f s) for %d steps; %.3g disk-steps/s; "
-             "%.1f sweeps and %.0f contacts per step; %ld capped steps; projected 20000 steps: %.0f s wall\n",
-             threads, wmin, wmed, cpus[0], steps, 10000.0 * steps / wmin, it / steps, contacts / steps, capped,
-             wmin / steps * 20000);
+      printf(
+          "  %d thread(s): wall min %.2f s median %.2f s (CPU min %.2f s) for %d steps; %.3g "
+          "disk-steps/s; "
+          "%.1f sweeps and %.0f contacts per step; %ld capped steps; projected 20000 steps: %.0f s "
+          "wall\n",
+          threads, wmin, wmed, cpus[0], steps, 10000.0 * steps / wmin, it / steps, contacts / steps,
+          capped, wmin / steps * 20000);
       bench_csv_row(&csv, "reference", "wall_min", threads, 10000, wmin, "s");
       bench_csv_row(&csv, "reference", "wall_median", threads, 10000, wmed, "s");
       bench_csv_row(&csv, "reference", "cpu_min", threads, 10000, cpus[0], "s");
       bench_csv_row(&csv, "reference", "steps", threads, 10000, steps, "1");
-      bench_csv_row(&csv, "reference", "disk_steps_per_s", threads, 10000, 10000.0 * steps / wmin, "1/s");
+      bench_csv_row(&csv, "reference", "disk_steps_per_s", threads, 10000, 10000.0 * steps / wmin,
+                    "1/s");
       bench_csv_row(&csv, "reference", "sweeps_per_step", threads, 10000, it / steps, "1");
       bench_csv_row(&csv, "reference", "contacts_per_step", threads, 10000, contacts / steps, "1");
       bench_csv_row(&csv, "reference", "capped_steps", threads, 10000, (double)capped, "1");
@@ -112,7 +128,8 @@ int main(int argc, char **argv) {
     printf("scaling: lattice in the closed silo, 100 steps of exactly 30 sweeps, 1 thread\n");
     const int sizes[5] = {2500, 5000, 10000, 20000, 40000};
     for (int q = 0; q < 5; q++) {
-      double *walls = malloc((size_t)repeat * sizeof(double)), *cpus = malloc((size_t)repeat * sizeof(double));
+      double *walls = malloc((size_t)repeat * sizeof(double)),
+             *cpus = malloc((size_t)repeat * sizeof(double));
       double contacts = 0;
       for (int rep = 0; rep < repeat; rep++) {
         sf_silo_params p = bench_reference_params(sizes[q]);
@@ -144,12 +161,17 @@ int main(int argc, char **argv) {
       qsort(walls, (size_t)repeat, sizeof *walls, cmp);
       qsort(cpus, (size_t)repeat, sizeof *cpus, cmp);
       double per_step = walls[0] / 100, cpu_step = cpus[0] / 100;
-      printf("  N = %5d: %.3f ms per step wall (min), %.3f ms CPU; %.1f ns CPU per disk-sweep, %.0f contacts per "
-             "step\n", sizes[q], per_step * 1e3, cpu_step * 1e3, cpu_step / 30 / sizes[q] * 1e9, contacts / 100);
+      printf(
+          "  N = %5d: %.3f ms per step wall (min), %.3f ms CPU; %.1f ns CPU per disk-sweep, %.0f "
+          "contacts per "
+          "step\n",
+          sizes[q], per_step * 1e3, cpu_step * 1e3, cpu_step / 30 / sizes[q] * 1e9, contacts / 100);
       bench_csv_row(&csv, "scaling", "wall_per_step_min", 1, sizes[q], per_step, "s");
-      bench_csv_row(&csv, "scaling", "wall_per_step_median", 1, sizes[q], walls[repeat / 2] / 100, "s");
+      bench_csv_row(&csv, "scaling", "wall_per_step_median", 1, sizes[q], walls[repeat / 2] / 100,
+                    "s");
       bench_csv_row(&csv, "scaling", "cpu_per_step", 1, sizes[q], cpu_step, "s");
-      bench_csv_row(&csv, "scaling", "cpu_per_disk_sweep", 1, sizes[q], cpu_step / 30 / sizes[q], "s");
+      bench_csv_row(&csv, "scaling", "cpu_per_disk_sweep", 1, sizes[q], cpu_step / 30 / sizes[q],
+                    "s");
       bench_csv_row(&csv, "scaling", "contacts_per_step", 1, sizes[q], contacts / 100, "1");
       free(walls);
       free(cpus);

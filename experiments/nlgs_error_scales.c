@@ -24,8 +24,8 @@
 #include <unistd.h>
 
 #include "bench_silo.h"
-#include "siloflow/contact.h"
 #include "core/progress.h"
+#include "siloflow/contact.h"
 
 typedef struct solution {
   int n;
@@ -73,7 +73,8 @@ typedef struct bodies {
 } bodies;
 
 /* Fraction of the error's kinetic energy captured by the rigid motions of clumps of side s. */
-static double clump_fraction(const bodies *b, const solution *a, const solution *ref, double s, double total) {
+static double clump_fraction(const bodies *b, const solution *a, const solution *ref, double s,
+                             double total) {
   double xmin = b->x[0], ymin = b->y[0], xmax = b->x[0], ymax = b->y[0];
   for (int i = 1; i < b->n; i++) {
     xmin = fmin(xmin, b->x[i]), xmax = fmax(xmax, b->x[i]);
@@ -109,15 +110,19 @@ static double clump_fraction(const bodies *b, const solution *a, const solution 
   return captured / total;
 }
 
-static void report(const char *label, const bodies *b, const solution *a, const solution *ref, double d) {
+static void report(const char *label, const bodies *b, const solution *a, const solution *ref,
+                   double d) {
   double e2 = 0, v2 = 0;
   for (int i = 0; i < b->n; i++) {
     double ex = a->vx[i] - ref->vx[i], ey = a->vy[i] - ref->vy[i], ew = a->w[i] - ref->w[i];
     e2 += b->m[i] * (ex * ex + ey * ey) + b->I[i] * ew * ew;
-    v2 += b->m[i] * (ref->vx[i] * ref->vx[i] + ref->vy[i] * ref->vy[i]) + b->I[i] * ref->w[i] * ref->w[i];
+    v2 += b->m[i] * (ref->vx[i] * ref->vx[i] + ref->vy[i] * ref->vy[i]) +
+          b->I[i] * ref->w[i] * ref->w[i];
   }
-  printf("  %-24s e_k %.2e, %6.1f s; velocity error %6.2f %%; captured by clumps of 2 / 5 / 20 / 60 d:", label,
-         a->residual, a->seconds, 100 * sqrt(e2 / v2));
+  printf(
+      "  %-24s e_k %.2e, %6.1f s; velocity error %6.2f %%; captured by clumps of 2 / 5 / 20 / 60 "
+      "d:",
+      label, a->residual, a->seconds, 100 * sqrt(e2 / v2));
   const double side[] = {2, 5, 20, 60};
   for (int q = 0; q < 4; q++) printf(" %.2f", clump_fraction(b, a, ref, side[q] * d, e2));
   printf("\n");
@@ -126,8 +131,10 @@ static void report(const char *label, const bodies *b, const solution *a, const 
 int main(int argc, char **argv) {
   int steps = 60, ref_sweeps = 40000;
   for (int i = 1; i < argc; i++) {
-    if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
-    else if (!strcmp(argv[i], "--reference") && i + 1 < argc) ref_sweeps = atoi(argv[++i]);
+    if (!strcmp(argv[i], "--steps") && i + 1 < argc)
+      steps = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--reference") && i + 1 < argc)
+      ref_sweeps = atoi(argv[++i]);
     else {
       fprintf(stderr, "usage: nlgs_error_scales [--steps N] [--reference SWEEPS]\n");
       return 2;
@@ -153,12 +160,15 @@ int main(int argc, char **argv) {
   b.m = malloc((size_t)b.n * sizeof(double));
   b.I = malloc((size_t)b.n * sizeof(double));
   for (int i = 0; i < b.n; i++)
-    b.x[i] = db.x[i], b.y[i] = db.y[i], b.m[i] = db.m[i], b.I[i] = 0.5 * db.m[i] * db.r[i] * db.r[i];
+    b.x[i] = db.x[i], b.y[i] = db.y[i], b.m[i] = db.m[i],
+    b.I[i] = 0.5 * db.m[i] * db.r[i] * db.r[i];
   bench_step(s, &si);
   sf_dem_set_problem_observer(world, NULL, NULL);
-  printf("reference silo (10000 disks), contact problem of step %d after opening: %d contacts; errors against "
-         "%d sweeps from the warm start (tolerance 0 everywhere, one thread)\n",
-         steps + 1, si.dem.contacts, ref_sweeps);
+  printf(
+      "reference silo (10000 disks), contact problem of step %d after opening: %d contacts; errors "
+      "against "
+      "%d sweeps from the warm start (tolerance 0 everywhere, one thread)\n",
+      steps + 1, si.dem.contacts, ref_sweeps);
   solution ref = replay(path, ref_sweeps, false);
   const int caps[] = {30, 500, 2000, 10000};
   for (int q = 0; q < 4 && caps[q] < ref_sweeps; q++) {

@@ -44,8 +44,8 @@
 #include <unistd.h>
 
 #include "bench_silo.h"
-#include "siloflow/contact.h"
 #include "core/progress.h"
+#include "siloflow/contact.h"
 
 enum { OPEN, STICK, SLIDE_POS, SLIDE_NEG };
 

@@ -29,50 +29,51 @@ typedef struct sf_test_entry {
   void (*fn)(sf_test *t);
 } sf_test_entry;
 
-#define SF_TEST_ENTRY(fn) {#fn, fn}
+#define SF_TEST_ENTRY(fn) \
+  { #fn, fn }
 
 static inline void sf_test_fail(sf_test *t, const char *file, int line, const char *what) {
   t->failures++;
   fprintf(stderr, "  %s:%d: %s: check failed: %s\n", file, line, t->name, what);
 }
 
-#define SF_CHECK(t, cond)                                          \
-  do {                                                             \
-    if (!(cond)) sf_test_fail((t), __FILE__, __LINE__, #cond);     \
+#define SF_CHECK(t, cond)                                      \
+  do {                                                         \
+    if (!(cond)) sf_test_fail((t), __FILE__, __LINE__, #cond); \
   } while (0)
 
 /* |a - b| <= tol (absolute). */
-#define SF_CHECK_CLOSE(t, a, b, tol)                                                        \
-  do {                                                                                      \
-    double sf_a_ = (a), sf_b_ = (b), sf_tol_ = (tol);                                       \
-    if (!(fabs(sf_a_ - sf_b_) <= sf_tol_)) {                                                \
-      char sf_msg_[256];                                                                    \
-      snprintf(sf_msg_, sizeof sf_msg_, "%s = %.10g, %s = %.10g, |diff| = %.3g > tol %.3g", \
-               #a, sf_a_, #b, sf_b_, fabs(sf_a_ - sf_b_), sf_tol_);                          \
-      sf_test_fail((t), __FILE__, __LINE__, sf_msg_);                                       \
-    }                                                                                       \
+#define SF_CHECK_CLOSE(t, a, b, tol)                                                            \
+  do {                                                                                          \
+    double sf_a_ = (a), sf_b_ = (b), sf_tol_ = (tol);                                           \
+    if (!(fabs(sf_a_ - sf_b_) <= sf_tol_)) {                                                    \
+      char sf_msg_[256];                                                                        \
+      snprintf(sf_msg_, sizeof sf_msg_, "%s = %.10g, %s = %.10g, |diff| = %.3g > tol %.3g", #a, \
+               sf_a_, #b, sf_b_, fabs(sf_a_ - sf_b_), sf_tol_);                                 \
+      sf_test_fail((t), __FILE__, __LINE__, sf_msg_);                                           \
+    }                                                                                           \
   } while (0)
 
 /* |a - b| <= rtol |b| (relative to the expected value b). */
-#define SF_CHECK_REL(t, a, b, rtol)                                                          \
-  do {                                                                                       \
-    double sf_a_ = (a), sf_b_ = (b), sf_rtol_ = (rtol);                                      \
-    if (!(fabs(sf_a_ - sf_b_) <= sf_rtol_ * fabs(sf_b_))) {                                  \
-      char sf_msg_[256];                                                                     \
+#define SF_CHECK_REL(t, a, b, rtol)                                                           \
+  do {                                                                                        \
+    double sf_a_ = (a), sf_b_ = (b), sf_rtol_ = (rtol);                                       \
+    if (!(fabs(sf_a_ - sf_b_) <= sf_rtol_ * fabs(sf_b_))) {                                   \
+      char sf_msg_[256];                                                                      \
       snprintf(sf_msg_, sizeof sf_msg_, "%s = %.10g, %s = %.10g, rel diff = %.3g > %.3g", #a, \
-               sf_a_, #b, sf_b_, fabs(sf_a_ - sf_b_) / fabs(sf_b_), sf_rtol_);               \
-      sf_test_fail((t), __FILE__, __LINE__, sf_msg_);                                        \
-    }                                                                                        \
+               sf_a_, #b, sf_b_, fabs(sf_a_ - sf_b_) / fabs(sf_b_), sf_rtol_);                \
+      sf_test_fail((t), __FILE__, __LINE__, sf_msg_);                                         \
+    }                                                                                         \
   } while (0)
 
-#define SF_CHECK_INT(t, a, b)                                                               \
-  do {                                                                                      \
-    long long sf_a_ = (long long)(a), sf_b_ = (long long)(b);                               \
-    if (sf_a_ != sf_b_) {                                                                   \
-      char sf_msg_[256];                                                                    \
+#define SF_CHECK_INT(t, a, b)                                                                   \
+  do {                                                                                          \
+    long long sf_a_ = (long long)(a), sf_b_ = (long long)(b);                                   \
+    if (sf_a_ != sf_b_) {                                                                       \
+      char sf_msg_[256];                                                                        \
       snprintf(sf_msg_, sizeof sf_msg_, "%s = %lld, expected %s = %lld", #a, sf_a_, #b, sf_b_); \
-      sf_test_fail((t), __FILE__, __LINE__, sf_msg_);                                       \
-    }                                                                                       \
+      sf_test_fail((t), __FILE__, __LINE__, sf_msg_);                                           \
+    }                                                                                           \
   } while (0)
 
 static inline int sf_test_run(int argc, char **argv, const sf_test_entry *tests, size_t n) {

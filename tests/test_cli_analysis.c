@@ -186,8 +186,9 @@ static void fit_bad_file_or_columns_exits_2(sf_test *t) {
 static void fit_at_a_single_A_is_refused(sf_test *t) {
   FILE *f = fopen("cli_fit_one_A.csv", "w");
   if (!f) return;
-  fprintf(f, "D,W,Q\n0.01,0.004,0.00200\n0.01,0.004,0.00210\n0.01,0.004,0.00205\n"
-             "0.01,0.004,0.00198\n");
+  fprintf(f,
+          "D,W,Q\n0.01,0.004,0.00200\n0.01,0.004,0.00210\n0.01,0.004,0.00205\n"
+          "0.01,0.004,0.00198\n");
   fclose(f);
   char *out = NULL;
   SF_CHECK_INT(t, run("fit --law 3.4 cli_fit_one_A.csv", &out), 2);
@@ -202,8 +203,10 @@ static void fit_at_a_single_A_is_refused(sf_test *t) {
 static void fit_names_skipped_rows_and_strips_a_bom(sf_test *t) {
   FILE *f = fopen("cli_fit_bom.csv", "w");
   if (!f) return;
-  fprintf(f, "\xEF\xBB\xBF" "D,W,Q\n0.01,0.004,0.002\n-0.02,0.004,0.0021\n0.02,0.004,0.005\n"
-             "0.03,0.004,0.009\n,0.004,0.001\n0.015,0.004,0.003\n0.05,0.004,0.0001\n");
+  fprintf(f,
+          "\xEF\xBB\xBF"
+          "D,W,Q\n0.01,0.004,0.002\n-0.02,0.004,0.0021\n0.02,0.004,0.005\n"
+          "0.03,0.004,0.009\n,0.004,0.001\n0.015,0.004,0.003\n0.05,0.004,0.0001\n");
   fclose(f);
   char *out = NULL;
   SF_CHECK_INT(t, run("fit --law 3.4 --A-max 10 cli_fit_bom.csv", &out), 0);
@@ -212,7 +215,8 @@ static void fit_names_skipped_rows_and_strips_a_bom(sf_test *t) {
   SF_CHECK(t, out && strstr(out, "line 3: D = -0.02 is not positive"));
   SF_CHECK(t, out && strstr(out, "line 6: D is empty or NaN"));
   SF_CHECK(t, out && strstr(out, "line 8: A = 12.5 is outside the A filter"));
-  SF_CHECK(t, out && strstr(out, "c_D        = ") && strstr(strstr(out, "c_D        = "), "R^2 = "));
+  SF_CHECK(t,
+           out && strstr(out, "c_D        = ") && strstr(strstr(out, "c_D        = "), "R^2 = "));
   free(out);
   SF_CHECK_INT(t, run("fit --law 3.4 --A-max 10 cli_fit_bom.csv --json", &out), 0);
   cJSON *o = out ? cJSON_Parse(out) : NULL;

@@ -13,16 +13,15 @@
 #define _GNU_SOURCE /* fegetexcept / fedisableexcept: debug builds trap FP exceptions */
 #include <fenv.h>
 #include <math.h>
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <omp.h>
-
+#include "continuum/continuum_internal.h"
 #include "sf_test.h"
 #include "siloflow/arena.h"
 #include "siloflow/continuum.h"
-#include "continuum/continuum_internal.h"
 
 static sf_continuum *make(const sf_continuum_params *p, sf_arena **arena) {
   *arena = sf_arena_create(1 << 22);
@@ -176,14 +175,17 @@ static void cavity(sf_test *t, int n, double re, int column, sf_real tol, sf_rea
  * Re 100); ours at 64x64 has O(h^2) errors of about (1/64)^2 times the velocity curvature
  * scale (~30 near the lid), i.e. ~0.01, plus the interpolation of the cell-centred profile
  * (linear, O(h^2)). We require a maximum deviation below 0.02 (the issue's figure). */
-static void cavity_re100_ghia(sf_test *t) { cavity(t, 64, 100.0, 0, 0.02, 15.0); }
+static void cavity_re100_ghia(sf_test *t) {
+  cavity(t, 64, 100.0, 0, 0.02, 15.0);
+}
 
 /* Re = 1000 (slow tier): boundary layers ~3 times thinner than at Re 100, so at 128 x 128 (half
  * Ghia's spacing) the O(h^2) error is of the same size as Re 100 at 64 x 64: the same bound,
  * max deviation < 0.02, after t = 60 (measured 0.012, 9000 steps, about 3 minutes on one core).
  * Not run by default: only `test_continuum cavity_re1000_ghia` (CTest with SF_SLOW_TESTS). */
-static void cavity_re1000_ghia(sf_test *t) { cavity(t, 128, 1000.0, 1, 0.02, 60.0); }
-
+static void cavity_re1000_ghia(sf_test *t) {
+  cavity(t, 128, 1000.0, 1, 0.02, 60.0);
+}
 
 /* ---- Bagnold inclined plane ---- */
 
@@ -200,8 +202,8 @@ static sf_continuum *incline(sf_real tan_theta, int ny, sf_arena **a) {
   p.gx = sin(th);
   p.gy = -cos(th);
   p.advect_momentum = false; /* u = u(z), v = 0: advection vanishes; no CFL limit then */
-  p.dt_max = 1.0;             /* implicit steps: the slow approach to the steady state (the
-                               * mu(I) tangent viscosity is ~0.01) takes ~200 time units */
+  p.dt_max = 1.0;            /* implicit steps: the slow approach to the steady state (the
+                              * mu(I) tangent viscosity is ~0.01) takes ~200 time units */
   p.cfl = 0.9;
   p.viscous_tolerance = 1e-8;
   p.mg_tolerance = 1e-8;
@@ -235,8 +237,9 @@ static sf_real bagnold_error(sf_test *t, int ny, sf_real *u_s_out) {
 
 static void bagnold_profile(sf_test *t) {
   sf_real us, e16 = bagnold_error(t, 16, &us), e32 = bagnold_error(t, 32, &us);
-  printf("    Bagnold (tan 0.5, d 0.1 h): u_s %.4f, max error / u_s: 16 cells %.4f, 32 cells %.4f\n",
-         us, e16, e32);
+  printf(
+      "    Bagnold (tan 0.5, d 0.1 h): u_s %.4f, max error / u_s: 16 cells %.4f, 32 cells %.4f\n",
+      us, e16, e32);
   SF_CHECK(t, e16 < 0.02);
   SF_CHECK(t, e32 < 0.02);
   SF_CHECK(t, e32 < e16);
@@ -323,8 +326,10 @@ static void hele_shaw_sliding_layer(sf_test *t) {
     sf_real re, hm;
     int ns, nh;
     hele_shaw(t, Ws[k], gxs[k], gys[k], &re, &hm, &ns, &nh);
-    printf("    Hele-Shaw 2 L mu_w / W = %.0f: sliding rate error %.4f (%d cells), held max |u| "
-           "%.2e (%d cells)\n", 0.2 / Ws[k], re, ns, hm, nh);
+    printf(
+        "    Hele-Shaw 2 L mu_w / W = %.0f: sliding rate error %.4f (%d cells), held max |u| "
+        "%.2e (%d cells)\n",
+        0.2 / Ws[k], re, ns, hm, nh);
     SF_CHECK(t, ns >= 2 && nh >= 20);
     SF_CHECK(t, re < 0.02);
     SF_CHECK(t, hm < 3e-4);
@@ -355,7 +360,8 @@ static void closed_silo_at_rest(sf_test *t) {
   sf_continuum *s = make(&p, &a);
   sf_continuum_stats st;
   run_until(t, s, 1.0, &st);
-  printf("    closed silo after t = 1 (%ld steps): max speed %.2e\n", sf_continuum_steps(s), st.u_max);
+  printf("    closed silo after t = 1 (%ld steps): max speed %.2e\n", sf_continuum_steps(s),
+         st.u_max);
   SF_CHECK(t, st.u_max < 1e-6);
   const sf_real *f = sf_continuum_field(s, SF_FIELD_F);
   sf_real hmax = 0, h = sf_continuum_h(s);
@@ -394,8 +400,10 @@ static void janssen_silo_at_rest(sf_test *t) {
   sf_continuum_stats st;
   run_until(t, s, 1.0, &st);
   sf_real e1 = fabs(sf_continuum_field(s, SF_FIELD_P)[c0] / pj - 1.0);
-  printf("    Janssen silo: bottom pressure deviation %.2e at t = 0, %.2e at t = 1 (%ld steps), "
-         "max speed %.2e (u_eps %.0e)\n", e0, e1, sf_continuum_steps(s), st.u_max, p.u_eps);
+  printf(
+      "    Janssen silo: bottom pressure deviation %.2e at t = 0, %.2e at t = 1 (%ld steps), "
+      "max speed %.2e (u_eps %.0e)\n",
+      e0, e1, sf_continuum_steps(s), st.u_max, p.u_eps);
   SF_CHECK(t, e0 < 0.01);
   SF_CHECK(t, st.u_max < 3.0 * p.u_eps);
   sf_arena_destroy(&a);
@@ -456,9 +464,11 @@ static void sliding_column_keeps_janssen_pressure(sf_test *t) {
   long n_i, n_l;
   sf_real dev_i = sliding_column_pressure(true, &jump_i, &n_i);
   sf_real dev_l = sliding_column_pressure(false, &jump_l, &n_l);
-  printf("    sliding column, axis at y = 2 L, t in [0.5, 1.5]: max |p/p_J - 1| %.3g, largest "
-         "step-to-step change %.3g p_J (%ld steps); friction lagging the pressure: %.3g, "
-         "%.3g p_J\n", dev_i, jump_i, n_i, dev_l, jump_l);
+  printf(
+      "    sliding column, axis at y = 2 L, t in [0.5, 1.5]: max |p/p_J - 1| %.3g, largest "
+      "step-to-step change %.3g p_J (%ld steps); friction lagging the pressure: %.3g, "
+      "%.3g p_J\n",
+      dev_i, jump_i, n_i, dev_l, jump_l);
   SF_CHECK(t, dev_i < 0.3);
   SF_CHECK(t, jump_i < 0.05);
 }
@@ -484,8 +494,8 @@ static void silo_volume_balance_and_restart(sf_test *t) {
     dil += st.dilation;
   }
   sf_real bal = sf_continuum_grain_volume(s) + out - dil - v0;
-  printf("    silo: t %.3f, outflow %.5f, balance %.2e, dilation %.2e\n", sf_continuum_time(s),
-         out, bal, dil);
+  printf("    silo: t %.3f, outflow %.5f, balance %.2e, dilation %.2e\n", sf_continuum_time(s), out,
+         bal, dil);
   SF_CHECK(t, out > 0);
   SF_CHECK(t, fabs(bal) < 1e-12 * v0);
   size_t n = sf_continuum_state_size(s);
@@ -578,7 +588,8 @@ static sf_real visc_manufactured_error(int n) {
       size_t c = sf_mg_index(L->stride, i, j);
       sf_real X = (i + 0.5) * h, Y = (j + 0.5) * h;
       sf_real u = sin(pi * X) * sin(pi * Y), v = sin(2 * pi * X) * sin(pi * Y);
-      sf_real ddx = -pi * pi * sin(pi * X) * sin(pi * Y) + 2 * pi * pi * cos(2 * pi * X) * cos(pi * Y);
+      sf_real ddx =
+          -pi * pi * sin(pi * X) * sin(pi * Y) + 2 * pi * pi * cos(2 * pi * X) * cos(pi * Y);
       sf_real ddy = pi * pi * cos(pi * X) * cos(pi * Y) - pi * pi * sin(2 * pi * X) * sin(pi * Y);
       vp.eta[c] = 1.0;
       vp.c0[c] = 1.0;
@@ -684,33 +695,41 @@ static void silo_thread_independent(sf_test *t) {
   omp_set_num_threads(1);
 }
 
-/* Without an argument every test runs except the slow cavity_re1000_ghia (see tests/continuum.cmake,
- * which registers one CTest entry per test). */
+/* Without an argument every test runs except the slow cavity_re1000_ghia (see
+ * tests/continuum.cmake, which registers one CTest entry per test). */
 int main(int argc, char **argv) {
   /* One thread unless a test asks for more: CTest runs tests in parallel on 2 cores, where
    * spinning OpenMP barriers of oversubscribed threads cost far more than they gain. */
   omp_set_num_threads(1);
-  static const sf_test_entry tests[] = {
-      SF_TEST_ENTRY(poiseuille_second_order),  SF_TEST_ENTRY(cavity_re100_ghia),
-      SF_TEST_ENTRY(cavity_re1000_ghia),
-      SF_TEST_ENTRY(bagnold_profile),          SF_TEST_ENTRY(bagnold_rest_below_mu_s),
-      SF_TEST_ENTRY(hele_shaw_sliding_layer),  SF_TEST_ENTRY(closed_silo_at_rest),
-      SF_TEST_ENTRY(janssen_silo_at_rest),
-      SF_TEST_ENTRY(sliding_column_keeps_janssen_pressure),
-      SF_TEST_ENTRY(silo_volume_balance_and_restart), SF_TEST_ENTRY(silo_thread_independent),
-      SF_TEST_ENTRY(viscous_operator_second_order), SF_TEST_ENTRY(viscous_solver_contrast_1e7),
-      SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};
+  static const sf_test_entry tests[] = {SF_TEST_ENTRY(poiseuille_second_order),
+                                        SF_TEST_ENTRY(cavity_re100_ghia),
+                                        SF_TEST_ENTRY(cavity_re1000_ghia),
+                                        SF_TEST_ENTRY(bagnold_profile),
+                                        SF_TEST_ENTRY(bagnold_rest_below_mu_s),
+                                        SF_TEST_ENTRY(hele_shaw_sliding_layer),
+                                        SF_TEST_ENTRY(closed_silo_at_rest),
+                                        SF_TEST_ENTRY(janssen_silo_at_rest),
+                                        SF_TEST_ENTRY(sliding_column_keeps_janssen_pressure),
+                                        SF_TEST_ENTRY(silo_volume_balance_and_restart),
+                                        SF_TEST_ENTRY(silo_thread_independent),
+                                        SF_TEST_ENTRY(viscous_operator_second_order),
+                                        SF_TEST_ENTRY(viscous_solver_contrast_1e7),
+                                        SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};
   if (argc < 2) {
     /* all fast tests: the list without the slow entry */
-    static const sf_test_entry fast[] = {
-        SF_TEST_ENTRY(poiseuille_second_order), SF_TEST_ENTRY(cavity_re100_ghia),
-        SF_TEST_ENTRY(bagnold_profile),         SF_TEST_ENTRY(bagnold_rest_below_mu_s),
-        SF_TEST_ENTRY(hele_shaw_sliding_layer), SF_TEST_ENTRY(closed_silo_at_rest),
-        SF_TEST_ENTRY(janssen_silo_at_rest),
-        SF_TEST_ENTRY(sliding_column_keeps_janssen_pressure),
-        SF_TEST_ENTRY(silo_volume_balance_and_restart), SF_TEST_ENTRY(silo_thread_independent),
-        SF_TEST_ENTRY(viscous_operator_second_order), SF_TEST_ENTRY(viscous_solver_contrast_1e7),
-        SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};
+    static const sf_test_entry fast[] = {SF_TEST_ENTRY(poiseuille_second_order),
+                                         SF_TEST_ENTRY(cavity_re100_ghia),
+                                         SF_TEST_ENTRY(bagnold_profile),
+                                         SF_TEST_ENTRY(bagnold_rest_below_mu_s),
+                                         SF_TEST_ENTRY(hele_shaw_sliding_layer),
+                                         SF_TEST_ENTRY(closed_silo_at_rest),
+                                         SF_TEST_ENTRY(janssen_silo_at_rest),
+                                         SF_TEST_ENTRY(sliding_column_keeps_janssen_pressure),
+                                         SF_TEST_ENTRY(silo_volume_balance_and_restart),
+                                         SF_TEST_ENTRY(silo_thread_independent),
+                                         SF_TEST_ENTRY(viscous_operator_second_order),
+                                         SF_TEST_ENTRY(viscous_solver_contrast_1e7),
+                                         SF_TEST_ENTRY(silo_nan_is_a_numeric_error)};
     return sf_test_run(argc, argv, fast, sizeof fast / sizeof fast[0]);
   }
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);

@@ -38,14 +38,14 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include "io/summary.h"
+#include "run/run_env.h"
 #include "sf_test.h"
 #include "siloflow/case.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/continuum.h"
-#include "siloflow/figure.h"
-#include "io/summary.h"
-#include "run/run_env.h"
 #include "siloflow/csv.h"
+#include "siloflow/figure.h"
 #include "siloflow/table.h"
 #include "siloflow/vof.h"
 #include "siloflow/vtk.h"
@@ -423,7 +423,8 @@ static void finished_run_checkpoint(sf_test *t) {
   SF_CHECK(t, !file_exists("dropped", "checkpoint.h5"));
   snprintf(args, sizeof args, "run --resume -o '%s/dropped' --quiet", work_dir);
   SF_CHECK_INT(t, run_cli("dropped_resume", NULL, args), 2);
-  SF_CHECK(t, output_has("dropped_resume", "has finished (summary.json) and its checkpoint.h5 was removed"));
+  SF_CHECK(t, output_has("dropped_resume",
+                         "has finished (summary.json) and its checkpoint.h5 was removed"));
   SF_CHECK(t, output_has("dropped_resume", "output.keep_checkpoint = true"));
   snprintf(args, sizeof args,
            "run continuum-2d-quick -o '%s/kept' --force --quiet --set output.keep_checkpoint=true",
@@ -441,9 +442,10 @@ static void finished_run_checkpoint(sf_test *t) {
 
 /* A run with its checkpoint is extended by --resume --set numerics.t_end=LATER: the quick
  * case run to 0.5 s (too short for a steady window: no result, exit status 3, checkpoint
- * kept) and extended to its own t_end (0.958 s) discharges like the run straight to 0.958 s (not bit for bit: the first run's last step lands on 0.5 s); case.ini
- * gets the new t_end. A shorter t_end, a finished run whose checkpoint was removed and a
- * discrete run are refused (exit status 2). */
+ * kept) and extended to its own t_end (0.958 s) discharges like the run straight to 0.958 s (not
+ * bit for bit: the first run's last step lands on 0.5 s); case.ini gets the new t_end. A shorter
+ * t_end, a finished run whose checkpoint was removed and a discrete run are refused (exit status
+ * 2). */
 static void finished_run_extended(sf_test *t) {
   if (!quick_run(t)) return;
   char args[2048];
@@ -452,8 +454,8 @@ static void finished_run_extended(sf_test *t) {
            "numerics.t_end=0.5 --set output.keep_checkpoint=true",
            work_dir);
   SF_CHECK_INT(t, run_cli("extended_first", NULL, args), 3);
-  snprintf(args, sizeof args, "run --resume -o '%s/extended' --threads 1 --set numerics.t_end=0.958",
-           work_dir);
+  snprintf(args, sizeof args,
+           "run --resume -o '%s/extended' --threads 1 --set numerics.t_end=0.958", work_dir);
   SF_CHECK_INT(t, run_cli("extended", NULL, args), 0);
   SF_CHECK(t, output_has("extended", "extending the run from numerics.t_end = 0.5 s to 0.958 s"));
   cJSON *a = read_summary(t, "full"), *b = read_summary(t, "extended");
@@ -498,23 +500,26 @@ static void finished_run_extended(sf_test *t) {
   path_in(path, sizeof path, "extended", "case.ini");
   SF_CHECK(t, sf_case_load_file(&c, path, NULL) == SF_OK && c.numerics.t_end == 0.958);
   /* refused: shorter, removed checkpoint, discrete */
-  snprintf(args, sizeof args, "run --resume -o '%s/extended' --quiet --set numerics.t_end=0.7", work_dir);
+  snprintf(args, sizeof args, "run --resume -o '%s/extended' --quiet --set numerics.t_end=0.7",
+           work_dir);
   SF_CHECK_INT(t, run_cli("shortened", NULL, args), 2);
   SF_CHECK(t, output_has("shortened", "can lengthen a run, not shorten it"));
   snprintf(args, sizeof args, "run continuum-2d-quick -o '%s/extend_dropped' --force --quiet",
            work_dir);
   SF_CHECK_INT(t, run_cli("extend_dropped_first", NULL, args), 0);
-  snprintf(args, sizeof args, "run --resume -o '%s/extend_dropped' --quiet --set numerics.t_end=1.2",
-           work_dir);
+  snprintf(args, sizeof args,
+           "run --resume -o '%s/extend_dropped' --quiet --set numerics.t_end=1.2", work_dir);
   SF_CHECK_INT(t, run_cli("extend_dropped", NULL, args), 2);
   SF_CHECK(t, output_has("extend_dropped", "its checkpoint.h5 was removed"));
   char cmd[4096];
-  snprintf(cmd, sizeof cmd,
-           "rm -rf '%s/extend_discrete' && mkdir '%s/extend_discrete' && '%s' cases --show "
-           "discrete-2d-quick > '%s/extend_discrete/case.ini' && : > '%s/extend_discrete/checkpoint.h5'",
-           work_dir, work_dir, cli_path, work_dir, work_dir);
+  snprintf(
+      cmd, sizeof cmd,
+      "rm -rf '%s/extend_discrete' && mkdir '%s/extend_discrete' && '%s' cases --show "
+      "discrete-2d-quick > '%s/extend_discrete/case.ini' && : > '%s/extend_discrete/checkpoint.h5'",
+      work_dir, work_dir, cli_path, work_dir, work_dir);
   SF_CHECK(t, system(cmd) == 0);
-  snprintf(args, sizeof args, "run --resume -o '%s/extend_discrete' --quiet --set numerics.t_end=1", work_dir);
+  snprintf(args, sizeof args, "run --resume -o '%s/extend_discrete' --quiet --set numerics.t_end=1",
+           work_dir);
   SF_CHECK_INT(t, run_cli("extend_discrete", NULL, args), 2);
   SF_CHECK(t, output_has("extend_discrete", "only a continuum run can be extended"));
 }
@@ -683,7 +688,6 @@ static void numerical_failure_exit_3(sf_test *t) {
   }
 }
 
-
 /* A case whose memory estimate exceeds numerics.max_memory, or the machine's memory, is
  * refused (exit status 2, the estimate and the limit named) before its run directory is
  * made or anything allocated; a signal that arrived before the set-up stops the driver
@@ -691,8 +695,8 @@ static void numerical_failure_exit_3(sf_test *t) {
 static void memory_refused_and_setup_interruptible(sf_test *t) {
   char args[1024], dir[512];
   snprintf(dir, sizeof dir, "%s/too_big", work_dir);
-  snprintf(args, sizeof args, "run continuum-2d-quick -o '%s' --quiet --set numerics.max_memory=1MiB",
-           dir);
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s' --quiet --set numerics.max_memory=1MiB", dir);
   SF_CHECK_INT(t, run_cli("too_big", NULL, args), 2);
   SF_CHECK(t, output_has("too_big", "the case needs an estimated"));
   SF_CHECK(t, output_has("too_big", "(a 16 x 32 grid)"));
@@ -706,8 +710,8 @@ static void memory_refused_and_setup_interruptible(sf_test *t) {
   SF_CHECK_INT(t, run_cli("huge_grid", NULL, args), 2);
   SF_CHECK(t, output_has("huge_grid", "(a 4096 x 40960000 grid), more than the machine's memory"));
   SF_CHECK(t, stat(dir, &st) != 0);
-  snprintf(args, sizeof args, "run discrete-2d-quick -o '%s' --quiet --set numerics.max_memory=10MB",
-           dir);
+  snprintf(args, sizeof args,
+           "run discrete-2d-quick -o '%s' --quiet --set numerics.max_memory=10MB", dir);
   SF_CHECK_INT(t, run_cli("too_many_disks", NULL, args), 2);
   SF_CHECK(t, output_has("too_many_disks", "disks), more than numerics.max_memory"));
   SF_CHECK(t, stat(dir, &st) != 0);
@@ -721,7 +725,9 @@ static void memory_refused_and_setup_interruptible(sf_test *t) {
   snprintf(dir, sizeof dir, "%s/setup_stop", work_dir);
   mkdir(dir, 0777);
   volatile sig_atomic_t stop = 1;
-  sf_run_env env = {.dir = dir, .case_origin = "builtin:continuum-2d-quick", .quiet = true,
+  sf_run_env env = {.dir = dir,
+                    .case_origin = "builtin:continuum-2d-quick",
+                    .quiet = true,
                     .stop_requested = &stop};
   sf_error_clear(&err);
   SF_CHECK_INT(t, sf_run_continuum(&c, &env, &err), SF_ERR_INTERRUPTED);
@@ -737,12 +743,15 @@ int main(int argc, char **argv) {
   cli_path = argv[1];
   work_dir = argv[2];
   mkdir(work_dir, 0777);
-  static const sf_test_entry tests[] = {
-      SF_TEST_ENTRY(run_directory_complete),      SF_TEST_ENTRY(volume_balance),
-      SF_TEST_ENTRY(resume_bit_identical),        SF_TEST_ENTRY(closed_silo_at_rest),
-      SF_TEST_ENTRY(wait_policy_defaults_to_passive),
-      SF_TEST_ENTRY(unsteady_run_reports_reason), SF_TEST_ENTRY(numerical_failure_exit_3),
-      SF_TEST_ENTRY(memory_refused_and_setup_interruptible),
-      SF_TEST_ENTRY(finished_run_checkpoint), SF_TEST_ENTRY(finished_run_extended)};
+  static const sf_test_entry tests[] = {SF_TEST_ENTRY(run_directory_complete),
+                                        SF_TEST_ENTRY(volume_balance),
+                                        SF_TEST_ENTRY(resume_bit_identical),
+                                        SF_TEST_ENTRY(closed_silo_at_rest),
+                                        SF_TEST_ENTRY(wait_policy_defaults_to_passive),
+                                        SF_TEST_ENTRY(unsteady_run_reports_reason),
+                                        SF_TEST_ENTRY(numerical_failure_exit_3),
+                                        SF_TEST_ENTRY(memory_refused_and_setup_interruptible),
+                                        SF_TEST_ENTRY(finished_run_checkpoint),
+                                        SF_TEST_ENTRY(finished_run_extended)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

@@ -5,9 +5,9 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "core/progress.h"
 #include "sf_test.h"
 #include "siloflow/arena.h"
-#include "core/progress.h"
 #include "siloflow/rng.h"
 #include "siloflow/status.h"
 
@@ -31,8 +31,8 @@ static void arena_aligns_and_grows(sf_test *t) {
   for (int i = 0; i < 10; i++) first[i] = i;
   for (int k = 0; k < 100; k++) {
     /* every other block uninitialised (sf_arena_alloc), the others zeroed */
-    unsigned char *p = k % 2 ? sf_arena_alloc(a, 1000 + (size_t)k)
-                             : sf_arena_alloc_zeroed(a, 1000 + (size_t)k);
+    unsigned char *p =
+        k % 2 ? sf_arena_alloc(a, 1000 + (size_t)k) : sf_arena_alloc_zeroed(a, 1000 + (size_t)k);
     SF_CHECK(t, ((uintptr_t)p % 64) == 0);
     if (k % 2 == 0) SF_CHECK(t, p[0] == 0 && p[999] == 0 && p[999 + k] == 0);
     memset(p, 0xAB, 1000 + (size_t)k);
@@ -110,7 +110,10 @@ static void progress_status_file_tracks_the_run(sf_test *t) {
   FILE *f = fopen(path, "r");
   SF_CHECK(t, f != NULL);
   if (f) {
-    SF_CHECK_INT(t, fscanf(f, "fraction %lf value %lf total %lf elapsed %lf start %lf", &fraction, &value, &total, &elapsed, &start), 5);
+    SF_CHECK_INT(t,
+                 fscanf(f, "fraction %lf value %lf total %lf elapsed %lf start %lf", &fraction,
+                        &value, &total, &elapsed, &start),
+                 5);
     fclose(f);
   }
   SF_CHECK_CLOSE(t, fraction, 0.25, 1e-9);
@@ -122,7 +125,10 @@ static void progress_status_file_tracks_the_run(sf_test *t) {
   sf_progress_update(&p, 60.0, NULL);
   f = fopen(path, "r");
   if (f) {
-    SF_CHECK_INT(t, fscanf(f, "fraction %lf value %lf total %lf elapsed %lf start %lf", &fraction, &value, &total, &elapsed, &start), 5);
+    SF_CHECK_INT(t,
+                 fscanf(f, "fraction %lf value %lf total %lf elapsed %lf start %lf", &fraction,
+                        &value, &total, &elapsed, &start),
+                 5);
     fclose(f);
   }
   SF_CHECK_CLOSE(t, fraction, 0.6, 1e-9);

@@ -182,15 +182,20 @@ static void cell_list_equals_brute_force(sf_test *t) {
     sf_dem_params p = sf_dem_default_params();
     p.capacity = n;
     p.max_radius = 1.1e-3;
-    p.xmin = 0.0; p.xmax = 0.12 + 0.04 * trial;
-    p.ymin = 0.0; p.ymax = 0.1;
+    p.xmin = 0.0;
+    p.xmax = 0.12 + 0.04 * trial;
+    p.ymin = 0.0;
+    p.ymax = 0.1;
     p.alert = 1e-4;
     sf_dem *w = NULL;
     SF_CHECK(t, sf_dem_create(&p, &w, NULL) == SF_OK);
     for (int k = 0; k < n; k++) {
       double x = sf_rng_uniform_range(rng, p.xmin, p.xmax);
       double y = sf_rng_uniform_range(rng, p.ymin, p.ymax);
-      if (k < 8) { x = (k & 1) ? p.xmax : p.xmin; y = (k & 2) ? p.ymax : p.ymin; }
+      if (k < 8) {
+        x = (k & 1) ? p.xmax : p.xmin;
+        y = (k & 2) ? p.ymax : p.ymin;
+      }
       sf_dem_add_disk(w, x, y, sf_rng_uniform_range(rng, 0.9e-3, 1.1e-3), NULL, NULL);
     }
     double alerts[3] = {1e-4, 5e-4, 2e-3};
@@ -214,8 +219,10 @@ static sf_dem *make_box(int n, double width_d, int threads, uint64_t seed, doubl
   sf_dem_params p = sf_dem_default_params();
   p.capacity = n;
   p.max_radius = 0.55 * d;
-  p.xmin = -0.01; p.xmax = L + 0.01;
-  p.ymin = -0.01; p.ymax = 0.6;
+  p.xmin = -0.01;
+  p.xmax = L + 0.01;
+  p.ymin = -0.01;
+  p.ymax = 0.6;
   p.threads = threads;
   p.parallel_min_contacts = 0; /* exercise the parallel sweeps even on small scenes */
   p.nlgs_tolerance = tolerance;
@@ -266,9 +273,12 @@ static void restart_from_state_is_bit_identical(sf_test *t) {
   sf_dem *c = make_box(200, 15, 1, 99, 1e-4); /* different initial state, overwritten */
   sf_dem_state_view vb = sf_dem_state(b), vc = sf_dem_state(c);
   size_t bytes = (size_t)vb.n * sizeof(sf_real);
-  memcpy(vc.x, vb.x, bytes); memcpy(vc.y, vb.y, bytes);
-  memcpy(vc.vx, vb.vx, bytes); memcpy(vc.vy, vb.vy, bytes);
-  memcpy(vc.w, vb.w, bytes); memcpy(vc.r, vb.r, bytes);
+  memcpy(vc.x, vb.x, bytes);
+  memcpy(vc.y, vb.y, bytes);
+  memcpy(vc.vx, vb.vx, bytes);
+  memcpy(vc.vy, vb.vy, bytes);
+  memcpy(vc.w, vb.w, bytes);
+  memcpy(vc.r, vb.r, bytes);
   memcpy(vc.body_i, vb.body_i, (size_t)vb.ncontacts * sizeof(int));
   memcpy(vc.body_j, vb.body_j, (size_t)vb.ncontacts * sizeof(int));
   memcpy(vc.rn, vb.rn, (size_t)vb.ncontacts * sizeof(sf_real));
@@ -379,11 +389,29 @@ static void relaxation_keeps_the_solution(sf_test *t) {
     const int ps[2] = {0, 1}, gs[2] = {0, 1}, bi[1] = {0}, bj[1] = {-1};
     const sf_real nx[1] = {0.0}, ny[1] = {1.0}, bias[1] = {0.0}, mu[1] = {0.5};
     sf_real rn[1] = {0.0}, rt[1] = {0.0}, iwn[1], iwt[1], part[2];
-    sf_contact_problem p = {.nbodies = 1, .vx = vx, .vy = vy, .w = w, .inv_m = inv_m,
-                            .inv_I = inv_I, .r = r, .ncontacts = 1, .nphases = 1, .ngroups = 1,
-                            .phase_start = ps, .group_start = gs, .body_i = bi, .body_j = bj,
-                            .nx = nx, .ny = ny, .bias = bias, .mu = mu, .rn = rn, .rt = rt,
-                            .inv_wnn = iwn, .inv_wtt = iwt, .partial = part};
+    sf_contact_problem p = {.nbodies = 1,
+                            .vx = vx,
+                            .vy = vy,
+                            .w = w,
+                            .inv_m = inv_m,
+                            .inv_I = inv_I,
+                            .r = r,
+                            .ncontacts = 1,
+                            .nphases = 1,
+                            .ngroups = 1,
+                            .phase_start = ps,
+                            .group_start = gs,
+                            .body_i = bi,
+                            .body_j = bj,
+                            .nx = nx,
+                            .ny = ny,
+                            .bias = bias,
+                            .mu = mu,
+                            .rn = rn,
+                            .rt = rt,
+                            .inv_wnn = iwn,
+                            .inv_wtt = iwt,
+                            .partial = part};
     solve_small(&p, 1.5);
     SF_CHECK_CLOSE(t, rn[0], 1.0, 1e-12);
     SF_CHECK_CLOSE(t, rt[0], c == 0 ? 0.5 : 0.1, 1e-12);
@@ -396,11 +424,29 @@ static void relaxation_keeps_the_solution(sf_test *t) {
     const int ps[2] = {0, 1}, gs[2] = {0, 2}, bi[2] = {1, 0}, bj[2] = {0, -1};
     const sf_real nx[2] = {0.0, 0.0}, ny[2] = {1.0, 1.0}, bias[2] = {0.0, 0.0}, mu[2] = {0.4, 0.4};
     sf_real rn[2] = {0.0, 0.0}, rt[2] = {0.0, 0.0}, iwn[2], iwt[2], part[2];
-    sf_contact_problem p = {.nbodies = 2, .vx = vx, .vy = vy, .w = w, .inv_m = inv_m,
-                            .inv_I = inv_I, .r = r, .ncontacts = 2, .nphases = 1, .ngroups = 1,
-                            .phase_start = ps, .group_start = gs, .body_i = bi, .body_j = bj,
-                            .nx = nx, .ny = ny, .bias = bias, .mu = mu, .rn = rn, .rt = rt,
-                            .inv_wnn = iwn, .inv_wtt = iwt, .partial = part};
+    sf_contact_problem p = {.nbodies = 2,
+                            .vx = vx,
+                            .vy = vy,
+                            .w = w,
+                            .inv_m = inv_m,
+                            .inv_I = inv_I,
+                            .r = r,
+                            .ncontacts = 2,
+                            .nphases = 1,
+                            .ngroups = 1,
+                            .phase_start = ps,
+                            .group_start = gs,
+                            .body_i = bi,
+                            .body_j = bj,
+                            .nx = nx,
+                            .ny = ny,
+                            .bias = bias,
+                            .mu = mu,
+                            .rn = rn,
+                            .rt = rt,
+                            .inv_wnn = iwn,
+                            .inv_wtt = iwt,
+                            .partial = part};
     solve_small(&p, 1.5);
     SF_CHECK_CLOSE(t, rn[0], 1.0, 1e-12);
     SF_CHECK_CLOSE(t, rn[1], 2.0, 1e-12);
@@ -451,8 +497,10 @@ static void relaxation_keeps_the_solution(sf_test *t) {
   SF_CHECK(t, dmax > 0.0);
   SF_CHECK(t, diff <= 1e-8 * dmax);
   SF_CHECK(t, sweeps[1] < sweeps[0]); /* the relaxation is applied (measured 2061 and 693) */
-  fprintf(stderr, "frictionless box: %d sweeps at omega = 1, %d at 1.5; velocities differ by "
-          "%.2e of the largest change\n", sweeps[0], sweeps[1], diff / dmax);
+  fprintf(stderr,
+          "frictionless box: %d sweeps at omega = 1, %d at 1.5; velocities differ by "
+          "%.2e of the largest change\n",
+          sweeps[0], sweeps[1], diff / dmax);
   for (int q = 0; q < 3; q++) sf_contact_problem_file_destroy(&f[q]);
   remove(path);
 }
@@ -470,15 +518,19 @@ static double max_creep(sf_test *t, double tolerance) {
   for (int s = 0; s < 3000; s++) step_or_die(t, w, &st);
   sf_dem_bodies b = sf_dem_get_bodies(w);
   double *x0 = malloc(2 * n * sizeof(double));
-  for (int k = 0; k < n; k++) { x0[k] = b.x[k]; x0[n + k] = b.y[k]; }
+  for (int k = 0; k < n; k++) {
+    x0[k] = b.x[k];
+    x0[n + k] = b.y[k];
+  }
   for (int s = 0; s < 1500; s++) step_or_die(t, w, &st);
   double dmax = 0.0;
   for (int k = 0; k < n; k++) {
     double dx = b.x[k] - x0[k], dy = b.y[k] - x0[n + k];
     dmax = fmax(dmax, sqrt(dx * dx + dy * dy));
   }
-  printf("  settled box, tolerance %g: max displacement over 0.75 s = %.3g d, KE per disk %.3g J/m\n",
-         tolerance, dmax / 2e-3, sf_dem_kinetic_energy(w) / n);
+  printf(
+      "  settled box, tolerance %g: max displacement over 0.75 s = %.3g d, KE per disk %.3g J/m\n",
+      tolerance, dmax / 2e-3, sf_dem_kinetic_energy(w) / n);
   free(x0);
   sf_dem_destroy(&w);
   return dmax / 2e-3;
@@ -498,17 +550,19 @@ static void settled_column_stays_at_rest(sf_test *t) {
  * Taboada, Phys. Rev. E 84, 011306, 2011, where the angle grows with rolling resistance
  * from a low value near 10 degrees without it) and a collapsing column ends a little lower
  * than a slowly built pile. The check accepts 5 to 30 degrees (a frictionless pile would
- * flatten to ~0, a stuck column would stay at 90) and prints the value. The NLGS tolerance is 1e-3 here: the final heap is static and its
- * angle moves by far less than the range when the tolerance is changed (a speed trade for
- * a fast test). */
+ * flatten to ~0, a stuck column would stay at 90) and prints the value. The NLGS tolerance is 1e-3
+ * here: the final heap is static and its angle moves by far less than the range when the tolerance
+ * is changed (a speed trade for a fast test). */
 static void pile_has_a_repose_angle(sf_test *t) {
   const double d = 2e-3;
   const int n = 300, per_row = 8;
   sf_dem_params p = sf_dem_default_params();
   p.capacity = n;
   p.max_radius = 0.55 * d;
-  p.xmin = -0.01; p.xmax = 0.25;
-  p.ymin = -0.01; p.ymax = 0.15;
+  p.xmin = -0.01;
+  p.xmax = 0.25;
+  p.ymin = -0.01;
+  p.ymax = 0.15;
   p.nlgs_tolerance = 1e-3;
   p.nlgs_max_iterations = 300;
   p.wall_capacity = 200;
@@ -546,13 +600,18 @@ static void pile_has_a_repose_angle(sf_test *t) {
   for (int i = 1; i < NB; i++) {
     if (h[i] < 0.15 * hmax || h[i] > 0.85 * hmax) continue;
     double x = (i + 0.5) * 2.0 * d;
-    sx += x; sy += h[i]; sxx += x * x; sxy += x * h[i];
+    sx += x;
+    sy += h[i];
+    sxx += x * x;
+    sxy += x * h[i];
     m++;
   }
   double slope = m >= 3 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : 0.0;
   double angle = atan(-slope) * 180.0 / pi;
-  printf("  pile: repose angle %.1f degrees (mu = 0.4 disks, mu = 0.5 floor), %d surface bins, "
-         "height %.1f d, KE per disk %.2g J/m\n", angle, m, hmax / d, sf_dem_kinetic_energy(w) / n);
+  printf(
+      "  pile: repose angle %.1f degrees (mu = 0.4 disks, mu = 0.5 floor), %d surface bins, "
+      "height %.1f d, KE per disk %.2g J/m\n",
+      angle, m, hmax / d, sf_dem_kinetic_energy(w) / n);
   SF_CHECK(t, m >= 3);
   SF_CHECK(t, angle > 5.0 && angle < 30.0);
   sf_dem_destroy(&w);

@@ -12,15 +12,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/progress.h"
+#include "io/rundir.h"
+#include "io/summary.h"
 #include "run/packing_cache.h"
 #include "run/run_discrete.h"
 #include "sf_test.h"
 #include "siloflow/checkpoint.h"
-#include "core/progress.h"
-#include "io/rundir.h"
-#include "siloflow/silo_discrete.h"
-#include "io/summary.h"
 #include "siloflow/csv.h"
+#include "siloflow/silo_discrete.h"
 #include "siloflow/table.h"
 
 /* A small silo: d = 2 mm, D = 6 d, L = 3 D, 500 disks (a column of about 5 D), a cap of 60
@@ -55,16 +55,23 @@ static void small_case(sf_case *c, int steps) {
 
 static volatile sig_atomic_t no_stop = 0;
 
-static sf_status run(const sf_case *c, const char *dir, bool resume, int64_t stop_at, sf_error *err) {
+static sf_status run(const sf_case *c, const char *dir, bool resume, int64_t stop_at,
+                     sf_error *err) {
   sf_logger log;
   sf_logger_init(&log, true);
-  sf_run_env env = {.dir = dir, .case_origin = "test", .resume = resume, .quiet = true, .log = &log,
+  sf_run_env env = {.dir = dir,
+                    .case_origin = "test",
+                    .resume = resume,
+                    .quiet = true,
+                    .log = &log,
                     .stop_requested = &no_stop};
   if (!resume && sf_rundir_prepare(dir, SF_RUNDIR_FORCE, err) != SF_OK) return err->status;
   return sf_run_discrete_until(c, &env, stop_at, err);
 }
 
-static void use_test_cache(void) { setenv("SILOFLOW_CACHE", "discrete_test_cache", 1); }
+static void use_test_cache(void) {
+  setenv("SILOFLOW_CACHE", "discrete_test_cache", 1);
+}
 
 /* Runs c into a fresh dir and reads its summary.json (NULL, with a failed check, if either
  * fails). */
@@ -87,7 +94,9 @@ static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
 
 /* A run that reached its last step with all its outputs: SF_OK, or, for the short runs of
  * these tests, SF_ERR_NO_RESULT (too few samples for a steady window; docs/outputs.md). */
-static bool finished(sf_status s) { return s == SF_OK || s == SF_ERR_NO_RESULT; }
+static bool finished(sf_status s) {
+  return s == SF_OK || s == SF_ERR_NO_RESULT;
+}
 
 static double *read_array(const char *path, const char *name, size_t *n) {
   sf_checkpoint_reader *r = NULL;
@@ -118,7 +127,8 @@ static void silo_run_writes_outputs(sf_test *t) {
   use_test_cache();
   sf_case c;
   small_case(&c, 200);
-  cJSON *j = run_summary_expect(t, &c, "discrete_run_a", SF_ERR_NO_RESULT); /* 200 steps: no window */
+  cJSON *j =
+      run_summary_expect(t, &c, "discrete_run_a", SF_ERR_NO_RESULT); /* 200 steps: no window */
   if (!j) return;
   SF_CHECK(t, strcmp(sf_json_string(j, "model"), "discrete") == 0);
   SF_CHECK_CLOSE(t, sf_json_number(j, "particles"), 500, 0);
@@ -141,8 +151,10 @@ static void silo_run_writes_outputs(sf_test *t) {
   if (row_max) {
     double sum = 0.0, largest = 0.0;
     for (size_t q = 0; q < flow->nrows; q++) sum += row_max[q], largest = fmax(largest, row_max[q]);
-    printf("  mean final e_k %.3e; flow.csv rows: %zu, largest %.3e, sum / steps %.3e; %g of 200 steps capped\n",
-           mean_res, flow->nrows, largest, sum / 200, hit);
+    printf(
+        "  mean final e_k %.3e; flow.csv rows: %zu, largest %.3e, sum / steps %.3e; %g of 200 "
+        "steps capped\n",
+        mean_res, flow->nrows, largest, sum / 200, hit);
     SF_CHECK(t, mean_res >= sum / 200 * (1 - 1e-12) && mean_res <= largest * (1 + 1e-12));
   }
   sf_table_destroy(&flow);
@@ -183,8 +195,10 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
     SF_CHECK(t, b && cJSON_IsTrue(b));
     cJSON_Delete(j);
   }
-  SF_CHECK(t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/x"));
-  SF_CHECK(t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/vy"));
+  SF_CHECK(t,
+           same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/x"));
+  SF_CHECK(
+      t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/vy"));
 }
 
 /* Overwrites the bytes of dataset "rng" of an HDF5 file in place with 0x80 (an MT19937 index
@@ -243,7 +257,8 @@ static void corrupt_rng_state_is_refused(sf_test *t) {
   char entry[1024] = "";
   DIR *d = opendir("corrupt_cache");
   for (struct dirent *e; d && (e = readdir(d));)
-    if (strncmp(e->d_name, "packing-", 8) == 0) snprintf(entry, sizeof entry, "corrupt_cache/%s", e->d_name);
+    if (strncmp(e->d_name, "packing-", 8) == 0)
+      snprintf(entry, sizeof entry, "corrupt_cache/%s", e->d_name);
   if (d) closedir(d);
   SF_CHECK(t, entry[0] && corrupt_rng(entry));
   s = run(&c, "discrete_run_k2", false, -1, &err);
@@ -284,14 +299,15 @@ static void resume_is_bit_identical(sf_test *t) {
   cJSON *j = NULL;
   SF_CHECK(t, sf_json_read_file("discrete_run_part/summary.json", &j, NULL) == SF_OK);
   double wall = j ? sf_json_number(j, "wall_seconds") : NAN;
-  printf("  resumed run: wall_seconds %.3f s = %.3f s before the stop + at most %.3f s after\n", wall, wall_first,
-         wall_second);
+  printf("  resumed run: wall_seconds %.3f s = %.3f s before the stop + at most %.3f s after\n",
+         wall, wall_first, wall_second);
   SF_CHECK(t, wall >= wall_first + 0.5 * wall_second && wall <= wall_first + wall_second);
   /* the mean final e_k covers both segments: the same bits as the uninterrupted run's */
   cJSON *full = NULL;
   SF_CHECK(t, sf_json_read_file("discrete_run_full/summary.json", &full, NULL) == SF_OK);
   if (j && full) {
-    const double ra = sf_json_number(full, "mean_final_residual"), rb = sf_json_number(j, "mean_final_residual");
+    const double ra = sf_json_number(full, "mean_final_residual"),
+                 rb = sf_json_number(j, "mean_final_residual");
     SF_CHECK(t, ra > 0.0 && ra == rb);
   }
   cJSON_Delete(full);
@@ -342,7 +358,8 @@ static void run_without_outflow_writes_its_summary(sf_test *t) {
   cJSON *j = run_summary_expect(t, &c, "discrete_run_no_outflow", SF_ERR_NO_RESULT);
   if (!j) return;
   const char *status = sf_json_string(j, "status");
-  printf("  no outflow: status '%s', %g disks out\n", status ? status : "(none)", sf_json_number(j, "disks_out"));
+  printf("  no outflow: status '%s', %g disks out\n", status ? status : "(none)",
+         sf_json_number(j, "disks_out"));
   SF_CHECK(t, status && strncmp(status, "no steady discharge: ", 21) == 0);
   SF_CHECK(t, isnan(sf_json_number(j, "mass_flow_rate")));
   SF_CHECK(t, sf_json_number(j, "disks_out") == 0.0);
@@ -429,9 +446,10 @@ static void reinserted_disks_land_on_the_column(sf_test *t) {
       }
     }
   }
-  printf("  re-insertion: %d disks re-inserted, the highest %.2f d above the settled top (%.4f m) "
-         "and %.2f d above the highest loaded disk, %d overlaps\n", reinserted, highest, h0,
-         above_load, overlaps);
+  printf(
+      "  re-insertion: %d disks re-inserted, the highest %.2f d above the settled top (%.4f m) "
+      "and %.2f d above the highest loaded disk, %d overlaps\n",
+      reinserted, highest, h0, above_load, overlaps);
   SF_CHECK(t, st == SF_OK);
   SF_CHECK(t, reinserted >= 200);
   SF_CHECK(t, above_load <= 1.5);
@@ -478,7 +496,8 @@ static void steady_run_has_a_stagnant_zone(sf_test *t) {
   if (st) {
     const double *x = sf_table_column(st, "x"), *h = sf_table_column(st, "h_stagnant");
     SF_CHECK_INT(t, (int)st->nrows, 18);
-    /* the largest disks' area over L: the column height at phi = 1 (the real one is ~1 / phi_b = 1.2 x more) */
+    /* the largest disks' area over L: the column height at phi = 1 (the real one is ~1 / phi_b
+     * = 1.2 x more) */
     column_top = c.numerics.particles * 3.14159 * 1.1e-3 * 1.1e-3 / c.geometry.L;
     for (size_t k = 0; x && h && k < st->nrows; k++) {
       SF_CHECK_CLOSE(t, x[k], (k + 0.5) * 2e-3, 1e-12);
@@ -495,7 +514,8 @@ static void steady_run_has_a_stagnant_zone(sf_test *t) {
 static int64_t checkpoint_step(const char *path) {
   sf_checkpoint_reader *r = NULL;
   int64_t step = -1;
-  if (sf_checkpoint_open(&r, path, NULL) == SF_OK) sf_checkpoint_get_int64(r, "run_step", &step, NULL);
+  if (sf_checkpoint_open(&r, path, NULL) == SF_OK)
+    sf_checkpoint_get_int64(r, "run_step", &step, NULL);
   sf_checkpoint_close(&r);
   return step;
 }
@@ -515,10 +535,11 @@ static void blow_up_keeps_the_last_good_state(sf_test *t) {
   if (!(k > 0 && k < 400)) return;
   s = run(&c, "discrete_run_blowup_ref", false, k, &err);
   SF_CHECK(t, s == SF_ERR_INTERRUPTED);
-  const char *names[] = {"disks/x", "disks/y", "disks/vx", "disks/vy", "disks/w", "contacts/rn",
-                         "flow_rows", "outlet/sums", "fields/sums"};
+  const char *names[] = {"disks/x",     "disks/y",   "disks/vx",    "disks/vy",   "disks/w",
+                         "contacts/rn", "flow_rows", "outlet/sums", "fields/sums"};
   for (size_t q = 0; q < sizeof names / sizeof names[0]; q++) {
-    bool same = same_array("discrete_run_blowup/checkpoint.h5", "discrete_run_blowup_ref/checkpoint.h5", names[q]);
+    bool same = same_array("discrete_run_blowup/checkpoint.h5",
+                           "discrete_run_blowup_ref/checkpoint.h5", names[q]);
     if (!same) printf("  %s differs from the run stopped at step %lld\n", names[q], (long long)k);
     SF_CHECK(t, same);
   }

@@ -5,9 +5,9 @@
 #include <stdlib.h>
 
 #include "sf_test.h"
+#include "siloflow/csv.h"
 #include "siloflow/fit.h"
 #include "siloflow/rng.h"
-#include "siloflow/csv.h"
 #include "siloflow/table.h"
 
 #define MC_RUNS 200
@@ -449,8 +449,8 @@ static void outlet_means_survive_one_unconverged_law(sf_test *t) {
     SF_CHECK(t, r[k].converged);
     SF_CHECK(t, r[k].r2 > 0.8);
     SF_CHECK_CLOSE(t, r[k].value[2], r[0].value[2], 0.0); /* one beta */
-    fprintf(stderr, "  law %d: %.4g %.4g beta %.4g, R^2 %.3f\n", k, r[k].value[0], r[k].value[1], r[k].value[2],
-            r[k].r2);
+    fprintf(stderr, "  law %d: %.4g %.4g beta %.4g, R^2 %.3f\n", k, r[k].value[0], r[k].value[1],
+            r[k].value[2], r[k].r2);
   }
   for (int k = 0; k < nres; k++) sf_fit_result_release(&r[k]);
   sf_table_destroy(&tab);

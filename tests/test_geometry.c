@@ -44,7 +44,11 @@ static void silo_of_a_case(sf_test *t) {
 
 /* Open strictly inside [y0, y0 + D] of the orifice's wall only; D = 0 closes the silo. */
 static void orifice_is_open_strictly_inside(sf_test *t) {
-  sf_geometry g = {.shape = SF_SILO_RECT, .dimension = SF_DIM_2D, .L = 1, .H = 4, .g = 1,
+  sf_geometry g = {.shape = SF_SILO_RECT,
+                   .dimension = SF_DIM_2D,
+                   .L = 1,
+                   .H = 4,
+                   .g = 1,
                    .orifice = {.wall = SF_WALL_RIGHT, .y0 = 0.1, .D = 0.5}};
   SF_CHECK(t, !sf_geometry_is_open(&g, SF_WALL_RIGHT, 0.1));
   SF_CHECK(t, sf_geometry_is_open(&g, SF_WALL_RIGHT, 0.100001));
@@ -72,8 +76,13 @@ static void outlet_coordinates(sf_test *t) {
  * Q_A = 1 (sqrt(g W^5) = sqrt(g) W^1.5 W). In pure 2D, Q per metre gives Q_hb and no Q_A. */
 static void flow_rate_scalings(sf_test *t) {
   const double rho = 2500, phi = 0.6, gacc = 9.81, D = 0.01, W = 0.01;
-  sf_geometry g = {.shape = SF_SILO_RECT, .dimension = SF_DIM_PSEUDO3D, .L = 0.06, .W = W,
-                   .H = 0.3, .g = gacc, .orifice = {.wall = SF_WALL_RIGHT, .y0 = 0.005, .D = D}};
+  sf_geometry g = {.shape = SF_SILO_RECT,
+                   .dimension = SF_DIM_PSEUDO3D,
+                   .L = 0.06,
+                   .W = W,
+                   .H = 0.3,
+                   .g = gacc,
+                   .orifice = {.wall = SF_WALL_RIGHT, .y0 = 0.005, .D = D}};
   const double Q = rho * phi * sqrt(gacc) * pow(D, 1.5) * W;
   double Q_hb, Q_A;
   sf_geometry_flow_numbers(&g, rho, phi, Q, &Q_hb, &Q_A);
@@ -96,9 +105,9 @@ static void shape_names(sf_test *t) {
 }
 
 int main(int argc, char **argv) {
-  static const sf_test_entry tests[] = {SF_TEST_ENTRY(silo_of_a_case),
-                                        SF_TEST_ENTRY(orifice_is_open_strictly_inside),
-                                        SF_TEST_ENTRY(outlet_coordinates),
-                                        SF_TEST_ENTRY(flow_rate_scalings), SF_TEST_ENTRY(shape_names)};
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(silo_of_a_case), SF_TEST_ENTRY(orifice_is_open_strictly_inside),
+      SF_TEST_ENTRY(outlet_coordinates), SF_TEST_ENTRY(flow_rate_scalings),
+      SF_TEST_ENTRY(shape_names)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -11,11 +11,11 @@
 #include <stdint.h>
 #include <time.h>
 
+#include "io/rundir.h"
+#include "io/summary.h"
 #include "sf_test.h"
 #include "siloflow/csv.h"
 #include "siloflow/rng.h"
-#include "io/rundir.h"
-#include "io/summary.h"
 #include "test_io_util.h"
 
 static char scratch[1024];
@@ -26,7 +26,8 @@ static void rundir_default_names(sf_test *t) {
   SF_CHECK_INT(t, sf_rundir_name_at("continuum-2d", 0, name, sizeof name, &err), SF_OK);
   SF_CHECK(t, strcmp(name, "runs/continuum-2d-19700101-000000") == 0);
   /* 1765543210 s = 2025-12-12 12:40:10 UTC (date -u -d @1765543210). */
-  SF_CHECK_INT(t, sf_rundir_name_at("cases/my silo.ini", 1765543210, name, sizeof name, &err), SF_OK);
+  SF_CHECK_INT(t, sf_rundir_name_at("cases/my silo.ini", 1765543210, name, sizeof name, &err),
+               SF_OK);
   SF_CHECK(t, strcmp(name, "runs/my_silo-20251212-124010") == 0);
   SF_CHECK_INT(t, sf_rundir_name_at("", 0, name, sizeof name, &err), SF_ERR_INPUT);
   SF_CHECK_INT(t, sf_rundir_name_at("continuum-2d", 0, name, 10, &err), SF_ERR_INPUT);
@@ -53,7 +54,8 @@ static void rundir_new_refuses_non_empty(sf_test *t) {
   tio_path(file, sizeof file, dir, "flow.csv");
   SF_CHECK(t, tio_write(file, "t\n", 2));
   SF_CHECK_INT(t, sf_rundir_prepare(dir, SF_RUNDIR_NEW, &err), SF_ERR_EXISTS);
-  SF_CHECK(t, strstr(err.message, "--force") && strstr(err.message, "--resume") && strstr(err.message, dir));
+  SF_CHECK(t, strstr(err.message, "--force") && strstr(err.message, "--resume") &&
+                  strstr(err.message, dir));
   SF_CHECK_INT(t, sf_status_exit_code(SF_ERR_EXISTS), 2);
   SF_CHECK(t, tio_exists(file));
   /* A file where the directory should be: an I/O error (exit 4) naming the path. */
@@ -142,7 +144,9 @@ static void rundir_is_locked_by_its_run(sf_test *t) {
   for (int k = 0; k < 3; k++) {
     SF_CHECK_INT(t, sf_rundir_open(dir, modes[k], &second, &err), expected[k]);
     SF_CHECK(t, second == -1);
-    if (k < 2) SF_CHECK(t, strstr(err.message, "in use by another siloflow run") && strstr(err.message, dir));
+    if (k < 2)
+      SF_CHECK(t,
+               strstr(err.message, "in use by another siloflow run") && strstr(err.message, dir));
   }
   SF_CHECK_INT(t, sf_status_exit_code(SF_ERR_IO), 4);
   tio_path(p, sizeof p, dir, "case.ini");
@@ -195,9 +199,20 @@ static void rundir_subdirs_on_demand(sf_test *t) {
 
 /* Doubles that are hard to print exactly. 0.1 + 0.2 = 0.30000000000000004 is the case
  * cJSON's own printer gets wrong ("%1.15g" gives 0.3, accepted by its approximate check). */
-static const double hard_values[] = {0.1 + 0.2, 0.1, 1.0 / 3.0, 3.141592653589793, 1e-300, 4.9406564584124654e-324,
-                                     DBL_MAX, -DBL_MIN, 9007199254740993.0, 123456789.12345679, 1e22,
-                                     -0.0, 2.5, 6.02214076e23};
+static const double hard_values[] = {0.1 + 0.2,
+                                     0.1,
+                                     1.0 / 3.0,
+                                     3.141592653589793,
+                                     1e-300,
+                                     4.9406564584124654e-324,
+                                     DBL_MAX,
+                                     -DBL_MIN,
+                                     9007199254740993.0,
+                                     123456789.12345679,
+                                     1e22,
+                                     -0.0,
+                                     2.5,
+                                     6.02214076e23};
 #define NHARD (sizeof hard_values / sizeof hard_values[0])
 
 static void json_round_trip_is_exact(sf_test *t) {
@@ -211,7 +226,8 @@ static void json_round_trip_is_exact(sf_test *t) {
   SF_CHECK_INT(t, sf_json_set_numbers(obj, "hard", hard_values, NHARD), SF_OK);
   double randoms[200];
   sf_rng *rng = sf_rng_create(7);
-  for (int i = 0; i < 200; i++) randoms[i] = ldexp(sf_rng_uniform(rng) - 0.5, (int)(sf_rng_uniform(rng) * 400) - 200);
+  for (int i = 0; i < 200; i++)
+    randoms[i] = ldexp(sf_rng_uniform(rng) - 0.5, (int)(sf_rng_uniform(rng) * 400) - 200);
   sf_rng_destroy(&rng);
   SF_CHECK_INT(t, sf_json_set_numbers(obj, "random", randoms, 200), SF_OK);
   SF_CHECK_INT(t, sf_json_set_number(obj, "Q_A", NAN), SF_OK);
@@ -292,7 +308,8 @@ static void json_files_replace_atomically_and_report_errors(sf_test *t) {
 /* Splits a CSV line into doubles with strtod (independent of the writer). */
 static size_t parse_row(char *line, double *out, size_t max) {
   size_t n = 0;
-  for (char *tok = strtok(line, ","); tok && n < max; tok = strtok(NULL, ",")) out[n++] = strtod(tok, NULL);
+  for (char *tok = strtok(line, ","); tok && n < max; tok = strtok(NULL, ","))
+    out[n++] = strtod(tok, NULL);
   return n;
 }
 
@@ -325,8 +342,11 @@ static void csv_rows_are_exact(sf_test *t) {
     if (r == 0) SF_CHECK(t, strstr(line, ",0.1,") != NULL);
     double got[4];
     SF_CHECK_INT(t, parse_row(line, got, 4), 4);
-    if (r < 4) SF_CHECK(t, tio_same_bits(got, rows[r], 4));
-    else SF_CHECK(t, got[0] == rows[4][0] && isnan(got[1]) && got[2] == INFINITY && got[3] == -INFINITY);
+    if (r < 4)
+      SF_CHECK(t, tio_same_bits(got, rows[r], 4));
+    else
+      SF_CHECK(t,
+               got[0] == rows[4][0] && isnan(got[1]) && got[2] == INFINITY && got[3] == -INFINITY);
     r++;
   }
   SF_CHECK_INT(t, r, 5);
@@ -348,7 +368,8 @@ static void csv_append_resumes_and_drops_a_partial_line(sf_test *t) {
   tio_path(path, sizeof path, scratch, "append.csv");
   sf_csv *csv = NULL;
   double row[3] = {1, 2, 3};
-  SF_CHECK_INT(t, sf_csv_open(&csv, path, "t,x,h", SF_CSV_APPEND, &err), SF_OK); /* missing: created */
+  SF_CHECK_INT(t, sf_csv_open(&csv, path, "t,x,h", SF_CSV_APPEND, &err),
+               SF_OK); /* missing: created */
   sf_csv_write_row(csv, row, 3, &err);
   sf_csv_write_row(csv, row, 3, &err);
   SF_CHECK_INT(t, sf_csv_close(&csv, &err), SF_OK);

@@ -5,8 +5,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <float.h>
-#include <stdint.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -81,7 +81,8 @@ static void checkpoint_round_trip_is_bit_exact(sf_test *t) {
   SF_CHECK_INT(t, sf_checkpoint_set_double(w, "time", 0.1 + 0.2, &err), SF_OK);
   SF_CHECK_INT(t, sf_checkpoint_set_int64(w, "step", ((int64_t)1 << 40) + 1, &err), SF_OK);
   SF_CHECK_INT(t, sf_checkpoint_set_string(w, "case", "continuum-2d", &err), SF_OK);
-  SF_CHECK_INT(t, sf_checkpoint_write_double(w, "fluid/u", u, NV, &err), SF_ERR_IO); /* written twice */
+  SF_CHECK_INT(t, sf_checkpoint_write_double(w, "fluid/u", u, NV, &err),
+               SF_ERR_IO); /* written twice */
   SF_CHECK(t, strstr(err.message, "fluid/u") != NULL);
   SF_CHECK_INT(t, sf_checkpoint_commit(&w, &err), SF_OK);
   SF_CHECK(t, w == NULL);
@@ -145,7 +146,8 @@ static void checkpoint_reader_checks_names_sizes_types(sf_test *t) {
   int32_t iv[NV];
   char small[4];
   SF_CHECK_INT(t, sf_checkpoint_read_double(r, "fluid/u", v, NV + 1, &err), SF_ERR_IO);
-  SF_CHECK(t, strstr(err.message, "fluid/u") && strstr(err.message, "1000") && strstr(err.message, "1001"));
+  SF_CHECK(t, strstr(err.message, "fluid/u") && strstr(err.message, "1000") &&
+                  strstr(err.message, "1001"));
   SF_CHECK_INT(t, sf_checkpoint_read_double(r, "fluid/v", v, NV, &err), SF_ERR_IO);
   SF_CHECK(t, strstr(err.message, "fluid/v") != NULL);
   SF_CHECK_INT(t, sf_checkpoint_read_int32(r, "fluid/u", iv, NV, &err), SF_ERR_IO);
@@ -305,8 +307,10 @@ static void write_past_the_limit(const char *path, size_t n, rlim_t limit) {
   int rc = 1;
   if (v && setrlimit(RLIMIT_FSIZE, &rl) == 0 && sf_checkpoint_create(&w, path, &err) == SF_OK) {
     sf_status s = sf_checkpoint_write_double(w, "fluid/u", v, n, &err);
-    if (s == SF_OK) s = sf_checkpoint_commit(&w, &err);
-    else sf_checkpoint_abort(&w);
+    if (s == SF_OK)
+      s = sf_checkpoint_commit(&w, &err);
+    else
+      sf_checkpoint_abort(&w);
     if (s == SF_ERR_IO) rc = 0;
     printf("  %zu values: %s: %s\n", n, sf_status_name(s), err.message);
   }
@@ -331,7 +335,8 @@ static void full_disk_is_an_io_error_not_a_crash(sf_test *t) {
     if (pid == 0) write_past_the_limit(path, sizes[k], 1024);
     int status = 0;
     waitpid(pid, &status, 0);
-    if (WIFSIGNALED(status)) printf("  %zu values: killed by signal %d\n", sizes[k], WTERMSIG(status));
+    if (WIFSIGNALED(status))
+      printf("  %zu values: killed by signal %d\n", sizes[k], WTERMSIG(status));
     SF_CHECK(t, WIFEXITED(status) && WEXITSTATUS(status) == 0);
     SF_CHECK(t, !tio_exists(tmp) && !tio_exists(path));
   }

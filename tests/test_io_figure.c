@@ -22,8 +22,10 @@ static bool png_size(const char *path, uint32_t *width, uint32_t *height, long *
   if (!data) return false;
   bool ok = size > 33 && memcmp(data, signature, 8) == 0 && memcmp(data + 12, "IHDR", 4) == 0;
   if (ok) {
-    *width = (uint32_t)data[16] << 24 | (uint32_t)data[17] << 16 | (uint32_t)data[18] << 8 | data[19];
-    *height = (uint32_t)data[20] << 24 | (uint32_t)data[21] << 16 | (uint32_t)data[22] << 8 | data[23];
+    *width =
+        (uint32_t)data[16] << 24 | (uint32_t)data[17] << 16 | (uint32_t)data[18] << 8 | data[19];
+    *height =
+        (uint32_t)data[20] << 24 | (uint32_t)data[21] << 16 | (uint32_t)data[22] << 8 | data[23];
     *bytes = (long)size;
   }
   free(data);
@@ -51,7 +53,7 @@ static double xs[N], ys[N], ys2[N], errs[N];
 
 static void make_series(void) {
   for (int i = 0; i < N; i++) {
-    xs[i] = 0.01 * pow(10.0, i / 10.0);           /* 0.01 .. ~80, log axes */
+    xs[i] = 0.01 * pow(10.0, i / 10.0); /* 0.01 .. ~80, log axes */
     ys[i] = 2.0 * pow(xs[i], 1.5);
     ys2[i] = 1.5 * pow(xs[i], 1.5) * (1 + 0.1 * sin(i));
     errs[i] = 0.1 * ys2[i];
@@ -69,8 +71,15 @@ static void figure_with_two_series_renders_png(sf_test *t) {
       {"Q = 2 D^{1.5}", xs, ys, NULL, N, SF_SERIES_LINES},
       {"runs (it's ok)", xs, ys2, errs, N, SF_SERIES_ERRORBARS},
   };
-  sf_figure fig = {.title = "flow rate", .xlabel = "D (m)", .ylabel = "Q (kg/s)", .logx = true, .logy = true,
-                   .series = series, .nseries = 2, .width_px = 640, .height_px = 480};
+  sf_figure fig = {.title = "flow rate",
+                   .xlabel = "D (m)",
+                   .ylabel = "Q (kg/s)",
+                   .logx = true,
+                   .logy = true,
+                   .series = series,
+                   .nseries = 2,
+                   .width_px = 640,
+                   .height_px = 480};
   char png[2048], dat[2048], gp[2048];
   sf_error err;
   tio_path(png, sizeof png, scratch, "flow.png");
@@ -89,7 +98,8 @@ static void figure_with_two_series_renders_png(sf_test *t) {
   char *text = tio_read(dat, NULL);
   int block = 0, row = 0, exact = 0;
   char *save = NULL;
-  for (char *line = text ? strtok_r(text, "\n", &save) : NULL; line; line = strtok_r(NULL, "\n", &save)) {
+  for (char *line = text ? strtok_r(text, "\n", &save) : NULL; line;
+       line = strtok_r(NULL, "\n", &save)) {
     if (strncmp(line, "# index", 7) == 0) {
       block = atoi(line + 8);
       row = 0;
@@ -130,9 +140,10 @@ static void heatmap_with_streamlines_renders_png(sf_test *t) {
   enum { NXH = 24, NYH = 36 };
   double speed[NXH * NYH];
   for (int j = 0; j < NYH; j++)
-    for (int i = 0; i < NXH; i++) speed[j * NXH + i] = exp(-((i - 12.0) * (i - 12.0) + j * j / 4.0) / 60.0);
-  speed[5] = NAN;  /* outside the material: no colour */
-  speed[6] = 0.0;  /* not drawn on the log colour scale */
+    for (int i = 0; i < NXH; i++)
+      speed[j * NXH + i] = exp(-((i - 12.0) * (i - 12.0) + j * j / 4.0) / 60.0);
+  speed[5] = NAN; /* outside the material: no colour */
+  speed[6] = 0.0; /* not drawn on the log colour scale */
   /* Two streamlines in one series, separated by a NaN point. */
   double sx[21], sy[21];
   for (int k = 0; k < 10; k++) {
@@ -149,8 +160,13 @@ static void heatmap_with_streamlines_renders_png(sf_test *t) {
                               {"free surface", hx, hy, NULL, 2, SF_SERIES_LINESPOINTS},
                               {"empty", NULL, NULL, NULL, 0, SF_SERIES_POINTS}};
   const sf_heatmap heat = {speed, NXH, NYH, 0.0, 0.0, 0.025, 0.025, "|u| (m/s)", true};
-  sf_figure fig = {.title = "speed", .xlabel = "x (m)", .ylabel = "y (m)", .equal_axes = true, .series = series,
-                   .nseries = 3, .heatmap = &heat};
+  sf_figure fig = {.title = "speed",
+                   .xlabel = "x (m)",
+                   .ylabel = "y (m)",
+                   .equal_axes = true,
+                   .series = series,
+                   .nseries = 3,
+                   .heatmap = &heat};
   char png[2048];
   sf_error err;
   tio_path(png, sizeof png, scratch, "speed.png");
@@ -260,7 +276,9 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(figures_without_gnuplot_keep_data_and_script),
   };
   int rc = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
-  if (getenv("SF_KEEP_SCRATCH")) printf("scratch kept in %s\n", scratch);
-  else tio_remove_tree(scratch);
+  if (getenv("SF_KEEP_SCRATCH"))
+    printf("scratch kept in %s\n", scratch);
+  else
+    tio_remove_tree(scratch);
   return rc;
 }

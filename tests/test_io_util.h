@@ -70,7 +70,8 @@ static inline void tio_remove_tree(const char *path) {
       while ((e = readdir(d)) != NULL) {
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
         char child[4096];
-        if (snprintf(child, sizeof child, "%s/%s", path, e->d_name) < (int)sizeof child) tio_remove_tree(child);
+        if (snprintf(child, sizeof child, "%s/%s", path, e->d_name) < (int)sizeof child)
+          tio_remove_tree(child);
       }
       closedir(d);
     }

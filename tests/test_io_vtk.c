@@ -28,8 +28,8 @@ static void make_fields(double *p, double *u, double *v, double *f) {
 
 static const sf_vtk_grid grid = {NX, NY, -0.25, 0.1, 0.05, 0.04};
 
-static sf_status write_fields(const char *path, sf_vtk_encoding enc, double *p, double *u, double *v, double *f,
-                              sf_error *err) {
+static sf_status write_fields(const char *path, sf_vtk_encoding enc, double *p, double *u,
+                              double *v, double *f, sf_error *err) {
   const sf_vtk_field fields[] = {
       {"p", 1, {p, NULL, NULL}},
       {"velocity", 2, {u, v, NULL}},
@@ -38,8 +38,8 @@ static sf_status write_fields(const char *path, sf_vtk_encoding enc, double *p, 
   return sf_vtk_write_image(path, &grid, fields, 3, enc, err);
 }
 
-static void check_image(sf_test *t, const char *path, const double *p, const double *u, const double *v,
-                        const double *f) {
+static void check_image(sf_test *t, const char *path, const double *p, const double *u,
+                        const double *v, const double *f) {
   sf_vtk_dataset *d = NULL;
   sf_error err;
   SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_OK);
@@ -67,8 +67,8 @@ static void check_image(sf_test *t, const char *path, const double *p, const dou
   SF_CHECK_INT(t, av->components, 3);
   int exact = 0;
   for (int k = 0; k < NC; k++)
-    exact += tio_same_bits(&av->values[3 * k], &u[k], 1) && tio_same_bits(&av->values[3 * k + 1], &v[k], 1) &&
-             av->values[3 * k + 2] == 0.0;
+    exact += tio_same_bits(&av->values[3 * k], &u[k], 1) &&
+             tio_same_bits(&av->values[3 * k + 1], &v[k], 1) && av->values[3 * k + 2] == 0.0;
   SF_CHECK_INT(t, exact, NC);
   sf_vtk_dataset_destroy(&d);
   SF_CHECK(t, d == NULL);
@@ -123,18 +123,21 @@ static void vti_headers_match_the_vtk_format(sf_test *t) {
   const char *order = (*(const unsigned char *)&one == 1) ? "LittleEndian" : "BigEndian";
   char root[256];
   snprintf(root, sizeof root,
-           "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">", order);
+           "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">",
+           order);
   SF_CHECK(t, strncmp(text, "<?xml version=\"1.0\"?>\n", 22) == 0);
   SF_CHECK(t, strstr(text, root) != NULL);
-  SF_CHECK(t, strstr(text, "WholeExtent=\"0 7 0 5 0 0\"") && strstr(text, "Origin=\"-0.25 0.1 0\""));
+  SF_CHECK(t,
+           strstr(text, "WholeExtent=\"0 7 0 5 0 0\"") && strstr(text, "Origin=\"-0.25 0.1 0\""));
   /* Appended block layout: '_' then [UInt64 nbytes][data] per array; offsets from '_'. */
   const char *appended = strstr(text, "<AppendedData encoding=\"raw\">");
   const char *underscore = appended ? strchr(appended, '_') : NULL;
   SF_CHECK(t, underscore != NULL);
   const char *second = strstr(text, "Name=\"velocity\"");
   const char *third = strstr(text, "Name=\"f\"");
-  SF_CHECK(t, second && strstr(second, "offset=\"288\"") && strstr(second, "offset=\"288\"") < third);
-  SF_CHECK(t, third && strstr(third, "offset=\"1136\""));  /* 288 + 8 + 35*3*8 */
+  SF_CHECK(t,
+           second && strstr(second, "offset=\"288\"") && strstr(second, "offset=\"288\"") < third);
+  SF_CHECK(t, third && strstr(third, "offset=\"1136\"")); /* 288 + 8 + 35*3*8 */
   if (underscore) {
     const unsigned char *block = (const unsigned char *)underscore + 1;
     uint64_t nbytes;
@@ -147,7 +150,8 @@ static void vti_headers_match_the_vtk_format(sf_test *t) {
     memcpy(uvw, block + 288 + 8 + 3 * 8 * 4, sizeof uvw); /* tuple 4 */
     SF_CHECK(t, uvw[0] == u[4] && uvw[1] == v[4] && uvw[2] == 0.0);
     const char *tail = (const char *)block + 1136 + 8 + NC * 8;
-    SF_CHECK(t, (size_t)(tail - text) < size && strcmp(tail, "\n  </AppendedData>\n</VTKFile>\n") == 0);
+    SF_CHECK(
+        t, (size_t)(tail - text) < size && strcmp(tail, "\n  </AppendedData>\n</VTKFile>\n") == 0);
   }
   free(text);
 
@@ -199,7 +203,9 @@ static void vtp_round_trip_both_encodings(sf_test *t) {
     SF_CHECK_INT(t, d->kind, SF_VTK_POLY_DATA);
     SF_CHECK_INT(t, d->npoints, N);
     int exact = 0;
-    for (int i = 0; i < N; i++) exact += d->points[3 * i] == x[i] && d->points[3 * i + 1] == y[i] && d->points[3 * i + 2] == 0;
+    for (int i = 0; i < N; i++)
+      exact +=
+          d->points[3 * i] == x[i] && d->points[3 * i + 1] == y[i] && d->points[3 * i + 2] == 0;
     SF_CHECK_INT(t, exact, N);
     const sf_vtk_array *ar = sf_vtk_dataset_array(d, "radius");
     const sf_vtk_array *av = sf_vtk_dataset_array(d, "velocity");
@@ -211,7 +217,9 @@ static void vtp_round_trip_both_encodings(sf_test *t) {
       SF_CHECK(t, tio_same_bits(as->values, w, N) && tio_same_bits(ac->values, contacts, N));
       SF_CHECK_INT(t, av->components, 3);
       exact = 0;
-      for (int i = 0; i < N; i++) exact += av->values[3 * i] == vx[i] && av->values[3 * i + 1] == vy[i] && av->values[3 * i + 2] == 0;
+      for (int i = 0; i < N; i++)
+        exact += av->values[3 * i] == vx[i] && av->values[3 * i + 1] == vy[i] &&
+                 av->values[3 * i + 2] == 0;
       SF_CHECK_INT(t, exact, N);
     }
     sf_vtk_dataset_destroy(&d);
@@ -239,7 +247,8 @@ static const char ascii_vti[] =
     "      <DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">0 1 2\n 3 4 5</DataArray>\n"
     "    </PointData>\n"
     "    <CellData>\n"
-    "      <DataArray type=\"Float32\" Name=\"a &amp; b\" NumberOfComponents=\"2\" format=\"ascii\">\n"
+    "      <DataArray type=\"Float32\" Name=\"a &amp; b\" NumberOfComponents=\"2\" "
+    "format=\"ascii\">\n"
     "        0.5 -1 2.25 1e3\n      </DataArray>\n"
     "    </CellData>\n"
     "  </Piece>\n  </ImageData>\n</VTKFile>\n";
@@ -260,7 +269,9 @@ static void vtk_reads_a_hand_written_ascii_file(sf_test *t) {
   const sf_vtk_array *ab = sf_vtk_dataset_array(d, "a & b");
   SF_CHECK(t, id && !id->on_cells && id->ntuples == 6 && id->values[5] == 5);
   SF_CHECK(t, ab && ab->on_cells && ab->ntuples == 2 && ab->components == 2);
-  if (ab) SF_CHECK(t, ab->values[0] == 0.5 && ab->values[1] == -1 && ab->values[2] == 2.25 && ab->values[3] == 1000);
+  if (ab)
+    SF_CHECK(t, ab->values[0] == 0.5 && ab->values[1] == -1 && ab->values[2] == 2.25 &&
+                    ab->values[3] == 1000);
   sf_vtk_dataset_destroy(&d);
 }
 
@@ -287,7 +298,8 @@ static void vtk_reader_refuses_damaged_files(sf_test *t) {
   size_t size = 0;
   char *text = tio_read(path, &size);
   if (!text) return;
-  for (size_t cut = 100; cut < size; cut += size / 7) SF_CHECK_INT(t, read_text(bad, text, cut), SF_ERR_IO);
+  for (size_t cut = 100; cut < size; cut += size / 7)
+    SF_CHECK_INT(t, read_text(bad, text, cut), SF_ERR_IO);
   /* A byte count that disagrees with the grid. */
   char *copy = malloc(size + 1);
   memcpy(copy, text, size + 1);
@@ -303,7 +315,8 @@ static void vtk_reader_refuses_damaged_files(sf_test *t) {
   SF_CHECK_INT(t, read_text(bad, copy, size), SF_ERR_IO);
   SF_CHECK_INT(t, read_text(bad, "<VTKFile type=\"ImageData\"", 25), SF_ERR_IO);
   SF_CHECK_INT(t, read_text(bad, "not xml at all", 14), SF_ERR_IO);
-  SF_CHECK_INT(t, read_text(bad, "<VTKFile type=\"UnstructuredGrid\"></VTKFile>", 43), SF_ERR_UNSUPPORTED);
+  SF_CHECK_INT(t, read_text(bad, "<VTKFile type=\"UnstructuredGrid\"></VTKFile>", 43),
+               SF_ERR_UNSUPPORTED);
   free(copy);
   free(text);
 }
@@ -323,9 +336,11 @@ static void pvd_lists_snapshots_in_time(sf_test *t) {
   sf_pvd_destroy(&pvd);
   SF_CHECK(t, pvd == NULL);
   char *text = tio_read(path, NULL);
-  SF_CHECK(t, text && strstr(text, "<VTKFile type=\"Collection\"") && strstr(text, "a&amp;b &lt;1&gt;.vti"));
+  SF_CHECK(t, text && strstr(text, "<VTKFile type=\"Collection\"") &&
+                  strstr(text, "a&amp;b &lt;1&gt;.vti"));
   free(text);
-  /* Resume: the entries come back exactly; a snapshot at an earlier time replaces the later ones. */
+  /* Resume: the entries come back exactly; a snapshot at an earlier time replaces the later ones.
+   */
   SF_CHECK_INT(t, sf_pvd_open(&pvd, path, true, &err), SF_OK);
   if (!pvd) return;
   SF_CHECK_INT(t, sf_pvd_count(pvd), 3);
@@ -340,7 +355,8 @@ static void pvd_lists_snapshots_in_time(sf_test *t) {
   SF_CHECK_INT(t, sf_pvd_count(pvd), 2);
   sf_pvd_destroy(&pvd);
   SF_CHECK_INT(t, sf_pvd_open(&pvd, path, true, &err), SF_OK);
-  SF_CHECK(t, pvd && sf_pvd_count(pvd) == 2 && strcmp(sf_pvd_file(pvd, 1), "fields/again.vti") == 0);
+  SF_CHECK(t,
+           pvd && sf_pvd_count(pvd) == 2 && strcmp(sf_pvd_file(pvd, 1), "fields/again.vti") == 0);
   SF_CHECK(t, pvd && sf_pvd_time(pvd, 1) == 0.3);
   sf_pvd_destroy(&pvd);
   /* A fresh (not resumed) collection starts empty and overwrites the file. */

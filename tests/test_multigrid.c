@@ -28,9 +28,8 @@
  *     c h = 4.7 and the finest level takes the upwind face value (coarse levels where c h > 1;
  *     measured 14 - 23 V-cycles). */
 #include <math.h>
-#include <stdlib.h>
-
 #include <omp.h>
+#include <stdlib.h>
 
 #include "sf_test.h"
 #include "siloflow/arena.h"
@@ -66,8 +65,8 @@ static void exact(const problem *p, sf_real X, sf_real Y, sf_real *u, sf_real *u
 }
 
 typedef struct result {
-  sf_real error;   /* max |x - exact| */
-  sf_real factor;  /* mean residual reduction per V-cycle */
+  sf_real error;  /* max |x - exact| */
+  sf_real factor; /* mean residual reduction per V-cycle */
   int cycles;
   bool converged;
 } result;
@@ -107,7 +106,8 @@ static result solve(const problem *p, int n, bool krylov) {
   for (int j = 0; j <= n; j++)
     for (int i = 0; i < n; i++) ay[j * n + i] = coef(p, (i + 0.5) * h, j * h);
   /* zeroed: x is the initial guess, and the ghosts of both are read */
-  sf_real *x = sf_arena_doubles_zeroed(arena, L->plane), *b = sf_arena_doubles_zeroed(arena, L->plane);
+  sf_real *x = sf_arena_doubles_zeroed(arena, L->plane),
+          *b = sf_arena_doubles_zeroed(arena, L->plane);
   const sf_real kk = 0.5 * p->contrast_log10 * log(10.0);
   for (int j = 0; j < n; j++)
     for (int i = 0; i < n; i++) {
@@ -116,7 +116,7 @@ static result solve(const problem *p, int n, bool krylov) {
       sf_real a = coef(p, X, Y);
       c0[sf_mg_index(L->stride, i, j)] = p->c0;
       b[sf_mg_index(L->stride, i, j)] = p->c0 * u - a * (lap + kk * (ux + uy)) -
-                                         a * (p->cx * ux + p->cy * uy + kk * (p->cx + p->cy) * u);
+                                        a * (p->cx * ux + p->cy * uy + kk * (p->cx + p->cy) * u);
     }
   sf_diffusion_update(d);
   sf_mg_operator op = sf_diffusion_operator(d);
@@ -212,8 +212,8 @@ static void drift_krylov_converges(sf_test *t) {
 int main(int argc, char **argv) {
   omp_set_num_threads(1); /* CTest runs tests in parallel: avoid oversubscribed OpenMP barriers */
   static const sf_test_entry tests[] = {
-      SF_TEST_ENTRY(poisson_second_order), SF_TEST_ENTRY(helmholtz_contrast_second_order),
+      SF_TEST_ENTRY(poisson_second_order),  SF_TEST_ENTRY(helmholtz_contrast_second_order),
       SF_TEST_ENTRY(vcycle_factor_bounded), SF_TEST_ENTRY(krylov_contrast_factor_bounded),
-      SF_TEST_ENTRY(drift_second_order), SF_TEST_ENTRY(drift_krylov_converges)};
+      SF_TEST_ENTRY(drift_second_order),    SF_TEST_ENTRY(drift_krylov_converges)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -7,10 +7,10 @@
 #include <stdlib.h>
 #include <sys/stat.h>
 
-#include "sf_test.h"
 #include "run/flow_field.h"
-#include "siloflow/streamline.h"
+#include "sf_test.h"
 #include "siloflow/csv.h"
+#include "siloflow/streamline.h"
 #include "siloflow/table.h"
 
 #define PI 3.14159265358979323846
@@ -236,9 +236,20 @@ static void flow_field_writes_the_stagnant_floor(sf_test *t) {
     SF_CHECK(t, false);
     return;
   }
-  sf_flow_field ff = {.nx = NX, .ny = NY, .dx = 0.1, .dy = 0.1, .u = u, .v = v, .speed = speed,
-                      .fraction = frac, .fraction_min = 0.4, .seed_x = 0.85, .seed_y0 = 1.0,
-                      .seed_y1 = 1.4, .nlines = 4, .stagnant_threshold = 0.2};
+  sf_flow_field ff = {.nx = NX,
+                      .ny = NY,
+                      .dx = 0.1,
+                      .dy = 0.1,
+                      .u = u,
+                      .v = v,
+                      .speed = speed,
+                      .fraction = frac,
+                      .fraction_min = 0.4,
+                      .seed_x = 0.85,
+                      .seed_y0 = 1.0,
+                      .seed_y1 = 1.4,
+                      .nlines = 4,
+                      .stagnant_threshold = 0.2};
   sf_plotter *plotter = sf_plotter_create(NULL);
   sf_error err;
   SF_CHECK_INT(t, sf_flow_field_write(&ff, dir, plotter, &err), SF_OK);
@@ -272,7 +283,8 @@ static void flow_field_writes_the_stagnant_floor(sf_test *t) {
   SF_CHECK(t, file_has_line(path, "set yrange [0:0.8]"));
   SF_CHECK(t, file_has_line(path, "set xrange [0:0.2]"));
   SF_CHECK(t, file_has_line(path, "set xtics 0.05"));
-  SF_CHECK(t, file_has_line(path, "set title 'mean speed over the steady window (bottom 0.8 m of 2 m)'"));
+  SF_CHECK(t, file_has_line(path,
+                            "set title 'mean speed over the steady window (bottom 0.8 m of 2 m)'"));
   sf_plotter_destroy(&plotter);
   /* bad input is refused */
   ff.stagnant_threshold = 0.0;

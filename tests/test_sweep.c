@@ -8,8 +8,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "sf_test.h"
 #include "campaign/sweep.h"
+#include "sf_test.h"
 
 static sf_sweep *load(sf_test *t, const char *text) {
   sf_sweep *s = NULL;
@@ -22,7 +22,8 @@ static sf_sweep *load(sf_test *t, const char *text) {
 }
 
 /* Loads text that must fail; checks the status and that the message holds each needle. */
-static void expect_error(sf_test *t, const char *text, const char *n1, const char *n2, const char *n3) {
+static void expect_error(sf_test *t, const char *text, const char *n1, const char *n2,
+                         const char *n3) {
   sf_sweep *s = NULL;
   sf_error err;
   sf_error_clear(&err);
@@ -58,7 +59,8 @@ static void product_expands_in_file_order(sf_test *t) {
                            "D=0.5_W=0.1",    "D=0.5_W=0.2",    "D=0.5_W=0.3",
                            "D=0.75_W=0.1",   "D=0.75_W=0.2",   "D=0.75_W=0.3"};
   for (size_t r = 0; r < s->nruns && r < 9; r++) {
-    if (strcmp(s->runs[r].name, expect[r]) != 0) fprintf(stderr, "  run %zu: %s\n", r, s->runs[r].name);
+    if (strcmp(s->runs[r].name, expect[r]) != 0)
+      fprintf(stderr, "  run %zu: %s\n", r, s->runs[r].name);
     SF_CHECK(t, strcmp(s->runs[r].name, expect[r]) == 0);
     char dir[512];
     snprintf(dir, sizeof dir, "runs/sweeps/demo/%s", expect[r]);
@@ -77,12 +79,15 @@ static void product_expands_in_file_order(sf_test *t) {
 }
 
 static void ranges_are_linear_and_keep_units(sf_test *t) {
-  sf_sweep *s = load(t, "[sweep]\nbase = discrete-2d\n[vary]\nnumerics.theta = 0:1:5\norifice.D = 5mm:40mm:8\n"
-                        "material.d = 2mm:2mm:1\n");
+  sf_sweep *s =
+      load(t,
+           "[sweep]\nbase = discrete-2d\n[vary]\nnumerics.theta = 0:1:5\norifice.D = 5mm:40mm:8\n"
+           "material.d = 2mm:2mm:1\n");
   if (!s) return;
   SF_CHECK_INT(t, s->axes[0].nvalues, 5);
   /* a + (b - a) i/(n - 1), written with 10 significant digits: exact for these values. */
-  for (size_t i = 0; i < 5; i++) SF_CHECK_CLOSE(t, strtod(s->axes[0].values[i], NULL), 0.25 * (double)i, 1e-12);
+  for (size_t i = 0; i < 5; i++)
+    SF_CHECK_CLOSE(t, strtod(s->axes[0].values[i], NULL), 0.25 * (double)i, 1e-12);
   SF_CHECK_INT(t, s->axes[1].nvalues, 8);
   SF_CHECK(t, strcmp(s->axes[1].values[0], "5mm") == 0);
   SF_CHECK(t, strcmp(s->axes[1].values[1], "10mm") == 0);
@@ -123,17 +128,22 @@ static void errors_name_file_line_and_key(sf_test *t) {
   expect_error(t, "[sweep]\nbase = x\nmode = diagonal\n", "bad.ini:3", "mode", "product|zip");
   expect_error(t, "[sweep]\nbase = x\nmode = zip\n[vary]\norifice.D = 1, 2\ngeometry.W = 1, 2, 3\n",
                "bad.ini:6", "geometry.W", "orifice.D");
-  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2\n", "bad.ini:4", "orifice.D", "start:stop:count");
-  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1mm:2m:3\n", "bad.ini:4", "different units", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2\n", "bad.ini:4", "orifice.D",
+               "start:stop:count");
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1mm:2m:3\n", "bad.ini:4",
+               "different units", NULL);
   expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:zero\n", "bad.ini:4", "count", NULL);
-  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1,,2\n", "bad.ini:4", "empty value", NULL);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1,,2\n", "bad.ini:4", "empty value",
+               NULL);
   expect_error(t, "[sweep]\nbase = x\n[vary]\nD = 1, 2\n", "bad.ini:4", "SECTION.KEY", NULL);
-  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1\n\norifice.D = 2\n", "bad.ini:6", "duplicate",
-               "line 4");
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1\n\norifice.D = 2\n", "bad.ini:6",
+               "duplicate", "line 4");
   expect_error(t, "[sweep]\nbase = x\n[vayr]\norifice.D = 1\n", "bad.ini:4", "[vayr]", "[vary]");
   expect_error(t, "[sweep]\nname = q\n", "bad.ini", "base", NULL);
-  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1, 1\n", "both get the name", "D=1", NULL);
-  expect_error(t, "[sweep]\nbase = x\nname_keys = W\n[vary]\norifice.D = 1\n", "bad.ini:3", "name_keys", "'W'");
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1, 1\n", "both get the name", "D=1",
+               NULL);
+  expect_error(t, "[sweep]\nbase = x\nname_keys = W\n[vary]\norifice.D = 1\n", "bad.ini:3",
+               "name_keys", "'W'");
   expect_error(t, "[sweep]\nbase = x\nbase = y\n", "bad.ini:3", "duplicate", NULL);
   expect_error(t, "[sweep]\nbase = no/such/case.ini\n", "bad.ini:2", "no case file", NULL);
   expect_error(t, "[sweep]\nbase = x\n[set]\nnumerics.cells = 1\nnumerics.cells = 2\n", "bad.ini:5",
@@ -167,8 +177,9 @@ static void shell_quoting_round_trips(sf_test *t) {
 }
 
 static void command_lines_reproduce_the_overrides(sf_test *t) {
-  sf_sweep *s = load(t, "[sweep]\nname = c\nbase = continuum-2d\noutput = out dir\n"
-                        "[vary]\ncase.description = it's here\n[set]\nnumerics.cells = 16\n");
+  sf_sweep *s = load(t,
+                     "[sweep]\nname = c\nbase = continuum-2d\noutput = out dir\n"
+                     "[vary]\ncase.description = it's here\n[set]\nnumerics.cells = 16\n");
   if (!s) return;
   sf_emit_options opt = {"/opt/sf/bin/siloflow", "/work", NULL, NULL, 0, 1};
   char *line = sf_sweep_command(s, 0, &opt);
@@ -176,8 +187,9 @@ static void command_lines_reproduce_the_overrides(sf_test *t) {
   if (!line) return;
   char got[2048];
   through_shell(line, got, sizeof got);
-  const char *want = "[/opt/sf/bin/siloflow][run][continuum-2d][-o][/work/out dir/description=it-s-here]"
-                     "[--set][numerics.cells=16][--set][case.description=it's here][--quiet]";
+  const char *want =
+      "[/opt/sf/bin/siloflow][run][continuum-2d][-o][/work/out dir/description=it-s-here]"
+      "[--set][numerics.cells=16][--set][case.description=it's here][--quiet]";
   if (strcmp(got, want) != 0) fprintf(stderr, "  %s\n  -> %s\n", line, got);
   SF_CHECK(t, strcmp(got, want) == 0);
   free(line);
@@ -247,20 +259,24 @@ static void results_csv_has_one_row_per_run(sf_test *t) {
   /* Run 0 finished: a summary with numbers, an array, a null, strings and a bool. */
   mkdir(s->runs[0].dir, 0755);
   snprintf(path, sizeof path, "%s/summary.json", s->runs[0].dir);
-  write_text(path, "{\"model\": \"discrete\", \"dimension\": 2, \"W\": null, \"D\": 0.012,"
-                   " \"mass_flow_rate\": 0.125, \"steady_window\": [1.5, 4.25], \"converged\": true,"
-                   " \"status\": \"ok\"}");
+  write_text(path,
+             "{\"model\": \"discrete\", \"dimension\": 2, \"W\": null, \"D\": 0.012,"
+             " \"mass_flow_rate\": 0.125, \"steady_window\": [1.5, 4.25], \"converged\": true,"
+             " \"status\": \"ok\"}");
   /* Run 1 finished with a failure status. */
   mkdir(s->runs[1].dir, 0755);
   snprintf(path, sizeof path, "%s/summary.json", s->runs[1].dir);
-  write_text(path, "{\"model\": \"discrete\", \"mass_flow_rate\": null, \"status\": \"diverged at t = 3 s\"}");
+  write_text(
+      path,
+      "{\"model\": \"discrete\", \"mass_flow_rate\": null, \"status\": \"diverged at t = 3 s\"}");
   /* Run 2: a directory without summary, and the runner's record of exit 3. */
   mkdir(s->runs[2].dir, 0755);
   snprintf(path, sizeof path, "%s/logs", root);
   mkdir(path, 0755);
   char log_path[1400], exit_path[1400];
   sf_sweep_log_paths(s, 2, log_path, exit_path, sizeof log_path);
-  write_text(log_path, "starting\nstep 10\nsiloflow: error: NaN in the velocity at t = 0.3 s, step 12\n\n");
+  write_text(log_path,
+             "starting\nstep 10\nsiloflow: error: NaN in the velocity at t = 0.3 s, step 12\n\n");
   write_text(exit_path, "exit 3\nwall_seconds 1.5\n");
   /* Run 3: never started. */
   char reason[256];
@@ -299,13 +315,17 @@ static void results_csv_has_one_row_per_run(sf_test *t) {
   SF_CHECK_INT(t, nlines, 5); /* header + one row per run */
   char *h[64], *row[64];
   int nh = split_csv(lines[0], h, 64);
-  int c_run = column(h, nh, "run"), c_state = column(h, nh, "state"), c_d = column(h, nh, "material.d");
+  int c_run = column(h, nh, "run"), c_state = column(h, nh, "state"),
+      c_d = column(h, nh, "material.d");
   int c_q = column(h, nh, "mass_flow_rate"), c_ws = column(h, nh, "steady_window_start");
-  int c_we = column(h, nh, "steady_window_end"), c_w = column(h, nh, "W"), c_fail = column(h, nh, "failure");
+  int c_we = column(h, nh, "steady_window_end"), c_w = column(h, nh, "W"),
+      c_fail = column(h, nh, "failure");
   int c_model = column(h, nh, "model"), c_conv = column(h, nh, "converged");
-  SF_CHECK(t, c_run == 0 && c_state == 1 && c_d >= 0 && c_q >= 0 && c_ws >= 0 && c_we >= 0 && c_w >= 0 &&
-                  c_fail == nh - 1 && c_model >= 0 && c_conv >= 0);
-  if (c_d < 0 || c_q < 0 || c_ws < 0 || c_we < 0 || c_w < 0 || c_fail < 0 || c_model < 0 || c_conv < 0) return;
+  SF_CHECK(t, c_run == 0 && c_state == 1 && c_d >= 0 && c_q >= 0 && c_ws >= 0 && c_we >= 0 &&
+                  c_w >= 0 && c_fail == nh - 1 && c_model >= 0 && c_conv >= 0);
+  if (c_d < 0 || c_q < 0 || c_ws < 0 || c_we < 0 || c_w < 0 || c_fail < 0 || c_model < 0 ||
+      c_conv < 0)
+    return;
   const char *states[4] = {"done", "failed", "failed", "pending"};
   for (int r = 0; r < 4; r++) {
     int n = split_csv(lines[r + 1], row, 64);
@@ -387,7 +407,8 @@ static void builtin_sweeps_reproduce_the_published_matrix(sf_test *t) {
     SF_CHECK_INT(t, s->nruns, 8 * 6 * 2);
     sf_case c;
     sf_error err;
-    if (sf_sweep_run_case(s, 0, &c, &err) == SF_OK) SF_CHECK(t, c.model.dimension == SF_DIM_PSEUDO3D);
+    if (sf_sweep_run_case(s, 0, &c, &err) == SF_OK)
+      SF_CHECK(t, c.model.dimension == SF_DIM_PSEUDO3D);
     sf_sweep_destroy(&s);
   }
   s = builtin(t, "table1-discrete-2d");
@@ -422,14 +443,16 @@ static void builtin_sweeps_reproduce_the_published_matrix(sf_test *t) {
   }
 }
 
-
 /* ---- Analysis on run directories written by the test ---------------------------------------- */
 
 /* The outlet profile normalisation (2/sqrt(pi)) Gamma(nu+3/2)/Gamma(nu+1), coded here
  * independently of fit.h. */
-static double profile_gamma(double nu) { return 2.0 / sqrt(acos(-1.0)) * tgamma(nu + 1.5) / tgamma(nu + 1.0); }
+static double profile_gamma(double nu) {
+  return 2.0 / sqrt(acos(-1.0)) * tgamma(nu + 1.5) / tgamma(nu + 1.0);
+}
 
-static void write_outlet(const char *dir, double phi_mean, double nu_phi, double u_mean, double nu_u) {
+static void write_outlet(const char *dir, double phi_mean, double nu_phi, double u_mean,
+                         double nu_u) {
   char path[1300];
   snprintf(path, sizeof path, "%s/outlet.csv", dir);
   FILE *f = fopen(path, "w");
@@ -437,7 +460,8 @@ static void write_outlet(const char *dir, double phi_mean, double nu_phi, double
   fprintf(f, "y_over_R,phi,u,v,speed\n");
   for (int k = 0; k < 21; k++) {
     double y = -0.95 + 0.095 * k, w = 1 - y * y;
-    double phi = phi_mean * profile_gamma(nu_phi) * pow(w, nu_phi), u = u_mean * profile_gamma(nu_u) * pow(w, nu_u);
+    double phi = phi_mean * profile_gamma(nu_phi) * pow(w, nu_phi),
+           u = u_mean * profile_gamma(nu_u) * pow(w, nu_u);
     fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g\n", y, phi, u, -0.1 * u, 1.005 * u);
   }
   fclose(f);
@@ -472,7 +496,9 @@ static char *slurp(const char *path) {
 }
 
 /* The stagnant height written into run i's stagnant.csv at its k-th column. */
-static double stagnant_h(size_t i, int k) { return 0.0101 + 0.001 * (double)i + 0.0001 * k; }
+static double stagnant_h(size_t i, int k) {
+  return 0.0101 + 0.001 * (double)i + 0.0001 * k;
+}
 
 /* Pseudo-3D runs whose summaries follow eq. 3.4, 3.8 and 3.10 exactly, with outlet
  * profiles of known exponents, and discrete runs following A5-A8: the analysis must
@@ -491,7 +517,8 @@ static void analysis_recovers_known_constants(sf_test *t) {
   char text[4096];
   snprintf(text, sizeof text,
            "[sweep]\nname = synthetic\nbase = continuum-pseudo3d\noutput = %s/p3d\n"
-           "[vary]\ngeometry.W = 0.2, 0.5, 2\norifice.D = 0.4375, 0.625, 0.75\n", root);
+           "[vary]\ngeometry.W = 0.2, 0.5, 2\norifice.D = 0.4375, 0.625, 0.75\n",
+           root);
   sf_sweep *s = load(t, text);
   if (!s) return;
   char path[1400];
@@ -505,12 +532,15 @@ static void analysis_recovers_known_constants(sf_test *t) {
     double U0 = cU * sqrt(g * D), theta = asin(sqrt(g1 / (1 + g2 * A))) * 180 / acos(-1.0);
     mkdir(s->runs[i].dir, 0755);
     snprintf(path, sizeof path, "%s/summary.json", s->runs[i].dir);
-    snprintf(text, sizeof text,
-             "{\"model\": \"continuum\", \"dimension\": \"pseudo-3d\", \"L\": 1, \"W\": %.17g, \"D\": %.17g,"
-             " \"d\": 0.0333333333, \"y0\": 0.1, \"g\": %g, \"rho_p\": %g, \"phi_b\": 1, \"mass_flow_rate\": %.17g,"
-             " \"mass_flow_rate_stderr\": %.17g, \"steady_window\": [1, 2], \"speed_center\": %.17g,"
-             " \"theta_center_deg\": %.17g, \"wall_seconds\": 1.5, \"status\": \"ok\"}",
-             W, D, g, rho, Q, 0.01 * Q, U0, theta);
+    snprintf(
+        text, sizeof text,
+        "{\"model\": \"continuum\", \"dimension\": \"pseudo-3d\", \"L\": 1, \"W\": %.17g, \"D\": "
+        "%.17g,"
+        " \"d\": 0.0333333333, \"y0\": 0.1, \"g\": %g, \"rho_p\": %g, \"phi_b\": 1, "
+        "\"mass_flow_rate\": %.17g,"
+        " \"mass_flow_rate_stderr\": %.17g, \"steady_window\": [1, 2], \"speed_center\": %.17g,"
+        " \"theta_center_deg\": %.17g, \"wall_seconds\": 1.5, \"status\": \"ok\"}",
+        W, D, g, rho, Q, 0.01 * Q, U0, theta);
     write_text(path, text);
     write_outlet(s->runs[i].dir, 1.0, nu_phi, U0, nu_u);
   }
@@ -536,8 +566,10 @@ static void analysis_recovers_known_constants(sf_test *t) {
       /* Q_hb of the predictor: independently from docs/model.md §5 (rect: c_D 0.51, c_W 0.68,
        * alpha 1.0 / 0.46, beta 0.1). */
       const sf_sweep_point *p = &a->points[k];
-      double A = p->D / p->W, GD = 1 - 1.0 * exp(-0.1 * p->D / p->d), GW = 1 - 0.46 * exp(-0.1 * p->W / p->d);
-      double Qp = sqrt(g * pow(p->W, 5)) * GD * GW * 0.51 * pow(A, 1.5) / sqrt(1 + pow(0.51 / 0.68, 2) * A);
+      double A = p->D / p->W, GD = 1 - 1.0 * exp(-0.1 * p->D / p->d),
+             GW = 1 - 0.46 * exp(-0.1 * p->W / p->d);
+      double Qp =
+          sqrt(g * pow(p->W, 5)) * GD * GW * 0.51 * pow(A, 1.5) / sqrt(1 + pow(0.51 / 0.68, 2) * A);
       SF_CHECK_REL(t, p->Q_hb_predicted, Qp / p->W / (sqrt(g) * pow(p->D, 1.5)), 1e-12);
     }
     SF_CHECK(t, a->nfigures >= 5);
@@ -562,7 +594,8 @@ static void analysis_recovers_known_constants(sf_test *t) {
       /* The fitted values as the report prints them (%.4g). */
       const char *values[] = {"0.5123", "0.7071", "1.137", "0.618", "0.8333"};
       for (int k = 0; k < 5; k++) SF_CHECK(t, strstr(md, values[k]) && strstr(html, values[k]));
-      SF_CHECK(t, strstr(html, "<img alt=\"QA_vs_A\" src=\"data:image/png;base64,iVBORw0KGgo") != NULL);
+      SF_CHECK(
+          t, strstr(html, "<img alt=\"QA_vs_A\" src=\"data:image/png;base64,iVBORw0KGgo") != NULL);
       SF_CHECK(t, strstr(md, "siloflow ") && strstr(md, "cores online") && strstr(md, "12.5 s"));
       SF_CHECK(t, strstr(md, "orifice.D = 0.4375, 0.625, 0.75") != NULL); /* the sweep file */
     }
@@ -578,10 +611,12 @@ static void analysis_recovers_known_constants(sf_test *t) {
   sf_sweep_destroy(&s);
 
   /* Discrete runs following A5-A8 with one beta. */
-  const double xi[4] = {0.9, 0.6, 0.2, 0.7}, alpha[4] = {0.3, 0.4, 0.5, 0.45}, beta = 0.25, phi_b = 0.82;
+  const double xi[4] = {0.9, 0.6, 0.2, 0.7}, alpha[4] = {0.3, 0.4, 0.5, 0.45}, beta = 0.25,
+               phi_b = 0.82;
   snprintf(text, sizeof text,
            "[sweep]\nname = disc\nbase = discrete-2d\noutput = %s/disc\n"
-           "[vary]\norifice.D = 12mm, 16mm, 20mm, 24mm, 28mm, 32mm\n", root);
+           "[vary]\norifice.D = 12mm, 16mm, 20mm, 24mm, 28mm, 32mm\n",
+           root);
   s = load(t, text);
   if (!s) return;
   snprintf(path, sizeof path, "%s/disc", root);
@@ -592,15 +627,17 @@ static void analysis_recovers_known_constants(sf_test *t) {
     mkdir(s->runs[i].dir, 0755);
     snprintf(path, sizeof path, "%s/summary.json", s->runs[i].dir);
     snprintf(text, sizeof text,
-             "{\"model\": \"discrete\", \"dimension\": 2, \"W\": null, \"D\": %.17g, \"d\": %g, \"g\": %g,"
-             " \"rho_p\": 2500, \"phi_b\": %g, \"phi_mean\": %.17g, \"u_mean\": %.17g, \"v_mean\": %.17g,"
+             "{\"model\": \"discrete\", \"dimension\": 2, \"W\": null, \"D\": %.17g, \"d\": %g, "
+             "\"g\": %g,"
+             " \"rho_p\": 2500, \"phi_b\": %g, \"phi_mean\": %.17g, \"u_mean\": %.17g, \"v_mean\": "
+             "%.17g,"
              " \"mass_flow_rate\": %.17g, \"status\": \"ok\"}",
              D, d, g, phi_b, G[0] * phi_b, G[1] * sg, G[2] * sg, G[3] * 2500 * phi_b * D * sg);
     write_text(path, text);
     /* the run's own stagnant limit, which the stagnant_limits figure must draw as written */
     snprintf(path, sizeof path, "%s/stagnant.csv", s->runs[i].dir);
-    snprintf(text, sizeof text, "x,h_stagnant\n0.001,%.17g\n0.002,%.17g\n0.003,%.17g\n", stagnant_h(i, 0),
-             stagnant_h(i, 1), stagnant_h(i, 2));
+    snprintf(text, sizeof text, "x,h_stagnant\n0.001,%.17g\n0.002,%.17g\n0.003,%.17g\n",
+             stagnant_h(i, 0), stagnant_h(i, 1), stagnant_h(i, 2));
     write_text(path, text);
   }
   SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
@@ -632,9 +669,12 @@ static void analysis_recovers_known_constants(sf_test *t) {
       if (line[0] == '#' || sscanf(line, "%lf %lf", &x, &h) != 2) continue;
       bool match = false;
       for (size_t i = 0; i < s->nruns; i++)
-        for (int k = 0; k < 3; k++) match |= fabs(x - 0.001 * (k + 1)) < 1e-15 && fabs(h - stagnant_h(i, k)) < 1e-15;
-      if (match) found++;
-      else other++;
+        for (int k = 0; k < 3; k++)
+          match |= fabs(x - 0.001 * (k + 1)) < 1e-15 && fabs(h - stagnant_h(i, k)) < 1e-15;
+      if (match)
+        found++;
+      else
+        other++;
     }
     if (f) fclose(f);
     SF_CHECK_INT(t, found, 3 * (int)s->nruns);
@@ -645,8 +685,10 @@ static void analysis_recovers_known_constants(sf_test *t) {
   sf_sweep_destroy(&s);
   char cmd[1200];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", root);
-  if (getenv("SF_TEST_KEEP")) fprintf(stderr, "  kept %s\n", root); /* to look at the report */
-  else SF_CHECK_INT(t, system(cmd), 0);
+  if (getenv("SF_TEST_KEEP"))
+    fprintf(stderr, "  kept %s\n", root); /* to look at the report */
+  else
+    SF_CHECK_INT(t, system(cmd), 0);
 }
 
 /* A combined sweep: the parts' runs in order as PART/RUN, each with its own base and
@@ -654,10 +696,13 @@ static void analysis_recovers_known_constants(sf_test *t) {
  * and a run has no value on the keys its part does not vary; -o re-roots the parts too, but
  * not a part whose directory [outputs] gives. */
 static void combined_sweep_joins_its_parts(sf_test *t) {
-  sf_sweep *s = load(t, "[sweep]\nname = both\nparts = table1-continuum-2d-quick, table1-discrete-2d-quick\n"
-                        "output = out\n");
+  sf_sweep *s =
+      load(t,
+           "[sweep]\nname = both\nparts = table1-continuum-2d-quick, table1-discrete-2d-quick\n"
+           "output = out\n");
   if (!s) return;
-  sf_sweep *c = builtin(t, "table1-continuum-2d-quick"), *d = builtin(t, "table1-discrete-2d-quick");
+  sf_sweep *c = builtin(t, "table1-continuum-2d-quick"),
+           *d = builtin(t, "table1-discrete-2d-quick");
   if (!c || !d) return;
   SF_CHECK_INT(t, (int)s->nparts, 2);
   SF_CHECK_INT(t, (int)s->nruns, (int)(c->nruns + d->nruns));
@@ -681,15 +726,19 @@ static void combined_sweep_joins_its_parts(sf_test *t) {
     SF_CHECK(t, strcmp(run->dir, dir) == 0);
     SF_CHECK(t, strcmp(run->base, p->base) == 0);
     SF_CHECK_INT(t, (int)run->nsets, (int)part_run->nsets);
-    for (size_t k = 0; k < run->nsets && k < part_run->nsets; k++) SF_CHECK(t, strcmp(run->sets[k], part_run->sets[k]) == 0);
+    for (size_t k = 0; k < run->nsets && k < part_run->nsets; k++)
+      SF_CHECK(t, strcmp(run->sets[k], part_run->sets[k]) == 0);
     sf_sweep_log_paths(s, i, log, exit_path, sizeof log);
     snprintf(want, sizeof want, "out/%s/logs/%s.log", p->name, part_run->name);
     SF_CHECK(t, strcmp(log, want) == 0);
     snprintf(want, sizeof want, "out/%s/logs/%s.exit", p->name, part_run->name);
     SF_CHECK(t, strcmp(exit_path, want) == 0);
     SF_CHECK(t, strcmp(s->axes[kD].values[run->value_index[kD]], find_set(run, "orifice.D")) == 0);
-    if (first) SF_CHECK(t, run->value_index[kd] == SF_SWEEP_NO_VALUE);
-    else SF_CHECK(t, strcmp(s->axes[kd].values[run->value_index[kd]], find_set(run, "material.d")) == 0);
+    if (first)
+      SF_CHECK(t, run->value_index[kd] == SF_SWEEP_NO_VALUE);
+    else
+      SF_CHECK(t,
+               strcmp(s->axes[kd].values[run->value_index[kd]], find_set(run, "material.d")) == 0);
     sf_case cs;
     sf_error err;
     sf_status st = sf_sweep_run_case(s, i, &cs, &err);
@@ -711,8 +760,10 @@ static void combined_sweep_joins_its_parts(sf_test *t) {
   sf_sweep_destroy(&d);
 
   /* [outputs]: a part that was run elsewhere keeps its directories, also under -o. */
-  s = load(t, "[sweep]\nname = both\nparts = table1-continuum-2d-quick, table1-discrete-2d-quick\noutput = out\n"
-              "[outputs]\ntable1-discrete-2d-quick = /scratch/disc\n");
+  s = load(t,
+           "[sweep]\nname = both\nparts = table1-continuum-2d-quick, "
+           "table1-discrete-2d-quick\noutput = out\n"
+           "[outputs]\ntable1-discrete-2d-quick = /scratch/disc\n");
   if (s) {
     SF_CHECK(t, strcmp(s->runs[0].dir, "out/table1-continuum-2d-quick/D=0.4375") == 0);
     SF_CHECK(t, strcmp(s->runs[3].dir, "/scratch/disc/d=2mm_D=12mm") == 0);
@@ -724,17 +775,19 @@ static void combined_sweep_joins_its_parts(sf_test *t) {
     SF_CHECK(t, strcmp(log, "/scratch/disc/logs/d=2mm_D=12mm.log") == 0);
     sf_sweep_destroy(&s);
   }
-  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick\n[outputs]\ntable1-pseudo3d-quick = x\n", "bad.ini:4",
-               "table1-pseudo3d-quick", "not the name of a part");
-  expect_error(t, "[sweep]\nbase = continuum-2d\n[outputs]\ntable1-pseudo3d-quick = x\n", "bad.ini:4", "[outputs]",
-               "combined sweep");
-  expect_error(t, "[sweep]\nbase = continuum-2d\nparts = table1-continuum-2d-quick\n", "bad.ini:3", "parts",
-               "no base of its own");
-  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick\n[vary]\norifice.D = 0.5, 0.6\n", "bad.ini:2",
-               "parts", "[vary]");
-  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick, no-such-sweep\n", "bad.ini:2", "parts",
-               "no-such-sweep");
-  expect_error(t, "[sweep]\nparts = table1-quick\n", "bad.ini:2", "table1-quick", "combines sweeps itself");
+  expect_error(t,
+               "[sweep]\nparts = table1-continuum-2d-quick\n[outputs]\ntable1-pseudo3d-quick = x\n",
+               "bad.ini:4", "table1-pseudo3d-quick", "not the name of a part");
+  expect_error(t, "[sweep]\nbase = continuum-2d\n[outputs]\ntable1-pseudo3d-quick = x\n",
+               "bad.ini:4", "[outputs]", "combined sweep");
+  expect_error(t, "[sweep]\nbase = continuum-2d\nparts = table1-continuum-2d-quick\n", "bad.ini:3",
+               "parts", "no base of its own");
+  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick\n[vary]\norifice.D = 0.5, 0.6\n",
+               "bad.ini:2", "parts", "[vary]");
+  expect_error(t, "[sweep]\nparts = table1-continuum-2d-quick, no-such-sweep\n", "bad.ini:2",
+               "parts", "no-such-sweep");
+  expect_error(t, "[sweep]\nparts = table1-quick\n", "bad.ini:2", "table1-quick",
+               "combines sweeps itself");
   expect_error(t, "[sweep]\nparts = table1-pseudo3d-quick, table1-pseudo3d-quick\n", "bad.ini:2",
                "two parts are named", "table1-pseudo3d-quick");
 }

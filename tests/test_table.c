@@ -53,7 +53,8 @@ static void quoted_cells_and_text_columns(sf_test *t) {
   SF_CHECK_INT(t, tab->nrows, 2);
   const double *D = sf_table_column(tab, "D");
   SF_CHECK(t, D && D[0] == 0.5 && D[1] == 9);
-  SF_CHECK(t, sf_table_column(tab, "failure") == NULL && sf_table_column(tab, "state_hash") == NULL);
+  SF_CHECK(t,
+           sf_table_column(tab, "failure") == NULL && sf_table_column(tab, "state_hash") == NULL);
   sf_table_destroy(&tab);
 }
 
@@ -137,10 +138,9 @@ static void reads_files(sf_test *t) {
 }
 
 int main(int argc, char **argv) {
-  static const sf_test_entry tests[] = {SF_TEST_ENTRY(parses_header_comments_and_nan),
-                                        SF_TEST_ENTRY(quoted_cells_and_text_columns),
-                                        SF_TEST_ENTRY(errors_name_file_line_and_column),
-                                        SF_TEST_ENTRY(require_lists_the_columns),
-                                        SF_TEST_ENTRY(reads_files)};
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(parses_header_comments_and_nan), SF_TEST_ENTRY(quoted_cells_and_text_columns),
+      SF_TEST_ENTRY(errors_name_file_line_and_column), SF_TEST_ENTRY(require_lists_the_columns),
+      SF_TEST_ENTRY(reads_files)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -21,8 +21,8 @@ typedef enum { SF_MODEL_CONTINUUM, SF_MODEL_DISCRETE } sf_model_kind;
 typedef enum { SF_DIM_2D, SF_DIM_PSEUDO3D, SF_DIM_3D } sf_dimension;
 
 typedef struct sf_case_info {
-  char name[64];          /* short name, used in the default run directory */
-  char description[256];  /* one line */
+  char name[64];         /* short name, used in the default run directory */
+  char description[256]; /* one line */
 } sf_case_info;
 
 typedef struct sf_model_params {
@@ -44,9 +44,9 @@ typedef struct sf_orifice_params {
 } sf_orifice_params;
 
 typedef struct sf_material_params {
-  double d;       /* mean grain diameter, m */
-  double rho_p;   /* grain (continuum: bulk) density, kg/m^3 */
-  double phi_b;   /* bulk packing fraction used to scale results (continuum: 1) */
+  double d;     /* mean grain diameter, m */
+  double rho_p; /* grain (continuum: bulk) density, kg/m^3 */
+  double phi_b; /* bulk packing fraction used to scale results (continuum: 1) */
   /* mu(I) rheology (continuum) */
   double mu_s, dmu, I0;
   double eta_max;             /* viscosity cap, units of rho sqrt(g) L^1.5 (dimensionless) */
@@ -55,32 +55,32 @@ typedef struct sf_material_params {
   double light_density_ratio; /* density of the light fluid / rho (continuum) */
   double light_viscosity;     /* viscosity of the light fluid, units of rho sqrt(g) L^1.5 */
   /* contact dynamics (discrete) */
-  double dispersion;          /* diameters uniform in [d(1-dispersion/2), d(1+dispersion/2)] */
-  double friction_particle;   /* disk-disk Coulomb friction */
-  double friction_wall;       /* disk-wall Coulomb friction */
-  double restitution;         /* normal restitution (0 in the reference model) */
+  double dispersion;        /* diameters uniform in [d(1-dispersion/2), d(1+dispersion/2)] */
+  double friction_particle; /* disk-disk Coulomb friction */
+  double friction_wall;     /* disk-wall Coulomb friction */
+  double restitution;       /* normal restitution (0 in the reference model) */
 } sf_material_params;
 
 typedef struct sf_numerics_params {
   /* continuum */
-  int cells;             /* grid cells across L */
-  double t_end;          /* simulated end time, s (both models) */
-  double cfl;            /* advective CFL number */
-  double dt_max;         /* time-step cap, s */
-  double mg_tolerance;   /* relative residual tolerance of the multigrid solves */
-  int mg_max_cycles;     /* cycle cap per solve */
+  int cells;           /* grid cells across L */
+  double t_end;        /* simulated end time, s (both models) */
+  double cfl;          /* advective CFL number */
+  double dt_max;       /* time-step cap, s */
+  double mg_tolerance; /* relative residual tolerance of the multigrid solves */
+  int mg_max_cycles;   /* cycle cap per solve */
   /* discrete */
   double dt;             /* contact-dynamics time step, s */
   int particles;         /* number of disks */
   int steps;             /* number of time steps after the outlet opens (0: from t_end) */
   double nlgs_tolerance; /* relative tolerance of the Gauss-Seidel on impulses */
   int nlgs_max_iterations;
-  double theta;          /* Moreau-Jean theta */
+  double theta; /* Moreau-Jean theta */
   /* both */
-  int threads;           /* OpenMP threads; 0 = OMP_NUM_THREADS or all cores */
-  uint64_t seed;         /* random seed */
-  double max_memory;     /* bytes a run may use (estimated before allocating); 0: the
-                          * machine's physical memory */
+  int threads;       /* OpenMP threads; 0 = OMP_NUM_THREADS or all cores */
+  uint64_t seed;     /* random seed */
+  double max_memory; /* bytes a run may use (estimated before allocating); 0: the
+                      * machine's physical memory */
 } sf_numerics_params;
 
 typedef struct sf_output_params {
@@ -115,15 +115,22 @@ typedef struct sf_case {
 
 /* ---- The key table --------------------------------------------------------------- */
 
-typedef enum { SF_KEY_REAL, SF_KEY_INT, SF_KEY_UINT64, SF_KEY_BOOL, SF_KEY_ENUM, SF_KEY_STRING } sf_key_type;
 typedef enum {
-  SF_UNIT_NONE,      /* dimensionless */
-  SF_UNIT_LENGTH,    /* m; accepts km, m, cm, mm, um, nm */
-  SF_UNIT_TIME,      /* s; accepts s, ms, us */
-  SF_UNIT_DENSITY,   /* kg/m^3 */
-  SF_UNIT_ACCEL,     /* m/s^2 */
-  SF_UNIT_WALLTIME,  /* wall-clock s */
-  SF_UNIT_MEMORY     /* bytes; accepts B, kB, MB, GB, TB, KiB, MiB, GiB, TiB */
+  SF_KEY_REAL,
+  SF_KEY_INT,
+  SF_KEY_UINT64,
+  SF_KEY_BOOL,
+  SF_KEY_ENUM,
+  SF_KEY_STRING
+} sf_key_type;
+typedef enum {
+  SF_UNIT_NONE,     /* dimensionless */
+  SF_UNIT_LENGTH,   /* m; accepts km, m, cm, mm, um, nm */
+  SF_UNIT_TIME,     /* s; accepts s, ms, us */
+  SF_UNIT_DENSITY,  /* kg/m^3 */
+  SF_UNIT_ACCEL,    /* m/s^2 */
+  SF_UNIT_WALLTIME, /* wall-clock s */
+  SF_UNIT_MEMORY    /* bytes; accepts B, kB, MB, GB, TB, KiB, MiB, GiB, TiB */
 } sf_unit;
 
 typedef struct sf_key {
@@ -171,7 +178,8 @@ char *sf_case_to_string(const sf_case *c);
 /* Parses a length or time with an optional unit suffix ("10mm", "0.5ms"). */
 sf_status sf_parse_quantity(const char *text, sf_unit unit, double *value, sf_error *err);
 
-/* ---- Built-in cases (the files cases/NAME.ini, compiled into the executable) ------------------- */
+/* ---- Built-in cases (the files cases/NAME.ini, compiled into the executable) -------------------
+ */
 
 typedef struct sf_builtin_text {
   const char *name; /* file stem: "continuum-2d" */

@@ -31,18 +31,21 @@ typedef struct sf_checkpoint_reader sf_checkpoint_reader;
 /* Starts a checkpoint that will be committed to path (the directory must exist). */
 sf_status sf_checkpoint_create(sf_checkpoint_writer **out, const char *path, sf_error *err);
 /* Writes a dataset of n values (n may be 0); a name already written is an error. */
-sf_status sf_checkpoint_write_double(sf_checkpoint_writer *w, const char *name, const double *values, size_t n,
-                                     sf_error *err);
-sf_status sf_checkpoint_write_int32(sf_checkpoint_writer *w, const char *name, const int32_t *values, size_t n,
-                                    sf_error *err);
-sf_status sf_checkpoint_write_int64(sf_checkpoint_writer *w, const char *name, const int64_t *values, size_t n,
-                                    sf_error *err);
-sf_status sf_checkpoint_write_bytes(sf_checkpoint_writer *w, const char *name, const void *bytes, size_t n,
-                                    sf_error *err);
+sf_status sf_checkpoint_write_double(sf_checkpoint_writer *w, const char *name,
+                                     const double *values, size_t n, sf_error *err);
+sf_status sf_checkpoint_write_int32(sf_checkpoint_writer *w, const char *name,
+                                    const int32_t *values, size_t n, sf_error *err);
+sf_status sf_checkpoint_write_int64(sf_checkpoint_writer *w, const char *name,
+                                    const int64_t *values, size_t n, sf_error *err);
+sf_status sf_checkpoint_write_bytes(sf_checkpoint_writer *w, const char *name, const void *bytes,
+                                    size_t n, sf_error *err);
 /* Root attributes (a name already written is an error). */
-sf_status sf_checkpoint_set_double(sf_checkpoint_writer *w, const char *name, double value, sf_error *err);
-sf_status sf_checkpoint_set_int64(sf_checkpoint_writer *w, const char *name, int64_t value, sf_error *err);
-sf_status sf_checkpoint_set_string(sf_checkpoint_writer *w, const char *name, const char *value, sf_error *err);
+sf_status sf_checkpoint_set_double(sf_checkpoint_writer *w, const char *name, double value,
+                                   sf_error *err);
+sf_status sf_checkpoint_set_int64(sf_checkpoint_writer *w, const char *name, int64_t value,
+                                  sf_error *err);
+sf_status sf_checkpoint_set_string(sf_checkpoint_writer *w, const char *name, const char *value,
+                                   sf_error *err);
 /* Closes, fsyncs and renames `<path>.tmp` onto `<path>`; frees *w (NULL afterwards)
  * whether or not it succeeds. On failure `<path>.tmp` is removed and `<path>` is as before. */
 sf_status sf_checkpoint_commit(sf_checkpoint_writer **w, sf_error *err);
@@ -59,22 +62,25 @@ size_t sf_checkpoint_count(const sf_checkpoint_reader *r);
 const char *sf_checkpoint_name(const sf_checkpoint_reader *r, size_t i);
 bool sf_checkpoint_has(const sf_checkpoint_reader *r, const char *name);
 /* Number of elements of dataset name (SF_ERR_IO if there is none). */
-sf_status sf_checkpoint_length(const sf_checkpoint_reader *r, const char *name, size_t *n, sf_error *err);
+sf_status sf_checkpoint_length(const sf_checkpoint_reader *r, const char *name, size_t *n,
+                               sf_error *err);
 /* Read dataset name into values, which has room for exactly n elements: a missing
  * name, another length or another element type is SF_ERR_IO naming the dataset. */
-sf_status sf_checkpoint_read_double(sf_checkpoint_reader *r, const char *name, double *values, size_t n,
-                                    sf_error *err);
-sf_status sf_checkpoint_read_int32(sf_checkpoint_reader *r, const char *name, int32_t *values, size_t n,
-                                   sf_error *err);
-sf_status sf_checkpoint_read_int64(sf_checkpoint_reader *r, const char *name, int64_t *values, size_t n,
-                                   sf_error *err);
+sf_status sf_checkpoint_read_double(sf_checkpoint_reader *r, const char *name, double *values,
+                                    size_t n, sf_error *err);
+sf_status sf_checkpoint_read_int32(sf_checkpoint_reader *r, const char *name, int32_t *values,
+                                   size_t n, sf_error *err);
+sf_status sf_checkpoint_read_int64(sf_checkpoint_reader *r, const char *name, int64_t *values,
+                                   size_t n, sf_error *err);
 sf_status sf_checkpoint_read_bytes(sf_checkpoint_reader *r, const char *name, void *bytes, size_t n,
                                    sf_error *err);
 /* Root attributes; a missing name or another type is SF_ERR_IO. The string is copied
  * into buffer (size bytes, NUL included; too small is SF_ERR_IO). */
-sf_status sf_checkpoint_get_double(sf_checkpoint_reader *r, const char *name, double *value, sf_error *err);
-sf_status sf_checkpoint_get_int64(sf_checkpoint_reader *r, const char *name, int64_t *value, sf_error *err);
-sf_status sf_checkpoint_get_string(sf_checkpoint_reader *r, const char *name, char *buffer, size_t size,
+sf_status sf_checkpoint_get_double(sf_checkpoint_reader *r, const char *name, double *value,
                                    sf_error *err);
+sf_status sf_checkpoint_get_int64(sf_checkpoint_reader *r, const char *name, int64_t *value,
+                                  sf_error *err);
+sf_status sf_checkpoint_get_string(sf_checkpoint_reader *r, const char *name, char *buffer,
+                                   size_t size, sf_error *err);
 
 #endif

@@ -54,22 +54,22 @@
  * phase_start[p+1]); group g holds contacts [group_start[g], group_start[g+1]). */
 typedef struct sf_contact_problem {
   int nbodies;
-  sf_real *vx, *vy, *w;      /* in: free velocities (m/s, rad/s); out: end-of-step velocities */
-  const sf_real *inv_m;      /* 1/m, m/kg (2D: per metre of thickness) */
-  const sf_real *inv_I;      /* 1/I, 1/(kg m) */
-  const sf_real *r;          /* radius, m */
+  sf_real *vx, *vy, *w; /* in: free velocities (m/s, rad/s); out: end-of-step velocities */
+  const sf_real *inv_m; /* 1/m, m/kg (2D: per metre of thickness) */
+  const sf_real *inv_I; /* 1/I, 1/(kg m) */
+  const sf_real *r;     /* radius, m */
   int ncontacts;
   int nphases, ngroups;
-  const int *phase_start;    /* nphases + 1 entries (group indices) */
-  const int *group_start;    /* ngroups + 1 entries (contact indices) */
-  const int *body_i;         /* index of body i */
-  const int *body_j;         /* index of body j, or -1 - wall for a fixed wall */
-  const sf_real *nx, *ny;    /* unit normal from j to i */
-  const sf_real *bias;       /* b of the Signorini condition, m/s */
-  const sf_real *mu;         /* Coulomb coefficient of the contact */
-  sf_real *rn, *rt;          /* in: initial guess (warm start); out: impulses, kg m/s per m */
-  sf_real *inv_wnn, *inv_wtt;/* scratch: 1/W_nn, 1/W_tt per contact (filled by the solver) */
-  sf_real *partial;          /* scratch: 2 * ngroups reals */
+  const int *phase_start;     /* nphases + 1 entries (group indices) */
+  const int *group_start;     /* ngroups + 1 entries (contact indices) */
+  const int *body_i;          /* index of body i */
+  const int *body_j;          /* index of body j, or -1 - wall for a fixed wall */
+  const sf_real *nx, *ny;     /* unit normal from j to i */
+  const sf_real *bias;        /* b of the Signorini condition, m/s */
+  const sf_real *mu;          /* Coulomb coefficient of the contact */
+  sf_real *rn, *rt;           /* in: initial guess (warm start); out: impulses, kg m/s per m */
+  sf_real *inv_wnn, *inv_wtt; /* scratch: 1/W_nn, 1/W_tt per contact (filled by the solver) */
+  sf_real *partial;           /* scratch: 2 * ngroups reals */
 } sf_contact_problem;
 
 /* The local solver: given the contact's current local velocity (u_n, u_t) (its own
@@ -78,9 +78,9 @@ typedef struct sf_contact_problem {
  * removed): r_n = max(0, -(u_free,n + b)/W_nn) = max(0, r_n0 - (u_n + b)/W_nn) and
  * r_t = clamp(r_t0 - u_t/W_tt, -mu r_n, mu r_n). Chosen once (sf_contact_local_solver)
  * outside the Gauss–Seidel loop. */
-typedef void (*sf_contact_local_fn)(sf_real un, sf_real ut, sf_real rn0, sf_real rt0,
-                                    sf_real bias, sf_real mu, sf_real inv_wnn, sf_real inv_wtt,
-                                    sf_real *rn, sf_real *rt);
+typedef void (*sf_contact_local_fn)(sf_real un, sf_real ut, sf_real rn0, sf_real rt0, sf_real bias,
+                                    sf_real mu, sf_real inv_wnn, sf_real inv_wtt, sf_real *rn,
+                                    sf_real *rt);
 
 typedef enum {
   SF_LOCAL_COULOMB,     /* Signorini + Coulomb (the reference model) */
@@ -95,14 +95,14 @@ typedef struct sf_nlgs_options {
   int threads;        /* OpenMP threads for the colour loops (1: serial), default 1 */
   sf_contact_law law;
   int parallel_min_contacts; /* fewer contacts: serial sweeps (barriers cost more), default 4000 */
-  double relaxation;  /* omega in (0, 2) of the projected over-relaxation below, default 1
-                       * (plain non-linear Gauss–Seidel, bit-identical to the unrelaxed code) */
+  double relaxation;         /* omega in (0, 2) of the projected over-relaxation below, default 1
+                              * (plain non-linear Gauss–Seidel, bit-identical to the unrelaxed code) */
 } sf_nlgs_options;
 
 typedef struct sf_nlgs_stats {
-  int iterations;     /* sweeps done */
-  double residual;    /* e_k of the last sweep */
-  bool converged;     /* residual <= tolerance */
+  int iterations;  /* sweeps done */
+  double residual; /* e_k of the last sweep */
+  bool converged;  /* residual <= tolerance */
 } sf_nlgs_stats;
 
 sf_nlgs_options sf_nlgs_default_options(void);
@@ -129,7 +129,8 @@ typedef struct sf_contact_problem_recorder {
   const char *path;
   bool written;
 } sf_contact_problem_recorder;
-sf_status sf_contact_problem_record_once(const sf_contact_problem *p, void *recorder, sf_error *err);
+sf_status sf_contact_problem_record_once(const sf_contact_problem *p, void *recorder,
+                                         sf_error *err);
 
 /* A problem read from a file, owning its arrays. */
 typedef struct sf_contact_problem_file sf_contact_problem_file;

@@ -64,54 +64,54 @@ typedef enum {
 } sf_continuum_setup;
 
 typedef enum {
-  SF_RHEOLOGY_MU_I,      /* mu(I) as docs/model.md §2 */
-  SF_RHEOLOGY_NEWTONIAN  /* constant viscosity newtonian_viscosity (validation) */
+  SF_RHEOLOGY_MU_I,     /* mu(I) as docs/model.md §2 */
+  SF_RHEOLOGY_NEWTONIAN /* constant viscosity newtonian_viscosity (validation) */
 } sf_continuum_rheology;
 
 /* All parameters, dimensionless (units above). Start from sf_continuum_default_params(). */
 typedef struct sf_continuum_params {
   sf_continuum_setup setup;
-  int nx;                 /* cells across L; ny = round(H / h). Multigrid coarsens while both
-                           * counts are even: choose nx with a large power-of-2 factor */
-  sf_real L, H;           /* domain width and height, length unit (silo: L = 1, H = 4) */
-  sf_real gx, gy;         /* gravity, acceleration unit (default (0, -1)) */
+  int nx;         /* cells across L; ny = round(H / h). Multigrid coarsens while both
+                   * counts are even: choose nx with a large power-of-2 factor */
+  sf_real L, H;   /* domain width and height, length unit (silo: L = 1, H = 4) */
+  sf_real gx, gy; /* gravity, acceleration unit (default (0, -1)) */
   /* silo */
-  sf_geometry silo;       /* the silo, lengths in the length unit: its orifice decides which
-                           * faces of the wall x = L are open (sf_geometry_is_open: a face
-                           * whose centre is strictly inside [y0, y0 + D]); D = 0 closes it */
-  sf_real fill_height;    /* initial column height h_p, length unit (grains below, f = 1) */
+  sf_geometry silo;    /* the silo, lengths in the length unit: its orifice decides which
+                        * faces of the wall x = L are open (sf_geometry_is_open: a face
+                        * whose centre is strictly inside [y0, y0 + D]); D = 0 closes it */
+  sf_real fill_height; /* initial column height h_p, length unit (grains below, f = 1) */
   /* box / channel */
-  sf_real lid_velocity;   /* box: tangential velocity of the top wall, velocity unit */
-  bool top_open;          /* channel: free top (p = 0) instead of a no-slip wall */
+  sf_real lid_velocity; /* box: tangential velocity of the top wall, velocity unit */
+  bool top_open;        /* channel: free top (p = 0) instead of a no-slip wall */
   /* rheology */
   sf_continuum_rheology rheology;
   sf_real newtonian_viscosity; /* dense-phase viscosity for SF_RHEOLOGY_NEWTONIAN */
-  sf_real d;              /* grain diameter, length unit */
-  sf_real mu_s, dmu, I0;  /* mu(I) law, dimensionless */
-  sf_real eta_max;        /* viscosity cap, rho sqrt(g) L^1.5 (default 100) */
-  sf_real eta_min;        /* viscosity floor, units of rho sqrt(g) d^1.5 (default 1) */
-  sf_real light_density;  /* density of the light fluid / rho (default 1e-4) */
-  sf_real light_viscosity;/* viscosity of the light fluid, rho sqrt(g) L^1.5 (default 1e-5) */
-  bool two_phase;         /* advect f with VOF (silo); false keeps f as initialised */
-  bool advect_momentum;   /* false drops u . grad u (Stokes flow; uniform channel flows) */
+  sf_real d;                   /* grain diameter, length unit */
+  sf_real mu_s, dmu, I0;       /* mu(I) law, dimensionless */
+  sf_real eta_max;             /* viscosity cap, rho sqrt(g) L^1.5 (default 100) */
+  sf_real eta_min;             /* viscosity floor, units of rho sqrt(g) d^1.5 (default 1) */
+  sf_real light_density;       /* density of the light fluid / rho (default 1e-4) */
+  sf_real light_viscosity;     /* viscosity of the light fluid, rho sqrt(g) L^1.5 (default 1e-5) */
+  bool two_phase;              /* advect f with VOF (silo); false keeps f as initialised */
+  bool advect_momentum;        /* false drops u . grad u (Stokes flow; uniform channel flows) */
   /* pseudo-3D side-wall friction */
-  sf_real W;              /* thickness, length unit; 0 = pure 2D (no friction) */
-  sf_real mu_w;           /* wall Coulomb friction coefficient */
-  sf_real u_eps;          /* regularisation velocity of u/|u|, velocity unit (default 1e-4) */
+  sf_real W;                /* thickness, length unit; 0 = pure 2D (no friction) */
+  sf_real mu_w;             /* wall Coulomb friction coefficient */
+  sf_real u_eps;            /* regularisation velocity of u/|u|, velocity unit (default 1e-4) */
   bool friction_implicit_p; /* sliding cells' friction implicit in the pressure (friction.c) */
   /* numerics */
-  sf_real cfl;            /* advective CFL number (|u| dt / h), <= 0.5 with VOF (default 0.45) */
-  sf_real dt_max;         /* time-step cap, time unit */
-  sf_real dt_growth;      /* largest ratio dt_n / dt_(n-1) (default 1.1) */
-  sf_real mg_tolerance;   /* pressure solve: max|div uf| <= mg_tolerance max|div uf*| (1e-6) */
+  sf_real cfl;               /* advective CFL number (|u| dt / h), <= 0.5 with VOF (default 0.45) */
+  sf_real dt_max;            /* time-step cap, time unit */
+  sf_real dt_growth;         /* largest ratio dt_n / dt_(n-1) (default 1.1) */
+  sf_real mg_tolerance;      /* pressure solve: max|div uf| <= mg_tolerance max|div uf*| (1e-6) */
   sf_real viscous_tolerance; /* viscous solve: max|r / diagonal| (a velocity increment) <=
-                           * viscous_tolerance max|b / diagonal| (default 1e-4; from a case:
-                           * max(100 mg_tolerance, 1e-4)). Measured effect on the reference
-                           * discharge between 1e-6 and 1e-4: 1e-3 relative (docs) */
-  int mg_max_cycles;      /* cap on preconditioned iterations per solve (default 50) */
-  int threads;            /* OpenMP threads of the hot loops (num_threads clauses: the
-                           * process-wide setting is never changed); 0 = the OpenMP default
-                           * at creation */
+                              * viscous_tolerance max|b / diagonal| (default 1e-4; from a case:
+                              * max(100 mg_tolerance, 1e-4)). Measured effect on the reference
+                              * discharge between 1e-6 and 1e-4: 1e-3 relative (docs) */
+  int mg_max_cycles;         /* cap on preconditioned iterations per solve (default 50) */
+  int threads;               /* OpenMP threads of the hot loops (num_threads clauses: the
+                              * process-wide setting is never changed); 0 = the OpenMP default
+                              * at creation */
 } sf_continuum_params;
 
 /* Defaults: the reference silo continuum-2d (nx 64, L 1, H 4, D 0.5, y0 0.1, h_p 3.9,
@@ -139,17 +139,17 @@ void sf_continuum_init_rest(sf_continuum *s, sf_real height);
 
 /* Statistics of one step. */
 typedef struct sf_continuum_stats {
-  long step;              /* index of the step just taken (1 for the first) */
-  sf_real t;              /* time after the step, time unit */
-  sf_real dt;             /* the step, time unit */
-  sf_mg_stats viscous;    /* implicit momentum solve */
-  sf_mg_stats pressure;   /* projection */
-  sf_real u_max;          /* largest cell speed after the step, velocity unit */
-  sf_real div_max;        /* largest |div uf| h^0 after the projection, 1/time unit */
-  sf_real outflow;        /* grain area that left through the orifice in this step, length^2 */
+  long step;                /* index of the step just taken (1 for the first) */
+  sf_real t;                /* time after the step, time unit */
+  sf_real dt;               /* the step, time unit */
+  sf_mg_stats viscous;      /* implicit momentum solve */
+  sf_mg_stats pressure;     /* projection */
+  sf_real u_max;            /* largest cell speed after the step, velocity unit */
+  sf_real div_max;          /* largest |div uf| h^0 after the projection, 1/time unit */
+  sf_real outflow;          /* grain area that left through the orifice in this step, length^2 */
   sf_real outflow_boundary; /* grain area that left through every boundary in this step */
-  sf_real dilation;       /* VOF's dilation term of the step, length^2: to round-off,
-                           * volume_after = volume_before - outflow_boundary + dilation */
+  sf_real dilation;         /* VOF's dilation term of the step, length^2: to round-off,
+                             * volume_after = volume_before - outflow_boundary + dilation */
 } sf_continuum_stats;
 
 /* One adaptive step: dt = min(cfl h / max|u|, VOF limit, dt_growth dt_prev, dt_max, t_stop - t).
@@ -164,11 +164,11 @@ void sf_continuum_set_stop_time(sf_continuum *s, sf_real t_stop);
 
 /* ---- Accessors ---- */
 const sf_continuum_params *sf_continuum_get_params(const sf_continuum *s);
-sf_real sf_continuum_time(const sf_continuum *s);   /* time unit */
-long sf_continuum_steps(const sf_continuum *s);     /* steps taken */
+sf_real sf_continuum_time(const sf_continuum *s); /* time unit */
+long sf_continuum_steps(const sf_continuum *s);   /* steps taken */
 int sf_continuum_nx(const sf_continuum *s);
 int sf_continuum_ny(const sf_continuum *s);
-sf_real sf_continuum_h(const sf_continuum *s);      /* cell side, length unit */
+sf_real sf_continuum_h(const sf_continuum *s); /* cell side, length unit */
 
 /* Index of cell (i, j) in a ghosted cell field, -2 <= i <= nx + 1, -2 <= j <= ny + 1. */
 static inline size_t sf_continuum_index(int nx, int i, int j) {
@@ -179,13 +179,13 @@ static inline size_t sf_continuum_index(int nx, int i, int j) {
 size_t sf_continuum_field_size(const sf_continuum *s);
 
 typedef enum {
-  SF_FIELD_U,    /* x-velocity, velocity unit */
-  SF_FIELD_V,    /* y-velocity, velocity unit */
-  SF_FIELD_P,    /* pressure, rho g L */
-  SF_FIELD_F,    /* grain fraction in [0, 1] */
-  SF_FIELD_ETA,  /* viscosity of the last step, rho sqrt(g) L^1.5 */
-  SF_FIELD_I,    /* inertial number of the last step (0 where f = 0) */
-  SF_FIELD_RHO,  /* density of the last step, rho */
+  SF_FIELD_U,   /* x-velocity, velocity unit */
+  SF_FIELD_V,   /* y-velocity, velocity unit */
+  SF_FIELD_P,   /* pressure, rho g L */
+  SF_FIELD_F,   /* grain fraction in [0, 1] */
+  SF_FIELD_ETA, /* viscosity of the last step, rho sqrt(g) L^1.5 */
+  SF_FIELD_I,   /* inertial number of the last step (0 where f = 0) */
+  SF_FIELD_RHO, /* density of the last step, rho */
   SF_FIELD_COUNT
 } sf_continuum_field_id;
 

@@ -29,7 +29,8 @@ typedef enum {
 /* Opens path with the comma-separated column names in header ("t,inside,outflow,Q_i").
  * SF_ERR_INPUT for an invalid header, SF_ERR_IO when the file cannot be opened or, in
  * append mode, has another header. */
-sf_status sf_csv_open(sf_csv **out, const char *path, const char *header, sf_csv_mode mode, sf_error *err);
+sf_status sf_csv_open(sf_csv **out, const char *path, const char *header, sf_csv_mode mode,
+                      sf_error *err);
 /* Number of columns of the open file. */
 size_t sf_csv_columns(const sf_csv *csv);
 /* Writes one row; n must equal sf_csv_columns (checked by SF_ASSERT). */

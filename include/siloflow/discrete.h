@@ -41,23 +41,23 @@ typedef enum {
 } sf_contact_order;
 
 typedef struct sf_dem_params {
-  double dt;              /* time step, s (default 5e-4) */
-  double theta;           /* Moreau–Jean theta in [0.5, 1] (default 0.5) */
-  double gx, gy;          /* gravity, m/s^2 (default 0, -9.81) */
-  double rho;             /* disk density, kg/m^3 (default 2500) */
-  double friction;        /* disk–disk Coulomb coefficient (default 0.4) */
-  double restitution;     /* Newton normal restitution (default 0) */
-  double nlgs_tolerance;  /* see contact.h (default 1e-4) */
-  int nlgs_max_iterations;/* default 1000 */
-  double nlgs_relaxation; /* omega of the projected over-relaxation, in (0, 2); 0 or 1: plain
-                           * NLGS (default 1; see contact.h) */
-  int threads;            /* OpenMP threads (default 1) */
-  int parallel_min_contacts; /* serial sweeps below this many contacts (default 4000) */
-  double alert;           /* minimum alert distance, m (0: 0.1 of the largest diameter) */
-  double max_radius;      /* largest radius that will ever be added, m (sizes the cells) */
+  double dt;                     /* time step, s (default 5e-4) */
+  double theta;                  /* Moreau–Jean theta in [0.5, 1] (default 0.5) */
+  double gx, gy;                 /* gravity, m/s^2 (default 0, -9.81) */
+  double rho;                    /* disk density, kg/m^3 (default 2500) */
+  double friction;               /* disk–disk Coulomb coefficient (default 0.4) */
+  double restitution;            /* Newton normal restitution (default 0) */
+  double nlgs_tolerance;         /* see contact.h (default 1e-4) */
+  int nlgs_max_iterations;       /* default 1000 */
+  double nlgs_relaxation;        /* omega of the projected over-relaxation, in (0, 2); 0 or 1: plain
+                                  * NLGS (default 1; see contact.h) */
+  int threads;                   /* OpenMP threads (default 1) */
+  int parallel_min_contacts;     /* serial sweeps below this many contacts (default 4000) */
+  double alert;                  /* minimum alert distance, m (0: 0.1 of the largest diameter) */
+  double max_radius;             /* largest radius that will ever be added, m (sizes the cells) */
   double xmin, xmax, ymin, ymax; /* the domain: a disk whose centre leaves it is an error, m */
-  int capacity;           /* maximum number of disks */
-  int wall_capacity;      /* maximum number of walls (default 64) */
+  int capacity;                  /* maximum number of disks */
+  int wall_capacity;             /* maximum number of walls (default 64) */
   sf_detect_method detect;
   sf_contact_order order; /* Gauss–Seidel layout (default bands, see contact.h) */
 } sf_dem_params;
@@ -67,11 +67,11 @@ typedef struct sf_dem sf_dem;
 /* The disks, structure of arrays (pointers into the world; valid until it is destroyed). */
 typedef struct sf_dem_bodies {
   int n;
-  sf_real *x, *y;         /* centre, m */
-  sf_real *vx, *vy;       /* velocity, m/s */
-  sf_real *w;             /* spin, rad/s (counter-clockwise) */
-  const sf_real *r;       /* radius, m */
-  const sf_real *m;       /* mass per metre of thickness, kg/m */
+  sf_real *x, *y;   /* centre, m */
+  sf_real *vx, *vy; /* velocity, m/s */
+  sf_real *w;       /* spin, rad/s (counter-clockwise) */
+  const sf_real *r; /* radius, m */
+  const sf_real *m; /* mass per metre of thickness, kg/m */
 } sf_dem_bodies;
 
 /* The contacts of the last step (sweep order), with their final impulses. */
@@ -86,9 +86,9 @@ typedef struct sf_dem_contacts {
 typedef struct sf_dem_step_stats {
   int contacts;       /* contacts detected (gap below the alert distance) */
   int active;         /* contacts with r_n > 0 */
-  int phases, groups;   /* layout of the sweep (contact.h) */
+  int phases, groups; /* layout of the sweep (contact.h) */
   sf_nlgs_stats nlgs;
-  double alert;       /* alert distance used, m */
+  double alert; /* alert distance used, m */
 } sf_dem_step_stats;
 
 sf_dem_params sf_dem_default_params(void);
@@ -107,10 +107,12 @@ int sf_dem_add_arc(sf_dem *world, double cx, double cy, double R, double a0, dou
 /* Switches a wall on or off (e.g. the door closing the outlet during deposition). */
 void sf_dem_wall_set_active(sf_dem *world, int wall, bool active);
 /* Signed distance from point (px, py) to wall surface, m, and the unit normal from the wall. */
-double sf_dem_wall_distance(const sf_dem *world, int wall, double px, double py, double *nx, double *ny);
+double sf_dem_wall_distance(const sf_dem *world, int wall, double px, double py, double *nx,
+                            double *ny);
 
 /* Changes theta and the NLGS tolerance and cap between steps (deposition uses its own). */
-void sf_dem_set_numerics(sf_dem *world, double theta, double nlgs_tolerance, int nlgs_max_iterations);
+void sf_dem_set_numerics(sf_dem *world, double theta, double nlgs_tolerance,
+                         int nlgs_max_iterations);
 /* Sets the NLGS relaxation omega in (0, 2) for the next steps (1: plain NLGS; contact.h). */
 void sf_dem_set_relaxation(sf_dem *world, double omega);
 
@@ -156,9 +158,9 @@ uint64_t sf_dem_state_hash(const sf_dem *world);
 /* ---- State for checkpoints: everything a bit-identical restart needs ---------------------- */
 
 typedef struct sf_dem_state_view {
-  int n;                                  /* disks */
-  sf_real *x, *y, *vx, *vy, *w, *r;       /* n each */
-  int ncontacts;                          /* warm-start list of the last step */
+  int n;                            /* disks */
+  sf_real *x, *y, *vx, *vy, *w, *r; /* n each */
+  int ncontacts;                    /* warm-start list of the last step */
   int *body_i, *body_j;
   sf_real *rn, *rt;
   double t;
@@ -171,6 +173,7 @@ sf_dem_state_view sf_dem_state(sf_dem *world);
 int sf_dem_contact_capacity(const sf_dem *world);
 /* After writing x.. r of n disks and the warm-start list into the arrays of sf_dem_state,
  * makes them the world's state (masses recomputed from r). */
-sf_status sf_dem_restore(sf_dem *world, int n, int ncontacts, double t, int64_t step, sf_error *err);
+sf_status sf_dem_restore(sf_dem *world, int n, int ncontacts, double t, int64_t step,
+                         sf_error *err);
 
 #endif

@@ -18,19 +18,24 @@
 #include "siloflow/log.h"
 #include "siloflow/status.h"
 
-typedef enum { SF_SERIES_POINTS, SF_SERIES_LINES, SF_SERIES_LINESPOINTS, SF_SERIES_ERRORBARS } sf_series_style;
+typedef enum {
+  SF_SERIES_POINTS,
+  SF_SERIES_LINES,
+  SF_SERIES_LINESPOINTS,
+  SF_SERIES_ERRORBARS
+} sf_series_style;
 
 typedef struct sf_series {
-  const char *title;     /* legend entry (NULL: none) */
-  const double *x, *y;   /* n points */
-  const double *yerr;    /* SF_SERIES_ERRORBARS only */
+  const char *title;   /* legend entry (NULL: none) */
+  const double *x, *y; /* n points */
+  const double *yerr;  /* SF_SERIES_ERRORBARS only */
   size_t n;
   sf_series_style style;
 } sf_series;
 
 /* An optional colour map drawn under the series (fields: speed with streamlines). */
 typedef struct sf_heatmap {
-  const double *values;  /* nx * ny, row-major from the bottom row (values[j*nx + i]) */
+  const double *values; /* nx * ny, row-major from the bottom row (values[j*nx + i]) */
   int nx, ny;
   double x0, y0, dx, dy; /* centre of cell (0,0) is (x0 + dx/2, y0 + dy/2) */
   const char *label;     /* colour-bar label */
@@ -41,15 +46,15 @@ typedef struct sf_figure {
   const char *title;
   const char *xlabel, *ylabel;
   bool logx, logy;
-  bool equal_axes;       /* same scale on x and y (fields) */
+  bool equal_axes;               /* same scale on x and y (fields) */
   double xmin, xmax, ymin, ymax; /* used when min < max */
   const sf_series *series;
   size_t nseries;
-  const int *series_colour;  /* NULL, or per series 0 (the next colour of gnuplot's cycle) or k > 0
-                                (gnuplot's colour k, cycle of 8): a data series and its fit can
-                                share one */
-  const int *series_point;   /* NULL, or per series 0 (a filled circle) or gnuplot's point type k > 0
-                                (5 filled square, 9 filled triangle, ...) */
+  const int *series_colour; /* NULL, or per series 0 (the next colour of gnuplot's cycle) or k > 0
+                               (gnuplot's colour k, cycle of 8): a data series and its fit can
+                               share one */
+  const int *series_point;  /* NULL, or per series 0 (a filled circle) or gnuplot's point type k > 0
+                               (5 filled square, 9 filled triangle, ...) */
   const sf_heatmap *heatmap; /* NULL: none */
   int width_px, height_px;   /* 0: 800 x 600 */
   const char *key_position;  /* gnuplot key position ("bottom right"...); NULL: "top right" */

@@ -63,13 +63,13 @@ typedef struct sf_fit_result {
   char names[SF_FIT_MAX_PARAMS][24];
   double value[SF_FIT_MAX_PARAMS];
   double std_error[SF_FIT_MAX_PARAMS];
-  size_t n;            /* data points used */
-  size_t skipped;      /* rows skipped for NaN or out-of-filter values */
+  size_t n;               /* data points used */
+  size_t skipped;         /* rows skipped for NaN or out-of-filter values */
   char skipped_rows[400]; /* the skipped rows by line, with the reason ("line 4: D = -0.01 is
                            * not positive; ..."), "" when none; cut with "..." when long */
-  double chi2;         /* sum of squared (weighted) residuals at the minimum */
-  double rms_residual; /* sqrt(sum r_i^2 / n), unweighted, in the residual's quantity */
-  double r2;           /* coefficient of determination in the residual's quantity */
+  double chi2;            /* sum of squared (weighted) residuals at the minimum */
+  double rms_residual;    /* sqrt(sum r_i^2 / n), unweighted, in the residual's quantity */
+  double r2;              /* coefficient of determination in the residual's quantity */
   bool converged;
   int iterations;
   char message[160]; /* how the solver stopped */
@@ -109,14 +109,14 @@ sf_status sf_fit_solve(const sf_fit_problem *prob, sf_fit_result *res, sf_error 
 /* ---- Laws ------------------------------------------------------------------------------ */
 
 typedef struct sf_fit_options {
-  double g;                  /* gravity, m/s^2 (9.81) */
-  double phi_b;              /* used when the table has no phi_b column (0.6) */
-  double rho_p;              /* used when the table has no rho_p column, kg/m^3 (2500) */
+  double g;               /* gravity, m/s^2 (9.81) */
+  double phi_b;           /* used when the table has no phi_b column (0.6) */
+  double rho_p;           /* used when the table has no rho_p column, kg/m^3 (2500) */
   sf_silo_shape geometry; /* constants for the size correction and for GD/GW (rect) */
-  bool size_correction;      /* 3.2-3.4 with a d column: fit Q_A / (G_D G_W) (false) */
-  double c_D, c_W;           /* GD/GW: the 3.4 constants (0: the geometry's table values) */
-  bool shared_beta;          /* A5-A8: one beta for the four laws (true) */
-  double A_min, A_max; /* 3.2-3.4, 3.10: use only rows with A in [A_min, A_max] (0: no bound) */
+  bool size_correction;   /* 3.2-3.4 with a d column: fit Q_A / (G_D G_W) (false) */
+  double c_D, c_W;        /* GD/GW: the 3.4 constants (0: the geometry's table values) */
+  bool shared_beta;       /* A5-A8: one beta for the four laws (true) */
+  double A_min, A_max;    /* 3.2-3.4, 3.10: use only rows with A in [A_min, A_max] (0: no bound) */
 } sf_fit_options;
 
 sf_fit_options sf_fit_default_options(void);

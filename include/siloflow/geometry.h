@@ -28,11 +28,11 @@ typedef enum { SF_SILO_RECT, SF_SILO_CYL } sf_silo_shape;
 
 /* The walls of the silo. In 2D the front and back walls do not exist. */
 typedef enum {
-  SF_WALL_LEFT,   /* x = 0 */
-  SF_WALL_RIGHT,  /* x = L: the wall with the lateral orifice */
-  SF_WALL_FLOOR,  /* y = 0 */
-  SF_WALL_FRONT,  /* z = 0 (pseudo-3D: the side walls whose friction is averaged) */
-  SF_WALL_BACK,   /* z = W */
+  SF_WALL_LEFT,  /* x = 0 */
+  SF_WALL_RIGHT, /* x = L: the wall with the lateral orifice */
+  SF_WALL_FLOOR, /* y = 0 */
+  SF_WALL_FRONT, /* z = 0 (pseudo-3D: the side walls whose friction is averaged) */
+  SF_WALL_BACK,  /* z = W */
   SF_WALL_COUNT
 } sf_wall;
 

@@ -5,8 +5,8 @@
 #ifndef SILOFLOW_LOG_H
 #define SILOFLOW_LOG_H
 
-#include <stdio.h>
 #include <stdbool.h>
+#include <stdio.h>
 
 typedef enum { SF_LOG_DEBUG, SF_LOG_INFO, SF_LOG_WARN, SF_LOG_ERROR } sf_log_level;
 

@@ -52,12 +52,12 @@ static inline size_t sf_mg_index(int stride, int i, int j) {
 
 /* One level of the hierarchy (level 0 is the finest). */
 typedef struct sf_mg_level {
-  int nx, ny;        /* cells */
-  int stride;        /* nx + 4 */
-  size_t plane;      /* values per component plane: stride (ny + 4) */
-  sf_real h;         /* cell side, length unit */
-  bool periodic_x;   /* cells i = -1 and i = nx wrap around */
-  int threads;       /* OpenMP threads of the kernels on this level (>= 1; sf_mg_def) */
+  int nx, ny;      /* cells */
+  int stride;      /* nx + 4 */
+  size_t plane;    /* values per component plane: stride (ny + 4) */
+  sf_real h;       /* cell side, length unit */
+  bool periodic_x; /* cells i = -1 and i = nx wrap around */
+  int threads;     /* OpenMP threads of the kernels on this level (>= 1; sf_mg_def) */
   /* bc[c][side][k]: k = j (0..ny-1) on left/right, k = i (0..nx-1) on bottom/top */
   unsigned char *bc[SF_MG_MAX_COMPONENTS][SF_SIDE_COUNT];
   sf_real *x, *b, *r; /* scratch of the driver (ncomp planes each) */
@@ -77,33 +77,33 @@ typedef struct sf_mg_operator {
 } sf_mg_operator;
 
 typedef struct sf_mg_def {
-  int nx, ny;               /* finest cells, >= 1 */
-  sf_real h;                /* cell side, > 0 */
-  int ncomp;                /* components per cell, 1..SF_MG_MAX_COMPONENTS */
+  int nx, ny; /* finest cells, >= 1 */
+  sf_real h;  /* cell side, > 0 */
+  int ncomp;  /* components per cell, 1..SF_MG_MAX_COMPONENTS */
   bool periodic_x;
-  int max_coarse_unknowns;  /* stop coarsening at or below this many unknowns (default 128) */
-  int threads;              /* OpenMP threads of every kernel (num_threads clauses; the
-                             * process-wide setting is never changed); 0 = the OpenMP default
-                             * at creation (default 0) */
+  int max_coarse_unknowns; /* stop coarsening at or below this many unknowns (default 128) */
+  int threads;             /* OpenMP threads of every kernel (num_threads clauses; the
+                            * process-wide setting is never changed); 0 = the OpenMP default
+                            * at creation (default 0) */
 } sf_mg_def;
 
 typedef struct sf_mg_options {
-  sf_real tolerance;      /* stop when max|r| <= tolerance max|b| ... */
-  sf_real abs_tolerance;  /* ... or max|r| <= abs_tolerance */
-  int max_cycles;         /* cap on V-cycles (preconditioner applications) */
+  sf_real tolerance;           /* stop when max|r| <= tolerance max|b| ... */
+  sf_real abs_tolerance;       /* ... or max|r| <= abs_tolerance */
+  int max_cycles;              /* cap on V-cycles (preconditioner applications) */
   int pre_sweeps, post_sweeps; /* smoothing sweeps per level (default 2, 2) */
-  bool krylov;            /* BiCGStab preconditioned by one V-cycle (default true) */
-  const sf_real *weight;  /* optional: norms are max |weight r| (ncomp planes of level 0's
-                           * layout), e.g. 1/diagonal to measure residuals as increments of the
-                           * unknown; NULL = plain max norm (default) */
+  bool krylov;                 /* BiCGStab preconditioned by one V-cycle (default true) */
+  const sf_real *weight;       /* optional: norms are max |weight r| (ncomp planes of level 0's
+                                * layout), e.g. 1/diagonal to measure residuals as increments of the
+                                * unknown; NULL = plain max norm (default) */
 } sf_mg_options;
 
 /* Statistics of one solve. */
 typedef struct sf_mg_stats {
-  int cycles;                /* V-cycles applied (BiCGStab: 2 per iteration) */
-  sf_real residual_initial;  /* max|b - A x0| */
-  sf_real residual_final;    /* max|b - A x| on return */
-  bool converged;            /* the tolerance was met */
+  int cycles;               /* V-cycles applied (BiCGStab: 2 per iteration) */
+  sf_real residual_initial; /* max|b - A x0| */
+  sf_real residual_final;   /* max|b - A x| on return */
+  bool converged;           /* the tolerance was met */
 } sf_mg_stats;
 
 typedef struct sf_mg sf_mg;

@@ -40,20 +40,20 @@
 #include "siloflow/status.h"
 
 typedef struct sf_silo_params {
-  sf_geometry geometry;       /* the silo (geometry.h): width L, orifice [y0, y0 + D] on the
-                               * wall x = L, m */
-  double d, dispersion;       /* mean diameter (m); diameters uniform in d [1 -/+ dispersion/2] */
-  double rho_p;               /* kg/m^3 */
+  sf_geometry geometry; /* the silo (geometry.h): width L, orifice [y0, y0 + D] on the
+                         * wall x = L, m */
+  double d, dispersion; /* mean diameter (m); diameters uniform in d [1 -/+ dispersion/2] */
+  double rho_p;         /* kg/m^3 */
   double friction_particle, friction_wall, restitution;
-  double g;                   /* m/s^2 */
+  double g; /* m/s^2 */
   double dt, theta, nlgs_tolerance;
   int nlgs_max_iterations, threads;
-  double nlgs_relaxation;     /* projected over-relaxation omega in (0, 2) (contact.h); default 1:
-                               * plain NLGS; 0 is read as 1 */
+  double nlgs_relaxation; /* projected over-relaxation omega in (0, 2) (contact.h); default 1:
+                           * plain NLGS; 0 is read as 1 */
   int particles;
   uint64_t seed;
-  double settle_energy;       /* settled when KE per disk < settle_energy * m g d (default 1e-4) */
-  int settle_max_steps;       /* deposition cap (default 60000) */
+  double settle_energy; /* settled when KE per disk < settle_energy * m g d (default 1e-4) */
+  int settle_max_steps; /* deposition cap (default 60000) */
   sf_contact_order order;
 } sf_silo_params;
 
@@ -63,9 +63,9 @@ sf_silo_params sf_silo_params_from_case(const sf_case *c);
 /* What the disks' silo derives from its geometry (the walls are d_M thick). */
 typedef struct sf_silo_layout {
   const sf_geometry *silo; /* the silo's geometry (its params'), m */
-  double d_M;         /* largest diameter, m */
-  double x_out;       /* the outlet line, m */
-  double wall_top;    /* height of the side walls, m */
+  double d_M;              /* largest diameter, m */
+  double x_out;            /* the outlet line, m */
+  double wall_top;         /* height of the side walls, m */
   double r_min, r_max;
 } sf_silo_layout;
 
@@ -80,9 +80,9 @@ const sf_silo_layout *sf_silo_get_layout(const sf_silo *silo);
 const sf_silo_params *sf_silo_get_params(const sf_silo *silo);
 
 typedef struct sf_deposit_info {
-  int steps;            /* steps of settling */
-  double energy;        /* final KE per disk / (m g d) */
-  bool settled;         /* below the threshold before the cap */
+  int steps;     /* steps of settling */
+  double energy; /* final KE per disk / (m g d) */
+  bool settled;  /* below the threshold before the cap */
   bool from_cache;
   double phi_b;         /* bulk packing fraction in the central part of the column */
   double column_height; /* top of the packing, m */
@@ -94,8 +94,8 @@ typedef struct sf_deposit_info {
  * passed). With cache_dir non-NULL the packing (the full world state and the RNG state)
  * is read from cache_dir/packing-<key>.h5 when present and written there otherwise; the
  * key hashes geometry, N, seed, dispersion, frictions, density and numerics. */
-sf_status sf_silo_deposit(sf_silo *silo, const char *cache_dir, sf_logger *log, sf_deposit_info *info,
-                          sf_error *err);
+sf_status sf_silo_deposit(sf_silo *silo, const char *cache_dir, sf_logger *log,
+                          sf_deposit_info *info, sf_error *err);
 /* The same, polling *stop (may be NULL) between steps: when it is set the deposition stops
  * with SF_ERR_INTERRUPTED (nothing is cached; a later run deposits again). */
 sf_status sf_silo_deposit_until(sf_silo *silo, const char *cache_dir, sf_logger *log,
@@ -110,9 +110,9 @@ bool sf_silo_is_open(const sf_silo *silo);
 
 typedef struct sf_silo_step_info {
   sf_dem_step_stats dem;
-  double mass_crossed;   /* net mass that crossed the outlet line this step, kg/m */
-  int disks_crossed;     /* net number */
-  int reinserted;        /* disks put back on top this step */
+  double mass_crossed; /* net mass that crossed the outlet line this step, kg/m */
+  int disks_crossed;   /* net number */
+  int reinserted;      /* disks put back on top this step */
 } sf_silo_step_info;
 
 /* One step: world step, crossings of the outlet line (x^n < x_out <= x^{n+1} counts +m,
@@ -130,10 +130,10 @@ double sf_silo_total_mass(const sf_silo *silo);
 
 /* ---- State beyond the world's, for checkpoints ---- */
 typedef struct sf_silo_counters {
-  double mass_out;       /* cumulative net mass through the outlet line since opening */
-  int64_t disks_out;     /* cumulative net count */
-  int64_t reinserted;    /* cumulative */
-  int open;              /* 0 or 1 */
+  double mass_out;    /* cumulative net mass through the outlet line since opening */
+  int64_t disks_out;  /* cumulative net count */
+  int64_t reinserted; /* cumulative */
+  int open;           /* 0 or 1 */
 } sf_silo_counters;
 sf_silo_counters *sf_silo_get_counters(sf_silo *silo);
 /* The world and RNG state (datasets disks/{x,y,vx,vy,w,r}, contacts/{i,j,rn,rt}, rng;

@@ -11,17 +11,17 @@
 #include <stdarg.h>
 
 /* X(name, exit status, message) */
-#define SF_STATUS_LIST(X)                                                        \
-  X(SF_OK, 0, "success")                                                         \
-  X(SF_ERR_USAGE, 2, "bad command line")                                         \
-  X(SF_ERR_INPUT, 2, "bad case or input value")                                  \
-  X(SF_ERR_UNSUPPORTED, 2, "not supported by this build or this model")          \
-  X(SF_ERR_NUMERIC, 3, "numerical failure")                                      \
-  X(SF_ERR_NOT_CONVERGED, 3, "iterative solver did not converge")                \
-  X(SF_ERR_IO, 4, "input/output error")                                          \
-  X(SF_ERR_EXISTS, 2, "output exists and would be overwritten")                  \
-  X(SF_ERR_NOMEM, 4, "out of memory")                                            \
-  X(SF_ERR_INTERRUPTED, 130, "interrupted by a signal")                        \
+#define SF_STATUS_LIST(X)                                               \
+  X(SF_OK, 0, "success")                                                \
+  X(SF_ERR_USAGE, 2, "bad command line")                                \
+  X(SF_ERR_INPUT, 2, "bad case or input value")                         \
+  X(SF_ERR_UNSUPPORTED, 2, "not supported by this build or this model") \
+  X(SF_ERR_NUMERIC, 3, "numerical failure")                             \
+  X(SF_ERR_NOT_CONVERGED, 3, "iterative solver did not converge")       \
+  X(SF_ERR_IO, 4, "input/output error")                                 \
+  X(SF_ERR_EXISTS, 2, "output exists and would be overwritten")         \
+  X(SF_ERR_NOMEM, 4, "out of memory")                                   \
+  X(SF_ERR_INTERRUPTED, 130, "interrupted by a signal")                 \
   X(SF_ERR_NO_RESULT, 3, "the run finished without a result")
 
 typedef enum {

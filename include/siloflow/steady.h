@@ -15,19 +15,19 @@
 #include "siloflow/status.h"
 
 typedef struct sf_steady_options {
-  int batches;            /* number of batches for the batch-means error (default 10) */
-  double tolerance;       /* max relative deviation of batch rates from the mean (default 0.15) */
-  double min_fraction;    /* shortest acceptable window as a fraction of the series (default 0.2) */
-  double min_rate;        /* rates below this are "no flow" (default 0) */
+  int batches;         /* number of batches for the batch-means error (default 10) */
+  double tolerance;    /* max relative deviation of batch rates from the mean (default 0.15) */
+  double min_fraction; /* shortest acceptable window as a fraction of the series (default 0.2) */
+  double min_rate;     /* rates below this are "no flow" (default 0) */
 } sf_steady_options;
 
 typedef struct sf_steady_result {
   bool found;
-  double t_start, t_end;   /* the window */
-  double rate;             /* mean rate over the window (units of the input per second) */
-  double rate_stderr;      /* batch-means standard error */
-  int batches;             /* batches used */
-  char reason[160];        /* when not found: why */
+  double t_start, t_end; /* the window */
+  double rate;           /* mean rate over the window (units of the input per second) */
+  double rate_stderr;    /* batch-means standard error */
+  int batches;           /* batches used */
+  char reason[160];      /* when not found: why */
 } sf_steady_result;
 
 /* The defaults above. */

@@ -2,9 +2,9 @@
 #ifndef SILOFLOW_TYPES_H
 #define SILOFLOW_TYPES_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
-#include <stdbool.h>
 
 typedef double sf_real;
 

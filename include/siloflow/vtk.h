@@ -28,23 +28,24 @@ typedef enum { SF_VTK_RAW, SF_VTK_BASE64 } sf_vtk_encoding;
 
 /* A data array: a scalar (components = 1) or a vector (2 or 3 components). */
 typedef struct sf_vtk_field {
-  const char *name;         /* ParaView's array name, e.g. "speed", "velocity" */
-  int components;           /* 1, 2 or 3 */
-  const sf_real *values[3]; /* values[c][k]: component c of cell (or point) k; unused entries NULL */
+  const char *name; /* ParaView's array name, e.g. "speed", "velocity" */
+  int components;   /* 1, 2 or 3 */
+  const sf_real
+      *values[3]; /* values[c][k]: component c of cell (or point) k; unused entries NULL */
 } sf_vtk_field;
 
 /* A uniform 2D grid of nx * ny cells; cell (i, j) is [x0 + i dx, x0 + (i+1) dx] x
  * [y0 + j dy, y0 + (j+1) dy] and cell arrays are indexed k = j nx + i (x fastest, the
  * bottom row first) — VTK's own ImageData order. */
 typedef struct sf_vtk_grid {
-  int nx, ny;     /* cells */
-  double x0, y0;  /* lower-left corner of cell (0, 0) (m) */
-  double dx, dy;  /* cell size (m) */
+  int nx, ny;    /* cells */
+  double x0, y0; /* lower-left corner of cell (0, 0) (m) */
+  double dx, dy; /* cell size (m) */
 } sf_vtk_grid;
 
 /* Writes the cell arrays fields[0 .. nfields) on grid to path (.vti). */
-sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields, size_t nfields,
-                             sf_vtk_encoding encoding, sf_error *err);
+sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields,
+                             size_t nfields, sf_vtk_encoding encoding, sf_error *err);
 
 /* Disks (2D) or spheres as points with point data. A NULL array is left out (z and vz
  * NULL: 0). The points also form one vertex cell each, so ParaView shows them with
@@ -61,8 +62,8 @@ typedef struct sf_vtk_particles {
 } sf_vtk_particles;
 
 /* Writes the particles to path (.vtp). */
-sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *particles, sf_vtk_encoding encoding,
-                                 sf_error *err);
+sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *particles,
+                                 sf_vtk_encoding encoding, sf_error *err);
 
 /* ---- reading back (.vti and .vtp as written above; also inline "ascii" arrays) ---- */
 
@@ -72,10 +73,10 @@ typedef enum { SF_VTK_IMAGE_DATA, SF_VTK_POLY_DATA } sf_vtk_kind;
  * vector written above comes back with 3 components, the third 0). */
 typedef struct sf_vtk_array {
   char name[128];
-  bool on_cells;      /* CellData (true) or PointData (false) */
+  bool on_cells; /* CellData (true) or PointData (false) */
   int components;
   size_t ntuples;
-  double *values;     /* values[k * components + c]; owned by the dataset */
+  double *values; /* values[k * components + c]; owned by the dataset */
 } sf_vtk_array;
 
 typedef struct sf_vtk_dataset {

@@ -261,8 +261,9 @@ static void skip_row(sf_fit_result *res, const sf_table *t, size_t r, const char
   vsnprintf(why, sizeof why, fmt, ap);
   va_end(ap);
   char item[200];
-  int len = t->line ? snprintf(item, sizeof item, "%sline %zu: %s", used ? "; " : "", t->line[r], why)
-                    : snprintf(item, sizeof item, "%srow %zu: %s", used ? "; " : "", r + 1, why);
+  int len = t->line
+                ? snprintf(item, sizeof item, "%sline %zu: %s", used ? "; " : "", t->line[r], why)
+                : snprintf(item, sizeof item, "%srow %zu: %s", used ? "; " : "", r + 1, why);
   if (len > 0 && used + (size_t)len + 5 < room)
     memcpy(res->skipped_rows + used, item, (size_t)len + 1);
   else
@@ -271,10 +272,14 @@ static void skip_row(sf_fit_result *res, const sf_table *t, size_t r, const char
 
 /* Why a value a law needs is unusable ("is empty or NaN", "= -0.01 is not positive"). */
 static const char *bad_value(double v, bool need_positive, char *buf, size_t n) {
-  if (isnan(v)) snprintf(buf, n, "is empty or NaN");
-  else if (!isfinite(v)) snprintf(buf, n, "is infinite");
-  else if (need_positive && !(v > 0)) snprintf(buf, n, "= %g is not positive", v);
-  else buf[0] = '\0';
+  if (isnan(v))
+    snprintf(buf, n, "is empty or NaN");
+  else if (!isfinite(v))
+    snprintf(buf, n, "is infinite");
+  else if (need_positive && !(v > 0))
+    snprintf(buf, n, "= %g is not positive", v);
+  else
+    buf[0] = '\0';
   return buf;
 }
 
@@ -285,7 +290,8 @@ static sf_status check_identifiable(const double *x, size_t n, size_t p, const c
   size_t distinct = 0;
   for (size_t i = 0; i < n && distinct < p; i++) {
     bool seen = false;
-    for (size_t k = 0; k < i && !seen; k++) seen = fabs(x[k] - x[i]) <= 1e-12 * fmax(fabs(x[i]), 1e-300);
+    for (size_t k = 0; k < i && !seen; k++)
+      seen = fabs(x[k] - x[i]) <= 1e-12 * fmax(fabs(x[i]), 1e-300);
     if (!seen) distinct++;
   }
   if (n == 0 || distinct >= p) return SF_OK;
@@ -294,12 +300,12 @@ static sf_status check_identifiable(const double *x, size_t n, size_t p, const c
     snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", j ? ", " : "", names[j]);
   snprintf(res->message, sizeof res->message, "not identifiable: %zu parameters, %zu distinct %s",
            p, distinct, xname);
-  return sf_error_set(err, SF_ERR_INPUT,
-                      "law %s has %zu parameters (%s) but its %zu points lie at %zu distinct value%s "
-                      "of %s (%s = %g): the data cannot determine them; add rows at other values "
-                      "of %s or fit a law with fewer parameters",
-                      res->law_name, p, list, n, distinct, distinct == 1 ? "" : "s", xname, xname,
-                      x[0], xname);
+  return sf_error_set(
+      err, SF_ERR_INPUT,
+      "law %s has %zu parameters (%s) but its %zu points lie at %zu distinct value%s "
+      "of %s (%s = %g): the data cannot determine them; add rows at other values "
+      "of %s or fit a law with fewer parameters",
+      res->law_name, p, list, n, distinct, distinct == 1 ? "" : "s", xname, xname, x[0], xname);
 }
 
 static double row_or(const double *col, size_t r, double fallback) {
@@ -522,8 +528,8 @@ static sf_status collect_flow(const sf_table *t, const sf_fit_options *opt, cons
     }
     bool in_filter = (opt->A_min <= 0 || A >= opt->A_min) && (opt->A_max <= 0 || A <= opt->A_max);
     if (!in_filter) {
-      skip_row(res, t, r, "A = %g is outside the A filter [%g, %g]", A, opt->A_min > 0 ? opt->A_min : 0.0,
-               opt->A_max > 0 ? opt->A_max : INFINITY);
+      skip_row(res, t, r, "A = %g is outside the A filter [%g, %g]", A,
+               opt->A_min > 0 ? opt->A_min : 0.0, opt->A_max > 0 ? opt->A_max : INFINITY);
       continue;
     }
     pts->x[pts->n] = A;
@@ -545,8 +551,8 @@ static sf_status fit_flow_law(sf_fit_law law, const sf_table *t, const sf_fit_op
   points pts = {0};
   sf_status s = collect_flow(t, opt, sf_fit_law_name(law), &pts, res, err);
   if (s == SF_OK)
-    s = check_identifiable(pts.x, pts.n, law == SF_LAW_3_4 ? 2 : 1, law == SF_LAW_3_4 ? names34 : names32,
-                           "A", res, err);
+    s = check_identifiable(pts.x, pts.n, law == SF_LAW_3_4 ? 2 : 1,
+                           law == SF_LAW_3_4 ? names34 : names32, "A", res, err);
   if (s != SF_OK) {
     points_free(&pts);
     return s;
@@ -670,8 +676,11 @@ static sf_status fit_profile_law(sf_fit_law law, const sf_table *t, sf_fit_resul
   }
   for (size_t r = 0; r < t->nrows; r++) {
     if (!(isfinite(s_col[r]) && isfinite(y_col[r]) && fabs(s_col[r]) <= 1.0)) {
-      skip_row(res, t, r, "%s", !isfinite(s_col[r]) || fabs(s_col[r]) > 1.0 ? "y_over_R is empty, NaN or outside [-1, 1]"
-                                : is_phi ? "phi is empty or NaN" : "u is empty or NaN");
+      skip_row(res, t, r, "%s",
+               !isfinite(s_col[r]) || fabs(s_col[r]) > 1.0
+                   ? "y_over_R is empty, NaN or outside [-1, 1]"
+               : is_phi ? "phi is empty or NaN"
+                        : "u is empty or NaN");
       continue;
     }
     pts.x[pts.n] = s_col[r];
@@ -687,8 +696,10 @@ static sf_status fit_profile_law(sf_fit_law law, const sf_table *t, sf_fit_resul
   }
   if (pts.n > 0 && hi - lo <= 1e-9 * fmax(fabs(hi), fabs(lo))) {
     points_free(&pts);
-    return sf_error_set(err, SF_ERR_INPUT, "%s: the profile is flat (%s = %g at all %zu points): nu = 0, nothing to fit",
-                        sf_fit_law_name(law), is_phi ? "phi" : "u", hi, pts.n);
+    return sf_error_set(
+        err, SF_ERR_INPUT,
+        "%s: the profile is flat (%s = %g at all %zu points): nu = 0, nothing to fit",
+        sf_fit_law_name(law), is_phi ? "phi" : "u", hi, pts.n);
   }
   double init[2];
   guess_profile(pts.x, pts.y, pts.n, &init[0], &init[1]);
@@ -900,8 +911,8 @@ static sf_status fit_xi_laws(sf_fit_law law, const sf_table *t, const sf_fit_opt
   }
   for (int k = 0; k < 4; k++) points_free(&pts[k]);
   if (s == SF_OK && unconverged)
-    s = sf_error_set(err, SF_ERR_NOT_CONVERGED, "%.700s", first_failure[0] ? first_failure
-                     : "a fit did not converge");
+    s = sf_error_set(err, SF_ERR_NOT_CONVERGED, "%.700s",
+                     first_failure[0] ? first_failure : "a fit did not converge");
   return s;
 }
 
@@ -924,7 +935,8 @@ static sf_status fit_38(const sf_table *t, const sf_fit_options *opt, sf_fit_res
   for (size_t r = 0; r < t->nrows; r++) {
     double x = sqrt(opt->g * D[r]);
     if (!(isfinite(x) && isfinite(U[r]))) {
-      skip_row(res, t, r, "%s", !isfinite(x) ? "D is empty, NaN or negative" : "U_0 is empty or NaN");
+      skip_row(res, t, r, "%s",
+               !isfinite(x) ? "D is empty, NaN or negative" : "U_0 is empty or NaN");
       continue;
     }
     pts.x[pts.n] = x;
@@ -977,8 +989,8 @@ static sf_status fit_310(const sf_table *t, const sf_fit_options *opt, sf_fit_re
       continue;
     }
     if (!in_filter) {
-      skip_row(res, t, r, "A = %g is outside the A filter [%g, %g]", a, opt->A_min > 0 ? opt->A_min : 0.0,
-               opt->A_max > 0 ? opt->A_max : INFINITY);
+      skip_row(res, t, r, "A = %g is outside the A filter [%g, %g]", a,
+               opt->A_min > 0 ? opt->A_min : 0.0, opt->A_max > 0 ? opt->A_max : INFINITY);
       continue;
     }
     pts.x[pts.n] = a;

@@ -58,12 +58,12 @@ typedef enum { SF_SWEEP_PRODUCT, SF_SWEEP_ZIP } sf_sweep_mode;
 
 /* One varied key. */
 typedef struct sf_sweep_axis {
-  char key[96];     /* "orifice.D" */
-  char label[96];   /* its short name in run names: "D" (or the full key) */
-  bool in_name;     /* part of the run names (all, unless name_keys says otherwise) */
-  int line;         /* line of the key in the sweep file */
+  char key[96];   /* "orifice.D" */
+  char label[96]; /* its short name in run names: "D" (or the full key) */
+  bool in_name;   /* part of the run names (all, unless name_keys says otherwise) */
+  int line;       /* line of the key in the sweep file */
   size_t nvalues;
-  char **values;    /* the values as text: "0.5", "2mm" */
+  char **values; /* the values as text: "0.5", "2mm" */
 } sf_sweep_axis;
 
 /* value_index of an axis that a run's part does not vary (combined sweeps). */
@@ -71,33 +71,33 @@ typedef struct sf_sweep_axis {
 
 /* One run of the expanded sweep. */
 typedef struct sf_sweep_run {
-  char name[256];    /* "D=0.5_d=2mm" (combined sweep: "PART/D=0.5_d=2mm") */
-  char dir[1024];    /* <output>/<name> (combined: its part's run directory) */
-  char base[1024];   /* its base case: the sweep's, or in a combined sweep its part's */
+  char name[256];      /* "D=0.5_d=2mm" (combined sweep: "PART/D=0.5_d=2mm") */
+  char dir[1024];      /* <output>/<name> (combined: its part's run directory) */
+  char base[1024];     /* its base case: the sweep's, or in a combined sweep its part's */
   size_t *value_index; /* per axis: the index of this run's value in axis.values, or
                         * SF_SWEEP_NO_VALUE */
   size_t nsets;
-  char **sets;       /* "SECTION.KEY=VALUE": [set] entries, then the varied values */
+  char **sets; /* "SECTION.KEY=VALUE": [set] entries, then the varied values */
 } sf_sweep_run;
 
 typedef struct sf_sweep {
   char name[64];
   char description[256];
-  char origin[1024];    /* the sweep file's path, or "builtin:NAME" */
-  char base[1024];      /* the base case: built-in name or path (resolved); a combined
-                         * sweep: its parts' bases joined by " + " (not a case) */
+  char origin[1024]; /* the sweep file's path, or "builtin:NAME" */
+  char base[1024];   /* the base case: built-in name or path (resolved); a combined
+                      * sweep: its parts' bases joined by " + " (not a case) */
   sf_sweep_mode mode;
-  char output[1024];    /* output root */
+  char output[1024]; /* output root */
   size_t naxes;
   sf_sweep_axis *axes;
   size_t nfixed;
-  char **fixed;         /* [set] entries as "SECTION.KEY=VALUE" */
+  char **fixed; /* [set] entries as "SECTION.KEY=VALUE" */
   size_t nruns;
   sf_sweep_run *runs;
-  char *text;           /* the sweep file's text (kept for provenance) */
-  size_t nparts;        /* a combined sweep: its part sweeps (owned, outputs <output>/PART) */
+  char *text;    /* the sweep file's text (kept for provenance) */
+  size_t nparts; /* a combined sweep: its part sweeps (owned, outputs <output>/PART) */
   struct sf_sweep **parts;
-  bool output_fixed;    /* a part whose output the combining file's [outputs] gives */
+  bool output_fixed; /* a part whose output the combining file's [outputs] gives */
 } sf_sweep;
 
 /* The built-in sweeps (sweeps/NAME.ini compiled in), terminated by {NULL, NULL}. */
@@ -105,8 +105,8 @@ const sf_builtin_text *sf_builtin_sweeps(void);
 
 /* Parses sweep text and expands it; `origin` names it in messages and `dir` is the
  * directory relative paths in it are taken from (NULL: the current directory). */
-sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
-                               sf_error *err);
+sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *origin,
+                               const char *dir, sf_error *err);
 /* Loads a sweep file, or a built-in sweep by name when no such file exists. */
 sf_status sf_sweep_load(sf_sweep **out, const char *name_or_path, sf_error *err);
 /* Replaces the output root (and every run's directory). */
@@ -137,10 +137,11 @@ const char *sf_run_state_name(sf_run_state s);
 /* What is known about every run of a sweep, read from the run directories and the
  * runner's logs (<output>/logs/<run>.log and <run>.exit). */
 typedef struct sf_sweep_results {
-  size_t nruns;         /* = the sweep's nruns, same order */
-  sf_run_state *state;  /* per run */
-  char (*reason)[1024]; /* per run: why it failed ("exit 3: last lines of its log"), or why pending */
-  cJSON **summary;      /* per run: its parsed summary.json (owned), NULL when none */
+  size_t nruns;        /* = the sweep's nruns, same order */
+  sf_run_state *state; /* per run */
+  char (
+      *reason)[1024]; /* per run: why it failed ("exit 3: last lines of its log"), or why pending */
+  cJSON **summary;    /* per run: its parsed summary.json (owned), NULL when none */
 } sf_sweep_results;
 
 /* Reads the state and summary of every run (no run needs to be finished). */
@@ -168,41 +169,46 @@ void sf_sweep_failure_reason(const sf_sweep *s, size_t i, const char *what, char
 /* ---- Analysis (sweep_analysis.c, sweep_report.c; docs/sweep.md) ------------------------------ */
 
 /* Runs are grouped by model and dimension (from their summary.json). */
-typedef enum { SF_GROUP_CONTINUUM_2D, SF_GROUP_PSEUDO3D, SF_GROUP_DISCRETE, SF_SWEEP_NGROUPS } sf_sweep_group;
+typedef enum {
+  SF_GROUP_CONTINUUM_2D,
+  SF_GROUP_PSEUDO3D,
+  SF_GROUP_DISCRETE,
+  SF_SWEEP_NGROUPS
+} sf_sweep_group;
 /* "continuum-2d", "continuum-pseudo3d", "discrete-2d". */
 const char *sf_sweep_group_name(sf_sweep_group g);
 
 /* One finished run on the common axes (SI; NaN where it does not apply). */
 typedef struct sf_sweep_point {
-  size_t run;                 /* index in the sweep */
+  size_t run; /* index in the sweep */
   sf_sweep_group group;
   double D, W, d, g, rho_p, phi_b; /* m, m (NaN in 2D), m, m/s^2, kg/m^3, - */
-  double Q, Q_err;            /* mass flow rate and its standard error, kg/s (2D: kg/s/m) */
-  double A;                   /* D/W (pseudo-3D) */
-  double Q_hb;                /* Q_per_thickness/(rho_p phi_b sqrt(g) D^1.5) */
-  double Q_hb_predicted;      /* the same from the predictor (predict.h, rectangular constants) */
-  double Q_A;                 /* Q/(rho_p phi_b sqrt(g W^5)) (pseudo-3D) */
-  double u_D;                 /* Q_per_thickness/(rho_p phi_b D), m/s */
+  double Q, Q_err;                 /* mass flow rate and its standard error, kg/s (2D: kg/s/m) */
+  double A;                        /* D/W (pseudo-3D) */
+  double Q_hb;                     /* Q_per_thickness/(rho_p phi_b sqrt(g) D^1.5) */
+  double Q_hb_predicted; /* the same from the predictor (predict.h, rectangular constants) */
+  double Q_A;            /* Q/(rho_p phi_b sqrt(g W^5)) (pseudo-3D) */
+  double u_D;            /* Q_per_thickness/(rho_p phi_b D), m/s */
   double u_mean, v_mean, phi_mean, U0, theta_deg; /* summary's outlet values (m/s, degrees) */
-  double wall;                /* the run's wall time, s */
-  bool has_profile;           /* an outlet.csv was read */
-  double nu_phi, nu_phi_err, nu_u, nu_u_err;         /* A3/A4 exponents and standard errors */
-  double nu_phi_r2, nu_u_r2;                         /* R^2 of the A3/A4 fits */
-  double profile_phi_mean, profile_u_mean;           /* A3/A4 fitted means */
+  double wall;                                    /* the run's wall time, s */
+  bool has_profile;                               /* an outlet.csv was read */
+  double nu_phi, nu_phi_err, nu_u, nu_u_err;      /* A3/A4 exponents and standard errors */
+  double nu_phi_r2, nu_u_r2;                      /* R^2 of the A3/A4 fits */
+  double profile_phi_mean, profile_u_mean;        /* A3/A4 fitted means */
 } sf_sweep_point;
 
 /* One fitted law on one group of runs. */
 typedef struct sf_sweep_fit {
   sf_sweep_group group;
-  char law[8];            /* "3.4", "A5", ... */
-  bool has_result;        /* result holds the fit (owned) */
-  bool failed;            /* could not be fitted (note says why) */
+  char law[8];     /* "3.4", "A5", ... */
+  bool has_result; /* result holds the fit (owned) */
+  bool failed;     /* could not be fitted (note says why) */
   sf_fit_result result;
-  char note[320];         /* which runs, or why not */
+  char note[320]; /* which runs, or why not */
 } sf_sweep_fit;
 
 typedef struct sf_sweep_figure {
-  char path[1200];        /* PNG (its .gp and .dat beside it) */
+  char path[1200]; /* PNG (its .gp and .dat beside it) */
   char name[64];
   char caption[256];
 } sf_sweep_figure;
@@ -211,7 +217,7 @@ typedef struct sf_sweep_figure {
 #define SF_SWEEP_MAX_FIGURES 32
 
 typedef struct sf_sweep_analysis {
-  char dir[1100];         /* <output>/analysis */
+  char dir[1100]; /* <output>/analysis */
   size_t npoints;
   sf_sweep_point *points; /* the finished runs */
   size_t count[SF_SWEEP_NGROUPS];
@@ -220,24 +226,25 @@ typedef struct sf_sweep_analysis {
   size_t nfigures;
   sf_sweep_figure figures[SF_SWEEP_MAX_FIGURES];
   const char **run_dirs, **run_names; /* borrowed from the sweep, per run */
-  double *run_y0;         /* per run: orifice lower edge from the summary, m */
+  double *run_y0;                     /* per run: orifice lower edge from the summary, m */
 } sf_sweep_analysis;
 
 /* Fits, comparison and figures of the finished runs, written into <output>/analysis/
  * (fit-GROUP.csv inputs, fits.json, comparison.csv, figures/). A law that cannot be
  * fitted (too few runs, no convergence) is recorded with its reason, not an error. */
-sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logger *log, sf_sweep_analysis **out,
-                           sf_error *err);
+sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logger *log,
+                           sf_sweep_analysis **out, sf_error *err);
 void sf_sweep_analysis_destroy(sf_sweep_analysis **a);
 /* The fit of `law` on group g (NULL when not fitted). */
-const sf_sweep_fit *sf_sweep_analysis_fit(const sf_sweep_analysis *a, sf_sweep_group g, const char *law);
+const sf_sweep_fit *sf_sweep_analysis_fit(const sf_sweep_analysis *a, sf_sweep_group g,
+                                          const char *law);
 /* A fitted parameter (NaN when absent), its standard error into *std_error (may be NULL). */
-double sf_sweep_analysis_param(const sf_sweep_analysis *a, sf_sweep_group g, const char *law, const char *name,
-                               double *std_error);
+double sf_sweep_analysis_param(const sf_sweep_analysis *a, sf_sweep_group g, const char *law,
+                               const char *name, double *std_error);
 /* analysis/fits.json (one object per law: parameters, standard errors, rms_residual, r2)
  * and analysis/comparison.csv. Called by sf_sweep_analyse. */
-sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_results *r, const sf_sweep_analysis *a,
-                                        sf_error *err);
+sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_results *r,
+                                        const sf_sweep_analysis *a, sf_error *err);
 
 /* Where the numbers came from, for the report. */
 typedef struct sf_sweep_provenance {
@@ -250,25 +257,27 @@ typedef struct sf_sweep_provenance {
  * base64 PNG): fitted constants with standard errors, profile exponents, the comparison
  * table, the figures, the run table and the provenance (version, sweep and base case
  * files, machine, wall times). */
-sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r, const sf_sweep_analysis *a,
-                                const sf_sweep_provenance *prov, sf_error *err);
+sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r,
+                                const sf_sweep_analysis *a, const sf_sweep_provenance *prov,
+                                sf_error *err);
 
-/* ---- Scale-out -------------------------------------------------------------------------------- */
+/* ---- Scale-out --------------------------------------------------------------------------------
+ */
 
 typedef struct sf_emit_options {
-  const char *exe;        /* the siloflow executable written into the commands (absolute path) */
-  const char *workdir;    /* directory the commands run in (absolute); relative paths are from here */
-  const char *partition;  /* SLURM partition, NULL: none */
-  const char *account;    /* SLURM account, NULL: none */
-  int max_parallel;       /* SLURM array throttle (%N), 0: none */
-  int threads;            /* threads per run (SLURM cpus-per-task, OMP_NUM_THREADS), >= 1 */
+  const char *exe;     /* the siloflow executable written into the commands (absolute path) */
+  const char *workdir; /* directory the commands run in (absolute); relative paths are from here */
+  const char *partition; /* SLURM partition, NULL: none */
+  const char *account;   /* SLURM account, NULL: none */
+  int max_parallel;      /* SLURM array throttle (%N), 0: none */
+  int threads;           /* threads per run (SLURM cpus-per-task, OMP_NUM_THREADS), >= 1 */
 } sf_emit_options;
 
 /* The resources one run needs, estimated from its case (docs/sweep.md: cost model). */
 typedef struct sf_run_resources {
-  double memory_mb;       /* resident memory, MB */
-  double seconds;         /* wall time on one core of this machine's class, s */
-  double size;            /* cells (continuum) or particles (discrete) */
+  double memory_mb; /* resident memory, MB */
+  double seconds;   /* wall time on one core of this machine's class, s */
+  double size;      /* cells (continuum) or particles (discrete) */
 } sf_run_resources;
 
 /* Estimate for one case. */

@@ -20,31 +20,35 @@
  *
  * Figures (figure.h: PNG + gnuplot script + data side by side, in analysis/figures/). */
 #define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "siloflow/figure.h"
-#include "siloflow/fit.h"
-#include "run/flow_field.h"
-#include "siloflow/predict.h"
-#include "siloflow/streamline.h"
 #include "campaign/sweep.h"
 #include "io/rundir.h"
+#include "run/flow_field.h"
 #include "siloflow/csv.h"
+#include "siloflow/figure.h"
+#include "siloflow/fit.h"
+#include "siloflow/predict.h"
+#include "siloflow/streamline.h"
 #include "siloflow/table.h"
 #include "siloflow/vtk.h"
 
-/* ---- The runs' data ---------------------------------------------------------------------------- */
+/* ---- The runs' data ----------------------------------------------------------------------------
+ */
 
-static const char *const group_names[SF_SWEEP_NGROUPS] = {"continuum-2d", "continuum-pseudo3d", "discrete-2d"};
+static const char *const group_names[SF_SWEEP_NGROUPS] = {"continuum-2d", "continuum-pseudo3d",
+                                                          "discrete-2d"};
 
-const char *sf_sweep_group_name(sf_sweep_group g) { return group_names[g]; }
+const char *sf_sweep_group_name(sf_sweep_group g) {
+  return group_names[g];
+}
 
 static double num(const sf_sweep_results *r, size_t i, const char *key) {
   return sf_sweep_results_number(r, i, key);
@@ -111,22 +115,27 @@ static void extract(const sf_sweep *s, const sf_sweep_results *r, sf_sweep_analy
 /* ---- Fit inputs as tables -------------------------------------------------------------------- */
 
 static void csv_number(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, ",%.17g", v);
-  else fputs(",nan", f);
+  if (isfinite(v))
+    fprintf(f, ",%.17g", v);
+  else
+    fputs(",nan", f);
 }
 
 /* Writes the group's points as a CSV table that fit.h reads (and `siloflow fit` too). */
-static sf_status write_fit_input(const sf_sweep_analysis *a, sf_sweep_group g, const char *path, sf_error *err) {
+static sf_status write_fit_input(const sf_sweep_analysis *a, sf_sweep_group g, const char *path,
+                                 sf_error *err) {
   FILE *f = fopen(path, "w");
   if (!f) return sf_error_set(err, SF_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
-  fprintf(f, "# fit input of the %s runs of the sweep (one row per finished run)\n", group_names[g]);
-  fputs("run,D,W,d,A,Q,Q_err,phi_b,rho_p,g,speed_center,theta_center_deg,phi_mean,u_mean,v_mean\n", f);
+  fprintf(f, "# fit input of the %s runs of the sweep (one row per finished run)\n",
+          group_names[g]);
+  fputs("run,D,W,d,A,Q,Q_err,phi_b,rho_p,g,speed_center,theta_center_deg,phi_mean,u_mean,v_mean\n",
+        f);
   for (size_t k = 0; k < a->npoints; k++) {
     const sf_sweep_point *p = &a->points[k];
     if (p->group != g) continue;
     fprintf(f, "%zu", p->run);
-    double v[] = {p->D, p->W, p->d, p->A, p->Q, p->Q_err, p->phi_b, p->rho_p, p->g, p->U0, p->theta_deg,
-                  p->phi_mean, p->u_mean, p->v_mean};
+    double v[] = {p->D,     p->W, p->d,  p->A,         p->Q,        p->Q_err,  p->phi_b,
+                  p->rho_p, p->g, p->U0, p->theta_deg, p->phi_mean, p->u_mean, p->v_mean};
     for (size_t c = 0; c < sizeof v / sizeof v[0]; c++) csv_number(f, v[c]);
     fputc('\n', f);
   }
@@ -159,8 +168,8 @@ static void fit_into(sf_sweep_analysis *a, sf_sweep_group g, sf_fit_law law, con
       snprintf(f->law, sizeof f->law, "%s", sf_fit_law_name(law));
       snprintf(f->note, sizeof f->note, "not fitted: %.200s", err.message);
     }
-    sf_log_warn(log, "sweep analysis: law %s on the %s runs: %s", sf_fit_law_name(law), group_names[g],
-                err.message);
+    sf_log_warn(log, "sweep analysis: law %s on the %s runs: %s", sf_fit_law_name(law),
+                group_names[g], err.message);
     for (int k = 0; k < n; k++) sf_fit_result_release(&res[k]);
     return;
   }
@@ -174,29 +183,32 @@ static void fit_into(sf_sweep_analysis *a, sf_sweep_group g, sf_fit_law law, con
     f->has_result = true;
     snprintf(f->law, sizeof f->law, "%s", res[k].law_name);
     if (!res[k].converged)
-      snprintf(f->note + strlen(f->note), sizeof f->note - strlen(f->note), "%snot converged: %.100s",
-               f->note[0] ? "; " : "", res[k].message);
+      snprintf(f->note + strlen(f->note), sizeof f->note - strlen(f->note),
+               "%snot converged: %.100s", f->note[0] ? "; " : "", res[k].message);
   }
 }
 
 /* Records a law left out for lack of runs in its range. */
-static void skipped(sf_sweep_analysis *a, sf_sweep_group g, const char *law, const char *range, size_t n) {
+static void skipped(sf_sweep_analysis *a, sf_sweep_group g, const char *law, const char *range,
+                    size_t n) {
   sf_sweep_fit *f = new_fit(a, g, "");
   if (!f) return;
   f->failed = true;
   snprintf(f->law, sizeof f->law, "%s", law);
-  snprintf(f->note, sizeof f->note, "not fitted: %zu run%s among the %s (at least 2 needed)", n, n == 1 ? "" : "s",
-           range);
+  snprintf(f->note, sizeof f->note, "not fitted: %zu run%s among the %s (at least 2 needed)", n,
+           n == 1 ? "" : "s", range);
 }
 
-const sf_sweep_fit *sf_sweep_analysis_fit(const sf_sweep_analysis *a, sf_sweep_group g, const char *law) {
+const sf_sweep_fit *sf_sweep_analysis_fit(const sf_sweep_analysis *a, sf_sweep_group g,
+                                          const char *law) {
   for (size_t k = 0; k < a->nfits; k++)
-    if (a->fits[k].group == g && a->fits[k].has_result && strcmp(a->fits[k].law, law) == 0) return &a->fits[k];
+    if (a->fits[k].group == g && a->fits[k].has_result && strcmp(a->fits[k].law, law) == 0)
+      return &a->fits[k];
   return NULL;
 }
 
-double sf_sweep_analysis_param(const sf_sweep_analysis *a, sf_sweep_group g, const char *law, const char *name,
-                               double *std_error) {
+double sf_sweep_analysis_param(const sf_sweep_analysis *a, sf_sweep_group g, const char *law,
+                               const char *name, double *std_error) {
   const sf_sweep_fit *f = sf_sweep_analysis_fit(a, g, law);
   if (std_error) *std_error = NAN;
   if (!f) return NAN;
@@ -225,7 +237,9 @@ static void mean_Q_hb(sf_sweep_analysis *a) {
     size_t n = 0;
     for (size_t j = 0; j < a->npoints; j++) {
       const sf_sweep_point *r = &a->points[j];
-      if (r->group != SF_GROUP_CONTINUUM_2D || !isfinite(r->Q_hb) || fabs(r->d - p->d) > 1e-9 * p->d) continue;
+      if (r->group != SF_GROUP_CONTINUUM_2D || !isfinite(r->Q_hb) ||
+          fabs(r->d - p->d) > 1e-9 * p->d)
+        continue;
       sum += r->Q_hb;
       sum2 += r->Q_hb * r->Q_hb;
       n++;
@@ -234,12 +248,14 @@ static void mean_Q_hb(sf_sweep_analysis *a) {
     snprintf(note, sizeof note, "mean Q_hb of the runs with d = %.4g m", p->d);
     sf_sweep_fit *f = new_fit(a, SF_GROUP_CONTINUUM_2D, note);
     if (!f) return;
-    double mean = sum / (double)n, var = n > 1 ? fmax(sum2 - (double)n * mean * mean, 0) / (double)(n - 1) : NAN;
+    double mean = sum / (double)n,
+           var = n > 1 ? fmax(sum2 - (double)n * mean * mean, 0) / (double)(n - 1) : NAN;
     f->has_result = true;
     snprintf(f->law, sizeof f->law, "Q_hb");
     sf_fit_result *r = &f->result;
     snprintf(r->law_name, sizeof r->law_name, "Q_hb");
-    snprintf(r->equation, sizeof r->equation, "Q_per_thickness = C rho_p phi_b sqrt(g) D^1.5 (mean)");
+    snprintf(r->equation, sizeof r->equation,
+             "Q_per_thickness = C rho_p phi_b sqrt(g) D^1.5 (mean)");
     snprintf(r->residual, sizeof r->residual, "Q_hb");
     r->nparams = 1;
     snprintf(r->names[0], sizeof r->names[0], "C");
@@ -286,20 +302,26 @@ static void group_fits(sf_sweep_analysis *a, const char *dir, double g, sf_logge
         sf_fit_options o2 = opt;
         o2.A_max = 0.5 * Ac;
         snprintf(note, sizeof note, "thick-silo runs, A <= A_c/2 = %.3g", 0.5 * Ac);
-        if (thick >= 2) fit_into(a, grp, SF_LAW_3_2, t, &o2, note, log);
-        else skipped(a, grp, "3.2", note, thick);
+        if (thick >= 2)
+          fit_into(a, grp, SF_LAW_3_2, t, &o2, note, log);
+        else
+          skipped(a, grp, "3.2", note, thick);
         o2 = opt;
         o2.A_min = 2.0 * Ac;
         snprintf(note, sizeof note, "thin-silo runs, A >= 2 A_c = %.3g", 2.0 * Ac);
-        if (thin >= 2) fit_into(a, grp, SF_LAW_3_3, t, &o2, note, log);
-        else skipped(a, grp, "3.3", note, thin);
+        if (thin >= 2)
+          fit_into(a, grp, SF_LAW_3_3, t, &o2, note, log);
+        else
+          skipped(a, grp, "3.3", note, thin);
       }
       fit_into(a, grp, SF_LAW_3_10, t, &opt, "pseudo-3D runs", log);
     }
     if (grp == SF_GROUP_PSEUDO3D || grp == SF_GROUP_CONTINUUM_2D)
-      fit_into(a, grp, SF_LAW_3_8, t, &opt, grp == SF_GROUP_PSEUDO3D ? "pseudo-3D runs" : "pure 2D runs", log);
+      fit_into(a, grp, SF_LAW_3_8, t, &opt,
+               grp == SF_GROUP_PSEUDO3D ? "pseudo-3D runs" : "pure 2D runs", log);
     if (grp == SF_GROUP_CONTINUUM_2D) mean_Q_hb(a);
-    if (grp == SF_GROUP_DISCRETE) fit_into(a, grp, SF_LAW_A5_A8, t, &opt, "discrete runs, one shared beta", log);
+    if (grp == SF_GROUP_DISCRETE)
+      fit_into(a, grp, SF_LAW_A5_A8, t, &opt, "discrete runs, one shared beta", log);
     sf_table_destroy(&t);
   }
 }
@@ -308,7 +330,8 @@ static void group_fits(sf_sweep_analysis *a, const char *dir, double g, sf_logge
 static void profile_fits(const sf_sweep *s, sf_sweep_analysis *a, double g, sf_logger *log) {
   for (size_t k = 0; k < a->npoints; k++) {
     sf_sweep_point *p = &a->points[k];
-    p->nu_phi = p->nu_phi_err = p->nu_u = p->nu_u_err = p->profile_phi_mean = p->profile_u_mean = NAN;
+    p->nu_phi = p->nu_phi_err = p->nu_u = p->nu_u_err = p->profile_phi_mean = p->profile_u_mean =
+        NAN;
     p->nu_phi_r2 = p->nu_u_r2 = NAN;
     char path[1200];
     snprintf(path, sizeof path, "%s/outlet.csv", s->runs[p->run].dir);
@@ -333,7 +356,9 @@ static void profile_fits(const sf_sweep *s, sf_sweep_analysis *a, double g, sf_l
         double *mean = which ? &p->profile_u_mean : &p->profile_phi_mean;
         *(which ? &p->nu_u_r2 : &p->nu_phi_r2) = res.r2;
         if (isfinite(res.r2) && res.r2 < SF_FIT_R2_WARN)
-          sf_log_warn(log, "sweep analysis: %s: law %s fits with R^2 = %.3f only (below %.2f): %s is not trusted",
+          sf_log_warn(log,
+                      "sweep analysis: %s: law %s fits with R^2 = %.3f only (below %.2f): %s is "
+                      "not trusted",
                       path, res.law_name, res.r2, SF_FIT_R2_WARN, which ? "nu_u" : "nu_phi");
         for (int q = 0; q < res.nparams; q++) {
           if (strncmp(res.names[q], "nu", 2) == 0) {
@@ -352,7 +377,8 @@ static void profile_fits(const sf_sweep *s, sf_sweep_analysis *a, double g, sf_l
   }
 }
 
-/* ---- Figures ----------------------------------------------------------------------------------- */
+/* ---- Figures -----------------------------------------------------------------------------------
+ */
 
 typedef struct figure_ctx {
   sf_sweep_analysis *a;
@@ -361,7 +387,8 @@ typedef struct figure_ctx {
   sf_logger *log;
 } figure_ctx;
 
-static void add_figure(figure_ctx *fc, const sf_figure *fig, const char *name, const char *caption) {
+static void add_figure(figure_ctx *fc, const sf_figure *fig, const char *name,
+                       const char *caption) {
   sf_sweep_analysis *a = fc->a;
   if (a->nfigures >= SF_SWEEP_MAX_FIGURES) return;
   char path[1200];
@@ -461,11 +488,12 @@ static size_t series_used(series_set *ss) {
   return m;
 }
 
-/* Titles and labels are gnuplot enhanced text: x_{ab} is a subscript of two letters (x_ab is x_a then b).
- * The key goes where `key` says (gnuplot position; NULL: bottom right on log-log axes, where rising
- * data leaves room, else top right). */
-static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const char *title, const char *xl,
-                     const char *yl, bool logx, bool logy, const char *key, const char *caption) {
+/* Titles and labels are gnuplot enhanced text: x_{ab} is a subscript of two letters (x_ab is x_a
+ * then b). The key goes where `key` says (gnuplot position; NULL: bottom right on log-log axes,
+ * where rising data leaves room, else top right). */
+static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const char *title,
+                     const char *xl, const char *yl, bool logx, bool logy, const char *key,
+                     const char *caption) {
   size_t n = series_used(ss);
   if (n == 0) return;
   sf_figure fig = {0};
@@ -482,12 +510,13 @@ static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const cha
   add_figure(fc, &fig, name, caption);
 }
 
-static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *title, const char *xl,
-                 const char *yl, bool logx, bool logy, const char *caption) {
+static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *title,
+                 const char *xl, const char *yl, bool logx, bool logy, const char *caption) {
   draw_key(fc, ss, name, title, xl, yl, logx, logy, NULL, caption);
 }
 
-static void range_of(const sf_sweep_analysis *a, sf_sweep_group g, bool use_A, double *lo, double *hi) {
+static void range_of(const sf_sweep_analysis *a, sf_sweep_group g, bool use_A, double *lo,
+                     double *hi) {
   *lo = INFINITY;
   *hi = -INFINITY;
   for (size_t k = 0; k < a->npoints; k++) {
@@ -502,8 +531,8 @@ static void range_of(const sf_sweep_analysis *a, sf_sweep_group g, bool use_A, d
 
 /* Adds a curve y = f(x) over [lo, hi] (geometric spacing when logx). */
 typedef double (*curve_fn)(double x, const void *data);
-static void series_curve(series_set *ss, const char *title, double lo, double hi, bool logx, curve_fn f,
-                         const void *data) {
+static void series_curve(series_set *ss, const char *title, double lo, double hi, bool logx,
+                         curve_fn f, const void *data) {
   if (!(lo < hi)) return;
   sf_series *s = series_new(ss, title, SF_SERIES_LINES);
   if (!s) return;
@@ -515,7 +544,9 @@ static void series_curve(series_set *ss, const char *title, double lo, double hi
   }
 }
 
-static double curve_fit(double x, const void *data) { return sf_fit_curve(data, x); }
+static double curve_fit(double x, const void *data) {
+  return sf_fit_curve(data, x);
+}
 
 typedef struct law_constants {
   double c_D, c_W, c_U, gamma_1, gamma_2;
@@ -525,9 +556,15 @@ static double curve_34(double A, const void *data) {
   const law_constants *k = data;
   return k->c_D * pow(A, 1.5) / sqrt(1.0 + (k->c_D / k->c_W) * (k->c_D / k->c_W) * A);
 }
-static double curve_32(double A, const void *data) { return ((const law_constants *)data)->c_D * pow(A, 1.5); }
-static double curve_33(double A, const void *data) { return ((const law_constants *)data)->c_W * A; }
-static double curve_38(double Dd, const void *data) { return ((const law_constants *)data)->c_U * sqrt(Dd); }
+static double curve_32(double A, const void *data) {
+  return ((const law_constants *)data)->c_D * pow(A, 1.5);
+}
+static double curve_33(double A, const void *data) {
+  return ((const law_constants *)data)->c_W * A;
+}
+static double curve_38(double Dd, const void *data) {
+  return ((const law_constants *)data)->c_U * sqrt(Dd);
+}
 static double curve_35_thick(double Dd, const void *data) {
   return ((const law_constants *)data)->c_D * sqrt(Dd);
 }
@@ -538,9 +575,12 @@ static double curve_310(double A, const void *data) {
 }
 
 static const char *point_label(const sf_sweep_point *p, char *buf, size_t n) {
-  if (p->group == SF_GROUP_DISCRETE) snprintf(buf, n, "discrete, d = %.3g mm", p->d * 1e3);
-  else if (p->group == SF_GROUP_PSEUDO3D) snprintf(buf, n, "pseudo-3D, d = %.3g", p->d);
-  else snprintf(buf, n, "continuum 2D, d = %.3g", p->d);
+  if (p->group == SF_GROUP_DISCRETE)
+    snprintf(buf, n, "discrete, d = %.3g mm", p->d * 1e3);
+  else if (p->group == SF_GROUP_PSEUDO3D)
+    snprintf(buf, n, "pseudo-3D, d = %.3g", p->d);
+  else
+    snprintf(buf, n, "continuum 2D, d = %.3g", p->d);
   return buf;
 }
 
@@ -577,7 +617,9 @@ static void figures_flow_laws(figure_ctx *fc) {
       const sf_sweep_point *p = &a->points[k];
       if (p->group != SF_GROUP_PSEUDO3D) continue;
       sf_series *s = series_for(&ss, p, SF_SERIES_ERRORBARS);
-      if (s) series_push(&ss, s, p->A, p->Q_A, p->Q_err / (p->rho_p * p->phi_b * sqrt(p->g * pow(p->W, 5))));
+      if (s)
+        series_push(&ss, s, p->A, p->Q_A,
+                    p->Q_err / (p->rho_p * p->phi_b * sqrt(p->g * pow(p->W, 5))));
     }
     range_of(a, SF_GROUP_PSEUDO3D, true, &lo, &hi);
     lo *= 0.8;
@@ -588,11 +630,13 @@ static void figures_flow_laws(figure_ctx *fc) {
       series_curve(&ss, "eq. 3.2 asymptote c_D A^{3/2}", lo, hi, true, curve_32, &kfit);
       series_curve(&ss, "eq. 3.3 asymptote c_W A", lo, hi, true, curve_33, &kfit);
     }
-    snprintf(title, sizeof title, "experiments (rect.): c_D = %.2f, c_W = %.2f", kexp.c_D, kexp.c_W);
+    snprintf(title, sizeof title, "experiments (rect.): c_D = %.2f, c_W = %.2f", kexp.c_D,
+             kexp.c_W);
     series_curve(&ss, title, lo, hi, true, curve_34, &kexp);
-    draw(fc, &ss, "QA_vs_A", "Flow rate Q_A = Q/(rho_p phi_b sqrt(g W^5)) versus A = D/W", "A = D/W", "Q_A",
-         true, true,
-         "Dimensionless flow rate of the pseudo-3D runs versus the aspect ratio, with the fit of eq. 3.4, its "
+    draw(fc, &ss, "QA_vs_A", "Flow rate Q_A = Q/(rho_p phi_b sqrt(g W^5)) versus A = D/W",
+         "A = D/W", "Q_A", true, true,
+         "Dimensionless flow rate of the pseudo-3D runs versus the aspect ratio, with the fit of "
+         "eq. 3.4, its "
          "two asymptotes (eq. 3.2, 3.3) and the experimental correlation.");
     series_free(&ss);
   }
@@ -614,10 +658,11 @@ static void figures_flow_laws(figure_ctx *fc) {
     snprintf(title, sizeof title, "eq. 3.5 for A -> 0: %.3f sqrt(D/d)", kk.c_D);
     series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_35_thick, &kk);
     /* rising data: the top left is free */
-    draw_key(fc, &ss, "uD_vs_Dd", "Mean outlet velocity u_D = Q/(rho_p phi_b W D)", "D/d", "u_D / sqrt(g d)", false,
-             false, "top left",
-         "Mean outlet velocity of every run (per unit thickness in 2D) versus the orifice size in grains, with "
-         "the thick-silo limit of eq. 3.5.");
+    draw_key(fc, &ss, "uD_vs_Dd", "Mean outlet velocity u_D = Q/(rho_p phi_b W D)", "D/d",
+             "u_D / sqrt(g d)", false, false, "top left",
+             "Mean outlet velocity of every run (per unit thickness in 2D) versus the orifice size "
+             "in grains, with "
+             "the thick-silo limit of eq. 3.5.");
     series_free(&ss);
   }
   /* theta versus A. */
@@ -631,12 +676,14 @@ static void figures_flow_laws(figure_ctx *fc) {
     }
     range_of(a, SF_GROUP_PSEUDO3D, true, &lo, &hi);
     if (isfinite(kfit.gamma_1) && isfinite(kfit.gamma_2)) {
-      snprintf(title, sizeof title, "eq. 3.10 fit: gamma_1 = %.3f, gamma_2 = %.3f", kfit.gamma_1, kfit.gamma_2);
+      snprintf(title, sizeof title, "eq. 3.10 fit: gamma_1 = %.3f, gamma_2 = %.3f", kfit.gamma_1,
+               kfit.gamma_2);
       series_curve(&ss, title, lo * 0.8, hi * 1.25, true, curve_310, &kfit);
     }
     draw(fc, &ss, "theta_vs_A", "Angle of the central streamline at the orifice", "A = D/W",
          "theta (degrees from the vertical)", true, false,
-         "Angle from the vertical of the flow at the orifice centre versus A, with the fit of eq. 3.10.");
+         "Angle from the vertical of the flow at the orifice centre versus A, with the fit of eq. "
+         "3.10.");
     series_free(&ss);
   }
   /* U_0/sqrt(g d) versus D/d. */
@@ -657,17 +704,22 @@ static void figures_flow_laws(figure_ctx *fc) {
       law_constants kk = kfit;
       kk.c_U = sf_sweep_analysis_param(a, g, "3.8", "c_U", NULL);
       if (!isfinite(kk.c_U)) continue;
-      snprintf(title, sizeof title, "eq. 3.8 fit (%s): c_U = %.3f", gi ? "pseudo-3D" : "2D", kk.c_U);
+      snprintf(title, sizeof title, "eq. 3.8 fit (%s): c_U = %.3f", gi ? "pseudo-3D" : "2D",
+               kk.c_U);
       series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_38, &kk);
     }
-    draw_key(fc, &ss, "U0_vs_Dd", "Speed on the central streamline at the orifice", "D/d", "U_0 / sqrt(g d)", false,
-             false, "top left", "Speed at the orifice centre of the continuum runs versus D/d, with the fit of eq. 3.8.");
+    draw_key(
+        fc, &ss, "U0_vs_Dd", "Speed on the central streamline at the orifice", "D/d",
+        "U_0 / sqrt(g d)", false, false, "top left",
+        "Speed at the orifice centre of the continuum runs versus D/d, with the fit of eq. 3.8.");
     series_free(&ss);
   }
 }
 
 /* Equal to 1e-9 relative (grain sizes, D, W parsed from different texts). */
-static bool same_value(double a, double b) { return fabs(a - b) <= 1e-9 * fmax(fabs(a), fabs(b)); }
+static bool same_value(double a, double b) {
+  return fabs(a - b) <= 1e-9 * fmax(fabs(a), fabs(b));
+}
 
 static void figures_discrete(figure_ctx *fc) {
   sf_sweep_analysis *a = fc->a;
@@ -679,8 +731,10 @@ static void figures_discrete(figure_ctx *fc) {
      * quantity (a colour, shared with its fit) and grain size (a point type), so that one sees
      * whether both sizes fall on one curve. */
     series_set ss = {.cap = cap};
-    static const char *const quantity[3] = {"phi_{mean} / phi_b", "u_{mean} / sqrt(g D)", "v_{mean} / sqrt(g D)"};
-    static const int point_of_size[4] = {7, 5, 9, 13}; /* filled circle, square, triangle, diamond */
+    static const char *const quantity[3] = {"phi_{mean} / phi_b", "u_{mean} / sqrt(g D)",
+                                            "v_{mean} / sqrt(g D)"};
+    static const int point_of_size[4] = {7, 5, 9,
+                                         13}; /* filled circle, square, triangle, diamond */
     double sizes[4];
     int nsizes = 0;
     for (int q = 0; q < 3; q++)
@@ -697,7 +751,8 @@ static void figures_discrete(figure_ctx *fc) {
         ss.colour[sr - ss.s] = q + 1;
         ss.point[sr - ss.s] = point_of_size[which < 4 ? which : 3];
         double x = p->D / p->d, sg = sqrt(p->g * p->D);
-        series_push(&ss, sr, x, q == 0 ? p->phi_mean / p->phi_b : (q == 1 ? p->u_mean : p->v_mean) / sg, 0);
+        series_push(&ss, sr, x,
+                    q == 0 ? p->phi_mean / p->phi_b : (q == 1 ? p->u_mean : p->v_mean) / sg, 0);
       }
     const char *laws[] = {"A5", "A6", "A7"};
     for (int q = 0; q < 3; q++) {
@@ -710,8 +765,10 @@ static void figures_discrete(figure_ctx *fc) {
       if (ss.n > before) ss.colour[before] = q + 1;
     }
     /* the band between the packing (about 0.7) and v (below 0) is free for the key */
-    draw_key(fc, &ss, "means_vs_Dd", "Outlet means of the discrete runs", "D/d", "normalised outlet mean", false,
-             false, "right center", "Outlet packing fraction and velocities of the discrete runs versus D/d, with the fits of A5-A7.");
+    draw_key(fc, &ss, "means_vs_Dd", "Outlet means of the discrete runs", "D/d",
+             "normalised outlet mean", false, false, "right center",
+             "Outlet packing fraction and velocities of the discrete runs versus D/d, with the "
+             "fits of A5-A7.");
     series_free(&ss);
   }
   /* Q/sqrt(g d^3) versus D/d for the 2D runs (volume rate per thickness of the packing). */
@@ -737,14 +794,17 @@ static void figures_discrete(figure_ctx *fc) {
       }
     }
     /* log-log: the runs span D/d = 6 to 68 and two solvers; Hagen-Beverloo is a slope of 3/2 */
-    draw(fc, &ss, "Q_vs_Dd", "Flow rate of the 2D runs", "D/d", "Q_{2D} / (rho_p phi_b sqrt(g d^3))", true, true,
-         "Volume flow rate per unit thickness of the 2D runs versus D/d, log-log (Hagen-Beverloo, Q ~ D^{3/2}, is a "
+    draw(fc, &ss, "Q_vs_Dd", "Flow rate of the 2D runs", "D/d",
+         "Q_{2D} / (rho_p phi_b sqrt(g d^3))", true, true,
+         "Volume flow rate per unit thickness of the 2D runs versus D/d, log-log (Hagen-Beverloo, "
+         "Q ~ D^{3/2}, is a "
          "slope of 3/2; A8 fit on the discrete runs).");
     series_free(&ss);
   }
 }
 
-/* ---- Which runs the per-run figures show (docs/matrix.md's figure cases) ----------------------------
+/* ---- Which runs the per-run figures show (docs/matrix.md's figure cases)
+ * ----------------------------
  *
  * The per-run figures (profiles, fields, stagnant limits) are drawn for the continuum runs
  * (pseudo-3D if any, else pure 2D) and, in their own figures, for the discrete runs, so that a
@@ -764,22 +824,27 @@ typedef struct selection {
  * has any, else pure 2D), then the discrete one; those with runs. Returns their number. */
 static int figure_groups(const sf_sweep_analysis *a, sf_sweep_group g[2]) {
   int n = 0;
-  if (a->count[SF_GROUP_PSEUDO3D]) g[n++] = SF_GROUP_PSEUDO3D;
-  else if (a->count[SF_GROUP_CONTINUUM_2D]) g[n++] = SF_GROUP_CONTINUUM_2D;
+  if (a->count[SF_GROUP_PSEUDO3D])
+    g[n++] = SF_GROUP_PSEUDO3D;
+  else if (a->count[SF_GROUP_CONTINUUM_2D])
+    g[n++] = SF_GROUP_CONTINUUM_2D;
   if (a->count[SF_GROUP_DISCRETE]) g[n++] = SF_GROUP_DISCRETE;
   return n;
 }
 
 /* A per-run figure's file name: BASE, or BASE_discrete for the discrete runs' figure of a
  * sweep that draws the continuum runs' under BASE. */
-static const char *group_figure_name(const char *base, sf_sweep_group g, int ngroups, char *buf, size_t n) {
-  if (g == SF_GROUP_DISCRETE && ngroups > 1) snprintf(buf, n, "%s_discrete", base);
-  else snprintf(buf, n, "%s", base);
+static const char *group_figure_name(const char *base, sf_sweep_group g, int ngroups, char *buf,
+                                     size_t n) {
+  if (g == SF_GROUP_DISCRETE && ngroups > 1)
+    snprintf(buf, n, "%s_discrete", base);
+  else
+    snprintf(buf, n, "%s", base);
   return buf;
 }
 
-static void select_runs(const sf_sweep_analysis *a, sf_sweep_group g, bool fix_D, double D_over_d, double W_over_d,
-                        size_t max, selection *sel) {
+static void select_runs(const sf_sweep_analysis *a, sf_sweep_group g, bool fix_D, double D_over_d,
+                        double W_over_d, size_t max, selection *sel) {
   sel->n = 0;
   sel->what[0] = '\0';
   if (a->count[g] == 0) return;
@@ -793,7 +858,8 @@ static void select_runs(const sf_sweep_analysis *a, sf_sweep_group g, bool fix_D
     for (size_t k = 0; k < a->npoints; k++) {
       const sf_sweep_point *p = &a->points[k];
       double v = fix_D ? p->D : p->W;
-      if (p->group == g && same_value(p->d, dref) && (isnan(best) || fabs(v - target) < fabs(best - target)))
+      if (p->group == g && same_value(p->d, dref) &&
+          (isnan(best) || fabs(v - target) < fabs(best - target)))
         best = v;
     }
   size_t all[4096], n = 0;
@@ -814,10 +880,15 @@ static void select_runs(const sf_sweep_analysis *a, sf_sweep_group g, bool fix_D
       all[j] = tmp;
     }
   if (max > SF_SWEEP_MAX_FIGURES) max = SF_SWEEP_MAX_FIGURES;
-  for (size_t q = 0; q < max && q < n; q++) sel->idx[sel->n++] = all[n <= max ? q : q * (n - 1) / (max - 1)];
-  if (fix) snprintf(sel->what, sizeof sel->what, "%s = %.4g m and d = %.4g m", fix_D ? "D" : "W", best, dref);
-  else if (g != SF_GROUP_DISCRETE) snprintf(sel->what, sizeof sel->what, "d = %.4g m", dref);
-  else snprintf(sel->what, sizeof sel->what, "the discrete runs");
+  for (size_t q = 0; q < max && q < n; q++)
+    sel->idx[sel->n++] = all[n <= max ? q : q * (n - 1) / (max - 1)];
+  if (fix)
+    snprintf(sel->what, sizeof sel->what, "%s = %.4g m and d = %.4g m", fix_D ? "D" : "W", best,
+             dref);
+  else if (g != SF_GROUP_DISCRETE)
+    snprintf(sel->what, sizeof sel->what, "d = %.4g m", dref);
+  else
+    snprintf(sel->what, sizeof sel->what, "the discrete runs");
 }
 
 static bool selected(const selection *sel, size_t k) {
@@ -836,10 +907,14 @@ static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
     if (a->points[sel.idx[q]].has_profile) pick[np++] = sel.idx[q];
   if (np == 0) return;
   char caption[2][256];
-  snprintf(caption[0], sizeof caption[0],
-           "Packing fraction on the orifice normalised by its mean versus y/R, with the A3 fits (%s).", sel.what);
+  snprintf(
+      caption[0], sizeof caption[0],
+      "Packing fraction on the orifice normalised by its mean versus y/R, with the A3 fits (%s).",
+      sel.what);
   snprintf(caption[1], sizeof caption[1],
-           "Horizontal velocity on the orifice normalised by its mean versus y/R, with the A4 fits (%s).", sel.what);
+           "Horizontal velocity on the orifice normalised by its mean versus y/R, with the A4 fits "
+           "(%s).",
+           sel.what);
   for (int which = 0; which < 2; which++) {
     series_set ss = {.cap = 400};
     for (size_t q = 0; q < np; q++) {
@@ -851,14 +926,17 @@ static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
       sf_table *t = NULL;
       sf_error err;
       if (!isfinite(mean) || mean == 0 || sf_table_read(path, &t, &err) != SF_OK) continue;
-      const double *s = sf_table_column(t, "y_over_R"), *v = sf_table_column(t, which ? "u" : "phi");
+      const double *s = sf_table_column(t, "y_over_R"),
+                   *v = sf_table_column(t, which ? "u" : "phi");
       /* One key entry per run (its name without the part, and its nu), its points and its fit
        * in one colour. */
       char title[128], pn[96];
       const char *name = a->run_names[p->run], *slash = strrchr(name, '/');
       pretty(slash ? slash + 1 : name, pn, sizeof pn);
-      if (isfinite(nu)) snprintf(title, sizeof title, "%.80s: nu = %.2g", pn, nu);
-      else snprintf(title, sizeof title, "%.80s", pn);
+      if (isfinite(nu))
+        snprintf(title, sizeof title, "%.80s: nu = %.2g", pn, nu);
+      else
+        snprintf(title, sizeof title, "%.80s", pn);
       const int colour = (int)(q % 8) + 1;
       sf_series *data = s && v ? series_new(&ss, title, SF_SERIES_POINTS) : NULL;
       if (data) ss.colour[data - ss.s] = colour;
@@ -875,12 +953,13 @@ static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
     }
     char name[64], ftitle[128];
     group_figure_name(which ? "outlet_u" : "outlet_phi", g, ngroups, name, sizeof name);
-    snprintf(ftitle, sizeof ftitle, "%s%s", which ? "Outlet velocity profiles u(y)/u_{mean} (A4)"
-                                                  : "Outlet packing profiles phi(y)/phi_{mean} (A3)",
+    snprintf(ftitle, sizeof ftitle, "%s%s",
+             which ? "Outlet velocity profiles u(y)/u_{mean} (A4)"
+                   : "Outlet packing profiles phi(y)/phi_{mean} (A3)",
              g == SF_GROUP_DISCRETE ? ", discrete runs" : "");
     /* the key in the empty space under the arch of the profiles (top right hid half of them) */
-    draw_key(fc, &ss, name, ftitle, "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false, false,
-             "bottom center", caption[which]);
+    draw_key(fc, &ss, name, ftitle, "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false,
+             false, "bottom center", caption[which]);
     series_free(&ss);
   }
 }
@@ -896,13 +975,16 @@ static void figures_exponents(figure_ctx *fc) {
       double nu = which ? p->nu_u : p->nu_phi, e = which ? p->nu_u_err : p->nu_phi_err;
       if (!p->has_profile || !isfinite(nu)) continue;
       char label[96], title[128];
-      snprintf(title, sizeof title, "%s, %s", which ? "nu_u" : "nu_{phi}", point_label(p, label, sizeof label));
+      snprintf(title, sizeof title, "%s, %s", which ? "nu_u" : "nu_{phi}",
+               point_label(p, label, sizeof label));
       sf_series *sr = series_titled(&ss, title, SF_SERIES_ERRORBARS);
       if (sr) series_push(&ss, sr, p->D / p->d, nu, e);
     }
   draw(fc, &ss, "nu_vs_Dd", "Outlet profile exponents (A3, A4)", "D/d", "nu", false, false,
-       "Exponents nu_phi (A3) and nu_u (A4) of the outlet profiles [1 - (y/R)^2]^nu of every run with a fitted "
-       "profile versus D/d, with their standard errors (a flat profile, nu = 0 exactly, is not fitted).");
+       "Exponents nu_phi (A3) and nu_u (A4) of the outlet profiles [1 - (y/R)^2]^nu of every run "
+       "with a fitted "
+       "profile versus D/d, with their standard errors (a flat profile, nu = 0 exactly, is not "
+       "fitted).");
   series_free(&ss);
 }
 
@@ -982,7 +1064,8 @@ static bool velocity_of(const sf_vtk_dataset *ds, int *nx, int *ny, double **u, 
     }
     return true;
   }
-  if (au && av && au->ntuples == n && av->ntuples == n && au->components == 1 && av->components == 1) {
+  if (au && av && au->ntuples == n && av->ntuples == n && au->components == 1 &&
+      av->components == 1) {
     memcpy(*u, au->values, n * sizeof **u);
     memcpy(*v, av->values, n * sizeof **v);
     return true;
@@ -1012,8 +1095,10 @@ static void figures_fields_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
     if (!want_field && !want_stagnant) continue;
     const char *dir = a->run_dirs[p->run];
     char title[96];
-    if (isfinite(p->W)) snprintf(title, sizeof title, "D = %.4g, W = %.4g", p->D, p->W);
-    else snprintf(title, sizeof title, "D = %.4g", p->D);
+    if (isfinite(p->W))
+      snprintf(title, sizeof title, "D = %.4g, W = %.4g", p->D, p->W);
+    else
+      snprintf(title, sizeof title, "D = %.4g", p->D);
     sf_table *st = want_stagnant ? run_stagnant(dir) : NULL;
     if (st) {
       const double *x = sf_table_column(st, "x"), *h = sf_table_column(st, "h_stagnant");
@@ -1050,7 +1135,8 @@ static void figures_fields_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
       if (want_stagnant) {
         sf_stagnant_height(speed, nx, ny, field.y0, field.dy, 0.01 * ref, height);
         sf_series *s = series_new(&stag, title, SF_SERIES_LINES);
-        for (int i = 0; s && i < nx; i++) series_push(&stag, s, field.x0 + (i + 0.5) * field.dx, height[i], 0);
+        for (int i = 0; s && i < nx; i++)
+          series_push(&stag, s, field.x0 + (i + 0.5) * field.dx, height[i], 0);
       }
       /* Speed map with streamlines traced back from the orifice (the right wall). */
       if (want_field) {
@@ -1070,23 +1156,37 @@ static void figures_fields_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
             sf_streamlines_from_line(&field, xr, y0, xr, y0 + D, 9, &so, lines, &err) == SF_OK) {
           for (int q = 0; q < 9; q++) {
             sf_series *sl = series_new(&ss, q == 0 ? "streamlines" : NULL, SF_SERIES_LINES);
-            for (size_t m = 0; sl && m < lines[q].n; m++) series_push(&ss, sl, lines[q].x[m], lines[q].y[m], 0);
+            for (size_t m = 0; sl && m < lines[q].n; m++)
+              series_push(&ss, sl, lines[q].x[m], lines[q].y[m], 0);
           }
         }
         for (int q = 0; q < 9; q++) sf_polyline_free(&lines[q]);
-        sf_heatmap hm = {speed, nx, ny, field.x0, field.y0, field.dx, field.dy, "speed (m/s)", false};
+        sf_heatmap hm = {speed,         nx,   ny, field.x0, field.y0, field.dx, field.dy,
+                         "speed (m/s)", false};
         char name[64], ftitle[256], caption[320], pn[160], part[96] = "";
-        const double Lf = nx * field.dx, Hf = ny * field.dy, shown_h = sf_flow_field_view_height(Lf, Hf);
+        const double Lf = nx * field.dx, Hf = ny * field.dy,
+                     shown_h = sf_flow_field_view_height(Lf, Hf);
         if (shown_h < Hf) snprintf(part, sizeof part, ", the bottom %.3g m of %.3g m", shown_h, Hf);
         snprintf(name, sizeof name, "field_%zu", p->run);
-        snprintf(ftitle, sizeof ftitle, "Speed and streamlines: %s", pretty(a->run_names[p->run], pn, sizeof pn));
-        snprintf(caption, sizeof caption, "Speed (%s%s) with streamlines traced back from the orifice: %s.",
-                 mean ? "mean over the steady window" : "last snapshot: the run has no steady mean", part,
-                 a->run_names[p->run]);
-        const sf_figure fig = {.title = ftitle, .xlabel = "x (m)", .ylabel = "y (m)", .equal_axes = true,
-                               .xmin = field.x0, .xmax = field.x0 + Lf, .ymin = field.y0,
-                               .ymax = field.y0 + shown_h, .heatmap = &hm, .series = ss.s,
-                               .nseries = series_used(&ss), .width_px = 500, .height_px = 900,
+        snprintf(ftitle, sizeof ftitle, "Speed and streamlines: %s",
+                 pretty(a->run_names[p->run], pn, sizeof pn));
+        snprintf(caption, sizeof caption,
+                 "Speed (%s%s) with streamlines traced back from the orifice: %s.",
+                 mean ? "mean over the steady window" : "last snapshot: the run has no steady mean",
+                 part, a->run_names[p->run]);
+        const sf_figure fig = {.title = ftitle,
+                               .xlabel = "x (m)",
+                               .ylabel = "y (m)",
+                               .equal_axes = true,
+                               .xmin = field.x0,
+                               .xmax = field.x0 + Lf,
+                               .ymin = field.y0,
+                               .ymax = field.y0 + shown_h,
+                               .heatmap = &hm,
+                               .series = ss.s,
+                               .nseries = series_used(&ss),
+                               .width_px = 500,
+                               .height_px = 900,
                                .key_position = "below"};
         add_figure(fc, &fig, name, caption);
         series_free(&ss);
@@ -1100,7 +1200,8 @@ static void figures_fields_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
   }
   char caption[256], name[64];
   snprintf(caption, sizeof caption,
-           "Height of the stagnant layer (speed below 1 %% of the outlet speed) across the silo, one curve per D (%s).",
+           "Height of the stagnant layer (speed below 1 %% of the outlet speed) across the silo, "
+           "one curve per D (%s).",
            stagnant.what);
   draw(fc, &stag, group_figure_name("stagnant_limits", g, ngroups, name, sizeof name),
        g == SF_GROUP_DISCRETE ? "Top of the stagnant zone resting on the floor, discrete runs"
@@ -1134,14 +1235,16 @@ static void figures_surfaces(figure_ctx *fc) {
     sf_table *t = NULL;
     sf_error err;
     if (stat(path, &st) != 0 || sf_table_read(path, &t, &err) != SF_OK) continue;
-    const double *tt = sf_table_column(t, "t"), *x = sf_table_column(t, "x"), *h = sf_table_column(t, "h");
+    const double *tt = sf_table_column(t, "t"), *x = sf_table_column(t, "x"),
+                 *h = sf_table_column(t, "h");
     if (tt && x && h && t->nrows > 0) {
       /* The profile in the middle of the run (the column still tall, the surface tilted). */
       double tmid = tt[t->nrows - 1] * 0.5, best = INFINITY;
       for (size_t r = 0; r < t->nrows; r++)
         if (fabs(tt[r] - tmid) < fabs(best - tmid)) best = tt[r];
       char title[256], pn[160];
-      snprintf(title, sizeof title, "%s, t = %.3g s", pretty(a->run_names[p->run], pn, sizeof pn), best);
+      snprintf(title, sizeof title, "%s, t = %.3g s", pretty(a->run_names[p->run], pn, sizeof pn),
+               best);
       sf_series *s = series_new(&ss, title, SF_SERIES_LINES);
       for (size_t r = 0; s && r < t->nrows; r++)
         if (tt[r] == best) series_push(&ss, s, x[r], h[r], 0);
@@ -1150,13 +1253,16 @@ static void figures_surfaces(figure_ctx *fc) {
   }
   char caption[256];
   snprintf(caption, sizeof caption,
-           "Free-surface height across the silo at mid-run, one curve per run (%s); it tilts towards the orifice "
-           "in thin silos.", sel.what);
+           "Free-surface height across the silo at mid-run, one curve per run (%s); it tilts "
+           "towards the orifice "
+           "in thin silos.",
+           sel.what);
   draw(fc, &ss, "surfaces", "Free-surface profiles", "x (m)", "h (m)", false, false, caption);
   series_free(&ss);
 }
 
-/* ---- Entry points ------------------------------------------------------------------------------ */
+/* ---- Entry points ------------------------------------------------------------------------------
+ */
 
 /* Removes the figures of an earlier analysis (NAME.png, .gp, .dat) from our own folder, so that
  * the folder holds exactly the figures of the report. */
@@ -1168,7 +1274,8 @@ static void clear_figures(const char *dir) {
     size_t n = strlen(e->d_name);
     if (n < 4) continue;
     const char *ext = e->d_name + n - 4;
-    if (strcmp(ext, ".png") != 0 && strcmp(ext, ".dat") != 0 && strcmp(ext, ".gp") != 0 && strcmp(ext + 1, ".gp") != 0)
+    if (strcmp(ext, ".png") != 0 && strcmp(ext, ".dat") != 0 && strcmp(ext, ".gp") != 0 &&
+        strcmp(ext + 1, ".gp") != 0)
       continue;
     char path[1500];
     snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
@@ -1177,8 +1284,8 @@ static void clear_figures(const char *dir) {
   closedir(d);
 }
 
-sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logger *log, sf_sweep_analysis **out,
-                           sf_error *err) {
+sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logger *log,
+                           sf_sweep_analysis **out, sf_error *err) {
   *out = NULL;
   sf_sweep_analysis *a = calloc(1, sizeof *a);
   if (!a) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");

@@ -27,9 +27,11 @@ sf_status sf_sweep_run_case(const sf_sweep *s, size_t i, sf_case *c, sf_error *e
   sf_error_clear(&inner);
   const char *base = s->runs[i].base;
   sf_status st = sf_case_load(c, base, &inner);
-  for (size_t k = 0; st == SF_OK && k < s->runs[i].nsets; k++) st = sf_case_set(c, s->runs[i].sets[k], &inner);
+  for (size_t k = 0; st == SF_OK && k < s->runs[i].nsets; k++)
+    st = sf_case_set(c, s->runs[i].sets[k], &inner);
   if (st == SF_OK) st = sf_case_validate(c, base, &inner);
-  if (st != SF_OK) return sf_error_set(err, st, "%s: run %s: %s", s->origin, s->runs[i].name, inner.message);
+  if (st != SF_OK)
+    return sf_error_set(err, st, "%s: run %s: %s", s->origin, s->runs[i].name, inner.message);
   return SF_OK;
 }
 
@@ -47,7 +49,8 @@ sf_run_resources sf_sweep_estimate(const sf_case *c) {
     r.seconds = 2e-6 * n * steps;
     r.memory_mb = 50.0 + n * 80.0 * 8.0 / 1e6;
   } else {
-    double steps = c->numerics.steps > 0 ? c->numerics.steps : ceil(c->numerics.t_end / c->numerics.dt);
+    double steps =
+        c->numerics.steps > 0 ? c->numerics.steps : ceil(c->numerics.t_end / c->numerics.dt);
     double np = c->numerics.particles;
     r.size = np;
     r.seconds = 2e-6 * np * steps * 1.5;
@@ -80,15 +83,21 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
   double limit = fmax(600.0, 3.0 * max_seconds / threads);
   char hms[32], root[1400];
   format_hms(hms, sizeof hms, limit);
-  if (s->output[0] == '/' || !opt || !opt->workdir) snprintf(root, sizeof root, "%s", s->output);
-  else snprintf(root, sizeof root, "%s/%s", opt->workdir, s->output);
+  if (s->output[0] == '/' || !opt || !opt->workdir)
+    snprintf(root, sizeof root, "%s", s->output);
+  else
+    snprintf(root, sizeof root, "%s/%s", opt->workdir, s->output);
 
   FILE *f = fopen(path, "w");
-  if (!f) return sf_error_set(err, SF_ERR_IO, "%s: cannot write the SLURM script: %s", path, strerror(errno));
+  if (!f)
+    return sf_error_set(err, SF_ERR_IO, "%s: cannot write the SLURM script: %s", path,
+                        strerror(errno));
   fprintf(f, "#!/bin/bash\n");
   fprintf(f, "#SBATCH --job-name=%s\n", s->name);
-  if (opt && opt->max_parallel > 0) fprintf(f, "#SBATCH --array=0-%zu%%%d\n", s->nruns - 1, opt->max_parallel);
-  else fprintf(f, "#SBATCH --array=0-%zu\n", s->nruns - 1);
+  if (opt && opt->max_parallel > 0)
+    fprintf(f, "#SBATCH --array=0-%zu%%%d\n", s->nruns - 1, opt->max_parallel);
+  else
+    fprintf(f, "#SBATCH --array=0-%zu\n", s->nruns - 1);
   fprintf(f, "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=%d\n", threads);
   fprintf(f, "#SBATCH --mem=%.0fM\n", ceil(fmax(500.0, 1.5 * max_memory)));
   fprintf(f, "#SBATCH --time=%s\n", hms);
@@ -106,7 +115,8 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
           path, path, s->origin, root);
   fprintf(f, "set -u\nexport OMP_NUM_THREADS=\"${SLURM_CPUS_PER_TASK:-%d}\"\n", threads);
   fprintf(f, "task=\"${1:-${SLURM_ARRAY_TASK_ID:-}}\"\n");
-  fprintf(f, "if [ -z \"$task\" ]; then echo \"usage: sbatch %s (or bash %s TASK)\" >&2; exit 2; fi\n",
+  fprintf(f,
+          "if [ -z \"$task\" ]; then echo \"usage: sbatch %s (or bash %s TASK)\" >&2; exit 2; fi\n",
           path, path);
   fprintf(f, "case \"$task\" in\n");
   sf_status st = SF_OK;
@@ -117,8 +127,10 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
       break;
     }
     char qname[600], qdir[3000], dir[1400];
-    if (s->runs[i].dir[0] == '/' || !opt || !opt->workdir) snprintf(dir, sizeof dir, "%s", s->runs[i].dir);
-    else snprintf(dir, sizeof dir, "%s/%s", opt->workdir, s->runs[i].dir);
+    if (s->runs[i].dir[0] == '/' || !opt || !opt->workdir)
+      snprintf(dir, sizeof dir, "%s", s->runs[i].dir);
+    else
+      snprintf(dir, sizeof dir, "%s/%s", opt->workdir, s->runs[i].dir);
     sf_shell_quote(qname, sizeof qname, s->runs[i].name);
     sf_shell_quote(qdir, sizeof qdir, dir);
     fprintf(f, "  %zu) name=%s; dir=%s\n     cmd=(%s) ;;\n", i, qname, qdir, line);
@@ -136,7 +148,8 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
           "extra=()\n"
           "if [ -f \"$dir/checkpoint.h5\" ]; then extra=(--resume); elif [ -d \"$dir\" ]; then "
           "extra=(--force); fi\n"
-          "echo \"=== $(date -u +%%Y-%%m-%%dT%%H:%%M:%%SZ) SLURM task $task: ${cmd[*]} ${extra[*]+${extra[*]}}\" >> \"$log.log\"\n"
+          "echo \"=== $(date -u +%%Y-%%m-%%dT%%H:%%M:%%SZ) SLURM task $task: ${cmd[*]} "
+          "${extra[*]+${extra[*]}}\" >> \"$log.log\"\n"
           "\"${cmd[@]}\" ${extra[@]+\"${extra[@]}\"} >> \"$log.log\" 2>&1\n"
           "status=$?\n"
           "echo \"exit $status\" > \"$log.exit\"\n"

@@ -82,9 +82,12 @@ static void sb_word(strbuf *b, const char *word) {
 }
 
 static void absolute(char *out, size_t n, const char *path, const char *workdir) {
-  if (path[0] == '/' || !workdir || !workdir[0]) snprintf(out, n, "%s", path);
-  else if (strncmp(path, "./", 2) == 0) snprintf(out, n, "%s/%s", workdir, path + 2);
-  else snprintf(out, n, "%s/%s", workdir, path);
+  if (path[0] == '/' || !workdir || !workdir[0])
+    snprintf(out, n, "%s", path);
+  else if (strncmp(path, "./", 2) == 0)
+    snprintf(out, n, "%s/%s", workdir, path + 2);
+  else
+    snprintf(out, n, "%s/%s", workdir, path);
 }
 
 static bool base_is_file(const char *base) {
@@ -132,8 +135,10 @@ sf_status sf_sweep_emit_commands(const sf_sweep *s, const sf_emit_options *opt, 
   sf_status st = SF_OK;
   for (size_t i = 0; i < s->nruns && st == SF_OK; i++) {
     char *line = sf_sweep_command(s, i, opt);
-    if (!line) st = sf_error_set(err, SF_ERR_NOMEM, "out of memory");
-    else fprintf(f, "%s\n", line);
+    if (!line)
+      st = sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+    else
+      fprintf(f, "%s\n", line);
     free(line);
   }
   if (fclose(f) != 0 && st == SF_OK) st = sf_error_set(err, SF_ERR_IO, "%s: write error", path);

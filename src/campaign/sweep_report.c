@@ -16,9 +16,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "siloflow/init.h"
-#include "io/summary.h"
 #include "campaign/sweep.h"
+#include "io/summary.h"
+#include "siloflow/init.h"
 
 /* ---- fits.json and comparison.csv ---------------------------------------------------------- */
 
@@ -50,8 +50,8 @@ static cJSON *fit_json(const sf_sweep_fit *f) {
   return o;
 }
 
-sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_results *r, const sf_sweep_analysis *a,
-                                        sf_error *err) {
+sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_results *r,
+                                        const sf_sweep_analysis *a, sf_error *err) {
   cJSON *arr = cJSON_CreateArray();
   if (!arr) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   for (size_t k = 0; k < a->nfits; k++) {
@@ -66,17 +66,30 @@ sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_result
   snprintf(path, sizeof path, "%s/comparison.csv", a->dir);
   FILE *f = fopen(path, "w");
   if (!f) return sf_error_set(err, SF_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
-  fputs("# simulation and predictor on common dimensionless axes (docs/sweep.md)\n"
-        "run,group,D_over_d,A,Q_hb,Q_hb_predicted,Q_hb_ratio,Q_A,u_D_over_sqrt_gd,nu_phi,nu_u,nu_phi_r2,nu_u_r2\n",
-        f);
+  fputs(
+      "# simulation and predictor on common dimensionless axes (docs/sweep.md)\n"
+      "run,group,D_over_d,A,Q_hb,Q_hb_predicted,Q_hb_ratio,Q_A,u_D_over_sqrt_gd,nu_phi,nu_u,nu_phi_"
+      "r2,nu_u_r2\n",
+      f);
   for (size_t k = 0; k < a->npoints; k++) {
     const sf_sweep_point *p = &a->points[k];
-    double v[] = {p->D / p->d, p->A, p->Q_hb, p->Q_hb_predicted, p->Q_hb / p->Q_hb_predicted, p->Q_A,
-                  p->u_D / sqrt(p->g * p->d), p->nu_phi, p->nu_u, p->nu_phi_r2, p->nu_u_r2};
+    double v[] = {p->D / p->d,
+                  p->A,
+                  p->Q_hb,
+                  p->Q_hb_predicted,
+                  p->Q_hb / p->Q_hb_predicted,
+                  p->Q_A,
+                  p->u_D / sqrt(p->g * p->d),
+                  p->nu_phi,
+                  p->nu_u,
+                  p->nu_phi_r2,
+                  p->nu_u_r2};
     fprintf(f, "%s,%s", s->runs[p->run].name, sf_sweep_group_name(p->group));
     for (size_t c = 0; c < sizeof v / sizeof v[0]; c++) {
-      if (isfinite(v[c])) fprintf(f, ",%.10g", v[c]);
-      else fputs(",", f);
+      if (isfinite(v[c]))
+        fprintf(f, ",%.10g", v[c]);
+      else
+        fputs(",", f);
     }
     fputc('\n', f);
   }
@@ -85,7 +98,8 @@ sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_result
   return SF_OK;
 }
 
-/* ---- A writer of Markdown and HTML at once ---------------------------------------------------- */
+/* ---- A writer of Markdown and HTML at once ----------------------------------------------------
+ */
 
 typedef struct doc {
   FILE *md, *html;
@@ -94,11 +108,20 @@ typedef struct doc {
 static void html_escaped(FILE *f, const char *text) {
   for (const char *c = text; *c; c++) {
     switch (*c) {
-      case '<': fputs("&lt;", f); break;
-      case '>': fputs("&gt;", f); break;
-      case '&': fputs("&amp;", f); break;
-      case '"': fputs("&quot;", f); break;
-      default: fputc(*c, f);
+      case '<':
+        fputs("&lt;", f);
+        break;
+      case '>':
+        fputs("&gt;", f);
+        break;
+      case '&':
+        fputs("&amp;", f);
+        break;
+      case '"':
+        fputs("&quot;", f);
+        break;
+      default:
+        fputc(*c, f);
     }
   }
 }
@@ -106,9 +129,12 @@ static void html_escaped(FILE *f, const char *text) {
 /* Markdown table cells: a '|' would end the cell. */
 static void md_cell(FILE *f, const char *text) {
   for (const char *c = text; *c; c++) {
-    if (*c == '|') fputs("\\|", f);
-    else if (*c == '\n') fputc(' ', f);
-    else fputc(*c, f);
+    if (*c == '|')
+      fputs("\\|", f);
+    else if (*c == '\n')
+      fputc(' ', f);
+    else
+      fputc(*c, f);
   }
 }
 
@@ -133,7 +159,8 @@ static void doc_para(doc *d, const char *fmt, ...) {
 }
 
 static void doc_code(doc *d, const char *title, const char *text) {
-  fprintf(d->md, "%s:\n\n```ini\n%s%s```\n\n", title, text, text[0] && text[strlen(text) - 1] == '\n' ? "" : "\n");
+  fprintf(d->md, "%s:\n\n```ini\n%s%s```\n\n", title, text,
+          text[0] && text[strlen(text) - 1] == '\n' ? "" : "\n");
   fputs("<details><summary>", d->html);
   html_escaped(d->html, title);
   fputs("</summary><pre>", d->html);
@@ -213,11 +240,14 @@ static void doc_figure(doc *d, const sf_sweep_figure *fig, const char *root, boo
 }
 
 static void fmt_num(char *out, size_t n, double v, const char *format) {
-  if (isfinite(v)) snprintf(out, n, format, v);
-  else snprintf(out, n, "-");
+  if (isfinite(v))
+    snprintf(out, n, format, v);
+  else
+    snprintf(out, n, "-");
 }
 
-/* ---- The report ------------------------------------------------------------------------------- */
+/* ---- The report -------------------------------------------------------------------------------
+ */
 
 static void section_fits(doc *d, const sf_sweep_analysis *a) {
   doc_heading(d, 2, "Fitted constants");
@@ -225,11 +255,14 @@ static void section_fits(doc *d, const sf_sweep_analysis *a) {
     doc_para(d, "No law could be fitted: no run has finished yet.");
     return;
   }
-  doc_para(d, "Non-linear least squares (fit.h, docs/fit.md); standard errors from the covariance scaled by the "
-              "residual variance chi2/(n - p). The inputs are in analysis/fit-GROUP.csv: `siloflow fit --law LAW "
-              "FILE` repeats a fit.");
-  static const char *const head[] = {"runs", "law", "parameter", "value", "std. error", "n", "rms residual", "R^2",
-                                     "note"};
+  doc_para(d,
+           "Non-linear least squares (fit.h, docs/fit.md); standard errors from the covariance "
+           "scaled by the "
+           "residual variance chi2/(n - p). The inputs are in analysis/fit-GROUP.csv: `siloflow "
+           "fit --law LAW "
+           "FILE` repeats a fit.");
+  static const char *const head[] = {"runs", "law",          "parameter", "value", "std. error",
+                                     "n",    "rms residual", "R^2",       "note"};
   doc_table_begin(d, head, 9);
   for (size_t k = 0; k < a->nfits; k++) {
     const sf_sweep_fit *f = &a->fits[k];
@@ -251,8 +284,10 @@ static void section_fits(doc *d, const sf_sweep_analysis *a) {
     const sf_fit_result *r = &f->result;
     if (isfinite(r->r2) && r->r2 < SF_FIT_R2_WARN) {
       size_t used = strlen(cells[8]);
-      snprintf(cells[8] + used, 256 - used, "%sR^2 below %.2f: the law does not describe these runs, do not use "
-               "these constants", used ? "; " : "", SF_FIT_R2_WARN);
+      snprintf(cells[8] + used, 256 - used,
+               "%sR^2 below %.2f: the law does not describe these runs, do not use "
+               "these constants",
+               used ? "; " : "", SF_FIT_R2_WARN);
     }
     for (int q = 0; q < r->nparams; q++) {
       snprintf(cells[2], 256, "%s", r->names[q]);
@@ -270,11 +305,15 @@ static void section_fits(doc *d, const sf_sweep_analysis *a) {
 
 /* "0.52 +- 0.03, R^2 0.998", flagged when R^2 is below the threshold (fit.h). */
 static void profile_cell(char *cell, double nu, double err, double r2) {
-  if (!isfinite(nu)) snprintf(cell, 256, "not fitted");
+  if (!isfinite(nu))
+    snprintf(cell, 256, "not fitted");
   else if (isfinite(r2) && r2 < SF_FIT_R2_WARN)
-    snprintf(cell, 256, "%.3g +- %.2g, R^2 %.2f: not trusted (below %.2f)", nu, err, r2, SF_FIT_R2_WARN);
-  else if (isfinite(r2)) snprintf(cell, 256, "%.3g +- %.2g, R^2 %.3f", nu, err, r2);
-  else snprintf(cell, 256, "%.3g +- %.2g", nu, err);
+    snprintf(cell, 256, "%.3g +- %.2g, R^2 %.2f: not trusted (below %.2f)", nu, err, r2,
+             SF_FIT_R2_WARN);
+  else if (isfinite(r2))
+    snprintf(cell, 256, "%.3g +- %.2g, R^2 %.3f", nu, err, r2);
+  else
+    snprintf(cell, 256, "%.3g +- %.2g", nu, err);
 }
 
 static void section_profiles(doc *d, const sf_sweep *s, const sf_sweep_analysis *a) {
@@ -282,9 +321,12 @@ static void section_profiles(doc *d, const sf_sweep *s, const sf_sweep_analysis 
   for (size_t k = 0; k < a->npoints; k++) n += a->points[k].has_profile;
   if (n == 0) return;
   doc_heading(d, 2, "Outlet profile exponents (A3, A4)");
-  doc_para(d, "phi(y) = phi_mean gamma(nu_phi) [1 - (y/R)^2]^nu_phi and u(y) = u_mean gamma(nu_u) [1 - (y/R)^2]^nu_u "
-              "fitted on each run's outlet.csv (value +- standard error, and the fit's R^2; below R^2 = 0.9 the "
-              "symmetric profile does not describe the outlet and the exponent is not to be used).");
+  doc_para(d,
+           "phi(y) = phi_mean gamma(nu_phi) [1 - (y/R)^2]^nu_phi and u(y) = u_mean gamma(nu_u) [1 "
+           "- (y/R)^2]^nu_u "
+           "fitted on each run's outlet.csv (value +- standard error, and the fit's R^2; below R^2 "
+           "= 0.9 the "
+           "symmetric profile does not describe the outlet and the exponent is not to be used).");
   static const char *const head[] = {"run", "phi_mean (A3)", "nu_phi", "u_mean (A4), m/s", "nu_u"};
   doc_table_begin(d, head, 5);
   for (size_t k = 0; k < a->npoints; k++) {
@@ -304,12 +346,15 @@ static void section_profiles(doc *d, const sf_sweep *s, const sf_sweep_analysis 
 static void section_comparison(doc *d, const sf_sweep *s, const sf_sweep_analysis *a) {
   if (a->npoints == 0) return;
   doc_heading(d, 2, "Simulation and experimental predictor");
-  doc_para(d, "Common dimensionless axes: D/d, A = D/W and the Hagen-Beverloo flow rate Q_hb = Q_per_thickness / "
-              "(rho_p phi_b sqrt(g) D^1.5). The predictor is the experimental correlation of docs/model.md section 5 "
-              "(rectangular silo); for pure 2D runs its W -> infinity limit c_D G_D(D/d). Also in "
-              "analysis/comparison.csv.");
-  static const char *const head[] = {"run", "model", "D/d", "A", "Q_hb simulation", "Q_hb predictor", "ratio",
-                                     "Q_A simulation"};
+  doc_para(d,
+           "Common dimensionless axes: D/d, A = D/W and the Hagen-Beverloo flow rate Q_hb = "
+           "Q_per_thickness / "
+           "(rho_p phi_b sqrt(g) D^1.5). The predictor is the experimental correlation of "
+           "docs/model.md section 5 "
+           "(rectangular silo); for pure 2D runs its W -> infinity limit c_D G_D(D/d). Also in "
+           "analysis/comparison.csv.");
+  static const char *const head[] = {
+      "run", "model", "D/d", "A", "Q_hb simulation", "Q_hb predictor", "ratio", "Q_A simulation"};
   doc_table_begin(d, head, 8);
   for (size_t k = 0; k < a->npoints; k++) {
     const sf_sweep_point *p = &a->points[k];
@@ -330,8 +375,10 @@ static void section_comparison(doc *d, const sf_sweep *s, const sf_sweep_analysi
 static void section_figures(doc *d, const sf_sweep *s, const sf_sweep_analysis *a) {
   if (a->nfigures == 0) return;
   doc_heading(d, 2, "Figures");
-  doc_para(d, "Each figure's gnuplot script (.gp) and data (.dat) are beside its PNG in analysis/figures/: "
-              "`gnuplot NAME.gp` in that folder redraws it.");
+  doc_para(
+      d,
+      "Each figure's gnuplot script (.gp) and data (.dat) are beside its PNG in analysis/figures/: "
+      "`gnuplot NAME.gp` in that folder redraws it.");
   bool in_row = false;
   for (size_t k = 0; k < a->nfigures; k++) {
     bool field = strncmp(a->figures[k].name, "field_", 6) == 0;
@@ -356,10 +403,14 @@ static void section_runs(doc *d, const sf_sweep *s, const sf_sweep_results *r) {
     double w = sf_sweep_results_number(r, i, "wall_seconds");
     if (isfinite(w)) wall += w;
   }
-  doc_para(d, "%zu runs: %zu done, %zu failed, %zu incomplete, %zu not started; %.1f s of run wall time in all. "
-              "Every run's effective case is its case.ini; results.csv has every summary field.",
-           r->nruns, count[SF_RUN_DONE], count[SF_RUN_FAILED], count[SF_RUN_INCOMPLETE], count[SF_RUN_PENDING], wall);
-  static const char *const head[] = {"run", "state", "Q (kg/s)", "+-", "Q_hb", "Q_A", "wall (s)", "failure"};
+  doc_para(d,
+           "%zu runs: %zu done, %zu failed, %zu incomplete, %zu not started; %.1f s of run wall "
+           "time in all. "
+           "Every run's effective case is its case.ini; results.csv has every summary field.",
+           r->nruns, count[SF_RUN_DONE], count[SF_RUN_FAILED], count[SF_RUN_INCOMPLETE],
+           count[SF_RUN_PENDING], wall);
+  static const char *const head[] = {"run",  "state", "Q (kg/s)", "+-",
+                                     "Q_hb", "Q_A",   "wall (s)", "failure"};
   doc_table_begin(d, head, 8);
   for (size_t i = 0; i < r->nruns; i++) {
     char cells[8][256];
@@ -409,12 +460,14 @@ static void base_case(doc *d, const char *base, const char *title) {
   }
 }
 
-static void section_provenance(doc *d, const sf_sweep *s, const sf_sweep_results *r, const sf_sweep_provenance *prov) {
+static void section_provenance(doc *d, const sf_sweep *s, const sf_sweep_results *r,
+                               const sf_sweep_provenance *prov) {
   doc_heading(d, 2, "Provenance");
   struct utsname u;
   char machine[600] = "unknown machine", cpu[256];
   if (uname(&u) == 0)
-    snprintf(machine, sizeof machine, "%s %s %s %s %s", u.sysname, u.nodename, u.release, u.version, u.machine);
+    snprintf(machine, sizeof machine, "%s %s %s %s %s", u.sysname, u.nodename, u.release, u.version,
+             u.machine);
   cpu_model(cpu, sizeof cpu);
   time_t now = time(NULL);
   struct tm tm;
@@ -432,27 +485,30 @@ static void section_provenance(doc *d, const sf_sweep *s, const sf_sweep_results
   doc_para(d, "siloflow %s; report written %s.", sf_version(), stamp);
   doc_para(d, "Machine: %s; %ld cores online; %s.", machine, sysconf(_SC_NPROCESSORS_ONLN), cpu);
   if (prov && isfinite(prov->sweep_wall_seconds))
-    doc_para(d, "Wall time: %.1f s for the last `siloflow sweep` (%d run%s at a time, %d thread%s each); the runs "
-                "took %.1f s in all, the longest %.1f s.",
+    doc_para(d,
+             "Wall time: %.1f s for the last `siloflow sweep` (%d run%s at a time, %d thread%s "
+             "each); the runs "
+             "took %.1f s in all, the longest %.1f s.",
              prov->sweep_wall_seconds, prov->jobs, prov->jobs == 1 ? "" : "s", prov->threads,
              prov->threads == 1 ? "" : "s", wall, wall_max);
   else
-    doc_para(d, "Wall time: the runs took %.1f s in all (their summary.json), the longest %.1f s.", wall, wall_max);
+    doc_para(d, "Wall time: the runs took %.1f s in all (their summary.json), the longest %.1f s.",
+             wall, wall_max);
   if (s->nparts == 0) {
-    doc_para(d, "Sweep %s from %s: base case %s, mode %s, %zu runs, output %s.", s->name, s->origin, s->base,
-             s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->nruns, s->output);
+    doc_para(d, "Sweep %s from %s: base case %s, mode %s, %zu runs, output %s.", s->name, s->origin,
+             s->base, s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->nruns, s->output);
     doc_code(d, "The sweep file", s->text);
     base_case(d, s->base, "The base case (effective, every key)");
     return;
   }
-  doc_para(d, "Combined sweep %s from %s: %zu parts, %zu runs, output %s.", s->name, s->origin, s->nparts, s->nruns,
-           s->output);
+  doc_para(d, "Combined sweep %s from %s: %zu parts, %zu runs, output %s.", s->name, s->origin,
+           s->nparts, s->nruns, s->output);
   doc_code(d, "The sweep file", s->text);
   for (size_t q = 0; q < s->nparts; q++) {
     const sf_sweep *p = s->parts[q];
     char title[200];
-    doc_para(d, "Part %s from %s: base case %s, mode %s, %zu runs, output %s.", p->name, p->origin, p->base,
-             p->mode == SF_SWEEP_ZIP ? "zip" : "product", p->nruns, p->output);
+    doc_para(d, "Part %s from %s: base case %s, mode %s, %zu runs, output %s.", p->name, p->origin,
+             p->base, p->mode == SF_SWEEP_ZIP ? "zip" : "product", p->nruns, p->output);
     snprintf(title, sizeof title, "The sweep file of part %s", p->name);
     doc_code(d, title, p->text);
     snprintf(title, sizeof title, "The base case of part %s (effective, every key)", p->name);
@@ -460,8 +516,9 @@ static void section_provenance(doc *d, const sf_sweep *s, const sf_sweep_results
   }
 }
 
-sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r, const sf_sweep_analysis *a,
-                                const sf_sweep_provenance *prov, sf_error *err) {
+sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r,
+                                const sf_sweep_analysis *a, const sf_sweep_provenance *prov,
+                                sf_error *err) {
   char md_path[1200], html_path[1200];
   snprintf(md_path, sizeof md_path, "%s/report.md", s->output);
   snprintf(html_path, sizeof html_path, "%s/report.html", s->output);
@@ -469,16 +526,20 @@ sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r, co
   if (!d.md || !d.html) {
     if (d.md) fclose(d.md);
     if (d.html) fclose(d.html);
-    return sf_error_set(err, SF_ERR_IO, "cannot write %s / %s: %s", md_path, html_path, strerror(errno));
+    return sf_error_set(err, SF_ERR_IO, "cannot write %s / %s: %s", md_path, html_path,
+                        strerror(errno));
   }
   fputs("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>", d.html);
   html_escaped(d.html, s->name);
-  fputs("</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
-        "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:2px 6px;text-align:left}"
-        "th{background:#eee}img{max-width:100%}figure{margin:1em 0}.row{display:flex;flex-wrap:wrap;gap:8px}"
-        "figure.side{flex:1 1 200px;max-width:260px}pre{background:#f6f6f6;padding:8px;overflow:auto}"
-        "</style></head><body>\n",
-        d.html);
+  fputs(
+      "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
+      "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:2px "
+      "6px;text-align:left}"
+      "th{background:#eee}img{max-width:100%}figure{margin:1em "
+      "0}.row{display:flex;flex-wrap:wrap;gap:8px}"
+      "figure.side{flex:1 1 200px;max-width:260px}pre{background:#f6f6f6;padding:8px;overflow:auto}"
+      "</style></head><body>\n",
+      d.html);
   char title[200];
   snprintf(title, sizeof title, "Sweep %s", s->name);
   fprintf(d.md, "# %s\n\n", title);

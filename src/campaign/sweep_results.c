@@ -27,10 +27,14 @@
 
 const char *sf_run_state_name(sf_run_state s) {
   switch (s) {
-    case SF_RUN_PENDING: return "pending";
-    case SF_RUN_INCOMPLETE: return "incomplete";
-    case SF_RUN_DONE: return "done";
-    case SF_RUN_FAILED: return "failed";
+    case SF_RUN_PENDING:
+      return "pending";
+    case SF_RUN_INCOMPLETE:
+      return "incomplete";
+    case SF_RUN_DONE:
+      return "done";
+    case SF_RUN_FAILED:
+      return "failed";
   }
   return "?";
 }
@@ -103,7 +107,8 @@ sf_run_state sf_sweep_run_state(const char *dir, char *reason, size_t reason_siz
   return state;
 }
 
-/* ---- Logs of the runner ------------------------------------------------------------------------ */
+/* ---- Logs of the runner ------------------------------------------------------------------------
+ */
 
 void sf_sweep_log_paths(const sf_sweep *s, size_t i, char *log_path, char *exit_path, size_t n) {
   const char *dir = s->runs[i].dir, *slash = strrchr(dir, '/');
@@ -150,7 +155,8 @@ void sf_sweep_failure_reason(const sf_sweep *s, size_t i, const char *what, char
   snprintf(out, n, "%s%s%s", what, tail[0] ? ": " : "", tail);
 }
 
-/* ---- Collection ------------------------------------------------------------------------------- */
+/* ---- Collection -------------------------------------------------------------------------------
+ */
 
 sf_status sf_sweep_collect(const sf_sweep *s, sf_sweep_results **out, sf_error *err) {
   *out = NULL;
@@ -235,7 +241,8 @@ bool sf_sweep_value_number(const char *key, const char *text, double *value) {
   return false;
 }
 
-/* ---- results.csv -------------------------------------------------------------------------------- */
+/* ---- results.csv --------------------------------------------------------------------------------
+ */
 
 typedef struct column_list {
   char **names;
@@ -270,8 +277,10 @@ static bool flatten(const char *name, const cJSON *v, flat_fn fn, void *user) {
     size_t len = strlen(name);
     bool window = n == 2 && len >= 6 && strcmp(name + len - 6, "window") == 0;
     for (int k = 0; k < n; k++) {
-      if (window) snprintf(column, sizeof column, "%s_%s", name, k == 0 ? "start" : "end");
-      else snprintf(column, sizeof column, "%s_%d", name, k);
+      if (window)
+        snprintf(column, sizeof column, "%s_%s", name, k == 0 ? "start" : "end");
+      else
+        snprintf(column, sizeof column, "%s_%d", name, k);
       if (!flatten(column, cJSON_GetArrayItem(v, k), fn, user)) return false;
     }
     return true;
@@ -349,8 +358,10 @@ sf_status sf_sweep_write_results_csv(const sf_sweep *s, const sf_sweep_results *
   char tmp[1200];
   snprintf(tmp, sizeof tmp, "%s.tmp", path);
   FILE *f = ok ? fopen(tmp, "w") : NULL;
-  if (!ok) st = sf_error_set(err, SF_ERR_NOMEM, "out of memory");
-  else if (!f) st = sf_error_set(err, SF_ERR_IO, "%s: cannot write: %s", tmp, strerror(errno));
+  if (!ok)
+    st = sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  else if (!f)
+    st = sf_error_set(err, SF_ERR_IO, "%s: cannot write: %s", tmp, strerror(errno));
   if (f) {
     fputs("run,state", f);
     for (size_t k = 0; k < s->naxes; k++) fprintf(f, ",%s", s->axes[k].key);
@@ -368,8 +379,10 @@ sf_status sf_sweep_write_results_csv(const sf_sweep *s, const sf_sweep_results *
         if (s->runs[i].value_index[k] == SF_SWEEP_NO_VALUE) continue; /* not varied by its part */
         const char *text = s->axes[k].values[s->runs[i].value_index[k]];
         double v;
-        if (sf_sweep_value_number(s->axes[k].key, text, &v)) write_real(f, v);
-        else write_text_cell(f, text);
+        if (sf_sweep_value_number(s->axes[k].key, text, &v))
+          write_real(f, v);
+        else
+          write_text_cell(f, text);
       }
       for (size_t c = 0; c < cols.n; c++) {
         fputc(',', f);
@@ -383,7 +396,8 @@ sf_status sf_sweep_write_results_csv(const sf_sweep *s, const sf_sweep_results *
       if (r->state[i] == SF_RUN_FAILED) write_text_cell(f, r->reason[i]);
       fputc('\n', f);
     }
-    if (fclose(f) != 0) st = sf_error_set(err, SF_ERR_IO, "%s: write error", tmp);
+    if (fclose(f) != 0)
+      st = sf_error_set(err, SF_ERR_IO, "%s: write error", tmp);
     else if (rename(tmp, path) != 0)
       st = sf_error_set(err, SF_ERR_IO, "%s: cannot rename to %s: %s", tmp, path, strerror(errno));
   }

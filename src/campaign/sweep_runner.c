@@ -31,7 +31,7 @@ typedef struct slot {
   pid_t pid;
   size_t run;
   double t_start;
-  double fraction;  /* from its progress file at the last status line; < 0: none yet */
+  double fraction; /* from its progress file at the last status line; < 0: none yet */
 } slot;
 
 typedef struct runner {
@@ -39,7 +39,7 @@ typedef struct runner {
   const sf_sweep_runner_options *opt;
   sf_sweep_tally *tally;
   bool terminal;
-  bool line_open;     /* a status line is drawn on the terminal */
+  bool line_open; /* a status line is drawn on the terminal */
   double t_start, t_last_line;
   size_t queued;
   size_t running;
@@ -61,8 +61,10 @@ static void format_duration(char *buf, size_t n, double seconds) {
     return;
   }
   int s = (int)(seconds + 0.5); /* below 1e7 s */
-  if (s >= 3600) snprintf(buf, n, "%dh%02dm", s / 3600, (s / 60) % 60);
-  else snprintf(buf, n, "%02d:%02d", s / 60, s % 60);
+  if (s >= 3600)
+    snprintf(buf, n, "%dh%02dm", s / 3600, (s / 60) % 60);
+  else
+    snprintf(buf, n, "%02d:%02d", s / 60, s % 60);
 }
 
 static void clear_status(runner *r) {
@@ -73,7 +75,8 @@ static void clear_status(runner *r) {
 }
 
 /* One event line, on the terminal above the status line, and in the sweep log. */
-static void event(runner *r, bool important, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void event(runner *r, bool important, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
 static void event(runner *r, bool important, const char *fmt, ...) {
   char line[2048];
   va_list ap;
@@ -138,7 +141,8 @@ static double eta(const runner *r, const slot *slots, int nslots, double now) {
     double f = slots[k].fraction >= 0 ? slots[k].fraction : r->f0[i];
     done += r->weight[i] * (f - r->f0[i]);
     left += r->weight[i] * (1.0 - f);
-    if (f > r->f0[i]) longest = fmax(longest, (now - slots[k].t_start) * (1.0 - f) / (f - r->f0[i]));
+    if (f > r->f0[i])
+      longest = fmax(longest, (now - slots[k].t_start) * (1.0 - f) / (f - r->f0[i]));
   }
   if (done <= 0) return -1;
   return fmax(left * (now - r->t_start) / done, longest);
@@ -152,8 +156,10 @@ static void running_list(const runner *r, const slot *slots, int nslots, char *o
     if (!slots[k].busy) continue;
     size_t i = slots[k].run;
     double f = slots[k].fraction;
-    int m = f >= 0 ? snprintf(out + len, n - len, "%s %s %.0f%%", len ? "," : "; running", r->s->runs[i].name, 100 * f)
-                   : snprintf(out + len, n - len, "%s %s", len ? "," : "; running", r->s->runs[i].name);
+    int m =
+        f >= 0 ? snprintf(out + len, n - len, "%s %s %.0f%%", len ? "," : "; running",
+                          r->s->runs[i].name, 100 * f)
+               : snprintf(out + len, n - len, "%s %s", len ? "," : "; running", r->s->runs[i].name);
     if (m < 0 || (size_t)m >= n - len) break;
     len += (size_t)m;
   }
@@ -181,13 +187,15 @@ static void status_line(runner *r, slot *slots, int nslots, bool force) {
   format_duration(et, sizeof et, eta(r, slots, nslots, now));
   size_t finished = t->skipped + t->done + t->failed;
   if (r->terminal) {
-    fprintf(r->opt->out, "\r%s: %zu/%zu done, %zu running, %zu failed, %zu queued  elapsed %s  ETA %s\033[K",
+    fprintf(r->opt->out,
+            "\r%s: %zu/%zu done, %zu running, %zu failed, %zu queued  elapsed %s  ETA %s\033[K",
             r->s->name, t->skipped + t->done, t->total, r->running, t->failed, r->queued, el, et);
     r->line_open = true;
   } else {
     char running[600];
     running_list(r, slots, nslots, running, sizeof running);
-    fprintf(r->opt->out, "%s: %zu/%zu finished (%zu failed), %zu running, %zu queued, elapsed %s, ETA %s%s\n",
+    fprintf(r->opt->out,
+            "%s: %zu/%zu finished (%zu failed), %zu running, %zu queued, elapsed %s, ETA %s%s\n",
             r->s->name, finished, t->total, t->failed, r->running, r->queued, el, et, running);
   }
   fflush(r->opt->out);
@@ -229,7 +237,8 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
   unlink(exit_path);
   char progress[1500];
   progress_path(s, i, progress, sizeof progress);
-  if (!extra || strcmp(extra, "--resume") != 0) unlink(progress); /* a fresh start: no stale fraction */
+  if (!extra || strcmp(extra, "--resume") != 0)
+    unlink(progress); /* a fresh start: no stale fraction */
   size_t argc = 0, cap = 10 + 2 * run->nsets;
   char **argv = calloc(cap, sizeof *argv);
   if (!argv) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
@@ -255,20 +264,22 @@ static sf_status start_run(runner *r, slot *sl, size_t i, const char *extra, sf_
     struct tm tm;
     gmtime_r(&now, &tm);
     strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    fprintf(lf, "=== %s siloflow sweep: %s run %s -o %s (%zu overrides)%s%s\n", stamp, r->opt->exe, run->base, run->dir,
-            run->nsets, extra ? " " : "", extra ? extra : "");
+    fprintf(lf, "=== %s siloflow sweep: %s run %s -o %s (%zu overrides)%s%s\n", stamp, r->opt->exe,
+            run->base, run->dir, run->nsets, extra ? " " : "", extra ? extra : "");
     fclose(lf);
   }
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path, O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path, O_WRONLY | O_CREAT | O_APPEND,
+                                   0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   pid_t pid;
   int rc = posix_spawn(&pid, r->opt->exe, &fa, NULL, argv, r->env);
   posix_spawn_file_actions_destroy(&fa);
   free(argv);
-  if (rc != 0) return sf_error_set(err, SF_ERR_IO, "cannot start %s: %s", r->opt->exe, strerror(rc));
+  if (rc != 0)
+    return sf_error_set(err, SF_ERR_IO, "cannot start %s: %s", r->opt->exe, strerror(rc));
   sl->busy = true;
   sl->pid = pid;
   sl->run = i;
@@ -288,16 +299,21 @@ static void finish_run(runner *r, slot *sl, int wstatus, bool stopping) {
   r->running--;
   char log_path[1400], exit_path[1400], what[64];
   sf_sweep_log_paths(s, i, log_path, exit_path, sizeof log_path);
-  int code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + (WIFSIGNALED(wstatus) ? WTERMSIG(wstatus) : 0);
-  if (WIFEXITED(wstatus)) snprintf(what, sizeof what, "exit %d", code);
-  else snprintf(what, sizeof what, "signal %d", WIFSIGNALED(wstatus) ? WTERMSIG(wstatus) : 0);
+  int code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus)
+                                : 128 + (WIFSIGNALED(wstatus) ? WTERMSIG(wstatus) : 0);
+  if (WIFEXITED(wstatus))
+    snprintf(what, sizeof what, "exit %d", code);
+  else
+    snprintf(what, sizeof what, "signal %d", WIFSIGNALED(wstatus) ? WTERMSIG(wstatus) : 0);
   char reason[1024];
   sf_run_state state = sf_sweep_run_state(s->runs[i].dir, reason, sizeof reason);
-  r->work_done += r->weight[i] * ((state == SF_RUN_DONE ? 1.0 : read_fraction(s, i, r->f0[i])) - r->f0[i]);
+  r->work_done +=
+      r->weight[i] * ((state == SF_RUN_DONE ? 1.0 : read_fraction(s, i, r->f0[i])) - r->f0[i]);
   if (stopping && state != SF_RUN_DONE && state != SF_RUN_FAILED) {
     /* Interrupted on purpose: leave it incomplete (no .exit), to be resumed. */
     r->tally->interrupted++;
-    event(r, true, "stopped  %s (%s after %.1f s; it resumes on the next sweep)", s->runs[i].name, what, wall);
+    event(r, true, "stopped  %s (%s after %.1f s; it resumes on the next sweep)", s->runs[i].name,
+          what, wall);
     return;
   }
   FILE *f = fopen(exit_path, "w");
@@ -311,9 +327,12 @@ static void finish_run(runner *r, slot *sl, int wstatus, bool stopping) {
     return;
   }
   char full[1400];
-  if (code == 0 && state == SF_RUN_FAILED) sf_sweep_failure_reason(s, i, reason, full, sizeof full);
-  else if (code == 0) sf_sweep_failure_reason(s, i, "exit 0 but no complete summary.json", full, sizeof full);
-  else sf_sweep_failure_reason(s, i, what, full, sizeof full);
+  if (code == 0 && state == SF_RUN_FAILED)
+    sf_sweep_failure_reason(s, i, reason, full, sizeof full);
+  else if (code == 0)
+    sf_sweep_failure_reason(s, i, "exit 0 but no complete summary.json", full, sizeof full);
+  else
+    sf_sweep_failure_reason(s, i, what, full, sizeof full);
   r->tally->failed++;
   int as_exit = code == 2 || code == 4 ? code : 3;
   if (r->tally->worst_exit == 0 || as_exit == 2 || (as_exit == 4 && r->tally->worst_exit == 3))
@@ -321,8 +340,8 @@ static void finish_run(runner *r, slot *sl, int wstatus, bool stopping) {
   event(r, true, "FAILED   %s after %.1f s: %s (log: %s)", s->runs[i].name, wall, full, log_path);
 }
 
-sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt, sf_sweep_tally *tally,
-                           sf_error *err) {
+sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt,
+                           sf_sweep_tally *tally, sf_error *err) {
   memset(tally, 0, sizeof *tally);
   tally->total = s->nruns;
   runner r = {0};
@@ -356,7 +375,9 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
     struct stat sb;
     snprintf(ck, sizeof ck, "%s/checkpoint.h5", s->runs[i].dir);
     switch (st) {
-      case SF_RUN_DONE: tally->skipped++; break;
+      case SF_RUN_DONE:
+        tally->skipped++;
+        break;
       case SF_RUN_FAILED:
         if (opt->retry_failed) {
           todo[i] = true;
@@ -366,14 +387,17 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
           sf_sweep_failure_reason(s, i, reason, full, sizeof full);
           tally->failed++;
           if (tally->worst_exit == 0) tally->worst_exit = 3;
-          event(&r, true, "FAILED   %s (earlier; --retry-failed reruns it): %s", s->runs[i].name, full);
+          event(&r, true, "FAILED   %s (earlier; --retry-failed reruns it): %s", s->runs[i].name,
+                full);
         }
         break;
       case SF_RUN_INCOMPLETE:
         todo[i] = true;
         extra[i] = stat(ck, &sb) == 0 ? "--resume" : "--force";
         break;
-      case SF_RUN_PENDING: todo[i] = true; break;
+      case SF_RUN_PENDING:
+        todo[i] = true;
+        break;
     }
     if (todo[i]) r.queued++;
   }
@@ -396,7 +420,9 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
     if (!todo[i]) continue;
     sf_case c;
     sf_error ignored;
-    r.weight[i] = sf_sweep_run_case(s, i, &c, &ignored) == SF_OK ? fmax(sf_sweep_estimate(&c).seconds, 1e-6) : NAN;
+    r.weight[i] = sf_sweep_run_case(s, i, &c, &ignored) == SF_OK
+                      ? fmax(sf_sweep_estimate(&c).seconds, 1e-6)
+                      : NAN;
     if (isfinite(r.weight[i])) wsum += r.weight[i], wn++;
     bool resumed = strcmp(extra[i] ? extra[i] : "", "--resume") == 0;
     double f0 = resumed ? read_fraction(s, i, -1) : 0.0;
@@ -409,7 +435,8 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
     r.work_queued += r.weight[i] * (1.0 - r.f0[i]);
   }
   if (tally->skipped)
-    event(&r, false, "%s: %zu of %zu runs finished earlier (skipped)", s->name, tally->skipped, s->nruns);
+    event(&r, false, "%s: %zu of %zu runs finished earlier (skipped)", s->name, tally->skipped,
+          s->nruns);
   r.env = make_env(opt->threads);
   int nslots = opt->jobs > 0 ? opt->jobs : 1;
   slot *slots = calloc((size_t)nslots, sizeof *slots);
@@ -448,7 +475,8 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
         r.running--;
         tally->failed++;
         tally->worst_exit = tally->worst_exit ? tally->worst_exit : 3;
-        event(&r, true, "FAILED   %s: lost the process: %s", s->runs[slots[k].run].name, strerror(errno));
+        event(&r, true, "FAILED   %s: lost the process: %s", s->runs[slots[k].run].name,
+              strerror(errno));
       }
     }
     if (!any) {
@@ -474,7 +502,7 @@ sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt
   free(r.f0);
   free(r.f0_pending);
   if (status == SF_OK && stopping)
-    return sf_error_set(err, SF_ERR_INTERRUPTED, "sweep %s interrupted: %zu runs left to resume", s->name,
-                        tally->interrupted);
+    return sf_error_set(err, SF_ERR_INTERRUPTED, "sweep %s interrupted: %zu runs left to resume",
+                        s->name, tally->interrupted);
   return status;
 }

@@ -1,7 +1,8 @@
 /* sweep_runner.h — runs the runs of a sweep as separate `siloflow run` processes, N at a time.
  *
  * Each run is `EXE run BASE -o DIR --set ... --quiet` with its stdout and stderr appended to
- * <output>/logs/<run>.log (after a header line per attempt); when it ends the runner writes <output>/logs/<run>.exit
+ * <output>/logs/<run>.log (after a header line per attempt); when it ends the runner writes
+ * <output>/logs/<run>.exit
  * ("exit N" or "signal N", then "wall_seconds T"). Before launching, the state of the
  * run directory decides (docs/sweep.md):
  *   complete summary.json, status ok/clogged    skipped (counted as done)
@@ -25,13 +26,13 @@
 #include "campaign/sweep.h"
 
 typedef struct sf_sweep_runner_options {
-  int jobs;           /* runs at a time, >= 1 */
-  int threads;        /* OMP_NUM_THREADS given to each run, >= 1 */
-  const char *exe;    /* the siloflow executable */
-  bool retry_failed;  /* rerun runs whose summary says they failed */
-  bool quiet;         /* only failures and the final line */
-  FILE *out;          /* progress and events (stderr) */
-  FILE *log;          /* also every event line (the sweep's log file), may be NULL */
+  int jobs;                    /* runs at a time, >= 1 */
+  int threads;                 /* OMP_NUM_THREADS given to each run, >= 1 */
+  const char *exe;             /* the siloflow executable */
+  bool retry_failed;           /* rerun runs whose summary says they failed */
+  bool quiet;                  /* only failures and the final line */
+  FILE *out;                   /* progress and events (stderr) */
+  FILE *log;                   /* also every event line (the sweep's log file), may be NULL */
   volatile sig_atomic_t *stop; /* set by the signal handler */
 } sf_sweep_runner_options;
 
@@ -48,7 +49,7 @@ typedef struct sf_sweep_tally {
 /* Executes every run that needs it. Returns SF_OK when it could run the sweep (failures
  * of single runs are in the tally), SF_ERR_IO when it cannot create the log folder or
  * start processes, SF_ERR_INTERRUPTED when stopped. */
-sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt, sf_sweep_tally *tally,
-                           sf_error *err);
+sf_status sf_sweep_execute(const sf_sweep *s, const sf_sweep_runner_options *opt,
+                           sf_sweep_tally *tally, sf_error *err);
 
 #endif

@@ -25,8 +25,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "core/text.h"
 #include "campaign/sweep.h"
+#include "core/text.h"
 
 /* ---- Small owned-string helpers ----------------------------------------------------------- */
 
@@ -55,10 +55,10 @@ static void free_texts(char **list, size_t n) {
 /* ---- The parser state ----------------------------------------------------------------------- */
 
 typedef struct reader_state {
-  const char *p;   /* next unread character */
-  int line;        /* number of lines handed to inih so far */
-  int long_line;   /* first line longer than inih's buffer (0: none) */
-  bool indented;   /* the last line handed out starts with a blank (inih: a continuation) */
+  const char *p; /* next unread character */
+  int line;      /* number of lines handed to inih so far */
+  int long_line; /* first line longer than inih's buffer (0: none) */
+  bool indented; /* the last line handed out starts with a blank (inih: a continuation) */
 } reader_state;
 
 typedef struct parse_state {
@@ -73,8 +73,8 @@ typedef struct parse_state {
   int name_keys_line;
   char parts[1024];
   int parts_line;
-  size_t nfixed_outputs;      /* [outputs] PART = DIR lines of a combined sweep */
-  char outputs[16][2][1024];  /* part name, its output root */
+  size_t nfixed_outputs;     /* [outputs] PART = DIR lines of a combined sweep */
+  char outputs[16][2][1024]; /* part name, its output root */
   int outputs_line[16];
   char dir[1024];
 } parse_state;
@@ -86,8 +86,10 @@ static char *read_line(char *str, int num, void *stream) {
   rd->indented = *rd->p == ' ' || *rd->p == '\t';
   int k = 0;
   while (*rd->p && *rd->p != '\n') {
-    if (k < num - 1) str[k++] = *rd->p;
-    else if (!rd->long_line) rd->long_line = rd->line;
+    if (k < num - 1)
+      str[k++] = *rd->p;
+    else if (!rd->long_line)
+      rd->long_line = rd->line;
     rd->p++;
   }
   if (*rd->p == '\n') rd->p++;
@@ -111,8 +113,8 @@ static int fail(parse_state *ps, const char *section, const char *name, const ch
   return 0;
 }
 
-static const char *const sweep_keys[] = {"name", "description", "base", "mode", "output", "name_keys",
-                                         "parts", NULL};
+static const char *const sweep_keys[] = {"name",   "description", "base",  "mode",
+                                         "output", "name_keys",   "parts", NULL};
 
 static const char *nearest(const char *word, const char *const *choices) {
   const char *best = NULL;
@@ -167,8 +169,10 @@ static bool expand_range(parse_state *ps, const char *section, const char *key, 
         fail(ps, section, key, "range '%s': '%s' is not a number with a unit suffix", text, t);
         return false;
       }
-    if (k == 0) a = v;
-    else b = v;
+    if (k == 0)
+      a = v;
+    else
+      b = v;
   }
   if (strcmp(ua, ub) != 0) {
     fail(ps, section, key, "range '%s': start and stop have different units ('%s', '%s')", text, ua,
@@ -205,7 +209,8 @@ static bool add_values(parse_state *ps, const char *section, const char *key, co
     fail(ps, section, key, "empty list of values");
     return false;
   }
-  if (!strchr(trimmed, ',') && strchr(trimmed, ':')) return expand_range(ps, section, key, trimmed, axis);
+  if (!strchr(trimmed, ',') && strchr(trimmed, ':'))
+    return expand_range(ps, section, key, trimmed, axis);
   size_t count = 0;
   for (char *p = trimmed; *p; p++) count += (*p == ',');
   char *tok = trimmed;
@@ -241,8 +246,8 @@ static int handler(void *user, const char *section, const char *name, const char
   parse_state *ps = user;
   sf_sweep *s = ps->s;
   if (ps->failed) return 0;
-  bool continuation = ps->rd->indented && strcmp(section, ps->last_section) == 0 &&
-                      strcmp(name, ps->last_key) == 0;
+  bool continuation =
+      ps->rd->indented && strcmp(section, ps->last_section) == 0 && strcmp(name, ps->last_key) == 0;
   snprintf(ps->last_section, sizeof ps->last_section, "%s", section);
   snprintf(ps->last_key, sizeof ps->last_key, "%s", name);
   if (strcmp(section, "sweep") == 0) {
@@ -262,11 +267,14 @@ static int handler(void *user, const char *section, const char *name, const char
       sf_trim_copy(s->description, sizeof s->description, v); /* truncated to fit */
     } else if (strcmp(name, "base") == 0) {
       seen = &ps->seen_base;
-      if (v[0] == '\0') return fail(ps, section, name, "empty: name a built-in case or a case file");
+      if (v[0] == '\0')
+        return fail(ps, section, name, "empty: name a built-in case or a case file");
       struct stat st;
       char path[2048];
-      if (v[0] != '/' && ps->dir[0]) snprintf(path, sizeof path, "%s/%s", ps->dir, v);
-      else snprintf(path, sizeof path, "%s", v);
+      if (v[0] != '/' && ps->dir[0])
+        snprintf(path, sizeof path, "%s/%s", ps->dir, v);
+      else
+        snprintf(path, sizeof path, "%s", v);
       bool looks_like_path = strchr(v, '/') || strstr(v, ".ini");
       if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
         if (strlen(path) >= sizeof s->base) return fail(ps, section, name, "path too long");
@@ -278,9 +286,12 @@ static int handler(void *user, const char *section, const char *name, const char
       }
     } else if (strcmp(name, "mode") == 0) {
       seen = &ps->seen_mode;
-      if (strcmp(v, "product") == 0) s->mode = SF_SWEEP_PRODUCT;
-      else if (strcmp(v, "zip") == 0) s->mode = SF_SWEEP_ZIP;
-      else return fail(ps, section, name, "'%s' is not one of product|zip", v);
+      if (strcmp(v, "product") == 0)
+        s->mode = SF_SWEEP_PRODUCT;
+      else if (strcmp(v, "zip") == 0)
+        s->mode = SF_SWEEP_ZIP;
+      else
+        return fail(ps, section, name, "'%s' is not one of product|zip", v);
     } else if (strcmp(name, "output") == 0) {
       seen = &ps->seen_output;
       if (v[0] == '\0' || strlen(v) >= sizeof s->output - 300)
@@ -312,7 +323,8 @@ static int handler(void *user, const char *section, const char *name, const char
     sf_sweep_axis *axis = NULL;
     for (size_t k = 0; k < s->naxes; k++)
       if (strcmp(s->axes[k].key, name) == 0) axis = &s->axes[k];
-    if (axis && !continuation) return fail(ps, section, name, "duplicate key (first on line %d)", axis->line);
+    if (axis && !continuation)
+      return fail(ps, section, name, "duplicate key (first on line %d)", axis->line);
     if (!axis) {
       if (strlen(name) >= sizeof axis->key) return fail(ps, section, name, "key too long");
       sf_sweep_axis *grown = realloc(s->axes, (s->naxes + 1) * sizeof *grown);
@@ -338,30 +350,36 @@ static int handler(void *user, const char *section, const char *name, const char
         return fail(ps, section, name, "duplicate key");
     char assignment[1200];
     snprintf(assignment, sizeof assignment, "%s=%s", name, v);
-    if (!push_text(&s->fixed, &s->nfixed, assignment)) return fail(ps, section, name, "out of memory");
+    if (!push_text(&s->fixed, &s->nfixed, assignment))
+      return fail(ps, section, name, "out of memory");
     return 1;
   }
   if (strcmp(section, "outputs") == 0) {
     char v[1024];
     sf_trim_copy(v, sizeof v, value);
-    if (v[0] == '\0') return fail(ps, section, name, "empty: give the output root of part %s", name);
+    if (v[0] == '\0')
+      return fail(ps, section, name, "empty: give the output root of part %s", name);
     for (size_t k = 0; k < ps->nfixed_outputs; k++)
       if (strcmp(ps->outputs[k][0], name) == 0) return fail(ps, section, name, "duplicate key");
     if (ps->nfixed_outputs >= 16) return fail(ps, section, name, "more than 16 parts");
     if (strlen(name) >= sizeof ps->outputs[0][0] || strlen(v) >= sizeof ps->outputs[0][1] - 300)
       return fail(ps, section, name, "too long");
     snprintf(ps->outputs[ps->nfixed_outputs][0], sizeof ps->outputs[0][0], "%s", name);
-    snprintf(ps->outputs[ps->nfixed_outputs][1], sizeof ps->outputs[0][1], "%s", v); /* like output */
+    snprintf(ps->outputs[ps->nfixed_outputs][1], sizeof ps->outputs[0][1], "%s",
+             v); /* like output */
     ps->outputs_line[ps->nfixed_outputs++] = ps->rd->line;
     return 1;
   }
   static const char *const sections[] = {"sweep", "vary", "set", "outputs", NULL};
   const char *near = nearest(section, sections);
-  if (near) return fail(ps, section, name, "unknown section [%s] (did you mean [%s]?)", section, near);
-  return fail(ps, section, name, "unknown section [%s] (sections: [sweep], [vary], [set], [outputs])", section);
+  if (near)
+    return fail(ps, section, name, "unknown section [%s] (did you mean [%s]?)", section, near);
+  return fail(ps, section, name,
+              "unknown section [%s] (sections: [sweep], [vary], [set], [outputs])", section);
 }
 
-/* ---- Expansion --------------------------------------------------------------------------------- */
+/* ---- Expansion ---------------------------------------------------------------------------------
+ */
 
 static void sanitise(char *dst, size_t n, const char *src) {
   size_t k = 0;
@@ -396,11 +414,12 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
     nruns = s->axes[0].nvalues;
     for (size_t k = 1; k < s->naxes; k++)
       if (s->axes[k].nvalues != nruns)
-        return sf_error_set(err, SF_ERR_INPUT,
-                            "%s:%d: [vary] %s: mode = zip needs lists of equal length, but it has %zu "
-                            "values and %s (line %d) has %zu",
-                            s->origin, s->axes[k].line, s->axes[k].key, s->axes[k].nvalues,
-                            s->axes[0].key, s->axes[0].line, nruns);
+        return sf_error_set(
+            err, SF_ERR_INPUT,
+            "%s:%d: [vary] %s: mode = zip needs lists of equal length, but it has %zu "
+            "values and %s (line %d) has %zu",
+            s->origin, s->axes[k].line, s->axes[k].key, s->axes[k].nvalues, s->axes[0].key,
+            s->axes[0].line, nruns);
   } else {
     for (size_t k = 0; k < s->naxes; k++) {
       if (nruns > 1000000 / s->axes[k].nvalues)
@@ -410,7 +429,8 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
     }
   }
   s->runs = calloc(nruns, sizeof *s->runs);
-  if (!s->runs) return sf_error_set(err, SF_ERR_NOMEM, "%s: cannot hold %zu runs", s->origin, nruns);
+  if (!s->runs)
+    return sf_error_set(err, SF_ERR_NOMEM, "%s: cannot hold %zu runs", s->origin, nruns);
   s->nruns = nruns;
   for (size_t r = 0; r < nruns; r++) {
     sf_sweep_run *run = &s->runs[r];
@@ -427,14 +447,16 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
     }
     snprintf(run->base, sizeof run->base, "%s", s->base);
     for (size_t k = 0; k < s->nfixed; k++)
-      if (!push_text(&run->sets, &run->nsets, s->fixed[k])) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+      if (!push_text(&run->sets, &run->nsets, s->fixed[k]))
+        return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
     size_t len = 0;
     run->name[0] = '\0';
     for (size_t k = 0; k < s->naxes; k++) {
       const char *v = s->axes[k].values[run->value_index[k]];
       char assignment[1200];
       snprintf(assignment, sizeof assignment, "%s=%s", s->axes[k].key, v);
-      if (!push_text(&run->sets, &run->nsets, assignment)) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+      if (!push_text(&run->sets, &run->nsets, assignment))
+        return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
       if (!s->axes[k].in_name) continue;
       char part[400], clean[256];
       sanitise(clean, sizeof clean, v);
@@ -450,10 +472,11 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
   for (size_t r = 0; r < nruns; r++)
     for (size_t q = 0; q < r; q++)
       if (strcmp(s->runs[r].name, s->runs[q].name) == 0)
-        return sf_error_set(err, SF_ERR_INPUT,
-                            "%s: runs %zu and %zu both get the name '%s': add the distinguishing keys "
-                            "to name_keys, or remove repeated values",
-                            s->origin, q + 1, r + 1, s->runs[r].name);
+        return sf_error_set(
+            err, SF_ERR_INPUT,
+            "%s: runs %zu and %zu both get the name '%s': add the distinguishing keys "
+            "to name_keys, or remove repeated values",
+            s->origin, q + 1, r + 1, s->runs[r].name);
   return make_dirs(s, err);
 }
 
@@ -478,13 +501,15 @@ static sf_status apply_name_keys(sf_sweep *s, const char *list, int line, sf_err
         found = true;
       }
     if (!found)
-      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] name_keys: '%s' is not a key of [vary]",
-                          s->origin, line, tok);
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "%s:%d: [sweep] name_keys: '%s' is not a key of [vary]", s->origin, line,
+                          tok);
   }
   return SF_OK;
 }
 
-/* ---- Combined sweeps (top of file) ------------------------------------------------------------ */
+/* ---- Combined sweeps (top of file) ------------------------------------------------------------
+ */
 
 /* The sweeps being loaded, innermost first: a part that names one of them is a cycle. */
 typedef struct load_chain {
@@ -492,21 +517,25 @@ typedef struct load_chain {
   const struct load_chain *up;
 } load_chain;
 
-static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load_chain *chain, sf_error *err);
-static sf_status sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
-                                   const load_chain *chain, sf_error *err);
+static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load_chain *chain,
+                            sf_error *err);
+static sf_status sweep_load_string(sf_sweep **out, const char *text, const char *origin,
+                                   const char *dir, const load_chain *chain, sf_error *err);
 
 /* The file path a part token names (relative to dir when it looks like a path). */
 static void part_path(const char *tok, const char *dir, char *path, size_t size) {
   bool looks_like_path = strchr(tok, '/') || strstr(tok, ".ini");
-  if (looks_like_path && tok[0] != '/' && dir && dir[0]) snprintf(path, size, "%s/%s", dir, tok);
-  else snprintf(path, size, "%s", tok);
+  if (looks_like_path && tok[0] != '/' && dir && dir[0])
+    snprintf(path, size, "%s/%s", dir, tok);
+  else
+    snprintf(path, size, "%s", tok);
 }
 
 /* Whether origin a and path b name the same sweep (the same file, or the same built-in). */
 static bool same_sweep(const char *a, const char *b) {
   struct stat sa, sb;
-  if (stat(a, &sa) == 0 && stat(b, &sb) == 0) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  if (stat(a, &sa) == 0 && stat(b, &sb) == 0)
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
   if (strncmp(a, "builtin:", 8) == 0 && stat(b, &sb) != 0) return strcmp(a + 8, b) == 0;
   return false;
 }
@@ -517,16 +546,20 @@ static sf_status check_cycle(const char *origin, int line, const char *tok, cons
   for (const load_chain *c = chain; c; c = c->up)
     if (same_sweep(c->origin, path)) {
       if (c == chain)
-        return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: '%s' is this sweep itself: a sweep cannot "
-                            "be a part of itself", origin, line, tok);
-      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: '%s' is %s, which names this sweep as a "
-                          "part: a cycle of combined sweeps", origin, line, tok, c->origin);
+        return sf_error_set(err, SF_ERR_INPUT,
+                            "%s:%d: [sweep] parts: '%s' is this sweep itself: a sweep cannot "
+                            "be a part of itself",
+                            origin, line, tok);
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "%s:%d: [sweep] parts: '%s' is %s, which names this sweep as a "
+                          "part: a cycle of combined sweeps",
+                          origin, line, tok, c->origin);
     }
   return SF_OK;
 }
 
-static sf_status add_part(sf_sweep *s, const char *tok, int line, const char *dir, const load_chain *chain,
-                          sf_error *err) {
+static sf_status add_part(sf_sweep *s, const char *tok, int line, const char *dir,
+                          const load_chain *chain, sf_error *err) {
   char path[2048];
   part_path(tok, dir, path, sizeof path);
   sf_status st = check_cycle(s->origin, line, tok, path, chain, err);
@@ -535,17 +568,21 @@ static sf_status add_part(sf_sweep *s, const char *tok, int line, const char *di
   sf_error_clear(&inner);
   sf_sweep *p = NULL;
   st = sweep_load(&p, path, chain, &inner);
-  if (st != SF_OK) return sf_error_set(err, st, "%s:%d: [sweep] parts: %s", s->origin, line, inner.message);
+  if (st != SF_OK)
+    return sf_error_set(err, st, "%s:%d: [sweep] parts: %s", s->origin, line, inner.message);
   if (p->nparts) {
     sf_sweep_destroy(&p);
-    return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: '%s' combines sweeps itself; name its parts instead",
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "%s:%d: [sweep] parts: '%s' combines sweeps itself; name its parts instead",
                         s->origin, line, tok);
   }
   for (size_t q = 0; q < s->nparts; q++)
     if (strcmp(s->parts[q]->name, p->name) == 0) {
       sf_sweep_destroy(&p);
-      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: two parts are named '%s' (they would share "
-                          "one output directory)", s->origin, line, s->parts[q]->name);
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "%s:%d: [sweep] parts: two parts are named '%s' (they would share "
+                          "one output directory)",
+                          s->origin, line, s->parts[q]->name);
     }
   sf_sweep **grown = realloc(s->parts, (s->nparts + 1) * sizeof *grown);
   if (!grown) {
@@ -582,8 +619,8 @@ static sf_status fix_outputs(sf_sweep *s, const parse_state *ps, sf_error *err) 
     for (size_t q = 0; q < s->nparts; q++)
       if (strcmp(s->parts[q]->name, ps->outputs[k][0]) == 0) part = s->parts[q];
     if (!part)
-      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [outputs] %s: not the name of a part (%s)", s->origin,
-                          ps->outputs_line[k], ps->outputs[k][0], ps->parts);
+      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [outputs] %s: not the name of a part (%s)",
+                          s->origin, ps->outputs_line[k], ps->outputs[k][0], ps->parts);
     sf_status st = sf_sweep_set_output(part, ps->outputs[k][1], err);
     if (st != SF_OK) return st;
     part->output_fixed = true;
@@ -606,7 +643,8 @@ static size_t union_axis(sf_sweep *s, const sf_sweep_axis *like) {
   return s->naxes++;
 }
 
-static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *chain, sf_error *err) {
+static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *chain,
+                         sf_error *err) {
   const char *list = ps->parts, *dir = ps->dir;
   int line = ps->parts_line;
   char buf[1024];
@@ -620,7 +658,8 @@ static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *c
     return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: no sweep named", s->origin, line);
   size_t len = 0;
   for (size_t q = 0; q < s->nparts; q++) {
-    int n = snprintf(s->base + len, sizeof s->base - len, "%s%s", q ? " + " : "", s->parts[q]->base);
+    int n =
+        snprintf(s->base + len, sizeof s->base - len, "%s%s", q ? " + " : "", s->parts[q]->base);
     if (n < 0 || (size_t)n >= sizeof s->base - len) break; /* a label only: truncated is fine */
     len += (size_t)n;
   }
@@ -656,7 +695,8 @@ static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *c
       sf_sweep_run *run = &s->runs[s->nruns++];
       int n = snprintf(run->name, sizeof run->name, "%s/%s", p->name, pr->name);
       if (n < 0 || (size_t)n >= sizeof run->name) {
-        st = sf_error_set(err, SF_ERR_INPUT, "%s: run name '%s/%s' is too long", s->origin, p->name, pr->name);
+        st = sf_error_set(err, SF_ERR_INPUT, "%s: run name '%s/%s' is too long", s->origin, p->name,
+                          pr->name);
         ok = false;
         break;
       }
@@ -664,8 +704,10 @@ static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *c
       run->value_index = malloc((s->naxes ? s->naxes : 1) * sizeof *run->value_index);
       ok = run->value_index != NULL;
       for (size_t k = 0; ok && k < s->naxes; k++) run->value_index[k] = SF_SWEEP_NO_VALUE;
-      for (size_t k = 0; ok && k < p->naxes; k++) run->value_index[where[q][k]] = start[q][k] + pr->value_index[k];
-      for (size_t k = 0; ok && k < pr->nsets; k++) ok = push_text(&run->sets, &run->nsets, pr->sets[k]);
+      for (size_t k = 0; ok && k < p->naxes; k++)
+        run->value_index[where[q][k]] = start[q][k] + pr->value_index[k];
+      for (size_t k = 0; ok && k < pr->nsets; k++)
+        ok = push_text(&run->sets, &run->nsets, pr->sets[k]);
     }
   }
   for (size_t q = 0; q < s->nparts; q++) {
@@ -679,13 +721,13 @@ static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *c
   return root_parts(s, err);
 }
 
-sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
-                               sf_error *err) {
+sf_status sf_sweep_load_string(sf_sweep **out, const char *text, const char *origin,
+                               const char *dir, sf_error *err) {
   return sweep_load_string(out, text, origin, dir, NULL, err);
 }
 
-static sf_status sweep_load_string(sf_sweep **out, const char *text, const char *origin, const char *dir,
-                                   const load_chain *up, sf_error *err) {
+static sf_status sweep_load_string(sf_sweep **out, const char *text, const char *origin,
+                                   const char *dir, const load_chain *up, sf_error *err) {
   const load_chain chain = {origin, up};
   *out = NULL;
   sf_sweep *s = calloc(1, sizeof *s);
@@ -700,23 +742,37 @@ static sf_status sweep_load_string(sf_sweep **out, const char *text, const char 
   snprintf(ps.dir, sizeof ps.dir, "%s", dir ? dir : "");
   int bad = ini_parse_stream(read_line, &rd, handler, &ps);
   sf_status st = SF_OK;
-  if (!s->text) st = sf_error_set(err, SF_ERR_NOMEM, "out of memory");
-  else if (ps.failed) st = SF_ERR_INPUT;
-  else if (rd.long_line) st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: line longer than %d characters "
-                                           "(continue a long list on indented lines)", origin, rd.long_line, INI_MAX_LINE - 1);
-  else if (bad) st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: not an INI line (expected [section] or KEY = VALUE)", origin, bad);
+  if (!s->text)
+    st = sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  else if (ps.failed)
+    st = SF_ERR_INPUT;
+  else if (rd.long_line)
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "%s:%d: line longer than %d characters "
+                      "(continue a long list on indented lines)",
+                      origin, rd.long_line, INI_MAX_LINE - 1);
+  else if (bad)
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "%s:%d: not an INI line (expected [section] or KEY = VALUE)", origin, bad);
   else if (!ps.seen_base && !ps.seen_parts)
-    st = sf_error_set(err, SF_ERR_INPUT, "%s: [sweep] base is missing: name a built-in case or a case file (or "
-                      "combine sweeps with parts)", origin);
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "%s: [sweep] base is missing: name a built-in case or a case file (or "
+                      "combine sweeps with parts)",
+                      origin);
   else if (ps.seen_base && ps.seen_parts)
-    st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: a combined sweep has no base of its own (each "
-                      "part has its base)", origin, ps.parts_line);
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "%s:%d: [sweep] parts: a combined sweep has no base of its own (each "
+                      "part has its base)",
+                      origin, ps.parts_line);
   else if (!ps.seen_parts && ps.nfixed_outputs)
-    st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [outputs] belongs to a combined sweep ([sweep] parts)", origin,
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "%s:%d: [outputs] belongs to a combined sweep ([sweep] parts)", origin,
                       ps.outputs_line[0]);
   else if (ps.seen_parts && (s->naxes || s->nfixed || ps.seen_mode || ps.seen_name_keys))
-    st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: a combined sweep has no [vary], [set], mode or "
-                      "name_keys of its own (they belong to its parts)", origin, ps.parts_line);
+    st = sf_error_set(err, SF_ERR_INPUT,
+                      "%s:%d: [sweep] parts: a combined sweep has no [vary], [set], mode or "
+                      "name_keys of its own (they belong to its parts)",
+                      origin, ps.parts_line);
   if (st == SF_OK && !ps.seen_name) {
     /* The name defaults to the file stem. */
     const char *slash = strrchr(origin, '/');
@@ -726,20 +782,24 @@ static sf_status sweep_load_string(sf_sweep **out, const char *text, const char 
     char *ext = strstr(s->name, ".ini");
     if (ext) *ext = '\0';
   }
-  if (st == SF_OK && !ps.seen_output) snprintf(s->output, sizeof s->output, "runs/sweeps/%s", s->name);
+  if (st == SF_OK && !ps.seen_output)
+    snprintf(s->output, sizeof s->output, "runs/sweeps/%s", s->name);
   if (st == SF_OK && ps.seen_parts && up) {
     /* a part that combines sweeps itself is refused before its parts are loaded (one of them
      * may be the sweep that names it) */
     char buf[1024], path[2048];
     snprintf(buf, sizeof buf, "%s", ps.parts);
     char *save = NULL;
-    for (char *tok = strtok_r(buf, ", \t", &save); st == SF_OK && tok; tok = strtok_r(NULL, ", \t", &save)) {
+    for (char *tok = strtok_r(buf, ", \t", &save); st == SF_OK && tok;
+         tok = strtok_r(NULL, ", \t", &save)) {
       part_path(tok, ps.dir, path, sizeof path);
       st = check_cycle(origin, ps.parts_line, tok, path, &chain, err);
     }
     if (st == SF_OK)
-      st = sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: this part combines sweeps itself; name its "
-                        "parts instead", origin, ps.parts_line);
+      st = sf_error_set(err, SF_ERR_INPUT,
+                        "%s:%d: [sweep] parts: this part combines sweeps itself; name its "
+                        "parts instead",
+                        origin, ps.parts_line);
   } else if (st == SF_OK && ps.seen_parts) {
     st = combine(s, &ps, &chain, err);
   } else if (st == SF_OK) {
@@ -758,12 +818,14 @@ sf_status sf_sweep_load(sf_sweep **out, const char *name_or_path, sf_error *err)
   return sweep_load(out, name_or_path, NULL, err);
 }
 
-static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load_chain *chain, sf_error *err) {
+static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load_chain *chain,
+                            sf_error *err) {
   *out = NULL;
   struct stat st;
   if (stat(name_or_path, &st) == 0 && S_ISREG(st.st_mode)) {
     FILE *f = fopen(name_or_path, "rb");
-    if (!f) return sf_error_set(err, SF_ERR_IO, "%s: cannot open: %s", name_or_path, strerror(errno));
+    if (!f)
+      return sf_error_set(err, SF_ERR_IO, "%s: cannot open: %s", name_or_path, strerror(errno));
     size_t cap = (size_t)st.st_size + 1;
     char *text = malloc(cap);
     if (!text) {
@@ -781,8 +843,10 @@ static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load
     char dir[1024];
     snprintf(dir, sizeof dir, "%s", name_or_path);
     char *slash = strrchr(dir, '/');
-    if (slash) *slash = '\0';
-    else snprintf(dir, sizeof dir, ".");
+    if (slash)
+      *slash = '\0';
+    else
+      snprintf(dir, sizeof dir, ".");
     sf_status s = sweep_load_string(out, text, name_or_path, dir, chain, err);
     free(text);
     return s;
@@ -805,11 +869,13 @@ static sf_status sweep_load(sf_sweep **out, const char *name_or_path, const load
       nearest = b->name;
     }
   if (nearest)
-    return sf_error_set(err, SF_ERR_INPUT,
-                        "no sweep file or built-in sweep named '%s'; did you mean '%s'? (built-in: %s)",
-                        name_or_path, nearest, names[0] ? names : "none");
-  return sf_error_set(err, SF_ERR_INPUT, "no sweep file or built-in sweep named '%s' (built-in: %s)",
-                      name_or_path, names[0] ? names : "none");
+    return sf_error_set(
+        err, SF_ERR_INPUT,
+        "no sweep file or built-in sweep named '%s'; did you mean '%s'? (built-in: %s)",
+        name_or_path, nearest, names[0] ? names : "none");
+  return sf_error_set(err, SF_ERR_INPUT,
+                      "no sweep file or built-in sweep named '%s' (built-in: %s)", name_or_path,
+                      names[0] ? names : "none");
 }
 
 sf_status sf_sweep_set_output(sf_sweep *s, const char *root, sf_error *err) {

@@ -7,8 +7,8 @@
 
 const sf_cli_command *const *sf_cli_commands(void) {
   static const sf_cli_command *const commands[] = {
-      &sf_cmd_run, &sf_cmd_cases, &sf_cmd_predict, &sf_cmd_fit,
-      &sf_cmd_sweep, &sf_cmd_sweeps, &sf_cmd_man, NULL,
+      &sf_cmd_run,   &sf_cmd_cases,  &sf_cmd_predict, &sf_cmd_fit,
+      &sf_cmd_sweep, &sf_cmd_sweeps, &sf_cmd_man,     NULL,
   };
   return commands;
 }
@@ -72,7 +72,8 @@ void sf_cli_unknown_option(const sf_cli_command *cmd, const char *arg) {
     }
   }
   if (best && best_distance <= 3)
-    fprintf(stderr, "siloflow %s: unknown option '%s' (did you mean '%s'?); see 'siloflow %s --help'\n",
+    fprintf(stderr,
+            "siloflow %s: unknown option '%s' (did you mean '%s'?); see 'siloflow %s --help'\n",
             cmd->name, arg, best, cmd->name);
   else
     fprintf(stderr, "siloflow %s: unknown option '%s'; see 'siloflow %s --help'\n", cmd->name, arg,

@@ -11,9 +11,9 @@
 #include <stdio.h>
 
 typedef struct sf_cli_option {
-  const char *name;  /* "--D", "-o", or "--json"; NULL ends the table */
-  const char *arg;   /* placeholder of its value ("LENGTH"), NULL for a flag */
-  const char *doc;   /* one line */
+  const char *name; /* "--D", "-o", or "--json"; NULL ends the table */
+  const char *arg;  /* placeholder of its value ("LENGTH"), NULL for a flag */
+  const char *doc;  /* one line */
 } sf_cli_option;
 
 typedef struct sf_cli_command {

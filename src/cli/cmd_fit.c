@@ -11,10 +11,10 @@
 
 #include "cli/cli.h"
 #include "siloflow/case.h"
+#include "siloflow/csv.h"
 #include "siloflow/figure.h"
 #include "siloflow/fit.h"
 #include "siloflow/log.h"
-#include "siloflow/csv.h"
 #include "siloflow/table.h"
 
 static const sf_cli_option options[] = {
@@ -162,9 +162,10 @@ static void print_text(const sf_fit_result *r, const char *file) {
          r->chi2, r->r2);
   printf("  %s\n", r->message);
   if (isfinite(r->r2) && r->r2 < SF_FIT_R2_WARN)
-    printf("  warning: R^2 = %.4f is below %.2f: law %s does not describe these data, do not use "
-           "its constants (docs/fit.md, \"Trust\")\n",
-           r->r2, SF_FIT_R2_WARN, r->law_name);
+    printf(
+        "  warning: R^2 = %.4f is below %.2f: law %s does not describe these data, do not use "
+        "its constants (docs/fit.md, \"Trust\")\n",
+        r->r2, SF_FIT_R2_WARN, r->law_name);
 }
 
 /* The warning of a fit below the R^2 threshold, on standard error (also with --json). */

@@ -200,13 +200,17 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   fputs(".SH EXAMPLES\n", out);
   static const char *const examples[][2] = {
       {"siloflow cases", "the built-in cases"},
-      {"siloflow run continuum-2d-quick -o runs/quick", "a coarse continuum silo in about a second"},
-      {"siloflow run continuum-2d --set orifice.D=0.4375", "the reference case with another orifice"},
+      {"siloflow run continuum-2d-quick -o runs/quick",
+       "a coarse continuum silo in about a second"},
+      {"siloflow run continuum-2d --set orifice.D=0.4375",
+       "the reference case with another orifice"},
       {"siloflow run --resume -o runs/quick", "continue an interrupted run from its checkpoint"},
-      {"siloflow predict --geometry rect --D 10mm --W 3.5mm --d 190um", "an engineering prediction"},
+      {"siloflow predict --geometry rect --D 10mm --W 3.5mm --d 190um",
+       "an engineering prediction"},
       {"siloflow sweep table1-continuum-2d -j 2", "a campaign: runs, fits, figures, report"},
       {"siloflow sweep table1-pseudo3d-quick -j 2", "9 coarse pseudo-3D runs and their fits"},
-      {"siloflow fit --law 3.4 runs/sweeps/table1-pseudo3d-quick/analysis/fit-continuum-pseudo3d.csv",
+      {"siloflow fit --law 3.4 "
+       "runs/sweeps/table1-pseudo3d-quick/analysis/fit-continuum-pseudo3d.csv",
        "fit law 3.4 to the table of that sweep's runs"},
       {"siloflow man > siloflow.1; man -l siloflow.1", "read this page"},
   };

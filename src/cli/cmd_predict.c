@@ -35,7 +35,8 @@ static const sf_cli_option options[] = {
 
 static const char details[] =
     "Evaluates Q = rho_p phi_b sqrt(g W^5) G_D(D/d) G_W(W/d) c_D A^1.5 / sqrt(1 + (c_D/c_W)^2 A),\n"
-    "A = D/W, with the constants measured with glass beads (docs/model.md section 5), and the mean\n"
+    "A = D/W, with the constants measured with glass beads (docs/model.md section 5), and the "
+    "mean\n"
     "outlet velocity u_D = Q / (rho_p phi_b W D). The regime is hagen-beverloo below the\n"
     "crossover A_c = (c_W/c_D)^2 of the two asymptotes and wall-friction above it. Warnings\n"
     "flag extrapolation: few beads across the orifice, strong size effects (G < 0.9), A, D, W\n"
@@ -332,8 +333,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
       print_single(&a.in, &res[0]);
     } else {
       printf("# %s silo, W = %.4g mm, d = %.4g um, phi_b = %.3g, rho_p = %.4g kg/m^3, A_c = %.4g\n",
-             sf_silo_shape_name(a.in.geometry), a.in.W * 1e3, a.in.d * 1e6, a.in.phi_b,
-             a.in.rho_p, res[0].A_c);
+             sf_silo_shape_name(a.in.geometry), a.in.W * 1e3, a.in.d * 1e6, a.in.phi_b, a.in.rho_p,
+             res[0].A_c);
       printf("# %9s %9s %11s %11s %10s %7s %7s  %-15s %s\n", "D_mm", "A", "Q_g_per_s", "Q_kg_per_s",
              "u_D_m_s", "G_D", "G_W", "regime", "warnings");
       for (int k = 0; k < n; k++) {

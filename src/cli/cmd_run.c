@@ -14,10 +14,10 @@
 #include <sys/stat.h>
 
 #include "cli/cli.h"
-#include "run/run_env.h"
-#include "siloflow/case.h"
 #include "io/io_util.h"
 #include "io/rundir.h"
+#include "run/run_env.h"
+#include "siloflow/case.h"
 
 enum { MAX_OVERRIDES = 256 };
 
@@ -26,9 +26,11 @@ static const sf_cli_option options[] = {
     {"--set", "SECTION.KEY=VALUE", "override one key of the case (repeatable)"},
     {"--force", NULL, "empty an existing run directory first"},
     {"--resume", NULL, "continue the run in DIR from its checkpoint.h5"},
-    {"--threads", "N", "OpenMP threads (overrides numerics.threads; 0 = OMP_NUM_THREADS or all cores)"},
+    {"--threads", "N",
+     "OpenMP threads (overrides numerics.threads; 0 = OMP_NUM_THREADS or all cores)"},
     {"--quiet", NULL, "no progress display, warnings and errors only"},
-    {"--progress-file", "FILE", "keep FILE up to date with the run's progress (fraction done, elapsed)"},
+    {"--progress-file", "FILE",
+     "keep FILE up to date with the run's progress (fraction done, elapsed)"},
     {NULL, NULL, NULL},
 };
 
@@ -109,10 +111,13 @@ static sf_status load_resumed_case(sf_case *c, const char *dir, const char *case
 
 /* early: before the run directory is made (a directory that does not exist yet may be the
  * run's own, made next) */
-static sf_status check_progress_file(const char *path, const char *run_dir, bool early, sf_error *err) {
+static sf_status check_progress_file(const char *path, const char *run_dir, bool early,
+                                     sf_error *err) {
   if (sf_rundir_is_run_path(run_dir, path))
-    return sf_error_set(err, SF_ERR_INPUT, "--progress-file %s is one of the run's own files in %s: give a "
-                        "path outside them", path, run_dir);
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "--progress-file %s is one of the run's own files in %s: give a "
+                        "path outside them",
+                        path, run_dir);
   char parent[SF_PATH_MAX];
   struct stat st;
   if (early && (sf_io_dirname(path, parent, sizeof parent, err) != SF_OK || stat(parent, &st) != 0))
@@ -127,25 +132,35 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   bool force = false, resume = false, quiet = false, bad = false;
   for (int i = 1; i < argc && !bad;) {
     const char *value = NULL;
-    if (sf_cli_take(argc, argv, &i, "-o", &value, &bad)) dir_arg = value;
+    if (sf_cli_take(argc, argv, &i, "-o", &value, &bad))
+      dir_arg = value;
     else if (sf_cli_take(argc, argv, &i, "--set", &value, &bad)) {
       if (value && n_overrides == MAX_OVERRIDES) {
-        fprintf(stderr, "siloflow run: more than %d --set options: put the keys in a case file "
-                "(see 'siloflow cases --show NAME')\n", MAX_OVERRIDES);
+        fprintf(stderr,
+                "siloflow run: more than %d --set options: put the keys in a case file "
+                "(see 'siloflow cases --show NAME')\n",
+                MAX_OVERRIDES);
         return 2;
       }
       if (value) overrides[n_overrides++] = value;
-    } else if (sf_cli_take(argc, argv, &i, "--force", NULL, &bad)) force = true;
-    else if (sf_cli_take(argc, argv, &i, "--resume", NULL, &bad)) resume = true;
-    else if (sf_cli_take(argc, argv, &i, "--quiet", NULL, &bad)) quiet = true;
-    else if (sf_cli_take(argc, argv, &i, "--threads", &value, &bad)) threads_arg = value;
-    else if (sf_cli_take(argc, argv, &i, "--progress-file", &value, &bad)) progress_file = value;
+    } else if (sf_cli_take(argc, argv, &i, "--force", NULL, &bad))
+      force = true;
+    else if (sf_cli_take(argc, argv, &i, "--resume", NULL, &bad))
+      resume = true;
+    else if (sf_cli_take(argc, argv, &i, "--quiet", NULL, &bad))
+      quiet = true;
+    else if (sf_cli_take(argc, argv, &i, "--threads", &value, &bad))
+      threads_arg = value;
+    else if (sf_cli_take(argc, argv, &i, "--progress-file", &value, &bad))
+      progress_file = value;
     else if (argv[i][0] == '-' && argv[i][1] != '\0') {
       sf_cli_unknown_option(self, argv[i]);
       return 2;
-    } else if (!case_arg) case_arg = argv[i++];
+    } else if (!case_arg)
+      case_arg = argv[i++];
     else {
-      fprintf(stderr, "siloflow run: more than one CASE given ('%s' and '%s')\n", case_arg, argv[i]);
+      fprintf(stderr, "siloflow run: more than one CASE given ('%s' and '%s')\n", case_arg,
+              argv[i]);
       return 2;
     }
   }
@@ -183,8 +198,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   if (resume) {
     s = sf_rundir_open(dir_arg, SF_RUNDIR_RESUME, &lock_fd, &err);
     if (s == SF_OK)
-      s = load_resumed_case(&c, dir_arg, case_arg, overrides, n_overrides, &extended,
-                            &t_end_before, &err);
+      s = load_resumed_case(&c, dir_arg, case_arg, overrides, n_overrides, &extended, &t_end_before,
+                            &err);
     if (s != SF_OK) return fail(NULL, &err);
   } else {
     s = sf_case_load(&c, case_arg ? case_arg : "continuum-2d", &err);
@@ -197,7 +212,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   if (s != SF_OK) return fail(NULL, &err);
 
   char dir[SF_PATH_MAX];
-  if (dir_arg) snprintf(dir, sizeof dir, "%s", dir_arg);
+  if (dir_arg)
+    snprintf(dir, sizeof dir, "%s", dir_arg);
   else if (sf_rundir_default_name(c.info.name[0] ? c.info.name : (case_arg ? case_arg : "run"), dir,
                                   sizeof dir, &err) != SF_OK)
     return fail(NULL, &err);
@@ -226,8 +242,10 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
 
   /* --threads N overrides numerics.threads, 0 included (the key's meaning: OMP_NUM_THREADS,
    * else all cores), so the case's own count is dropped too. */
-  if (threads < 0) threads = c.numerics.threads;
-  else c.numerics.threads = threads;
+  if (threads < 0)
+    threads = c.numerics.threads;
+  else
+    c.numerics.threads = threads;
   if (threads > 0) omp_set_num_threads(threads);
 
   sf_logger log;
@@ -287,7 +305,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
 
 const sf_cli_command sf_cmd_run = {
     "run",
-    "[CASE] [-o DIR] [--set SECTION.KEY=VALUE ...] [--force|--resume] [--quiet] [--progress-file FILE]",
+    "[CASE] [-o DIR] [--set SECTION.KEY=VALUE ...] [--force|--resume] [--quiet] [--progress-file "
+    "FILE]",
     "run a case (a case file or a built-in case; default continuum-2d)",
     "CASE is an INI case file or the name of a built-in case (see 'siloflow cases').\n"
     "The run directory receives case.ini, summary.json, flow.csv, outlet.csv,\n"

@@ -18,17 +18,19 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "campaign/sweep.h"
+#include "campaign/sweep_runner.h"
 #include "cli/cli.h"
 #include "io/rundir.h"
-#include "campaign/sweep_runner.h"
-#include "campaign/sweep.h"
 
 static const sf_cli_option options[] = {
     {"-j", "N", "number of runs at a time (default 1)"},
     {"-o", "DIR", "output root (default: the sweep file's `output`, else runs/sweeps/NAME)"},
     {"--threads", "T", "OpenMP threads per run (default: cores / N, at least 1)"},
-    {"--emit", "slurm|commands", "write a SLURM job-array script or one command line per run; run nothing"},
-    {"--emit-file", "PATH", "where --emit writes (default OUTPUT/sweep.slurm or OUTPUT/commands.txt)"},
+    {"--emit", "slurm|commands",
+     "write a SLURM job-array script or one command line per run; run nothing"},
+    {"--emit-file", "PATH",
+     "where --emit writes (default OUTPUT/sweep.slurm or OUTPUT/commands.txt)"},
     {"--exe", "PATH", "siloflow executable named in emitted commands (default: this one)"},
     {"--partition", "NAME", "SLURM partition for --emit slurm"},
     {"--account", "NAME", "SLURM account for --emit slurm"},
@@ -69,13 +71,14 @@ static void print_fits(const sf_sweep_analysis *a) {
     }
     for (int q = 0; q < f->result.nparams; q++)
       fprintf(stderr, "  %-18s law %-4s %-9s = %-10.4g +- %-8.2g (n = %zu, R^2 = %.4f; %s)\n",
-              sf_sweep_group_name(f->group), f->law, f->result.names[q], f->result.value[q], f->result.std_error[q],
-              f->result.n, f->result.r2, f->note);
+              sf_sweep_group_name(f->group), f->law, f->result.names[q], f->result.value[q],
+              f->result.std_error[q], f->result.n, f->result.r2, f->note);
   }
 }
 
 /* Collects results.csv (and the analysis unless skipped); returns an exit status. */
-static int collect(const sf_sweep *s, bool analyse, bool quiet, bool print_states, const sf_sweep_provenance *prov) {
+static int collect(const sf_sweep *s, bool analyse, bool quiet, bool print_states,
+                   const sf_sweep_provenance *prov) {
   sf_error err;
   sf_sweep_results *res = NULL;
   if (sf_mkdir_p(s->output, &err) != SF_OK) {
@@ -96,12 +99,14 @@ static int collect(const sf_sweep *s, bool analyse, bool quiet, bool print_state
   size_t counts[4] = {0};
   for (size_t i = 0; i < res->nruns; i++) {
     counts[res->state[i]]++;
-    if (print_states) printf("%-10s %s%s%s\n", sf_run_state_name(res->state[i]), s->runs[i].name,
-                             res->state[i] == SF_RUN_FAILED ? ": " : "",
-                             res->state[i] == SF_RUN_FAILED ? res->reason[i] : "");
+    if (print_states)
+      printf("%-10s %s%s%s\n", sf_run_state_name(res->state[i]), s->runs[i].name,
+             res->state[i] == SF_RUN_FAILED ? ": " : "",
+             res->state[i] == SF_RUN_FAILED ? res->reason[i] : "");
   }
   if (!quiet || counts[SF_RUN_FAILED])
-    fprintf(stderr, "siloflow sweep: %s: %zu done, %zu failed, %zu incomplete, %zu not started -> %s\n",
+    fprintf(stderr,
+            "siloflow sweep: %s: %zu done, %zu failed, %zu incomplete, %zu not started -> %s\n",
             s->name, counts[SF_RUN_DONE], counts[SF_RUN_FAILED], counts[SF_RUN_INCOMPLETE],
             counts[SF_RUN_PENDING], path);
   if (analyse && status == 0) {
@@ -114,8 +119,9 @@ static int collect(const sf_sweep *s, bool analyse, bool quiet, bool print_state
       status = 4;
     } else {
       if (!quiet) {
-        fprintf(stderr, "siloflow sweep: %s: %zu fits, %zu figures -> %s/report.html, %s/report.md\n", s->name,
-                a->nfits, a->nfigures, s->output, s->output);
+        fprintf(stderr,
+                "siloflow sweep: %s: %zu fits, %zu figures -> %s/report.html, %s/report.md\n",
+                s->name, a->nfits, a->nfigures, s->output, s->output);
         print_fits(a);
       }
     }
@@ -140,8 +146,8 @@ static sf_sweep_provenance last_provenance(const sf_sweep *s) {
     int j, h;
     unsigned long total, skipped, done;
     /* Invocations that ran nothing (everything finished earlier) do not count. */
-    if (w && sscanf(line, "# %lu runs: %lu skipped, %lu done", &total, &skipped, &done) == 3 && done > 0 &&
-        sscanf(w, "wall %lf s, jobs %d, threads %d", &t, &j, &h) == 3) {
+    if (w && sscanf(line, "# %lu runs: %lu skipped, %lu done", &total, &skipped, &done) == 3 &&
+        done > 0 && sscanf(w, "wall %lf s, jobs %d, threads %d", &t, &j, &h) == 3) {
       prov.sweep_wall_seconds = t;
       prov.jobs = j;
       prov.threads = h;
@@ -153,11 +159,11 @@ static sf_sweep_provenance last_provenance(const sf_sweep *s) {
 
 static int list_runs(const sf_sweep *s) {
   if (s->nparts)
-    printf("# sweep %s (%s): %zu runs of %s, combined from %zu parts, output %s\n", s->name, s->origin, s->nruns,
-           s->base, s->nparts, s->output);
+    printf("# sweep %s (%s): %zu runs of %s, combined from %zu parts, output %s\n", s->name,
+           s->origin, s->nruns, s->base, s->nparts, s->output);
   else
-    printf("# sweep %s (%s): %zu runs of %s, mode %s, output %s\n", s->name, s->origin, s->nruns, s->base,
-           s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->output);
+    printf("# sweep %s (%s): %zu runs of %s, mode %s, output %s\n", s->name, s->origin, s->nruns,
+           s->base, s->mode == SF_SWEEP_ZIP ? "zip" : "product", s->output);
   for (size_t i = 0; i < s->nruns; i++) {
     printf("%s\t%s", s->runs[i].name, s->runs[i].dir);
     for (size_t k = 0; k < s->runs[i].nsets; k++) printf("\t--set %s", s->runs[i].sets[k]);
@@ -218,12 +224,15 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     } else if (!sweep_name) {
       sweep_name = argv[i++];
     } else {
-      fprintf(stderr, "siloflow sweep: one sweep at a time (got '%s' and '%s')\n", sweep_name, argv[i]);
+      fprintf(stderr, "siloflow sweep: one sweep at a time (got '%s' and '%s')\n", sweep_name,
+              argv[i]);
       return 2;
     }
   }
   if (!sweep_name) {
-    fprintf(stderr, "siloflow sweep: name a sweep file or a built-in sweep ('siloflow sweeps' lists them)\n");
+    fprintf(
+        stderr,
+        "siloflow sweep: name a sweep file or a built-in sweep ('siloflow sweeps' lists them)\n");
     return 2;
   }
   if (emit && strcmp(emit, "slurm") != 0 && strcmp(emit, "commands") != 0) {
@@ -245,7 +254,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   char exe[PATH_MAX + 1];
   ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (n <= 0) {
-    fprintf(stderr, "siloflow sweep: cannot find this executable (/proc/self/exe): %s\n", strerror(errno));
+    fprintf(stderr, "siloflow sweep: cannot find this executable (/proc/self/exe): %s\n",
+            strerror(errno));
     sf_sweep_destroy(&s);
     return 4;
   }
@@ -263,15 +273,18 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
       return 4;
     }
     bool slurm = strcmp(emit, "slurm") == 0;
-    if (emit_file) snprintf(path, sizeof path, "%s", emit_file);
-    else snprintf(path, sizeof path, "%s/%s", s->output, slurm ? "sweep.slurm" : "commands.txt");
+    if (emit_file)
+      snprintf(path, sizeof path, "%s", emit_file);
+    else
+      snprintf(path, sizeof path, "%s/%s", s->output, slurm ? "sweep.slurm" : "commands.txt");
     if (!emit_file && sf_mkdir_p(s->output, &err) != SF_OK) {
       fprintf(stderr, "siloflow sweep: %s\n", err.message);
       sf_sweep_destroy(&s);
       return 4;
     }
     sf_emit_options eo = {exe_opt ? exe_opt : exe, cwd, partition, account, max_parallel, threads};
-    sf_status st = slurm ? sf_sweep_emit_slurm(s, &eo, path, &err) : sf_sweep_emit_commands(s, &eo, path, &err);
+    sf_status st = slurm ? sf_sweep_emit_slurm(s, &eo, path, &err)
+                         : sf_sweep_emit_commands(s, &eo, path, &err);
     if (st != SF_OK) {
       fprintf(stderr, "siloflow sweep: %s\n", err.message);
       status = sf_status_exit_code(st);
@@ -306,15 +319,17 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     sf_sweep_runner_options ro = {jobs, threads, exe, retry, quiet, stderr, log, &stop_requested};
     sf_sweep_tally tally;
     if (!quiet)
-      fprintf(stderr, "siloflow sweep: %s: %zu runs of %s, %d at a time, %d thread%s each -> %s\n", s->name,
-              s->nruns, s->base, jobs, threads, threads > 1 ? "s" : "", s->output);
+      fprintf(stderr, "siloflow sweep: %s: %zu runs of %s, %d at a time, %d thread%s each -> %s\n",
+              s->name, s->nruns, s->base, jobs, threads, threads > 1 ? "s" : "", s->output);
     sf_status st = sf_sweep_execute(s, &ro, &tally, &err);
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
     if (log) {
-      fprintf(log, "# %zu runs: %zu skipped, %zu done, %zu failed, %zu interrupted; wall %.1f s, jobs %d, threads %d\n",
-              tally.total, tally.skipped, tally.done, tally.failed, tally.interrupted, tally.wall_seconds, jobs,
-              threads);
+      fprintf(log,
+              "# %zu runs: %zu skipped, %zu done, %zu failed, %zu interrupted; wall %.1f s, jobs "
+              "%d, threads %d\n",
+              tally.total, tally.skipped, tally.done, tally.failed, tally.interrupted,
+              tally.wall_seconds, jobs, threads);
       fclose(log);
     }
     if (st != SF_OK) {
@@ -326,7 +341,9 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     sf_sweep_provenance prov = {tally.wall_seconds, jobs, threads};
     int cs = collect(s, !no_analyse, quiet, false, &prov);
     if (status == 0) status = cs;
-    fprintf(stderr, "siloflow sweep: %s: %zu runs: %zu finished earlier, %zu done now, %zu failed%s in %.1f s\n",
+    fprintf(stderr,
+            "siloflow sweep: %s: %zu runs: %zu finished earlier, %zu done now, %zu failed%s in "
+            "%.1f s\n",
             s->name, tally.total, tally.skipped, tally.done, tally.failed,
             tally.interrupted ? ", some interrupted" : "", tally.wall_seconds);
   }
@@ -335,15 +352,23 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
 }
 
 const sf_cli_command sf_cmd_sweep = {
-    "sweep", "SWEEP [-j N] [-o DIR] [--emit slurm|commands] [--collect] [--analyse]",
-    "run a matrix of cases (a sweep), collect results.csv, fit the laws, draw the figures and the report",
+    "sweep",
+    "SWEEP [-j N] [-o DIR] [--emit slurm|commands] [--collect] [--analyse]",
+    "run a matrix of cases (a sweep), collect results.csv, fit the laws, draw the figures and the "
+    "report",
     "SWEEP is a sweep file (INI: [sweep] name, base, mode, output; [vary] SECTION.KEY = list or "
     "start:stop:count; [set] fixed overrides; see docs/sweep.md) or the name of a built-in sweep "
-    "('siloflow sweeps'). A combined sweep ([sweep] parts = SWEEP, SWEEP...) runs and analyses several "
-    "sweeps together, each in OUTPUT/PART as it would be alone, so that one report compares the solvers "
-    "(built-in: table1, table1-quick). Each run is a separate 'siloflow run' process, N at a time, with its log in "
+    "('siloflow sweeps'). A combined sweep ([sweep] parts = SWEEP, SWEEP...) runs and analyses "
+    "several "
+    "sweeps together, each in OUTPUT/PART as it would be alone, so that one report compares the "
+    "solvers "
+    "(built-in: table1, table1-quick). Each run is a separate 'siloflow run' process, N at a time, "
+    "with its log in "
     "OUTPUT/logs/. The sweep is resumable: a run with a complete summary.json is skipped and an "
-    "interrupted one resumes. A failed run is reported with its reason and recorded in results.csv; "
-    "the exit status is 0 only when every run succeeded (2: a run's case was invalid, 3: a run failed, "
+    "interrupted one resumes. A failed run is reported with its reason and recorded in "
+    "results.csv; "
+    "the exit status is 0 only when every run succeeded (2: a run's case was invalid, 3: a run "
+    "failed, "
     "4: an I/O error).",
-    options, cmd_main};
+    options,
+    cmd_main};

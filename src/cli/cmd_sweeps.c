@@ -1,11 +1,11 @@
-/* cmd_sweeps.c — `siloflow sweeps`: lists the built-in sweeps (the files sweeps/NAME.ini, compiled in),
- * one line each: name, number of runs, base case, description. `--show NAME` prints the
- * sweep file itself. */
+/* cmd_sweeps.c — `siloflow sweeps`: lists the built-in sweeps (the files sweeps/NAME.ini, compiled
+ * in), one line each: name, number of runs, base case, description. `--show NAME` prints the sweep
+ * file itself. */
 #include <stdio.h>
 #include <string.h>
 
-#include "cli/cli.h"
 #include "campaign/sweep.h"
+#include "cli/cli.h"
 
 static const sf_cli_option options[] = {
     {"--show", "NAME", "print the sweep file of the built-in sweep NAME"},
@@ -30,7 +30,8 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
         fputs(b->text, stdout);
         return 0;
       }
-    fprintf(stderr, "siloflow sweeps: no built-in sweep named '%s'; 'siloflow sweeps' lists them\n", show);
+    fprintf(stderr, "siloflow sweeps: no built-in sweep named '%s'; 'siloflow sweeps' lists them\n",
+            show);
     return 2;
   }
   int status = 0;
@@ -51,8 +52,11 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
 }
 
 const sf_cli_command sf_cmd_sweeps = {
-    "sweeps", "[--show NAME]", "list the built-in sweeps (the published run matrix and quick variants)",
+    "sweeps",
+    "[--show NAME]",
+    "list the built-in sweeps (the published run matrix and quick variants)",
     "Each line gives the sweep's name, its number of runs, its base case and a description. "
     "Run one with 'siloflow sweep NAME -j N'; '--show NAME' prints its sweep file, a starting "
     "point for your own.",
-    options, cmd_main};
+    options,
+    cmd_main};

@@ -24,9 +24,10 @@ static void print_usage(FILE *out) {
           "commands:\n");
   for (const sf_cli_command *const *c = sf_cli_commands(); *c; c++)
     fprintf(out, "  %-9s %s\n", (*c)->name, (*c)->summary);
-  fprintf(out, "\n'siloflow COMMAND --help' describes one command; 'siloflow --version' prints the "
-               "version.\nExit status: 0 done, 2 bad command line or case, 3 no result (numerical "
-               "failure, or no steady discharge), 4 input/output error, 130 interrupted.\n");
+  fprintf(out,
+          "\n'siloflow COMMAND --help' describes one command; 'siloflow --version' prints the "
+          "version.\nExit status: 0 done, 2 bad command line or case, 3 no result (numerical "
+          "failure, or no steady discharge), 4 input/output error, 130 interrupted.\n");
 }
 
 /* Re-executes the program with OMP_WAIT_POLICY=passive unless the variable is set; returns
@@ -35,8 +36,10 @@ static void ensure_wait_policy(char **argv) {
   if (getenv("OMP_WAIT_POLICY")) return;
   if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
   execv("/proc/self/exe", argv);
-  if (strchr(argv[0], '/')) execv(argv[0], argv);
-  else execvp(argv[0], argv);
+  if (strchr(argv[0], '/'))
+    execv(argv[0], argv);
+  else
+    execvp(argv[0], argv);
 }
 
 /* Standard output is output like any file: what a full disk or a closed pipe refused is an

@@ -10,14 +10,14 @@
 
 /* Per-level coefficients of the viscous operator. */
 typedef struct sf_visc_level {
-  sf_real *ex, *ey;     /* face viscosities ((nx+1) ny, nx (ny+1)) */
-  sf_real *c0;          /* rho/dt + beta (cells, ghosted layout) */
-  sf_real *mx, *my;     /* face viscosity / h^2, zero on non-periodic boundary faces */
+  sf_real *ex, *ey;         /* face viscosities ((nx+1) ny, nx (ny+1)) */
+  sf_real *c0;              /* rho/dt + beta (cells, ghosted layout) */
+  sf_real *mx, *my;         /* face viscosity / h^2, zero on non-periodic boundary faces */
   sf_real *diag_u, *diag_v; /* diagonals of the u and v rows */
 } sf_visc_level;
 
 typedef struct sf_viscous {
-  sf_mg *mg;            /* 2 components */
+  sf_mg *mg; /* 2 components */
   sf_visc_level lev[SF_MG_MAX_LEVELS];
 } sf_viscous;
 
@@ -25,35 +25,35 @@ struct sf_continuum {
   sf_continuum_params prm;
   sf_logger *log;
   int nx, ny, stride;
-  size_t plane;         /* values per ghosted cell field */
+  size_t plane; /* values per ghosted cell field */
   sf_real h;
   bool periodic;
-  int threads;          /* OpenMP threads of the kernels (params.threads resolved, >= 1) */
+  int threads; /* OpenMP threads of the kernels (params.threads resolved, >= 1) */
   /* cell fields (ghosted) */
-  sf_real *vel;         /* u then v: 2 planes (the viscous solve's unknown) */
-  sf_real *rhs;         /* 2 planes: predicted velocity, then the viscous right side */
+  sf_real *vel; /* u then v: 2 planes (the viscous solve's unknown) */
+  sf_real *rhs; /* 2 planes: predicted velocity, then the viscous right side */
   sf_real *p, *f, *eta, *inertial, *rho, *beta;
-  sf_real *c0;          /* rho/dt + beta of the viscous solve */
-  sf_real *vweight;     /* 2 planes: 1 / diagonal, the viscous solve's residual weights */
-  sf_real *gxc, *gyc;   /* cell-centred acceleration from the last projection */
+  sf_real *c0;        /* rho/dt + beta of the viscous solve */
+  sf_real *vweight;   /* 2 planes: 1 / diagonal, the viscous solve's residual weights */
+  sf_real *gxc, *gyc; /* cell-centred acceleration from the last projection */
   /* faces */
-  sf_real *uf, *vf;     /* projected face velocities */
+  sf_real *uf, *vf;           /* projected face velocities */
   sf_real *alpha_x, *alpha_y; /* 1 / rho on faces */
   sf_real *flux_x, *flux_y;   /* advection fluxes scratch (faces) */
   sf_real *gfx, *gfy;         /* face accelerations a - alpha grad p of the last projection */
   /* friction implicit in the pressure on sliding faces (friction.c) */
-  sf_real *kslide;      /* k = f 2 mu_w / W where the cell slides at the Coulomb limit, else 0 */
-  sf_real *uhat;        /* 2 planes: direction of the friction-free prediction */
-  sf_real *cfx, *cfy;   /* face coefficients c_f = k_f u_hat_f (0: no term): the Poisson
-                         * operator's drift arrays (NULL without wall friction) */
-  sf_real *fric_work;   /* cell scratch */
-  sf_real *fcorr;       /* 2 planes: the friction change's cell acceleration of the step */
-  bool friction_faces;  /* some c_f != 0 in this step */
+  sf_real *kslide;     /* k = f 2 mu_w / W where the cell slides at the Coulomb limit, else 0 */
+  sf_real *uhat;       /* 2 planes: direction of the friction-free prediction */
+  sf_real *cfx, *cfy;  /* face coefficients c_f = k_f u_hat_f (0: no term): the Poisson
+                        * operator's drift arrays (NULL without wall friction) */
+  sf_real *fric_work;  /* cell scratch */
+  sf_real *fcorr;      /* 2 planes: the friction change's cell acceleration of the step */
+  bool friction_faces; /* some c_f != 0 in this step */
   /* backup of the state for a failed step */
   sf_real *bk_vel, *bk_p, *bk_f, *bk_g, *bk_uf, *bk_vf;
   /* boundaries: physical condition per face of the right wall (orifice) */
   unsigned char *open_right; /* ny: 1 where the right wall is open */
-  sf_real lid;          /* top wall velocity (box) */
+  sf_real lid;               /* top wall velocity (box) */
   /* solvers */
   sf_mg *mg_p;
   sf_diffusion *poisson;

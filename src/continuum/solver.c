@@ -19,12 +19,11 @@
  * homogeneous Neumann (with the consistent a_f - alpha grad p = 0) on walls.
  * Time step: dt = min(cfl h / max|u|, VOF limit, dt_growth dt_prev, dt_max, t_stop - t). */
 #include <math.h>
-#include <stdlib.h>
+#include <omp.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
-
-#include <omp.h>
 
 #include "continuum/continuum_internal.h"
 #include "siloflow/assert.h"
@@ -39,8 +38,13 @@ sf_continuum_params sf_continuum_default_params(void) {
   p.H = 4.0;
   p.gx = 0.0;
   p.gy = -1.0;
-  p.silo = (sf_geometry){.shape = SF_SILO_RECT, .dimension = SF_DIM_2D, .L = 1.0, .W = 0.0, .H = 4.0,
-                         .g = 1.0, .orifice = {.wall = SF_WALL_RIGHT, .y0 = 0.1, .D = 0.5}};
+  p.silo = (sf_geometry){.shape = SF_SILO_RECT,
+                         .dimension = SF_DIM_2D,
+                         .L = 1.0,
+                         .W = 0.0,
+                         .H = 4.0,
+                         .g = 1.0,
+                         .orifice = {.wall = SF_WALL_RIGHT, .y0 = 0.1, .D = 0.5}};
   p.fill_height = 3.9;
   p.rheology = SF_RHEOLOGY_MU_I;
   p.newtonian_viscosity = 1.0;
@@ -159,8 +163,8 @@ static sf_status check_params(const sf_continuum_params *p, sf_error *err) {
   if (p->nx < 2 || !(p->L > 0) || !(p->H > 0))
     return sf_error_set(err, SF_ERR_INPUT, "continuum: bad grid (nx %d, L %g, H %g)", p->nx, p->L,
                         p->H);
-  if (!(p->cfl > 0 && p->cfl <= 1) || !(p->dt_max > 0) || !(p->mg_tolerance > 0) || !(p->viscous_tolerance > 0) ||
-      p->mg_max_cycles < 1)
+  if (!(p->cfl > 0 && p->cfl <= 1) || !(p->dt_max > 0) || !(p->mg_tolerance > 0) ||
+      !(p->viscous_tolerance > 0) || p->mg_max_cycles < 1)
     return sf_error_set(err, SF_ERR_INPUT, "continuum: bad numerics (cfl %g, dt_max %g)", p->cfl,
                         p->dt_max);
   if (p->rheology == SF_RHEOLOGY_MU_I && (!(p->d > 0) || !(p->eta_max > 0) || !(p->I0 > 0)))
@@ -172,17 +176,17 @@ static sf_status check_params(const sf_continuum_params *p, sf_error *err) {
     return sf_error_set(err, SF_ERR_INPUT, "continuum: bad friction parameters (W %g, mu_w %g)",
                         p->W, p->mu_w);
   const sf_orifice *o = &p->silo.orifice;
-  if (p->setup == SF_SETUP_SILO && (o->wall != SF_WALL_RIGHT || o->y0 < 0 || o->D < 0 ||
-                                    o->y0 + o->D > p->H))
+  if (p->setup == SF_SETUP_SILO &&
+      (o->wall != SF_WALL_RIGHT || o->y0 < 0 || o->D < 0 || o->y0 + o->D > p->H))
     return sf_error_set(err, SF_ERR_INPUT,
                         "continuum: the orifice [%g, %g] is not on the wall x = L of height %g",
                         o->y0, o->y0 + o->D, p->H);
   return SF_OK;
 }
 
-#define ALLOC(ptr, n)                                                         \
-  do {                                                                        \
-    (ptr) = sf_arena_doubles(arena, (n));                                     \
+#define ALLOC(ptr, n)                                                               \
+  do {                                                                              \
+    (ptr) = sf_arena_doubles(arena, (n));                                           \
     if (!(ptr)) return sf_error_set(err, SF_ERR_NOMEM, "continuum: out of memory"); \
   } while (0)
 
@@ -241,7 +245,8 @@ sf_status sf_continuum_create(const sf_continuum_params *p, sf_arena *arena, sf_
   if (!s->open_right) return sf_error_set(err, SF_ERR_NOMEM, "continuum: out of memory");
   for (int j = 0; j < ny; j++) { /* every row: the box and the channel have no orifice */
     sf_real yc = (j + 0.5) * s->h;
-    s->open_right[j] = p->setup == SF_SETUP_SILO && sf_geometry_is_open(&p->silo, SF_WALL_RIGHT, yc);
+    s->open_right[j] =
+        p->setup == SF_SETUP_SILO && sf_geometry_is_open(&p->silo, SF_WALL_RIGHT, yc);
   }
 
   /* multigrid hierarchies and boundary conditions */
@@ -350,8 +355,10 @@ static void hydrostatic(sf_continuum *s) {
 
 void sf_continuum_fields_changed(sf_continuum *s, bool faces_from_cells) {
   const int nx = s->nx, ny = s->ny;
-  if (s->vof) sf_vof_fill_ghosts(s->vof, s->f);
-  else sf_fill_scalar_ghosts(s, s->f);
+  if (s->vof)
+    sf_vof_fill_ghosts(s->vof, s->f);
+  else
+    sf_fill_scalar_ghosts(s, s->f);
   sf_fill_velocity_ghosts(s, s->vel);
   sf_fill_scalar_ghosts(s, s->p);
   if (faces_from_cells) {
@@ -431,7 +438,9 @@ void sf_continuum_init_rest(sf_continuum *s, sf_real height) {
   s->last_outflow = 0;
 }
 
-void sf_continuum_set_stop_time(sf_continuum *s, sf_real t_stop) { s->t_stop = t_stop; }
+void sf_continuum_set_stop_time(sf_continuum *s, sf_real t_stop) {
+  s->t_stop = t_stop;
+}
 
 /* ---- the step ---- */
 
@@ -455,13 +464,21 @@ static sf_real choose_dt(const sf_continuum *s) {
 
 static void backup(sf_continuum *s, bool restore) {
   const size_t nfx = (size_t)(s->nx + 1) * s->ny, nfy = (size_t)s->nx * (s->ny + 1);
-  struct { sf_real *a, *b; size_t n; } m[] = {
-      {s->vel, s->bk_vel, 2 * s->plane}, {s->p, s->bk_p, s->plane}, {s->f, s->bk_f, s->plane},
-      {s->gxc, s->bk_g, s->plane}, {s->gyc, s->bk_g + s->plane, s->plane},
-      {s->uf, s->bk_uf, nfx}, {s->vf, s->bk_vf, nfy}};
+  struct {
+    sf_real *a, *b;
+    size_t n;
+  } m[] = {{s->vel, s->bk_vel, 2 * s->plane},
+           {s->p, s->bk_p, s->plane},
+           {s->f, s->bk_f, s->plane},
+           {s->gxc, s->bk_g, s->plane},
+           {s->gyc, s->bk_g + s->plane, s->plane},
+           {s->uf, s->bk_uf, nfx},
+           {s->vf, s->bk_vf, nfy}};
   for (size_t k = 0; k < sizeof m / sizeof m[0]; k++) {
-    if (restore) memcpy(m[k].a, m[k].b, sizeof(sf_real) * m[k].n);
-    else memcpy(m[k].b, m[k].a, sizeof(sf_real) * m[k].n);
+    if (restore)
+      memcpy(m[k].a, m[k].b, sizeof(sf_real) * m[k].n);
+    else
+      memcpy(m[k].b, m[k].a, sizeof(sf_real) * m[k].n);
   }
 }
 
@@ -533,7 +550,8 @@ static void correct_faces(sf_continuum *s, sf_real dt) {
       size_t c = sf_continuum_index(nx, i, j), q = (size_t)j * (nx + 1) + i;
       sf_real grad;
       if (!s->periodic && (i == 0 || i == nx)) {
-        if (i == nx && s->open_right[j]) grad = (0.0 - s->p[c - 1]) / (0.5 * h);
+        if (i == nx && s->open_right[j])
+          grad = (0.0 - s->p[c - 1]) / (0.5 * h);
         else {
           if (dt > 0) s->uf[q] = 0.0;
           s->gfx[q] = 0.0;
@@ -624,7 +642,8 @@ static sf_status projection(sf_continuum *s, sf_real dt, sf_mg_stats *stats, sf_
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       sf_real div = (s->uf[j * (nx + 1) + i + 1] - s->uf[j * (nx + 1) + i] +
-                     s->vf[(j + 1) * nx + i] - s->vf[j * nx + i]) / h;
+                     s->vf[(j + 1) * nx + i] - s->vf[j * nx + i]) /
+                    h;
       b[sf_continuum_index(nx, i, j)] = -div / dt;
     }
   s->friction_faces = false;
@@ -724,8 +743,7 @@ sf_status sf_continuum_step(sf_continuum *s, sf_continuum_stats *stats, sf_error
   sf_mg_options o = solve_options(s);
   if (!stt.viscous.converged)
     sf_log_warn(s->log, "t = %.5g: viscous solve not converged (%d cycles, residual %.3g -> %.3g)",
-                s->t, stt.viscous.cycles, stt.viscous.residual_initial,
-                stt.viscous.residual_final);
+                s->t, stt.viscous.cycles, stt.viscous.residual_initial, stt.viscous.residual_final);
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_continuum_index(nx, i, j);
@@ -739,8 +757,8 @@ sf_status sf_continuum_step(sf_continuum *s, sf_continuum_stats *stats, sf_error
     sf_real bn = rhs_norm(s, s->rhs, 1);
     if (stt.pressure.residual_final > 1e3 * fmax(o.tolerance * bn, o.abs_tolerance))
       return fail(s, err, SF_ERR_NOT_CONVERGED, "pressure solve did not converge");
-    sf_log_warn(s->log, "t = %.5g: pressure solve not converged (%d cycles, residual %.3g)",
-                s->t, stt.pressure.cycles, stt.pressure.residual_final);
+    sf_log_warn(s->log, "t = %.5g: pressure solve not converged (%d cycles, residual %.3g)", s->t,
+                stt.pressure.cycles, stt.pressure.residual_final);
   }
   /* 7. cell velocity */
   sf_real umax = 0;
@@ -779,7 +797,8 @@ sf_status sf_continuum_step(sf_continuum *s, sf_continuum_stats *stats, sf_error
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       sf_real div = (s->uf[j * (nx + 1) + i + 1] - s->uf[j * (nx + 1) + i] +
-                     s->vf[(j + 1) * nx + i] - s->vf[j * nx + i]) / s->h;
+                     s->vf[(j + 1) * nx + i] - s->vf[j * nx + i]) /
+                    s->h;
       dmax = fmax(dmax, fabs(div));
     }
   s->t += dt;
@@ -796,24 +815,46 @@ sf_status sf_continuum_step(sf_continuum *s, sf_continuum_stats *stats, sf_error
 
 /* ---- accessors ---- */
 
-const sf_continuum_params *sf_continuum_get_params(const sf_continuum *s) { return &s->prm; }
-sf_real sf_continuum_time(const sf_continuum *s) { return s->t; }
-long sf_continuum_steps(const sf_continuum *s) { return s->step; }
-int sf_continuum_nx(const sf_continuum *s) { return s->nx; }
-int sf_continuum_ny(const sf_continuum *s) { return s->ny; }
-sf_real sf_continuum_h(const sf_continuum *s) { return s->h; }
-size_t sf_continuum_field_size(const sf_continuum *s) { return s->plane; }
+const sf_continuum_params *sf_continuum_get_params(const sf_continuum *s) {
+  return &s->prm;
+}
+sf_real sf_continuum_time(const sf_continuum *s) {
+  return s->t;
+}
+long sf_continuum_steps(const sf_continuum *s) {
+  return s->step;
+}
+int sf_continuum_nx(const sf_continuum *s) {
+  return s->nx;
+}
+int sf_continuum_ny(const sf_continuum *s) {
+  return s->ny;
+}
+sf_real sf_continuum_h(const sf_continuum *s) {
+  return s->h;
+}
+size_t sf_continuum_field_size(const sf_continuum *s) {
+  return s->plane;
+}
 
 sf_real *sf_continuum_field_mut(sf_continuum *s, sf_continuum_field_id which) {
   switch (which) {
-    case SF_FIELD_U: return s->vel;
-    case SF_FIELD_V: return s->vel + s->plane;
-    case SF_FIELD_P: return s->p;
-    case SF_FIELD_F: return s->f;
-    case SF_FIELD_ETA: return s->eta;
-    case SF_FIELD_I: return s->inertial;
-    case SF_FIELD_RHO: return s->rho;
-    default: break;
+    case SF_FIELD_U:
+      return s->vel;
+    case SF_FIELD_V:
+      return s->vel + s->plane;
+    case SF_FIELD_P:
+      return s->p;
+    case SF_FIELD_F:
+      return s->f;
+    case SF_FIELD_ETA:
+      return s->eta;
+    case SF_FIELD_I:
+      return s->inertial;
+    case SF_FIELD_RHO:
+      return s->rho;
+    default:
+      break;
   }
   SF_ASSERT(!"unknown field");
   return NULL;
@@ -823,8 +864,12 @@ const sf_real *sf_continuum_field(const sf_continuum *s, sf_continuum_field_id w
   return sf_continuum_field_mut((sf_continuum *)s, which);
 }
 
-const sf_real *sf_continuum_uf(const sf_continuum *s) { return s->uf; }
-const sf_real *sf_continuum_vf(const sf_continuum *s) { return s->vf; }
+const sf_real *sf_continuum_uf(const sf_continuum *s) {
+  return s->uf;
+}
+const sf_real *sf_continuum_vf(const sf_continuum *s) {
+  return s->vf;
+}
 
 sf_real sf_continuum_grain_volume(const sf_continuum *s) {
   if (s->vof) return sf_vof_volume(s->vof, s->f);
@@ -834,8 +879,12 @@ sf_real sf_continuum_grain_volume(const sf_continuum *s) {
   return v * s->h * s->h;
 }
 
-sf_real sf_continuum_last_outflow(const sf_continuum *s) { return s->last_outflow; }
-const sf_real *sf_continuum_last_right_fluxes(const sf_continuum *s) { return s->right_flux; }
+sf_real sf_continuum_last_outflow(const sf_continuum *s) {
+  return s->last_outflow;
+}
+const sf_real *sf_continuum_last_right_fluxes(const sf_continuum *s) {
+  return s->right_flux;
+}
 bool sf_continuum_is_orifice_face(const sf_continuum *s, int j) {
   return j >= 0 && j < s->ny && s->open_right[j];
 }
@@ -862,12 +911,15 @@ size_t sf_continuum_state_size(const sf_continuum *s) {
 
 /* The evolving arrays of the state, in checkpoint order; returns their count (7). */
 enum { STATE_ARRAYS = 7 };
-typedef struct state_array { sf_real *a; size_t n; } state_array;
+typedef struct state_array {
+  sf_real *a;
+  size_t n;
+} state_array;
 static int state_arrays(const sf_continuum *s, state_array m[STATE_ARRAYS]) {
   const size_t nfx = (size_t)(s->nx + 1) * s->ny, nfy = (size_t)s->nx * (s->ny + 1);
   const state_array all[STATE_ARRAYS] = {
       {s->vel, 2 * s->plane}, {s->p, s->plane}, {s->f, s->plane}, {s->gxc, s->plane},
-      {s->gyc, s->plane}, {s->uf, nfx}, {s->vf, nfy}};
+      {s->gyc, s->plane},     {s->uf, nfx},     {s->vf, nfy}};
   for (int k = 0; k < STATE_ARRAYS; k++) m[k] = all[k];
   return STATE_ARRAYS;
 }
@@ -903,12 +955,14 @@ sf_status sf_continuum_state_load(sf_continuum *s, const void *buf, size_t size,
   memcpy(&hd, q, sizeof hd);
   q += sizeof hd;
   if (hd.magic != STATE_MAGIC || hd.nx != s->nx || hd.ny != s->ny)
-    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: grid %d x %d does not match %d x %d",
-                        hd.nx, hd.ny, s->nx, s->ny);
-  if (hd.step < 0 || !(isfinite(hd.t) && hd.t >= 0.0) || !(isfinite(hd.dt_prev) && hd.dt_prev >= 0.0) ||
-      hd.two_phase != s->prm.two_phase)
-    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: step %lld, t = %g s, dt = %g s, two-phase %d: "
-                        "out of range or not this case's", (long long)hd.step, hd.t, hd.dt_prev, (int)hd.two_phase);
+    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: grid %d x %d does not match %d x %d", hd.nx,
+                        hd.ny, s->nx, s->ny);
+  if (hd.step < 0 || !(isfinite(hd.t) && hd.t >= 0.0) ||
+      !(isfinite(hd.dt_prev) && hd.dt_prev >= 0.0) || hd.two_phase != s->prm.two_phase)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "checkpoint: step %lld, t = %g s, dt = %g s, two-phase %d: "
+                        "out of range or not this case's",
+                        (long long)hd.step, hd.t, hd.dt_prev, (int)hd.two_phase);
   state_array m[STATE_ARRAYS];
   /* every value finite before any is copied: a refused state leaves the solver as it was */
   const size_t nvalues = state_values(s);

@@ -69,8 +69,10 @@ static void prepare(const sf_mg_level *L, sf_visc_level *V) {
           add += 2.0 * yfac * V->ey[fy] * ih2;
         if (j == ny - 1 && L->bc[comp][SF_SIDE_TOP][i] == SF_BC_DIRICHLET)
           add += 2.0 * yfac * V->ey[fy + nx] * ih2;
-        if (comp == 0) du += add;
-        else dv += add;
+        if (comp == 0)
+          du += add;
+        else
+          dv += add;
       }
       V->diag_u[c] = du;
       V->diag_v[c] = dv;
@@ -138,8 +140,7 @@ static void visc_residual(void *ctx, const sf_mg_level *L, int l, sf_real *x, co
     for (int i = 0; i < nx; i++) {
       size_t c = sf_mg_index(st, i, j);
       r[c] = b[c] - (V->diag_u[c] * u[c] - off_u(V, nx, st, u, v, i, j));
-      r[c + L->plane] =
-          b[c + L->plane] - (V->diag_v[c] * v[c] - off_v(V, nx, st, u, v, i, j));
+      r[c + L->plane] = b[c + L->plane] - (V->diag_v[c] * v[c] - off_v(V, nx, st, u, v, i, j));
     }
 }
 

@@ -36,8 +36,8 @@
  * sides the first face's flux is set equal to the last face's, so the pair cancels exactly. */
 #include "siloflow/vof.h"
 
-#include <omp.h>
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 

@@ -23,8 +23,8 @@ struct sf_arena {
 static arena_block *block_create(size_t capacity) {
   arena_block *b = calloc(1, sizeof *b);
   if (!b) return NULL;
-  b->raw = aligned_alloc(SF_ARENA_ALIGN, (capacity + SF_ARENA_ALIGN - 1) / SF_ARENA_ALIGN *
-                                             SF_ARENA_ALIGN);
+  b->raw = aligned_alloc(SF_ARENA_ALIGN,
+                         (capacity + SF_ARENA_ALIGN - 1) / SF_ARENA_ALIGN * SF_ARENA_ALIGN);
   if (!b->raw) {
     free(b);
     return NULL;
@@ -77,7 +77,8 @@ void *sf_arena_alloc(sf_arena *arena, size_t bytes) {
   /* Debug: every 8 bytes a signalling NaN, so that a double read before it is written traps
    * (SF_TRAP_FPE) or at least propagates a NaN, and an integer or pointer is absurd. */
   const uint64_t snan = UINT64_C(0x7FF4000000000000);
-  for (size_t k = 0; k < rounded; k += sizeof snan) memcpy((unsigned char *)p + k, &snan, sizeof snan);
+  for (size_t k = 0; k < rounded; k += sizeof snan)
+    memcpy((unsigned char *)p + k, &snan, sizeof snan);
 #else
   /* Otherwise zero, as before: not part of the contract (arena.h), but a read-before-write
    * that the poisoned Debug tests have not caught still gives reproducible results. */
@@ -100,4 +101,6 @@ double *sf_arena_doubles_zeroed(sf_arena *arena, size_t n) {
   return sf_arena_alloc_zeroed(arena, n * sizeof(double));
 }
 
-size_t sf_arena_used(const sf_arena *arena) { return arena->total_used; }
+size_t sf_arena_used(const sf_arena *arena) {
+  return arena->total_used;
+}

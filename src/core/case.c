@@ -713,8 +713,7 @@ sf_status sf_case_load_file(sf_case *c, const char *path, sf_error *err) {
     status = sf_case_load_string(c, text, path, err);
   }
   free(text);
-  if (status == SF_OK && c->source.line[key_index(KEY(info, name))] == 0)
-    name_after_file(c, path);
+  if (status == SF_OK && c->source.line[key_index(KEY(info, name))] == 0) name_after_file(c, path);
   return status;
 }
 
@@ -810,8 +809,8 @@ sf_status sf_case_load(sf_case *c, const char *name_or_path, sf_error *err) {
   }
   if (exists) return sf_case_load_file(c, name_or_path, err); /* says "is a directory" */
   size_t len = strlen(name_or_path);
-  bool looks_like_path = strchr(name_or_path, '/') != NULL ||
-                         (len > 4 && strcmp(name_or_path + len - 4, ".ini") == 0);
+  bool looks_like_path =
+      strchr(name_or_path, '/') != NULL || (len > 4 && strcmp(name_or_path + len - 4, ".ini") == 0);
   if (looks_like_path) return sf_case_load_file(c, name_or_path, err); /* "does not exist" */
   const char *nearest = NULL;
   size_t best = (size_t)-1, dist = 0;

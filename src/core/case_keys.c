@@ -11,10 +11,10 @@
  * 64 cells across L, run to t_end = 2.5543 s (just over 8 sqrt(L/g) = 2.5542 s).
  *
  * Choices that docs/model.md leaves open, documented here and in docs/cases.md:
- *  - eta_min = 1 in units of rho sqrt(g) d^1.5: docs/model.md's "customary" floor rho d^1.5 sqrt(g),
- *    the mu(I) viscosity mu p / (sqrt(2) D2) at I ~ mu and a pressure of one grain layer
- *    (p = rho g d). With d = L/90 it is 1.2e-3 rho sqrt(g) L^1.5, 1e5 times below eta_max
- *    and about 50 times below the viscosity of the flowing bulk (~0.05).
+ *  - eta_min = 1 in units of rho sqrt(g) d^1.5: docs/model.md's "customary" floor rho d^1.5
+ * sqrt(g), the mu(I) viscosity mu p / (sqrt(2) D2) at I ~ mu and a pressure of one grain layer (p =
+ * rho g d). With d = L/90 it is 1.2e-3 rho sqrt(g) L^1.5, 1e5 times below eta_max and about 50
+ * times below the viscosity of the flowing bulk (~0.05).
  *  - Light fluid 1e-3 rho and 1e-4 rho sqrt(g) L^1.5: the denser values that docs/model.md allows
  *    for robustness (the reference implementation used 1e-4 and 1e-5).
  *  - Ranges are physical, not numerical limits: lengths strictly positive (1 nm or 1 um
@@ -33,7 +33,8 @@
 static const sf_key keys[] = {
     /* [case] */
     {"case", "name", SF_KEY_STRING, SF_UNIT_NONE, "case", 0, 0, "63",
-     "short name (letters, digits, '.', '_', '+', '-'), used in the default run directory; a case file without it is named after the file (both)",
+     "short name (letters, digits, '.', '_', '+', '-'), used in the default run directory; a case "
+     "file without it is named after the file (both)",
      K(info, name)},
     {"case", "description", SF_KEY_STRING, SF_UNIT_NONE, "siloflow case", 0, 0, "180",
      "one-line description shown by `siloflow cases` (both)", K(info, description)},
@@ -43,7 +44,8 @@ static const sf_key keys[] = {
      "model: continuum (mu(I) Navier-Stokes with VOF) or discrete (2D contact dynamics)",
      K(model, kind)},
     {"model", "dimension", SF_KEY_ENUM, SF_UNIT_NONE, "2", 0, 0, "2|pseudo-3d|3",
-     "2 = pure 2D, pseudo-3d = thickness-averaged with side-wall friction (continuum), 3 = 3D (refused: no 3D solver yet)",
+     "2 = pure 2D, pseudo-3d = thickness-averaged with side-wall friction (continuum), 3 = 3D "
+     "(refused: no 3D solver yet)",
      K(model, dimension)},
 
     /* [geometry] */

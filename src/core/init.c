@@ -16,4 +16,6 @@ void sf_init(void) {
 #endif
 }
 
-const char *sf_version(void) { return SF_VERSION_STRING; }
+const char *sf_version(void) {
+  return SF_VERSION_STRING;
+}

@@ -32,8 +32,10 @@ void sf_log(sf_logger *log, sf_log_level level, const char *fmt, ...) {
   va_list ap;
   if (level >= log->stderr_level) {
     va_start(ap, fmt);
-    if (level >= SF_LOG_WARN) fprintf(stderr, "siloflow: %s: ", level_names[level]);
-    else fputs("siloflow: ", stderr);
+    if (level >= SF_LOG_WARN)
+      fprintf(stderr, "siloflow: %s: ", level_names[level]);
+    else
+      fputs("siloflow: ", stderr);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
     va_end(ap);

@@ -66,8 +66,10 @@ static void write_status(sf_progress *p, double value) {
   start = start < 0 ? 0 : start > 1 ? 1 : start;
   fprintf(f, "fraction %.6f\nvalue %.17g total %.17g\nelapsed %.3f\nstart %.6f\n", done, value,
           p->total, now - p->t_start, start);
-  if (fclose(f) == 0) rename(tmp, p->status_path);
-  else remove(tmp);
+  if (fclose(f) == 0)
+    rename(tmp, p->status_path);
+  else
+    remove(tmp);
   p->t_last_status = now;
 }
 
@@ -82,8 +84,10 @@ static void format_duration(char *buf, size_t n, double seconds) {
     return;
   }
   int s = (int)(seconds + 0.5);
-  if (s >= 3600) snprintf(buf, n, "%dh%02dm", s / 3600, (s / 60) % 60);
-  else snprintf(buf, n, "%02d:%02d", s / 60, s % 60);
+  if (s >= 3600)
+    snprintf(buf, n, "%dh%02dm", s / 3600, (s / 60) % 60);
+  else
+    snprintf(buf, n, "%02d:%02d", s / 60, s % 60);
 }
 
 static void draw(sf_progress *p, double value, bool final) {

@@ -32,10 +32,10 @@ typedef struct sf_progress {
   double t_last_draw;   /* wall clock of the last output, s */
   double line_interval; /* seconds between plain lines */
   char label[64];
-  char extra[96];       /* caller's extra text, e.g. "Q_i = 0.31" */
-  char status_path[1024];  /* the status file ("" = none) */
-  double status_interval;  /* seconds between status-file writes */
-  double t_last_status;    /* wall clock of the last write, s */
+  char extra[96];         /* caller's extra text, e.g. "Q_i = 0.31" */
+  char status_path[1024]; /* the status file ("" = none) */
+  double status_interval; /* seconds between status-file writes */
+  double t_last_status;   /* wall clock of the last write, s */
 } sf_progress;
 
 /* Starts reporting towards `total`, from `start`. out NULL means stderr. */

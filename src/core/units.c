@@ -30,9 +30,10 @@ static const unit_suffix density_suffixes[] = {
     {"kg/m^3", 1.0}, {"kg/m3", 1.0}, {"g/cm^3", 1e3}, {"g/cm3", 1e3}, {NULL, 0}};
 static const unit_suffix accel_suffixes[] = {{"m/s^2", 1.0}, {"m/s2", 1.0}, {NULL, 0}};
 static const unit_suffix memory_suffixes[] = {
-    {"B", 1.0},           {"kB", 1e3},          {"MB", 1e6},          {"GB", 1e9},
-    {"TB", 1e12},         {"KiB", 1024.0},      {"MiB", 1048576.0},   {"GiB", 1073741824.0},
-    {"TiB", 1099511627776.0}, {NULL, 0}};
+    {"B", 1.0},         {"kB", 1e3},           {"MB", 1e6},
+    {"GB", 1e9},        {"TB", 1e12},          {"KiB", 1024.0},
+    {"MiB", 1048576.0}, {"GiB", 1073741824.0}, {"TiB", 1099511627776.0},
+    {NULL, 0}};
 static const unit_suffix no_suffixes[] = {{NULL, 0}};
 
 static const unit_suffix *suffixes_of(sf_unit u) {

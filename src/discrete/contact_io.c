@@ -10,10 +10,10 @@
  *     P+1 integers: phase_start
  *     G+1 integers: group_start
  *     M lines: i j nx ny bias mu rn rt */
-#include "siloflow/contact.h"
-
 #include <stdlib.h>
 #include <string.h>
+
+#include "siloflow/contact.h"
 
 struct sf_contact_problem_file {
   sf_contact_problem p;
@@ -29,8 +29,10 @@ sf_status sf_contact_problem_write(const sf_contact_problem *p, const char *path
     fprintf(f, "%.17g %.17g %.17g %.17g %.17g %.17g\n", p->vx[b], p->vy[b], p->w[b], p->inv_m[b],
             p->inv_I[b], p->r[b]);
   fprintf(f, "contacts %d phases %d groups %d\n", p->ncontacts, p->nphases, p->ngroups);
-  for (int c = 0; c <= p->nphases; c++) fprintf(f, "%d%c", p->phase_start[c], c == p->nphases ? '\n' : ' ');
-  for (int c = 0; c <= p->ngroups; c++) fprintf(f, "%d%c", p->group_start[c], c == p->ngroups ? '\n' : ' ');
+  for (int c = 0; c <= p->nphases; c++)
+    fprintf(f, "%d%c", p->phase_start[c], c == p->nphases ? '\n' : ' ');
+  for (int c = 0; c <= p->ngroups; c++)
+    fprintf(f, "%d%c", p->group_start[c], c == p->ngroups ? '\n' : ' ');
   fprintf(f, "# i j nx ny bias mu rn rt\n");
   for (int k = 0; k < p->ncontacts; k++)
     fprintf(f, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g\n", p->body_i[k], p->body_j[k], p->nx[k],
@@ -47,7 +49,8 @@ static int next_token(FILE *f, char *buf, size_t size) {
     int c = fgetc(f);
     if (c == EOF) return 0;
     if (c == '#') {
-      while ((c = fgetc(f)) != EOF && c != '\n') {}
+      while ((c = fgetc(f)) != EOF && c != '\n') {
+      }
       continue;
     }
     ungetc(c, f);
@@ -81,15 +84,32 @@ static int expect(FILE *f, const char *word) {
 void sf_contact_problem_file_destroy(sf_contact_problem_file **fp) {
   if (!fp || !*fp) return;
   sf_contact_problem_file *q = *fp;
-  free(q->vx); free(q->vy); free(q->w); free(q->inv_m); free(q->inv_I); free(q->r);
-  free(q->nx); free(q->ny); free(q->bias); free(q->mu); free(q->p.rn); free(q->p.rt);
-  free(q->p.inv_wnn); free(q->p.inv_wtt); free(q->p.partial);
-  free(q->phase_start); free(q->group_start); free(q->body_i); free(q->body_j);
+  free(q->vx);
+  free(q->vy);
+  free(q->w);
+  free(q->inv_m);
+  free(q->inv_I);
+  free(q->r);
+  free(q->nx);
+  free(q->ny);
+  free(q->bias);
+  free(q->mu);
+  free(q->p.rn);
+  free(q->p.rt);
+  free(q->p.inv_wnn);
+  free(q->p.inv_wtt);
+  free(q->p.partial);
+  free(q->phase_start);
+  free(q->group_start);
+  free(q->body_i);
+  free(q->body_j);
   free(q);
   *fp = NULL;
 }
 
-sf_contact_problem *sf_contact_problem_file_problem(sf_contact_problem_file *f) { return &f->p; }
+sf_contact_problem *sf_contact_problem_file_problem(sf_contact_problem_file *f) {
+  return &f->p;
+}
 
 sf_status sf_contact_problem_read(const char *path, sf_contact_problem_file **out, sf_error *err) {
   *out = NULL;
@@ -101,9 +121,12 @@ sf_status sf_contact_problem_read(const char *path, sf_contact_problem_file **ou
   if (!expect(f, "siloflow-contact-problem") || !read_int(f, &version) || version != 1) goto bad;
   if (!expect(f, "bodies") || !read_int(f, &nb) || nb < 0 || nb > 100000000) goto bad;
   size_t bn = (size_t)nb + 1;
-  q->vx = malloc(bn * sizeof(sf_real)); q->vy = malloc(bn * sizeof(sf_real));
-  q->w = malloc(bn * sizeof(sf_real)); q->inv_m = malloc(bn * sizeof(sf_real));
-  q->inv_I = malloc(bn * sizeof(sf_real)); q->r = malloc(bn * sizeof(sf_real));
+  q->vx = malloc(bn * sizeof(sf_real));
+  q->vy = malloc(bn * sizeof(sf_real));
+  q->w = malloc(bn * sizeof(sf_real));
+  q->inv_m = malloc(bn * sizeof(sf_real));
+  q->inv_I = malloc(bn * sizeof(sf_real));
+  q->r = malloc(bn * sizeof(sf_real));
   if (!q->vx || !q->vy || !q->w || !q->inv_m || !q->inv_I || !q->r) goto bad;
   for (int b = 0; b < nb; b++)
     if (!read_real(f, &q->vx[b]) || !read_real(f, &q->vy[b]) || !read_real(f, &q->w[b]) ||
@@ -115,13 +138,18 @@ sf_status sf_contact_problem_read(const char *path, sf_contact_problem_file **ou
   size_t cn = (size_t)nc + 1;
   q->phase_start = malloc((size_t)(nph + 1) * sizeof(int));
   q->group_start = malloc((size_t)(ng + 1) * sizeof(int));
-  q->body_i = malloc(cn * sizeof(int)); q->body_j = malloc(cn * sizeof(int));
-  q->nx = malloc(cn * sizeof(sf_real)); q->ny = malloc(cn * sizeof(sf_real));
-  q->bias = malloc(cn * sizeof(sf_real)); q->mu = malloc(cn * sizeof(sf_real));
-  q->p.rn = malloc(cn * sizeof(sf_real)); q->p.rt = malloc(cn * sizeof(sf_real));
-  q->p.inv_wnn = malloc(cn * sizeof(sf_real)); q->p.inv_wtt = malloc(cn * sizeof(sf_real));
-  if (!q->phase_start || !q->group_start || !q->body_i || !q->body_j || !q->nx || !q->ny || !q->bias || !q->mu ||
-      !q->p.rn || !q->p.rt || !q->p.inv_wnn || !q->p.inv_wtt)
+  q->body_i = malloc(cn * sizeof(int));
+  q->body_j = malloc(cn * sizeof(int));
+  q->nx = malloc(cn * sizeof(sf_real));
+  q->ny = malloc(cn * sizeof(sf_real));
+  q->bias = malloc(cn * sizeof(sf_real));
+  q->mu = malloc(cn * sizeof(sf_real));
+  q->p.rn = malloc(cn * sizeof(sf_real));
+  q->p.rt = malloc(cn * sizeof(sf_real));
+  q->p.inv_wnn = malloc(cn * sizeof(sf_real));
+  q->p.inv_wtt = malloc(cn * sizeof(sf_real));
+  if (!q->phase_start || !q->group_start || !q->body_i || !q->body_j || !q->nx || !q->ny ||
+      !q->bias || !q->mu || !q->p.rn || !q->p.rt || !q->p.inv_wnn || !q->p.inv_wtt)
     goto bad;
   for (int c = 0; c <= nph; c++)
     if (!read_int(f, &q->phase_start[c]) || q->phase_start[c] < 0 || q->phase_start[c] > ng ||
@@ -144,12 +172,23 @@ sf_status sf_contact_problem_read(const char *path, sf_contact_problem_file **ou
   if (!q->p.partial) goto bad;
   fclose(f);
   q->p.nbodies = nb;
-  q->p.vx = q->vx; q->p.vy = q->vy; q->p.w = q->w;
-  q->p.inv_m = q->inv_m; q->p.inv_I = q->inv_I; q->p.r = q->r;
-  q->p.ncontacts = nc; q->p.nphases = nph; q->p.ngroups = ng;
-  q->p.phase_start = q->phase_start; q->p.group_start = q->group_start;
-  q->p.body_i = q->body_i; q->p.body_j = q->body_j; q->p.nx = q->nx; q->p.ny = q->ny;
-  q->p.bias = q->bias; q->p.mu = q->mu;
+  q->p.vx = q->vx;
+  q->p.vy = q->vy;
+  q->p.w = q->w;
+  q->p.inv_m = q->inv_m;
+  q->p.inv_I = q->inv_I;
+  q->p.r = q->r;
+  q->p.ncontacts = nc;
+  q->p.nphases = nph;
+  q->p.ngroups = ng;
+  q->p.phase_start = q->phase_start;
+  q->p.group_start = q->group_start;
+  q->p.body_i = q->body_i;
+  q->p.body_j = q->body_j;
+  q->p.nx = q->nx;
+  q->p.ny = q->ny;
+  q->p.bias = q->bias;
+  q->p.mu = q->mu;
   *out = q;
   return SF_OK;
 bad:
@@ -158,7 +197,8 @@ bad:
   return sf_error_set(err, SF_ERR_INPUT, "'%s' is not a valid siloflow contact problem file", path);
 }
 
-sf_status sf_contact_problem_record_once(const sf_contact_problem *p, void *recorder, sf_error *err) {
+sf_status sf_contact_problem_record_once(const sf_contact_problem *p, void *recorder,
+                                         sf_error *err) {
   sf_contact_problem_recorder *r = recorder;
   if (r->written) return SF_OK;
   r->written = true;

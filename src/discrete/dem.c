@@ -14,11 +14,11 @@
  * largest disk speed, so that every pair that could close within a step is a candidate (it
  * may not exceed two largest diameters: a disk crossing about a diameter per step means the
  * run has blown up, reported as a numerical failure; for 2 mm disks at dt = 0.5 ms the limit
- * is 4 m/s, twice the speed a collapsing 1 m lattice reaches). A candidate becomes a contact when it
- * may close within the step judging by its own approach speed:
- * g < alert_min + dt (1.5 max(0, -u_n) + 2 |g| dt), alert_min = 0.1 d_M by default, which
- * leaves room for a gain of alert_min / dt (0.44 m/s for 2 mm disks at dt = 0.5 ms) in
- * approach speed within the step (a falling lattice moves fast but its pairs do not approach).
+ * is 4 m/s, twice the speed a collapsing 1 m lattice reaches). A candidate becomes a contact when
+ * it may close within the step judging by its own approach speed: g < alert_min + dt (1.5 max(0,
+ * -u_n) + 2 |g| dt), alert_min = 0.1 d_M by default, which leaves room for a gain of alert_min / dt
+ * (0.44 m/s for 2 mm disks at dt = 0.5 ms) in approach speed within the step (a falling lattice
+ * moves fast but its pairs do not approach).
  *
  * Sweep layout (contact.h). Bands: each contact gets the height of its contact point,
  * contacts are binned by rows of height h (= the pair cell size, so two contacts of one
@@ -32,14 +32,13 @@
  * Warm start: the previous step's contacts are indexed by their first body (CSR) and a new
  * contact (i, j) takes the impulses of the old contact with the same (i, j). Disk pairs are
  * stored with i < j, so the orientation (normal from j to i) is the same at every step. */
-#include "siloflow/discrete.h"
-
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "siloflow/arena.h"
 #include "siloflow/assert.h"
+#include "siloflow/discrete.h"
 #include "siloflow/hash.h"
 
 static const double sf_pi = 3.14159265358979323846;
@@ -50,7 +49,7 @@ typedef enum { WALL_SEGMENT, WALL_ARC } wall_kind;
 
 typedef struct dem_wall {
   wall_kind kind;
-  double ax, ay, bx, by;  /* segment ends */
+  double ax, ay, bx, by;    /* segment ends */
   double cx, cy, R, a0, a1; /* arc */
   double mu;
   bool active;
@@ -95,18 +94,35 @@ struct sf_dem {
 };
 
 sf_dem_params sf_dem_default_params(void) {
-  sf_dem_params p = {
-      .dt = 5e-4, .theta = 0.5, .gx = 0.0, .gy = -9.81, .rho = 2500.0, .friction = 0.4,
-      .restitution = 0.0, .nlgs_tolerance = 1e-4, .nlgs_max_iterations = 1000, .nlgs_relaxation = 1.0, .threads = 1, .parallel_min_contacts = 4000,
-      .alert = 0.0, .max_radius = 1e-3, .xmin = -1.0, .xmax = 1.0, .ymin = -1.0, .ymax = 1.0,
-      .capacity = 1000, .wall_capacity = 64, .detect = SF_DETECT_CELLS, .order = SF_ORDER_BANDS};
+  sf_dem_params p = {.dt = 5e-4,
+                     .theta = 0.5,
+                     .gx = 0.0,
+                     .gy = -9.81,
+                     .rho = 2500.0,
+                     .friction = 0.4,
+                     .restitution = 0.0,
+                     .nlgs_tolerance = 1e-4,
+                     .nlgs_max_iterations = 1000,
+                     .nlgs_relaxation = 1.0,
+                     .threads = 1,
+                     .parallel_min_contacts = 4000,
+                     .alert = 0.0,
+                     .max_radius = 1e-3,
+                     .xmin = -1.0,
+                     .xmax = 1.0,
+                     .ymin = -1.0,
+                     .ymax = 1.0,
+                     .capacity = 1000,
+                     .wall_capacity = 64,
+                     .detect = SF_DETECT_CELLS,
+                     .order = SF_ORDER_BANDS};
   return p;
 }
 
-#define ALLOC(ptr, count)                                                        \
-  do {                                                                           \
-    (ptr) = sf_arena_alloc(w->arena, (size_t)(count) * sizeof *(ptr) + 64);      \
-    if (!(ptr)) goto nomem;                                                      \
+#define ALLOC(ptr, count)                                                   \
+  do {                                                                      \
+    (ptr) = sf_arena_alloc(w->arena, (size_t)(count) * sizeof *(ptr) + 64); \
+    if (!(ptr)) goto nomem;                                                 \
   } while (0)
 
 sf_status sf_dem_create(const sf_dem_params *p, sf_dem **out, sf_error *err) {
@@ -116,11 +132,12 @@ sf_status sf_dem_create(const sf_dem_params *p, sf_dem **out, sf_error *err) {
       !(p->friction >= 0.0) || !(p->restitution >= 0.0 && p->restitution <= 1.0) ||
       !(p->nlgs_tolerance > 0.0) || p->nlgs_max_iterations < 1 || p->wall_capacity < 1 ||
       !(p->nlgs_relaxation >= 0.0 && p->nlgs_relaxation < 2.0))
-    return sf_error_set(err, SF_ERR_INPUT,
-                        "disk world: invalid parameters (dt > 0, theta in [0.5, 1], rho > 0, "
-                        "max_radius > 0, capacity >= 1, a non-empty domain, friction >= 0, "
-                        "restitution in [0, 1], tolerance > 0, max_iterations >= 1 and a relaxation in "
-                        "[0, 2))");
+    return sf_error_set(
+        err, SF_ERR_INPUT,
+        "disk world: invalid parameters (dt > 0, theta in [0.5, 1], rho > 0, "
+        "max_radius > 0, capacity >= 1, a non-empty domain, friction >= 0, "
+        "restitution in [0, 1], tolerance > 0, max_iterations >= 1 and a relaxation in "
+        "[0, 2))");
   sf_dem *w = calloc(1, sizeof *w);
   if (!w) return sf_error_set(err, SF_ERR_NOMEM, "disk world: out of memory");
   w->p = *p;
@@ -133,11 +150,14 @@ sf_status sf_dem_create(const sf_dem_params *p, sf_dem **out, sf_error *err) {
    * are counted once, plus a few walls: 6 per disk is ample and checked at every step. */
   w->ccap = 6 * p->capacity + 64;
   double hmin = 2.0 * p->max_radius + w->alert_min;
-  double cells = (floor((p->xmax - p->xmin) / hmin) + 1.0) * (floor((p->ymax - p->ymin) / hmin) + 1.0);
+  double cells =
+      (floor((p->xmax - p->xmin) / hmin) + 1.0) * (floor((p->ymax - p->ymin) / hmin) + 1.0);
   if (cells > 5e7) {
     free(w);
-    return sf_error_set(err, SF_ERR_INPUT, "disk world: the domain holds %.3g cells of %.3g m; "
-                        "shrink the domain or enlarge the disks", cells, hmin);
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "disk world: the domain holds %.3g cells of %.3g m; "
+                        "shrink the domain or enlarge the disks",
+                        cells, hmin);
   }
   w->cg_cells_cap = (int)cells;
   w->wg_h = 2.0 * p->max_radius + w->alert_cap;
@@ -147,23 +167,52 @@ sf_status sf_dem_create(const sf_dem_params *p, sf_dem **out, sf_error *err) {
   w->arena = sf_arena_create(nb * 16 * sizeof(sf_real) + nc * 20 * sizeof(sf_real) +
                              (size_t)cells * sizeof(int) + (1u << 20));
   if (!w->arena) goto nomem;
-  ALLOC(w->x, nb); ALLOC(w->y, nb); ALLOC(w->vx, nb); ALLOC(w->vy, nb); ALLOC(w->w, nb);
-  ALLOC(w->r, nb); ALLOC(w->m, nb); ALLOC(w->inv_m, nb); ALLOC(w->inv_I, nb);
-  ALLOC(w->vx0, nb); ALLOC(w->vy0, nb); ALLOC(w->w0, nb);
+  ALLOC(w->x, nb);
+  ALLOC(w->y, nb);
+  ALLOC(w->vx, nb);
+  ALLOC(w->vy, nb);
+  ALLOC(w->w, nb);
+  ALLOC(w->r, nb);
+  ALLOC(w->m, nb);
+  ALLOC(w->inv_m, nb);
+  ALLOC(w->inv_I, nb);
+  ALLOC(w->vx0, nb);
+  ALLOC(w->vy0, nb);
+  ALLOC(w->w0, nb);
   ALLOC(w->walls, p->wall_capacity);
   ALLOC(w->wg_start, (size_t)w->wg_nx * w->wg_ny + 1);
   ALLOC(w->cell_count, (size_t)w->cg_cells_cap + 1);
-  ALLOC(w->cell_of, nb); ALLOC(w->sorted, nb);
-  ALLOC(w->raw_i, nc); ALLOC(w->raw_j, nc); ALLOC(w->raw_colour, nc); ALLOC(w->raw_dest, nc);
-  ALLOC(w->raw_nx, nc); ALLOC(w->raw_ny, nc); ALLOC(w->raw_gap, nc); ALLOC(w->raw_key, nc);
+  ALLOC(w->cell_of, nb);
+  ALLOC(w->sorted, nb);
+  ALLOC(w->raw_i, nc);
+  ALLOC(w->raw_j, nc);
+  ALLOC(w->raw_colour, nc);
+  ALLOC(w->raw_dest, nc);
+  ALLOC(w->raw_nx, nc);
+  ALLOC(w->raw_ny, nc);
+  ALLOC(w->raw_gap, nc);
+  ALLOC(w->raw_key, nc);
   w->group_cap = (int)(nc / SF_DEM_BLOCK) + 130;
   ALLOC(w->group_start, w->group_cap + 1);
-  ALLOC(w->ci, nc); ALLOC(w->cj, nc); ALLOC(w->cnx, nc); ALLOC(w->cny, nc); ALLOC(w->cgap, nc);
-  ALLOC(w->bias, nc); ALLOC(w->cmu, nc); ALLOC(w->rn, nc); ALLOC(w->rt, nc);
-  ALLOC(w->inv_wnn, nc); ALLOC(w->inv_wtt, nc); ALLOC(w->partial, 2 * (size_t)w->group_cap + 2);
+  ALLOC(w->ci, nc);
+  ALLOC(w->cj, nc);
+  ALLOC(w->cnx, nc);
+  ALLOC(w->cny, nc);
+  ALLOC(w->cgap, nc);
+  ALLOC(w->bias, nc);
+  ALLOC(w->cmu, nc);
+  ALLOC(w->rn, nc);
+  ALLOC(w->rt, nc);
+  ALLOC(w->inv_wnn, nc);
+  ALLOC(w->inv_wtt, nc);
+  ALLOC(w->partial, 2 * (size_t)w->group_cap + 2);
   ALLOC(w->used, nb);
-  ALLOC(w->pi, nc); ALLOC(w->pj, nc); ALLOC(w->prn, nc); ALLOC(w->prt, nc);
-  ALLOC(w->prev_start, nb + 1); ALLOC(w->prev_order, nc);
+  ALLOC(w->pi, nc);
+  ALLOC(w->pj, nc);
+  ALLOC(w->prn, nc);
+  ALLOC(w->prt, nc);
+  ALLOC(w->prev_start, nb + 1);
+  ALLOC(w->prev_order, nc);
   *out = w;
   return SF_OK;
 nomem:
@@ -180,7 +229,9 @@ void sf_dem_destroy(sf_dem **world) {
   *world = NULL;
 }
 
-const sf_dem_params *sf_dem_get_params(const sf_dem *w) { return &w->p; }
+const sf_dem_params *sf_dem_get_params(const sf_dem *w) {
+  return &w->p;
+}
 
 static void set_mass(sf_dem *w, int k) {
   double m = w->p.rho * sf_pi * w->r[k] * w->r[k];
@@ -196,7 +247,8 @@ sf_status sf_dem_add_disk(sf_dem *w, double x, double y, double r, int *index, s
     return sf_error_set(err, SF_ERR_INPUT, "disk world: radius %g m not in (0, max_radius = %g m]",
                         r, w->p.max_radius);
   if (!(x >= w->p.xmin && x <= w->p.xmax && y >= w->p.ymin && y <= w->p.ymax))
-    return sf_error_set(err, SF_ERR_INPUT, "disk world: disk at (%g, %g) m outside the domain", x, y);
+    return sf_error_set(err, SF_ERR_INPUT, "disk world: disk at (%g, %g) m outside the domain", x,
+                        y);
   int k = w->n++;
   w->x[k] = x;
   w->y[k] = y;
@@ -233,7 +285,10 @@ int sf_dem_add_segment(sf_dem *w, double ax, double ay, double bx, double by, do
   dem_wall *s = &w->walls[w->nwalls];
   memset(s, 0, sizeof *s);
   s->kind = WALL_SEGMENT;
-  s->ax = ax; s->ay = ay; s->bx = bx; s->by = by;
+  s->ax = ax;
+  s->ay = ay;
+  s->bx = bx;
+  s->by = by;
   s->mu = mu;
   s->active = true;
   w->wall_grid_ready = false;
@@ -245,7 +300,11 @@ int sf_dem_add_arc(sf_dem *w, double cx, double cy, double R, double a0, double 
   dem_wall *s = &w->walls[w->nwalls];
   memset(s, 0, sizeof *s);
   s->kind = WALL_ARC;
-  s->cx = cx; s->cy = cy; s->R = R; s->a0 = a0; s->a1 = a1;
+  s->cx = cx;
+  s->cy = cy;
+  s->R = R;
+  s->a0 = a0;
+  s->a1 = a1;
   s->mu = mu;
   s->active = true;
   w->wall_grid_ready = false;
@@ -295,18 +354,23 @@ static double wall_distance(const dem_wall *s, double px, double py, double *nx,
   return d;
 }
 
-double sf_dem_wall_distance(const sf_dem *w, int wall, double px, double py, double *nx, double *ny) {
+double sf_dem_wall_distance(const sf_dem *w, int wall, double px, double py, double *nx,
+                            double *ny) {
   SF_ASSERT(wall >= 0 && wall < w->nwalls);
   return wall_distance(&w->walls[wall], px, py, nx, ny);
 }
 
 static void wall_box(const dem_wall *s, double *x0, double *y0, double *x1, double *y1) {
   if (s->kind == WALL_SEGMENT) {
-    *x0 = fmin(s->ax, s->bx); *x1 = fmax(s->ax, s->bx);
-    *y0 = fmin(s->ay, s->by); *y1 = fmax(s->ay, s->by);
+    *x0 = fmin(s->ax, s->bx);
+    *x1 = fmax(s->ax, s->bx);
+    *y0 = fmin(s->ay, s->by);
+    *y1 = fmax(s->ay, s->by);
   } else {
-    *x0 = s->cx - s->R; *x1 = s->cx + s->R;
-    *y0 = s->cy - s->R; *y1 = s->cy + s->R;
+    *x0 = s->cx - s->R;
+    *x1 = s->cx + s->R;
+    *y0 = s->cy - s->R;
+    *y1 = s->cy + s->R;
   }
 }
 
@@ -322,20 +386,25 @@ static sf_status build_wall_grid(sf_dem *w, sf_error *err) {
       wall_box(&w->walls[k], &x0, &y0, &x1, &y1);
       int i0 = (int)floor((x0 - pad - w->p.xmin) / h), i1 = (int)floor((x1 + pad - w->p.xmin) / h);
       int j0 = (int)floor((y0 - pad - w->p.ymin) / h), j1 = (int)floor((y1 + pad - w->p.ymin) / h);
-      i0 = i0 < 0 ? 0 : i0; j0 = j0 < 0 ? 0 : j0;
-      i1 = i1 >= w->wg_nx ? w->wg_nx - 1 : i1; j1 = j1 >= w->wg_ny ? w->wg_ny - 1 : j1;
+      i0 = i0 < 0 ? 0 : i0;
+      j0 = j0 < 0 ? 0 : j0;
+      i1 = i1 >= w->wg_nx ? w->wg_nx - 1 : i1;
+      j1 = j1 >= w->wg_ny ? w->wg_ny - 1 : j1;
       for (int j = j0; j <= j1; j++)
         for (int i = i0; i <= i1; i++) {
           int c = j * w->wg_nx + i;
-          if (pass == 0) w->wg_start[c + 1]++;
-          else w->wg_items[w->cell_count[c]++] = k;
+          if (pass == 0)
+            w->wg_start[c + 1]++;
+          else
+            w->wg_items[w->cell_count[c]++] = k;
         }
     }
     if (pass == 0) {
       for (int c = 0; c < ncell; c++) w->wg_start[c + 1] += w->wg_start[c];
       int total = w->wg_start[ncell];
       w->wg_items = sf_arena_alloc(w->arena, (size_t)(total + 1) * sizeof(int));
-      if (!w->wg_items) return sf_error_set(err, SF_ERR_NOMEM, "disk world: out of memory for walls");
+      if (!w->wg_items)
+        return sf_error_set(err, SF_ERR_NOMEM, "disk world: out of memory for walls");
       /* cell_count serves as the fill cursor (wall grid has at most as many cells as the
        * pair grid, whose cell size is smaller). */
       SF_ASSERT(ncell <= w->cg_cells_cap);
@@ -455,7 +524,8 @@ static int compare_pairs(const void *a, const void *b) {
   return 0;
 }
 
-int sf_dem_detect_pairs(sf_dem *w, sf_detect_method method, double alert, int *pairs, int max_pairs) {
+int sf_dem_detect_pairs(sf_dem *w, sf_detect_method method, double alert, int *pairs,
+                        int max_pairs) {
   if (alert > w->alert_cap) alert = w->alert_cap;
   int nc = detect(w, method, alert, false);
   if (nc < 0 || nc > max_pairs) return -1;
@@ -603,7 +673,9 @@ sf_status sf_dem_check_state(const sf_dem *w, sf_error *err) {
   return check_state(w, &alert, err);
 }
 
-int sf_dem_contact_capacity(const sf_dem *w) { return w->ccap; }
+int sf_dem_contact_capacity(const sf_dem *w) {
+  return w->ccap;
+}
 
 sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
   const sf_dem_params *p = &w->p;
@@ -625,7 +697,8 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
   if (nraw < 0)
     return sf_error_set(err, SF_ERR_NUMERIC,
                         "more than %d contacts among %d disks at t = %.6g s: disks overlap "
-                        "massively (the run has blown up)", w->ccap, n, w->t);
+                        "massively (the run has blown up)",
+                        w->ccap, n, w->t);
 
   /* 3. warm-start index, sweep layout, contacts in sweep order with their bias */
   index_previous(w);
@@ -636,8 +709,10 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
   }
   if (p->order == SF_ORDER_COLOURS) {
     if (!layout_colours(w, nraw))
-      return sf_error_set(err, SF_ERR_NUMERIC, "contact graph needs more than 64 colours at "
-                          "t = %.6g s: disks overlap massively", w->t);
+      return sf_error_set(err, SF_ERR_NUMERIC,
+                          "contact graph needs more than 64 colours at "
+                          "t = %.6g s: disks overlap massively",
+                          w->t);
   } else {
     layout_bands(w, nraw, 2.0 * p->max_radius + alert);
   }
@@ -682,13 +757,29 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
   }
 
   /* 5. the contact problem */
-  sf_contact_problem cp = {
-      .nbodies = n, .vx = w->vx, .vy = w->vy, .w = w->w, .inv_m = w->inv_m, .inv_I = w->inv_I,
-      .r = w->r, .ncontacts = nraw, .nphases = w->nphases, .ngroups = w->ngroups,
-      .phase_start = w->phase_start, .group_start = w->group_start,
-      .body_i = w->ci, .body_j = w->cj, .nx = w->cnx, .ny = w->cny, .bias = w->bias,
-      .mu = w->cmu, .rn = w->rn, .rt = w->rt, .inv_wnn = w->inv_wnn, .inv_wtt = w->inv_wtt,
-      .partial = w->partial};
+  sf_contact_problem cp = {.nbodies = n,
+                           .vx = w->vx,
+                           .vy = w->vy,
+                           .w = w->w,
+                           .inv_m = w->inv_m,
+                           .inv_I = w->inv_I,
+                           .r = w->r,
+                           .ncontacts = nraw,
+                           .nphases = w->nphases,
+                           .ngroups = w->ngroups,
+                           .phase_start = w->phase_start,
+                           .group_start = w->group_start,
+                           .body_i = w->ci,
+                           .body_j = w->cj,
+                           .nx = w->cnx,
+                           .ny = w->cny,
+                           .bias = w->bias,
+                           .mu = w->cmu,
+                           .rn = w->rn,
+                           .rt = w->rt,
+                           .inv_wnn = w->inv_wnn,
+                           .inv_wtt = w->inv_wtt,
+                           .partial = w->partial};
   if (w->observer) {
     sf_status s = w->observer(&cp, w->observer_user, err);
     if (s != SF_OK) return s;
@@ -736,14 +827,18 @@ sf_dem_contacts sf_dem_get_contacts(const sf_dem *w) {
   return c;
 }
 
-double sf_dem_time(const sf_dem *w) { return w->t; }
-int64_t sf_dem_step_count(const sf_dem *w) { return w->step; }
+double sf_dem_time(const sf_dem *w) {
+  return w->t;
+}
+int64_t sf_dem_step_count(const sf_dem *w) {
+  return w->step;
+}
 
 double sf_dem_kinetic_energy(const sf_dem *w) {
   double e = 0.0;
   for (int k = 0; k < w->n; k++)
-    e += 0.5 * w->m[k] * (w->vx[k] * w->vx[k] + w->vy[k] * w->vy[k] +
-                          0.5 * w->r[k] * w->r[k] * w->w[k] * w->w[k]);
+    e += 0.5 * w->m[k] *
+         (w->vx[k] * w->vx[k] + w->vy[k] * w->vy[k] + 0.5 * w->r[k] * w->r[k] * w->w[k] * w->w[k]);
   return e;
 }
 
@@ -759,15 +854,17 @@ uint64_t sf_dem_state_hash(const sf_dem *w) {
 }
 
 sf_dem_state_view sf_dem_state(sf_dem *w) {
-  sf_dem_state_view v = {w->n, w->x, w->y, w->vx, w->vy, w->w, w->r, w->nprev, w->pi, w->pj,
-                         w->prn, w->prt, w->t, w->step};
+  sf_dem_state_view v = {w->n,     w->x,  w->y,  w->vx,  w->vy,  w->w, w->r,
+                         w->nprev, w->pi, w->pj, w->prn, w->prt, w->t, w->step};
   return v;
 }
 
 sf_status sf_dem_restore(sf_dem *w, int n, int ncontacts, double t, int64_t step, sf_error *err) {
   if (n < 0 || n > w->cap || ncontacts < 0 || ncontacts > w->ccap)
-    return sf_error_set(err, SF_ERR_INPUT, "restore: %d disks / %d contacts exceed the capacity "
-                        "(%d / %d)", n, ncontacts, w->cap, w->ccap);
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "restore: %d disks / %d contacts exceed the capacity "
+                        "(%d / %d)",
+                        n, ncontacts, w->cap, w->ccap);
   for (int k = 0; k < n; k++) {
     if (!(w->r[k] > 0.0 && w->r[k] <= w->p.max_radius * (1.0 + 1e-12)))
       return sf_error_set(err, SF_ERR_INPUT, "restore: disk %d has radius %g m", k, w->r[k]);

@@ -19,12 +19,11 @@
  *
  * Relaxation (projected SOR, LMGC90's RELAX): each local update uses omega / W instead of 1 / W
  * (contact.h); same fixed points for any omega > 0, omega = 1 is plain NLGS. */
-#include "siloflow/contact.h"
-
 #include <math.h>
 #include <string.h>
 
 #include "siloflow/assert.h"
+#include "siloflow/contact.h"
 
 static void local_coulomb(sf_real un, sf_real ut, sf_real rn0, sf_real rt0, sf_real bias,
                           sf_real mu, sf_real inv_wnn, sf_real inv_wtt, sf_real *rn, sf_real *rt) {
@@ -52,15 +51,20 @@ static void local_frictionless(sf_real un, sf_real ut, sf_real rn0, sf_real rt0,
 
 sf_contact_local_fn sf_contact_local_solver(sf_contact_law law) {
   switch (law) {
-    case SF_LOCAL_FRICTIONLESS: return local_frictionless;
+    case SF_LOCAL_FRICTIONLESS:
+      return local_frictionless;
     case SF_LOCAL_COULOMB:
-    default: return local_coulomb;
+    default:
+      return local_coulomb;
   }
 }
 
 sf_nlgs_options sf_nlgs_default_options(void) {
-  sf_nlgs_options o = {.tolerance = 1e-4, .max_iterations = 1000, .threads = 1,
-                       .law = SF_LOCAL_COULOMB, .parallel_min_contacts = 4000,
+  sf_nlgs_options o = {.tolerance = 1e-4,
+                       .max_iterations = 1000,
+                       .threads = 1,
+                       .law = SF_LOCAL_COULOMB,
+                       .parallel_min_contacts = 4000,
                        .relaxation = 1.0};
   return o;
 }
@@ -102,9 +106,9 @@ static inline void apply_impulse(sf_contact_problem *p, int k, sf_real dn, sf_re
 /* One contact's Gauss–Seidel update; returns |dr| and adds |r| to *rsum. Always inlined, so
  * that a constant `local` (the sweep below passes the Coulomb solver directly) is inlined too
  * instead of being called through a pointer for every contact. */
-static inline __attribute__((always_inline)) sf_real
-update_contact(sf_contact_problem *p, int k, sf_contact_local_fn local, sf_real omega,
-               sf_real *rsum) {
+static inline __attribute__((always_inline)) sf_real update_contact(sf_contact_problem *p, int k,
+                                                                    sf_contact_local_fn local,
+                                                                    sf_real omega, sf_real *rsum) {
   const int i = p->body_i[k], j = p->body_j[k];
   const sf_real nx = p->nx[k], ny = p->ny[k];
   sf_real dvx = p->vx[i], dvy = p->vy[i], spin = p->r[i] * p->w[i];

@@ -9,8 +9,6 @@
  * least the free-fall time of the lattice's height. The packing (full world state and RNG
  * state) is cached, so that a run from the cache is bit-identical to one that deposited. */
 #define _POSIX_C_SOURCE 200809L
-#include "siloflow/silo_discrete.h"
-
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -20,6 +18,7 @@
 
 #include "siloflow/assert.h"
 #include "siloflow/checkpoint.h"
+#include "siloflow/silo_discrete.h"
 
 static const double sf_pi = 3.14159265358979323846;
 
@@ -67,13 +66,27 @@ sf_silo_params sf_silo_params_from_case(const sf_case *c) {
   return p;
 }
 
-sf_dem *sf_silo_world(sf_silo *s) { return s->world; }
-sf_rng *sf_silo_rng(sf_silo *s) { return s->rng; }
-const sf_silo_layout *sf_silo_get_layout(const sf_silo *s) { return &s->geo; }
-const sf_silo_params *sf_silo_get_params(const sf_silo *s) { return &s->p; }
-sf_silo_counters *sf_silo_get_counters(sf_silo *s) { return &s->counters; }
-double sf_silo_total_mass(const sf_silo *s) { return s->total_mass; }
-bool sf_silo_is_open(const sf_silo *s) { return s->counters.open != 0; }
+sf_dem *sf_silo_world(sf_silo *s) {
+  return s->world;
+}
+sf_rng *sf_silo_rng(sf_silo *s) {
+  return s->rng;
+}
+const sf_silo_layout *sf_silo_get_layout(const sf_silo *s) {
+  return &s->geo;
+}
+const sf_silo_params *sf_silo_get_params(const sf_silo *s) {
+  return &s->p;
+}
+sf_silo_counters *sf_silo_get_counters(sf_silo *s) {
+  return &s->counters;
+}
+double sf_silo_total_mass(const sf_silo *s) {
+  return s->total_mass;
+}
+bool sf_silo_is_open(const sf_silo *s) {
+  return s->counters.open != 0;
+}
 
 static int lattice_columns(const sf_silo *s) {
   int cols = (int)floor(s->p.geometry.L / (1.05 * s->geo.d_M));
@@ -83,7 +96,8 @@ static int lattice_columns(const sf_silo *s) {
 sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) {
   *out = NULL;
   if (!(p->d > 0.0) || !(p->dispersion >= 0.0 && p->dispersion < 1.0) || !(p->geometry.L > p->d) ||
-      !(p->geometry.orifice.D > 0.0) || !(p->geometry.orifice.y0 >= 0.0) || p->particles < 1 || !(p->g > 0.0))
+      !(p->geometry.orifice.D > 0.0) || !(p->geometry.orifice.y0 >= 0.0) || p->particles < 1 ||
+      !(p->g > 0.0))
     return sf_error_set(err, SF_ERR_INPUT,
                         "discrete silo: need d > 0, dispersion in [0, 1), L > d, D > 0, y0 >= 0, "
                         "particles >= 1 and g > 0");
@@ -98,13 +112,16 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
   s->geo.x_out = p->geometry.L + 0.5 * dM;
   if (p->geometry.orifice.y0 < 0.5 * dM) {
     free(s);
-    return sf_error_set(err, SF_ERR_INPUT, "discrete silo: orifice.y0 = %g m must be at least half "
-                        "the largest diameter (%g m) for the rounded wall end", p->geometry.orifice.y0, 0.5 * dM);
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "discrete silo: orifice.y0 = %g m must be at least half "
+                        "the largest diameter (%g m) for the rounded wall end",
+                        p->geometry.orifice.y0, 0.5 * dM);
   }
   int cols = lattice_columns(s);
   int rows = (p->particles + cols - 1) / cols;
   double lattice_top = (rows + 0.5) * 1.05 * dM;
-  s->geo.wall_top = fmax(lattice_top + 2.0 * dM, p->geometry.orifice.y0 + p->geometry.orifice.D + 4.0 * dM);
+  s->geo.wall_top =
+      fmax(lattice_top + 2.0 * dM, p->geometry.orifice.y0 + p->geometry.orifice.D + 4.0 * dM);
 
   sf_dem_params dp = sf_dem_default_params();
   dp.dt = p->dt;
@@ -149,18 +166,19 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
     sf_silo_destroy(&s);
     return sf_error_set(err, SF_ERR_NOMEM, "discrete silo: out of memory");
   }
-  const double L = p->geometry.L, y0 = p->geometry.orifice.y0, D = p->geometry.orifice.D, H = s->geo.wall_top, mw = p->friction_wall;
+  const double L = p->geometry.L, y0 = p->geometry.orifice.y0, D = p->geometry.orifice.D,
+               H = s->geo.wall_top, mw = p->friction_wall;
   sf_dem *w = s->world;
-  sf_dem_add_segment(w, 0.0, 0.0, L, 0.0, mw);                                  /* floor */
-  sf_dem_add_segment(w, 0.0, 0.0, 0.0, H, mw);                                  /* left wall */
-  sf_dem_add_segment(w, L, 0.0, L, y0 - 0.5 * dM, mw);                          /* lower right */
+  sf_dem_add_segment(w, 0.0, 0.0, L, 0.0, mw);         /* floor */
+  sf_dem_add_segment(w, 0.0, 0.0, 0.0, H, mw);         /* left wall */
+  sf_dem_add_segment(w, L, 0.0, L, y0 - 0.5 * dM, mw); /* lower right */
   sf_dem_add_arc(w, L + 0.5 * dM, y0 - 0.5 * dM, 0.5 * dM, 0.0, sf_pi, mw);
   sf_dem_add_segment(w, L + dM, y0 - 0.5 * dM, L + dM, -dM, mw);
-  sf_dem_add_segment(w, L, y0 + D + 0.5 * dM, L, H, mw);                        /* upper right */
+  sf_dem_add_segment(w, L, y0 + D + 0.5 * dM, L, H, mw); /* upper right */
   sf_dem_add_arc(w, L + 0.5 * dM, y0 + D + 0.5 * dM, 0.5 * dM, sf_pi, 2.0 * sf_pi, mw);
   sf_dem_add_segment(w, L + dM, y0 + D + 0.5 * dM, L + dM, H, mw);
   sf_dem_add_segment(w, L, H, L + dM, H, mw);
-  s->door = sf_dem_add_segment(w, L, y0 - 0.5 * dM, L, y0 + D + 0.5 * dM, mw);  /* door */
+  s->door = sf_dem_add_segment(w, L, y0 - 0.5 * dM, L, y0 + D + 0.5 * dM, mw); /* door */
   SF_ASSERT(s->door >= 0);
   *out = s;
   return SF_OK;
@@ -173,8 +191,16 @@ void sf_silo_destroy(sf_silo **silo) {
   free((*silo)->xprev);
   free((*silo)->root);
   sf_silo *s = *silo;
-  free(s->keep_x); free(s->keep_y); free(s->keep_vx); free(s->keep_vy); free(s->keep_w);
-  free(s->keep_rn); free(s->keep_rt); free(s->keep_i); free(s->keep_j); free(s->keep_rng);
+  free(s->keep_x);
+  free(s->keep_y);
+  free(s->keep_vx);
+  free(s->keep_vy);
+  free(s->keep_w);
+  free(s->keep_rn);
+  free(s->keep_rt);
+  free(s->keep_i);
+  free(s->keep_j);
+  free(s->keep_rng);
   free(*silo);
   *silo = NULL;
 }
@@ -211,10 +237,10 @@ static uint64_t packing_key(const sf_silo *s) {
            "siloflow-packing-4|L=%.17g|D=%.17g|y0=%.17g|d=%.17g|disp=%.17g|rho=%.17g|mup=%.17g|"
            "muw=%.17g|e=%.17g|g=%.17g|dt=%.17g|theta=%.17g|tol=%.17g|it=%d|N=%d|seed=%llu|"
            "settle=%.17g|cap=%d|order=%d",
-           p->geometry.L, p->geometry.orifice.D, p->geometry.orifice.y0, p->d, p->dispersion, p->rho_p, p->friction_particle, p->friction_wall,
-           p->restitution, p->g, p->dt, p->theta, p->nlgs_tolerance, p->nlgs_max_iterations,
-           p->particles, (unsigned long long)p->seed, p->settle_energy, p->settle_max_steps,
-           (int)p->order);
+           p->geometry.L, p->geometry.orifice.D, p->geometry.orifice.y0, p->d, p->dispersion,
+           p->rho_p, p->friction_particle, p->friction_wall, p->restitution, p->g, p->dt, p->theta,
+           p->nlgs_tolerance, p->nlgs_max_iterations, p->particles, (unsigned long long)p->seed,
+           p->settle_energy, p->settle_max_steps, (int)p->order);
   /* the relaxation enters the key only when it is not plain NLGS, so that the packings cached
    * before it existed keep their keys */
   const double omega = p->nlgs_relaxation > 0.0 ? p->nlgs_relaxation : 1.0;
@@ -231,7 +257,8 @@ static uint64_t packing_key(const sf_silo *s) {
 }
 
 /* Writes the world + RNG state as the packing cache. */
-static sf_status write_packing(sf_silo *s, const char *path, const sf_deposit_info *info, sf_error *err) {
+static sf_status write_packing(sf_silo *s, const char *path, const sf_deposit_info *info,
+                               sf_error *err) {
   sf_checkpoint_writer *cw = NULL;
   sf_status st = sf_checkpoint_create(&cw, path, err);
   if (st != SF_OK) return st;
@@ -244,7 +271,6 @@ static sf_status write_packing(sf_silo *s, const char *path, const sf_deposit_in
   }
   return sf_checkpoint_commit(&cw, err);
 }
-
 
 /* A state read from a checkpoint or the packing cache is checked against the case before it
  * is used: counts, the RNG state, finite positions and velocities, the disks' radii and the
@@ -263,13 +289,15 @@ sf_status sf_silo_read_state(sf_silo *s, sf_checkpoint_reader *r, sf_error *err)
   if ((st = sf_checkpoint_length(r, "contacts/i", &nc, err))) return st;
   if ((st = sf_checkpoint_length(r, "rng", &rs_stored, err))) return st;
   if (n != (size_t)s->p.particles)
-    return sf_error_set(err, SF_ERR_IO, "%s: the state has %zu disks, the case %d", file, n, s->p.particles);
+    return sf_error_set(err, SF_ERR_IO, "%s: the state has %zu disks, the case %d", file, n,
+                        s->p.particles);
   sf_dem_state_view v = sf_dem_state(s->world);
   if (nc > (size_t)6 * s->p.particles + 64)
-    return sf_error_set(err, SF_ERR_IO, "%s: the state has %zu contacts: too many for %d disks", file, nc,
-                        s->p.particles);
+    return sf_error_set(err, SF_ERR_IO, "%s: the state has %zu contacts: too many for %d disks",
+                        file, nc, s->p.particles);
   if (rs_stored != rs)
-    return sf_error_set(err, SF_ERR_IO, "%s: the RNG state has %zu bytes, expected %zu", file, rs_stored, rs);
+    return sf_error_set(err, SF_ERR_IO, "%s: the RNG state has %zu bytes, expected %zu", file,
+                        rs_stored, rs);
   unsigned char *rbuf = malloc(rs ? rs : 1);
   if (!rbuf) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   double t = 0.0;
@@ -293,10 +321,11 @@ sf_status sf_silo_read_state(sf_silo *s, sf_checkpoint_reader *r, sf_error *err)
   sf_error e2;
   if (!all_finite(v.x, n) || !all_finite(v.y, n) || !all_finite(v.vx, n) || !all_finite(v.vy, n) ||
       !all_finite(v.w, n) || !all_finite(v.rn, nc) || !all_finite(v.rt, nc))
-    st = sf_error_set(err, SF_ERR_IO, "%s: the state holds a non-finite position, velocity or impulse", file);
+    st = sf_error_set(err, SF_ERR_IO,
+                      "%s: the state holds a non-finite position, velocity or impulse", file);
   else if (!(isfinite(t) && t >= 0.0) || step < 0)
-    st = sf_error_set(err, SF_ERR_IO, "%s: the state's time t = %g s, step %lld: out of range", file, t,
-                      (long long)step);
+    st = sf_error_set(err, SF_ERR_IO, "%s: the state's time t = %g s, step %lld: out of range",
+                      file, t, (long long)step);
   else if (sf_rng_state_load(s->rng, rbuf, rs, &e2) != SF_OK)
     st = sf_error_set(err, SF_ERR_IO, "%s: %s", file, e2.message);
   free(rbuf);
@@ -365,7 +394,8 @@ sf_status sf_silo_deposit_until(sf_silo *s, const char *cache_dir, sf_logger *lo
   memset(info, 0, sizeof *info);
   char path[4200] = "";
   if (cache_dir) {
-    snprintf(path, sizeof path, "%s/packing-%016llx.h5", cache_dir, (unsigned long long)packing_key(s));
+    snprintf(path, sizeof path, "%s/packing-%016llx.h5", cache_dir,
+             (unsigned long long)packing_key(s));
     struct stat stt;
     if (stat(path, &stt) == 0) {
       sf_error e2;
@@ -417,8 +447,10 @@ sf_status sf_silo_deposit_until(sf_silo *s, const char *cache_dir, sf_logger *lo
   int unconverged = 0;
   for (; step < s->p.settle_max_steps; step++) {
     if (stop && *stop)
-      return sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted during the deposition (step %d); "
-                          "nothing to resume: the next run deposits again", step);
+      return sf_error_set(err, SF_ERR_INTERRUPTED,
+                          "interrupted during the deposition (step %d); "
+                          "nothing to resume: the next run deposits again",
+                          step);
     sf_status ss = sf_dem_step(w, &st, err);
     if (ss != SF_OK) return ss;
     unconverged += !st.nlgs.converged;
@@ -429,8 +461,8 @@ sf_status sf_silo_deposit_until(sf_silo *s, const char *cache_dir, sf_logger *lo
       break;
     }
     if (step % 2000 == 0)
-      sf_log_debug(log, "deposition: step %d, KE per disk %.3g m g d, %d NLGS iterations", step, energy,
-                   st.nlgs.iterations);
+      sf_log_debug(log, "deposition: step %d, KE per disk %.3g m g d, %d NLGS iterations", step,
+                   energy, st.nlgs.iterations);
   }
   sf_dem_set_numerics(w, s->p.theta, s->p.nlgs_tolerance, s->p.nlgs_max_iterations);
   if (unconverged)
@@ -438,11 +470,15 @@ sf_status sf_silo_deposit_until(sf_silo *s, const char *cache_dir, sf_logger *lo
   info->steps = step;
   info->energy = energy;
   if (!info->settled)
-    sf_log_warn(log, "deposition: KE per disk still %.3g m g d after %d steps (threshold %.3g): "
-                "going on with this packing", energy, step, s->p.settle_energy);
+    sf_log_warn(log,
+                "deposition: KE per disk still %.3g m g d after %d steps (threshold %.3g): "
+                "going on with this packing",
+                energy, step, s->p.settle_energy);
   info->phi_b = sf_silo_phi_b(s, &info->column_height);
-  sf_log_info(log, "deposition: %d disks settled in %d steps (KE per disk %.3g m g d), phi_b = %.4f, "
-              "column top %.4g m", b.n, step, energy, info->phi_b, info->column_height);
+  sf_log_info(log,
+              "deposition: %d disks settled in %d steps (KE per disk %.3g m g d), phi_b = %.4f, "
+              "column top %.4g m",
+              b.n, step, energy, info->phi_b, info->column_height);
   if (cache_dir) {
     sf_error e2;
     if (write_packing(s, path, info, &e2) != SF_OK)
@@ -490,8 +526,10 @@ static void join(int *root, int n, int a, int b) {
   a = find_root(root, a);
   b = find_root(root, b);
   if (a == b) return;
-  if (b == n || (a != n && a > b)) root[a] = b;
-  else root[b] = a;
+  if (b == n || (a != n && a > b))
+    root[a] = b;
+  else
+    root[b] = a;
 }
 
 /* s->root[k] == n (the number of disks) exactly for the disks of the column. */
@@ -557,8 +595,10 @@ static sf_status reinsert(sf_silo *s, int k, sf_error *err) {
     }
   }
   if (y > s->geo.wall_top - r)
-    return sf_error_set(err, SF_ERR_NUMERIC, "re-insertion of disk %d at height %.4g m is above the "
-                        "walls (%.4g m): the column has dilated unexpectedly", k, y, s->geo.wall_top);
+    return sf_error_set(err, SF_ERR_NUMERIC,
+                        "re-insertion of disk %d at height %.4g m is above the "
+                        "walls (%.4g m): the column has dilated unexpectedly",
+                        k, y, s->geo.wall_top);
   sf_dem_place_disk(s->world, k, x, y, 0.0, 0.0, 0.0);
   s->root[k] = k; /* at rest above the column, not part of it yet */
   return SF_OK;
@@ -656,9 +696,10 @@ static sf_status step_or_fail(sf_silo *s, sf_silo_step_info *info, silo_kept *ke
     }
   }
   if (b.n != s->p.particles || !(fabs(total - s->total_mass) <= 1e-12 * s->total_mass))
-    return sf_error_set(err, SF_ERR_NUMERIC, "disk count %d (expected %d) or total mass %.17g kg/m "
-                        "(expected %.17g) changed at t = %.6g s: a disk was lost", b.n, s->p.particles,
-                        total, s->total_mass, sf_dem_time(s->world));
+    return sf_error_set(err, SF_ERR_NUMERIC,
+                        "disk count %d (expected %d) or total mass %.17g kg/m "
+                        "(expected %.17g) changed at t = %.6g s: a disk was lost",
+                        b.n, s->p.particles, total, s->total_mass, sf_dem_time(s->world));
   /* the check the next step would begin with: a state this step damaged fails this step */
   if ((st = sf_dem_check_state(s->world, err)) != SF_OK) return st;
   s->counters.mass_out += info->mass_crossed;
@@ -669,7 +710,8 @@ static sf_status step_or_fail(sf_silo *s, sf_silo_step_info *info, silo_kept *ke
 
 void sf_silo_outlet_sample(sf_silo *s, int nbins, double *out) {
   sf_dem_bodies b = sf_dem_get_bodies(s->world);
-  const double xo = s->geo.x_out, ya = s->p.geometry.orifice.y0, D = s->p.geometry.orifice.D, h = D / nbins;
+  const double xo = s->geo.x_out, ya = s->p.geometry.orifice.y0, D = s->p.geometry.orifice.D,
+               h = D / nbins;
   memset(out, 0, 4 * (size_t)nbins * sizeof(double));
   for (int k = 0; k < b.n; k++) {
     double dx = b.x[k] - xo;

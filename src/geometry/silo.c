@@ -61,7 +61,9 @@ void sf_geometry_flow_numbers(const sf_geometry *g, double rho_p, double phi_b, 
   *Q_A = thick ? Q / sf_flow_unit_A(rho_p, phi_b, g->g, g->W) : NAN;
 }
 
-const char *sf_silo_shape_name(sf_silo_shape s) { return s == SF_SILO_CYL ? "cyl" : "rect"; }
+const char *sf_silo_shape_name(sf_silo_shape s) {
+  return s == SF_SILO_CYL ? "cyl" : "rect";
+}
 
 bool sf_silo_shape_parse(const char *text, sf_silo_shape *s) {
   if (strcmp(text, "rect") == 0 || strcmp(text, "rectangular") == 0) {

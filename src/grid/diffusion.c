@@ -19,13 +19,13 @@ typedef struct diff_level {
   sf_real *ax, *ay, *c0; /* coefficients */
   sf_real *cx, *cy;      /* drift coefficients on faces (NULL without sf_diffusion_enable_drift) */
   sf_real *dd, *ew, *ee, *es, *en; /* drift's diagonal and neighbour weights (cells) */
-  sf_real *wx, *wy;      /* off-diagonal weights / h^2 (zero on non-periodic boundary faces) */
+  sf_real *wx, *wy;         /* off-diagonal weights / h^2 (zero on non-periodic boundary faces) */
   sf_real *diag, *inv_diag; /* diagonal and its inverse (ghosted cell layout) */
 } diff_level;
 
 struct sf_diffusion {
   sf_mg *mg;
-  bool drift;            /* the drift term is enabled and on */
+  bool drift; /* the drift term is enabled and on */
   diff_level lev[SF_MG_MAX_LEVELS];
 };
 
@@ -70,13 +70,25 @@ sf_status sf_diffusion_enable_drift(sf_diffusion *d, sf_arena *arena, sf_error *
   return SF_OK;
 }
 
-sf_real *sf_diffusion_cx(sf_diffusion *d) { return d->lev[0].cx; }
-sf_real *sf_diffusion_cy(sf_diffusion *d) { return d->lev[0].cy; }
-void sf_diffusion_set_drift(sf_diffusion *d, bool on) { d->drift = on && d->lev[0].cx; }
+sf_real *sf_diffusion_cx(sf_diffusion *d) {
+  return d->lev[0].cx;
+}
+sf_real *sf_diffusion_cy(sf_diffusion *d) {
+  return d->lev[0].cy;
+}
+void sf_diffusion_set_drift(sf_diffusion *d, bool on) {
+  d->drift = on && d->lev[0].cx;
+}
 
-sf_real *sf_diffusion_ax(sf_diffusion *d) { return d->lev[0].ax; }
-sf_real *sf_diffusion_ay(sf_diffusion *d) { return d->lev[0].ay; }
-sf_real *sf_diffusion_c0(sf_diffusion *d) { return d->lev[0].c0; }
+sf_real *sf_diffusion_ax(sf_diffusion *d) {
+  return d->lev[0].ax;
+}
+sf_real *sf_diffusion_ay(sf_diffusion *d) {
+  return d->lev[0].ay;
+}
+sf_real *sf_diffusion_c0(sf_diffusion *d) {
+  return d->lev[0].c0;
+}
 
 static void prepare_level(const sf_mg_level *L, diff_level *D) {
   const int nx = L->nx, ny = L->ny, st = L->stride;
@@ -96,8 +108,8 @@ static void prepare_level(const sf_mg_level *L, diff_level *D) {
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t fx = (size_t)j * (nx + 1) + i, fy = (size_t)j * nx + i;
-      sf_real dg = D->c0[sf_mg_index(st, i, j)] + D->wx[fx] + D->wx[fx + 1] + D->wy[fy] +
-                   D->wy[fy + nx];
+      sf_real dg =
+          D->c0[sf_mg_index(st, i, j)] + D->wx[fx] + D->wx[fx + 1] + D->wy[fy] + D->wy[fy + nx];
       if (!L->periodic_x) {
         if (i == 0 && bl[j] == SF_BC_DIRICHLET) dg += 2.0 * D->ax[fx] * ih2;
         if (i == nx - 1 && br[j] == SF_BC_DIRICHLET) dg += 2.0 * D->ax[fx + 1] * ih2;
@@ -129,9 +141,9 @@ static void prepare_drift(const sf_mg_level *L, diff_level *D, bool finest) {
       size_t c = sf_mg_index(st, i, j), qw = (size_t)j * (nx + 1) + i, qs = (size_t)j * nx + i;
       sf_real dd = 0, w[4] = {0, 0, 0, 0}; /* W, E, S, N */
       const bool bx0 = i == 0 && !L->periodic_x, bx1 = i == nx - 1 && !L->periodic_x;
-      const sf_real fc[4] = {bx0 ? 0 : D->ax[qw] * D->cx[qw], bx1 ? 0 : D->ax[qw + 1] * D->cx[qw + 1],
-                             j == 0 ? 0 : D->ay[qs] * D->cy[qs],
-                             j == ny - 1 ? 0 : D->ay[qs + nx] * D->cy[qs + nx]};
+      const sf_real fc[4] = {
+          bx0 ? 0 : D->ax[qw] * D->cx[qw], bx1 ? 0 : D->ax[qw + 1] * D->cx[qw + 1],
+          j == 0 ? 0 : D->ay[qs] * D->cy[qs], j == ny - 1 ? 0 : D->ay[qs + nx] * D->cy[qs + nx]};
       const sf_real cc[4] = {D->cx[qw], D->cx[qw + 1], D->cy[qs], D->cy[qs + nx]};
       for (int k = 0; k < 4; k++) {
         if (fc[k] == 0) continue;
@@ -140,7 +152,7 @@ static void prepare_drift(const sf_mg_level *L, diff_level *D, bool finest) {
         if (k == 0 || k == 2) { /* west / south face: P is the high side, + F / h */
           dd += fc[k] * wh * ih;
           w[k] = -fc[k] * wl * ih;
-        } else {                /* east / north face: P is the low side, - F / h */
+        } else { /* east / north face: P is the low side, - F / h */
           dd -= fc[k] * wl * ih;
           w[k] = fc[k] * wh * ih;
         }

@@ -15,12 +15,13 @@
  * modes the V-cycle misses are exactly what the Krylov iteration removes (Oosterlee &
  * Washio 1998; Tatebe 1993), which keeps the iteration count nearly independent of contrast
  * and resolution. */
+#include "siloflow/multigrid.h"
+
 #include <math.h>
 #include <omp.h>
 #include <string.h>
 
 #include "siloflow/assert.h"
-#include "siloflow/multigrid.h"
 
 /* BiCGStab vectors on the finest level. */
 enum { V_R, V_R0, V_P, V_V, V_S, V_T, V_PH, V_SH, V_ZERO, V_COUNT };
@@ -28,18 +29,24 @@ enum { V_R, V_R0, V_P, V_V, V_S, V_T, V_PH, V_SH, V_ZERO, V_COUNT };
 struct sf_mg {
   int nlevels, ncomp;
   sf_mg_level lev[SF_MG_MAX_LEVELS];
-  sf_real *kv[V_COUNT];     /* Krylov vectors (ncomp planes of level 0) */
-  sf_real *rowsum;          /* ncomp * ny0 partial sums */
+  sf_real *kv[V_COUNT]; /* Krylov vectors (ncomp planes of level 0) */
+  sf_real *rowsum;      /* ncomp * ny0 partial sums */
   /* dense coarse solve */
-  int ncoarse;              /* unknowns on the coarsest level */
-  sf_real *dense;           /* ncoarse^2, LU factors after factorisation */
-  int *perm;                /* row permutation */
-  sf_real *dense_rhs;       /* ncoarse */
+  int ncoarse;        /* unknowns on the coarsest level */
+  sf_real *dense;     /* ncoarse^2, LU factors after factorisation */
+  int *perm;          /* row permutation */
+  sf_real *dense_rhs; /* ncoarse */
   bool factored;
 };
 
 sf_mg_def sf_mg_default_def(int nx, int ny, sf_real h) {
-  sf_mg_def d = {.nx = nx, .ny = ny, .h = h, .ncomp = 1, .periodic_x = false, .max_coarse_unknowns = 128, .threads = 0};
+  sf_mg_def d = {.nx = nx,
+                 .ny = ny,
+                 .h = h,
+                 .ncomp = 1,
+                 .periodic_x = false,
+                 .max_coarse_unknowns = 128,
+                 .threads = 0};
   return d;
 }
 
@@ -48,12 +55,16 @@ sf_mg_options sf_mg_default_options(void) {
   return o;
 }
 
-int sf_mg_level_count(const sf_mg *mg) { return mg->nlevels; }
+int sf_mg_level_count(const sf_mg *mg) {
+  return mg->nlevels;
+}
 const sf_mg_level *sf_mg_get_level(const sf_mg *mg, int l) {
   SF_ASSERT(l >= 0 && l < mg->nlevels);
   return &mg->lev[l];
 }
-int sf_mg_ncomp(const sf_mg *mg) { return mg->ncomp; }
+int sf_mg_ncomp(const sf_mg *mg) {
+  return mg->ncomp;
+}
 
 static sf_status level_alloc(sf_mg_level *L, int ncomp, sf_arena *arena, sf_error *err) {
   L->stride = L->nx + 2 * SF_MG_GHOSTS;
@@ -140,8 +151,8 @@ void sf_mg_update_bc(sf_mg *mg) {
       for (int s = 0; s < SF_SIDE_COUNT; s++) {
         int n = (s == SF_SIDE_LEFT || s == SF_SIDE_RIGHT) ? C->ny : C->nx;
         for (int k = 0; k < n; k++) {
-          bool dir = F->bc[c][s][2 * k] == SF_BC_DIRICHLET ||
-                     F->bc[c][s][2 * k + 1] == SF_BC_DIRICHLET;
+          bool dir =
+              F->bc[c][s][2 * k] == SF_BC_DIRICHLET || F->bc[c][s][2 * k + 1] == SF_BC_DIRICHLET;
           C->bc[c][s][k] = dir ? SF_BC_DIRICHLET : SF_BC_NEUMANN;
         }
       }
@@ -365,8 +376,8 @@ static void coarse_solve(sf_mg *mg, const sf_mg_operator *op) {
 /* ---- The cycle ---- */
 
 /* One V-cycle on level l for lev[l].x with right side lev[l].b (level 0 uses x0, b0). */
-static void vcycle(sf_mg *mg, const sf_mg_operator *op, const sf_mg_options *o, int l,
-                   sf_real *x, const sf_real *b) {
+static void vcycle(sf_mg *mg, const sf_mg_operator *op, const sf_mg_options *o, int l, sf_real *x,
+                   const sf_real *b) {
   if (l == mg->nlevels - 1) {
     sf_mg_level *C = &mg->lev[l];
     if (b != C->b) memcpy(C->b, b, sizeof(sf_real) * C->plane * (size_t)mg->ncomp);

@@ -29,8 +29,8 @@
 #define CHUNK_MAX_ELEMENTS ((hsize_t)1 << 20)
 
 struct sf_checkpoint_writer {
-  hid_t file;           /* in memory (core driver) */
-  sf_atomic_file out;   /* <path>.tmp, renamed onto <path> at the commit */
+  hid_t file;         /* in memory (core driver) */
+  sf_atomic_file out; /* <path>.tmp, renamed onto <path> at the commit */
   char path[SF_PATH_MAX];
 };
 
@@ -45,7 +45,9 @@ struct sf_checkpoint_reader {
 };
 
 /* HDF5 prints its error stack on stderr by default; library code never prints. */
-static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
+static void h5_quiet(void) {
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
 
 typedef struct h5_message {
   char text[256];
@@ -109,10 +111,11 @@ sf_status sf_checkpoint_create(sf_checkpoint_writer **out, const char *path, sf_
   return SF_OK;
 }
 
-static sf_status write_dataset(sf_checkpoint_writer *w, const char *name, hid_t file_type, hid_t mem_type,
-                               const void *values, size_t n, sf_error *err) {
+static sf_status write_dataset(sf_checkpoint_writer *w, const char *name, hid_t file_type,
+                               hid_t mem_type, const void *values, size_t n, sf_error *err) {
   h5_quiet();
-  if (!name || !*name) return sf_error_set(err, SF_ERR_IO, "checkpoint '%s': empty dataset name", w->path);
+  if (!name || !*name)
+    return sf_error_set(err, SF_ERR_IO, "checkpoint '%s': empty dataset name", w->path);
   hsize_t dims = (hsize_t)n;
   hid_t space = H5Screate_simple(1, &dims, NULL);
   hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
@@ -139,33 +142,35 @@ static sf_status write_dataset(sf_checkpoint_writer *w, const char *name, hid_t 
   return s;
 }
 
-sf_status sf_checkpoint_write_double(sf_checkpoint_writer *w, const char *name, const double *values, size_t n,
-                                     sf_error *err) {
+sf_status sf_checkpoint_write_double(sf_checkpoint_writer *w, const char *name,
+                                     const double *values, size_t n, sf_error *err) {
   return write_dataset(w, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values, n, err);
 }
 
-sf_status sf_checkpoint_write_int32(sf_checkpoint_writer *w, const char *name, const int32_t *values, size_t n,
-                                    sf_error *err) {
+sf_status sf_checkpoint_write_int32(sf_checkpoint_writer *w, const char *name,
+                                    const int32_t *values, size_t n, sf_error *err) {
   return write_dataset(w, name, H5T_STD_I32LE, H5T_NATIVE_INT32, values, n, err);
 }
 
-sf_status sf_checkpoint_write_int64(sf_checkpoint_writer *w, const char *name, const int64_t *values, size_t n,
-                                    sf_error *err) {
+sf_status sf_checkpoint_write_int64(sf_checkpoint_writer *w, const char *name,
+                                    const int64_t *values, size_t n, sf_error *err) {
   return write_dataset(w, name, H5T_STD_I64LE, H5T_NATIVE_INT64, values, n, err);
 }
 
-sf_status sf_checkpoint_write_bytes(sf_checkpoint_writer *w, const char *name, const void *bytes, size_t n,
-                                    sf_error *err) {
+sf_status sf_checkpoint_write_bytes(sf_checkpoint_writer *w, const char *name, const void *bytes,
+                                    size_t n, sf_error *err) {
   return write_dataset(w, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, bytes, n, err);
 }
 
-static sf_status write_attribute(sf_checkpoint_writer *w, const char *name, hid_t file_type, hid_t mem_type,
-                                 const void *value, sf_error *err) {
+static sf_status write_attribute(sf_checkpoint_writer *w, const char *name, hid_t file_type,
+                                 hid_t mem_type, const void *value, sf_error *err) {
   h5_quiet();
   hid_t space = H5Screate(H5S_SCALAR);
-  hid_t attr = space < 0 ? -1 : H5Acreate2(w->file, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t attr =
+      space < 0 ? -1 : H5Acreate2(w->file, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
   sf_status s = SF_OK;
-  if (attr < 0) s = h5_fail(err, "checkpoint '%s': cannot create attribute '%s'", w->path, name);
+  if (attr < 0)
+    s = h5_fail(err, "checkpoint '%s': cannot create attribute '%s'", w->path, name);
   else if (H5Awrite(attr, mem_type, value) < 0)
     s = h5_fail(err, "checkpoint '%s': cannot write attribute '%s'", w->path, name);
   if (attr >= 0) H5Aclose(attr);
@@ -173,18 +178,22 @@ static sf_status write_attribute(sf_checkpoint_writer *w, const char *name, hid_
   return s;
 }
 
-sf_status sf_checkpoint_set_double(sf_checkpoint_writer *w, const char *name, double value, sf_error *err) {
+sf_status sf_checkpoint_set_double(sf_checkpoint_writer *w, const char *name, double value,
+                                   sf_error *err) {
   return write_attribute(w, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value, err);
 }
 
-sf_status sf_checkpoint_set_int64(sf_checkpoint_writer *w, const char *name, int64_t value, sf_error *err) {
+sf_status sf_checkpoint_set_int64(sf_checkpoint_writer *w, const char *name, int64_t value,
+                                  sf_error *err) {
   return write_attribute(w, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value, err);
 }
 
-sf_status sf_checkpoint_set_string(sf_checkpoint_writer *w, const char *name, const char *value, sf_error *err) {
+sf_status sf_checkpoint_set_string(sf_checkpoint_writer *w, const char *name, const char *value,
+                                   sf_error *err) {
   h5_quiet();
   hid_t type = H5Tcopy(H5T_C_S1);
-  if (type < 0 || H5Tset_size(type, strlen(value) + 1) < 0 || H5Tset_strpad(type, H5T_STR_NULLTERM) < 0) {
+  if (type < 0 || H5Tset_size(type, strlen(value) + 1) < 0 ||
+      H5Tset_strpad(type, H5T_STR_NULLTERM) < 0) {
     if (type >= 0) H5Tclose(type);
     return h5_fail(err, "checkpoint '%s': cannot create string attribute '%s'", w->path, name);
   }
@@ -197,11 +206,14 @@ sf_status sf_checkpoint_set_string(sf_checkpoint_writer *w, const char *name, co
 static sf_status file_image(sf_checkpoint_writer *w, void **image, size_t *size, sf_error *err) {
   *image = NULL;
   *size = 0;
-  if (H5Fflush(w->file, H5F_SCOPE_GLOBAL) < 0) return h5_fail(err, "checkpoint '%s': cannot flush", w->path);
+  if (H5Fflush(w->file, H5F_SCOPE_GLOBAL) < 0)
+    return h5_fail(err, "checkpoint '%s': cannot flush", w->path);
   ssize_t n = H5Fget_file_image(w->file, NULL, 0);
   if (n < 0) return h5_fail(err, "checkpoint '%s': cannot take the file image", w->path);
   void *buf = malloc(n > 0 ? (size_t)n : 1);
-  if (!buf) return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing checkpoint '%s' (%zd bytes)", w->path, n);
+  if (!buf)
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing checkpoint '%s' (%zd bytes)",
+                        w->path, n);
   if (H5Fget_file_image(w->file, buf, (size_t)n) != n) {
     free(buf);
     return h5_fail(err, "checkpoint '%s': cannot take the file image", w->path);
@@ -219,14 +231,18 @@ sf_status sf_checkpoint_commit(sf_checkpoint_writer **wp, sf_error *err) {
   size_t size = 0;
   sf_status s = file_image(w, &image, &size, err);
   /* in memory: the close frees the file and cannot meet a write failure */
-  if (H5Fclose(w->file) < 0 && s == SF_OK) s = h5_fail(err, "cannot close checkpoint '%s'", w->path);
+  if (H5Fclose(w->file) < 0 && s == SF_OK)
+    s = h5_fail(err, "cannot close checkpoint '%s'", w->path);
   if (s == SF_OK && size > 0 && fwrite(image, 1, size, w->out.f) != size) {
     int saved = errno;
-    s = sf_error_set(err, SF_ERR_IO, "cannot write checkpoint '%s': %s", w->out.tmp, strerror(saved ? saved : EIO));
+    s = sf_error_set(err, SF_ERR_IO, "cannot write checkpoint '%s': %s", w->out.tmp,
+                     strerror(saved ? saved : EIO));
   }
   free(image);
-  if (s == SF_OK) s = sf_atomic_commit(&w->out, err);
-  else sf_atomic_abort(&w->out);
+  if (s == SF_OK)
+    s = sf_atomic_commit(&w->out, err);
+  else
+    sf_atomic_abort(&w->out);
   free(w);
   return s;
 }
@@ -270,8 +286,10 @@ sf_status sf_checkpoint_open(sf_checkpoint_reader **out, const char *path, sf_er
   h5_quiet();
   *out = NULL;
   struct stat st;
-  if (stat(path, &st) != 0) return sf_error_set(err, SF_ERR_IO, "cannot open checkpoint '%s': %s", path, strerror(errno));
-  if (!S_ISREG(st.st_mode)) return sf_error_set(err, SF_ERR_IO, "checkpoint '%s' is not a regular file", path);
+  if (stat(path, &st) != 0)
+    return sf_error_set(err, SF_ERR_IO, "cannot open checkpoint '%s': %s", path, strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    return sf_error_set(err, SF_ERR_IO, "checkpoint '%s' is not a regular file", path);
   sf_checkpoint_reader *r = calloc(1, sizeof *r);
   if (!r) return sf_error_set(err, SF_ERR_NOMEM, "out of memory opening checkpoint '%s'", path);
   snprintf(r->path, sizeof r->path, "%s", path);
@@ -279,7 +297,8 @@ sf_status sf_checkpoint_open(sf_checkpoint_reader **out, const char *path, sf_er
   r->file = H5Fopen(path, H5F_ACC_RDONLY, fapl);
   H5Pclose(fapl);
   if (r->file < 0) {
-    sf_status s = h5_fail(err, "'%s' is not a readable checkpoint (truncated, corrupt or not HDF5)", path);
+    sf_status s =
+        h5_fail(err, "'%s' is not a readable checkpoint (truncated, corrupt or not HDF5)", path);
     free(r);
     return s;
   }
@@ -303,11 +322,17 @@ void sf_checkpoint_close(sf_checkpoint_reader **rp) {
   free(r);
 }
 
-size_t sf_checkpoint_count(const sf_checkpoint_reader *r) { return r->count; }
+size_t sf_checkpoint_count(const sf_checkpoint_reader *r) {
+  return r->count;
+}
 
-const char *sf_checkpoint_file(const sf_checkpoint_reader *r) { return r->path; }
+const char *sf_checkpoint_file(const sf_checkpoint_reader *r) {
+  return r->path;
+}
 
-const char *sf_checkpoint_name(const sf_checkpoint_reader *r, size_t i) { return i < r->count ? r->names[i] : NULL; }
+const char *sf_checkpoint_name(const sf_checkpoint_reader *r, size_t i) {
+  return i < r->count ? r->names[i] : NULL;
+}
 
 bool sf_checkpoint_has(const sf_checkpoint_reader *r, const char *name) {
   for (size_t i = 0; i < r->count; i++)
@@ -315,7 +340,8 @@ bool sf_checkpoint_has(const sf_checkpoint_reader *r, const char *name) {
   return false;
 }
 
-sf_status sf_checkpoint_length(const sf_checkpoint_reader *r, const char *name, size_t *n, sf_error *err) {
+sf_status sf_checkpoint_length(const sf_checkpoint_reader *r, const char *name, size_t *n,
+                               sf_error *err) {
   h5_quiet();
   *n = 0;
   if (!sf_checkpoint_has(r, name))
@@ -337,20 +363,22 @@ static bool type_matches(hid_t type, H5T_class_t cls, size_t size, H5T_sign_t si
   return cls != H5T_INTEGER || H5Tget_sign(type) == sign;
 }
 
-static sf_status read_dataset(sf_checkpoint_reader *r, const char *name, H5T_class_t cls, size_t size,
-                              H5T_sign_t sign, const char *type_name, hid_t mem_type, void *values, size_t n,
-                              sf_error *err) {
+static sf_status read_dataset(sf_checkpoint_reader *r, const char *name, H5T_class_t cls,
+                              size_t size, H5T_sign_t sign, const char *type_name, hid_t mem_type,
+                              void *values, size_t n, sf_error *err) {
   size_t stored;
   sf_status s = sf_checkpoint_length(r, name, &stored, err);
   if (s != SF_OK) return s;
   if (stored != n)
-    return sf_error_set(err, SF_ERR_IO, "checkpoint '%s': dataset '%s' has %zu elements, expected %zu", r->path,
+    return sf_error_set(err, SF_ERR_IO,
+                        "checkpoint '%s': dataset '%s' has %zu elements, expected %zu", r->path,
                         name, stored, n);
   hid_t ds = H5Dopen2(r->file, name, H5P_DEFAULT);
   if (ds < 0) return h5_fail(err, "checkpoint '%s': cannot open dataset '%s'", r->path, name);
   hid_t type = H5Dget_type(ds);
   if (type < 0 || !type_matches(type, cls, size, sign)) {
-    s = sf_error_set(err, SF_ERR_IO, "checkpoint '%s': dataset '%s' is not of type %s", r->path, name, type_name);
+    s = sf_error_set(err, SF_ERR_IO, "checkpoint '%s': dataset '%s' is not of type %s", r->path,
+                     name, type_name);
   } else if (n > 0 && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) < 0) {
     s = h5_fail(err, "checkpoint '%s': cannot read dataset '%s' (corrupt file?)", r->path, name);
   }
@@ -359,50 +387,58 @@ static sf_status read_dataset(sf_checkpoint_reader *r, const char *name, H5T_cla
   return s;
 }
 
-sf_status sf_checkpoint_read_double(sf_checkpoint_reader *r, const char *name, double *values, size_t n,
-                                    sf_error *err) {
-  return read_dataset(r, name, H5T_FLOAT, 8, H5T_SGN_ERROR, "double", H5T_NATIVE_DOUBLE, values, n, err);
+sf_status sf_checkpoint_read_double(sf_checkpoint_reader *r, const char *name, double *values,
+                                    size_t n, sf_error *err) {
+  return read_dataset(r, name, H5T_FLOAT, 8, H5T_SGN_ERROR, "double", H5T_NATIVE_DOUBLE, values, n,
+                      err);
 }
 
-sf_status sf_checkpoint_read_int32(sf_checkpoint_reader *r, const char *name, int32_t *values, size_t n,
-                                   sf_error *err) {
-  return read_dataset(r, name, H5T_INTEGER, 4, H5T_SGN_2, "int32", H5T_NATIVE_INT32, values, n, err);
+sf_status sf_checkpoint_read_int32(sf_checkpoint_reader *r, const char *name, int32_t *values,
+                                   size_t n, sf_error *err) {
+  return read_dataset(r, name, H5T_INTEGER, 4, H5T_SGN_2, "int32", H5T_NATIVE_INT32, values, n,
+                      err);
 }
 
-sf_status sf_checkpoint_read_int64(sf_checkpoint_reader *r, const char *name, int64_t *values, size_t n,
-                                   sf_error *err) {
-  return read_dataset(r, name, H5T_INTEGER, 8, H5T_SGN_2, "int64", H5T_NATIVE_INT64, values, n, err);
+sf_status sf_checkpoint_read_int64(sf_checkpoint_reader *r, const char *name, int64_t *values,
+                                   size_t n, sf_error *err) {
+  return read_dataset(r, name, H5T_INTEGER, 8, H5T_SGN_2, "int64", H5T_NATIVE_INT64, values, n,
+                      err);
 }
 
 sf_status sf_checkpoint_read_bytes(sf_checkpoint_reader *r, const char *name, void *bytes, size_t n,
                                    sf_error *err) {
-  return read_dataset(r, name, H5T_INTEGER, 1, H5T_SGN_NONE, "uint8", H5T_NATIVE_UINT8, bytes, n, err);
+  return read_dataset(r, name, H5T_INTEGER, 1, H5T_SGN_NONE, "uint8", H5T_NATIVE_UINT8, bytes, n,
+                      err);
 }
 
 /* Opens root attribute name and checks its class; SF_ERR_IO if missing or of another class. */
-static sf_status open_attribute(sf_checkpoint_reader *r, const char *name, H5T_class_t cls, const char *type_name,
-                                hid_t *attr, hid_t *type, sf_error *err) {
+static sf_status open_attribute(sf_checkpoint_reader *r, const char *name, H5T_class_t cls,
+                                const char *type_name, hid_t *attr, hid_t *type, sf_error *err) {
   h5_quiet();
   htri_t exists = H5Aexists(r->file, name);
-  if (exists <= 0) return sf_error_set(err, SF_ERR_IO, "checkpoint '%s' has no attribute '%s'", r->path, name);
+  if (exists <= 0)
+    return sf_error_set(err, SF_ERR_IO, "checkpoint '%s' has no attribute '%s'", r->path, name);
   *attr = H5Aopen(r->file, name, H5P_DEFAULT);
   if (*attr < 0) return h5_fail(err, "checkpoint '%s': cannot open attribute '%s'", r->path, name);
   *type = H5Aget_type(*attr);
   if (*type < 0 || H5Tget_class(*type) != cls) {
     if (*type >= 0) H5Tclose(*type);
     H5Aclose(*attr);
-    return sf_error_set(err, SF_ERR_IO, "checkpoint '%s': attribute '%s' is not of type %s", r->path, name, type_name);
+    return sf_error_set(err, SF_ERR_IO, "checkpoint '%s': attribute '%s' is not of type %s",
+                        r->path, name, type_name);
   }
   return SF_OK;
 }
 
-static sf_status read_number_attribute(sf_checkpoint_reader *r, const char *name, H5T_class_t cls, size_t size,
-                                       const char *type_name, hid_t mem_type, void *value, sf_error *err) {
+static sf_status read_number_attribute(sf_checkpoint_reader *r, const char *name, H5T_class_t cls,
+                                       size_t size, const char *type_name, hid_t mem_type,
+                                       void *value, sf_error *err) {
   hid_t attr = -1, type = -1;
   sf_status s = open_attribute(r, name, cls, type_name, &attr, &type, err);
   if (s != SF_OK) return s;
   if (!type_matches(type, cls, size, H5T_SGN_2))
-    s = sf_error_set(err, SF_ERR_IO, "checkpoint '%s': attribute '%s' is not of type %s", r->path, name, type_name);
+    s = sf_error_set(err, SF_ERR_IO, "checkpoint '%s': attribute '%s' is not of type %s", r->path,
+                     name, type_name);
   else if (H5Aread(attr, mem_type, value) < 0)
     s = h5_fail(err, "checkpoint '%s': cannot read attribute '%s'", r->path, name);
   H5Tclose(type);
@@ -410,21 +446,24 @@ static sf_status read_number_attribute(sf_checkpoint_reader *r, const char *name
   return s;
 }
 
-sf_status sf_checkpoint_get_double(sf_checkpoint_reader *r, const char *name, double *value, sf_error *err) {
+sf_status sf_checkpoint_get_double(sf_checkpoint_reader *r, const char *name, double *value,
+                                   sf_error *err) {
   return read_number_attribute(r, name, H5T_FLOAT, 8, "double", H5T_NATIVE_DOUBLE, value, err);
 }
 
-sf_status sf_checkpoint_get_int64(sf_checkpoint_reader *r, const char *name, int64_t *value, sf_error *err) {
+sf_status sf_checkpoint_get_int64(sf_checkpoint_reader *r, const char *name, int64_t *value,
+                                  sf_error *err) {
   return read_number_attribute(r, name, H5T_INTEGER, 8, "int64", H5T_NATIVE_INT64, value, err);
 }
 
-sf_status sf_checkpoint_get_string(sf_checkpoint_reader *r, const char *name, char *buffer, size_t size,
-                                   sf_error *err) {
+sf_status sf_checkpoint_get_string(sf_checkpoint_reader *r, const char *name, char *buffer,
+                                   size_t size, sf_error *err) {
   hid_t attr = -1, type = -1;
   sf_status s = open_attribute(r, name, H5T_STRING, "string", &attr, &type, err);
   if (s != SF_OK) return s;
   if (H5Tis_variable_str(type) > 0) {
-    s = sf_error_set(err, SF_ERR_IO, "checkpoint '%s': attribute '%s' is a variable-length string", r->path, name);
+    s = sf_error_set(err, SF_ERR_IO, "checkpoint '%s': attribute '%s' is a variable-length string",
+                     r->path, name);
   } else {
     size_t len = H5Tget_size(type);
     char *text = malloc(len + 1);
@@ -436,8 +475,10 @@ sf_status sf_checkpoint_get_string(sf_checkpoint_reader *r, const char *name, ch
       text[len] = '\0';
       size_t used = strlen(text);
       if (used + 1 > size)
-        s = sf_error_set(err, SF_ERR_IO, "checkpoint '%s': attribute '%s' (%zu characters) does not fit in %zu bytes",
-                         r->path, name, used, size);
+        s = sf_error_set(
+            err, SF_ERR_IO,
+            "checkpoint '%s': attribute '%s' (%zu characters) does not fit in %zu bytes", r->path,
+            name, used, size);
       else
         memcpy(buffer, text, used + 1);
     }

@@ -21,7 +21,8 @@ struct sf_csv {
 };
 
 /* Normalised header: names trimmed of blanks, joined by ','. Counts the columns. */
-static sf_status normalise_header(const char *header, char *out, size_t size, size_t *ncolumns, sf_error *err) {
+static sf_status normalise_header(const char *header, char *out, size_t size, size_t *ncolumns,
+                                  sf_error *err) {
   size_t n = 0, columns = 0;
   const char *p = header;
   for (;;) {
@@ -30,10 +31,12 @@ static sf_status normalise_header(const char *header, char *out, size_t size, si
     while (*p && *p != ',') p++;
     const char *end = p;
     while (end > start && (end[-1] == ' ' || end[-1] == '\t')) end--;
-    if (end == start) return sf_error_set(err, SF_ERR_INPUT, "CSV header '%s' has an empty column name", header);
+    if (end == start)
+      return sf_error_set(err, SF_ERR_INPUT, "CSV header '%s' has an empty column name", header);
     for (const char *c = start; c < end; c++)
       if (*c == '"' || *c == '\n' || *c == '\r')
-        return sf_error_set(err, SF_ERR_INPUT, "CSV header '%s': names may not contain quotes or line breaks", header);
+        return sf_error_set(err, SF_ERR_INPUT,
+                            "CSV header '%s': names may not contain quotes or line breaks", header);
     size_t len = (size_t)(end - start);
     if (n + len + 2 > size) return sf_error_set(err, SF_ERR_INPUT, "CSV header too long");
     if (columns > 0) out[n++] = ',';
@@ -51,17 +54,22 @@ static sf_status normalise_header(const char *header, char *out, size_t size, si
 /* Append mode: checks the header of an existing file and drops an unfinished last line. */
 static sf_status prepare_append(FILE *f, const char *path, const char *header, sf_error *err) {
   char line[8192];
-  if (!fgets(line, sizeof line, f)) return sf_error_set(err, SF_ERR_IO, "cannot append to '%s': it is empty", path);
+  if (!fgets(line, sizeof line, f))
+    return sf_error_set(err, SF_ERR_IO, "cannot append to '%s': it is empty", path);
   line[strcspn(line, "\r\n")] = '\0';
   char existing[8192];
   size_t columns;
-  if (normalise_header(line, existing, sizeof existing, &columns, NULL) != SF_OK || strcmp(existing, header) != 0)
-    return sf_error_set(err, SF_ERR_IO, "cannot append to '%s': its columns are '%s', not '%s'", path, line, header);
-  if (fseek(f, 0, SEEK_END) != 0) return sf_error_set(err, SF_ERR_IO, "cannot seek in '%s': %s", path, strerror(errno));
+  if (normalise_header(line, existing, sizeof existing, &columns, NULL) != SF_OK ||
+      strcmp(existing, header) != 0)
+    return sf_error_set(err, SF_ERR_IO, "cannot append to '%s': its columns are '%s', not '%s'",
+                        path, line, header);
+  if (fseek(f, 0, SEEK_END) != 0)
+    return sf_error_set(err, SF_ERR_IO, "cannot seek in '%s': %s", path, strerror(errno));
   long size = ftell(f);
   long keep = size;
   while (keep > 0) {
-    if (fseek(f, keep - 1, SEEK_SET) != 0) return sf_error_set(err, SF_ERR_IO, "cannot seek in '%s'", path);
+    if (fseek(f, keep - 1, SEEK_SET) != 0)
+      return sf_error_set(err, SF_ERR_IO, "cannot seek in '%s'", path);
     if (fgetc(f) == '\n') break;
     keep--;
   }
@@ -74,7 +82,8 @@ static sf_status prepare_append(FILE *f, const char *path, const char *header, s
   return SF_OK;
 }
 
-sf_status sf_csv_open(sf_csv **out, const char *path, const char *header, sf_csv_mode mode, sf_error *err) {
+sf_status sf_csv_open(sf_csv **out, const char *path, const char *header, sf_csv_mode mode,
+                      sf_error *err) {
   *out = NULL;
   char normal[8192];
   size_t ncolumns;
@@ -109,7 +118,9 @@ sf_status sf_csv_open(sf_csv **out, const char *path, const char *header, sf_csv
   return SF_OK;
 }
 
-size_t sf_csv_columns(const sf_csv *csv) { return csv->ncolumns; }
+size_t sf_csv_columns(const sf_csv *csv) {
+  return csv->ncolumns;
+}
 
 sf_status sf_csv_write_row(sf_csv *csv, const double *values, size_t n, sf_error *err) {
   SF_ASSERT(n == csv->ncolumns);
@@ -119,7 +130,8 @@ sf_status sf_csv_write_row(sf_csv *csv, const double *values, size_t n, sf_error
     if ((i > 0 && fputc(',', csv->f) == EOF) || fputs(line, csv->f) == EOF) csv->failed = true;
   }
   if (fputc('\n', csv->f) == EOF) csv->failed = true;
-  if (csv->failed) return sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", csv->path, strerror(errno));
+  if (csv->failed)
+    return sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", csv->path, strerror(errno));
   return SF_OK;
 }
 
@@ -139,7 +151,9 @@ sf_status sf_csv_close(sf_csv **csv, sf_error *err) {
   int saved = errno;
   if (fclose(c->f) != 0) failed = true;
   sf_status s = SF_OK;
-  if (failed) s = sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", c->path, strerror(saved ? saved : EIO));
+  if (failed)
+    s = sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", c->path,
+                     strerror(saved ? saved : EIO));
   free(c);
   return s;
 }

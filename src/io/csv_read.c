@@ -7,8 +7,6 @@
  * gathered row-major in a growing buffer and transposed once at the end, so a column is
  * a contiguous array (what the fits and the sweep collector want). */
 #define _POSIX_C_SOURCE 200809L
-#include "siloflow/table.h"
-
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -20,6 +18,7 @@
 #include "core/text.h"
 #include "siloflow/assert.h"
 #include "siloflow/csv.h"
+#include "siloflow/table.h"
 
 /* Copies the cell [begin, end) into buf, trimmed and unquoted; false if it did not fit. */
 static bool cell_text(const char *begin, const char *end, char *buf, size_t n) {
@@ -47,8 +46,10 @@ static bool is_blank_or_comment(const char *begin, const char *end) {
 static const char *cell_end(const char *p, const char *stop) {
   bool quoted = false;
   for (; p < stop; p++) {
-    if (*p == '"') quoted = !quoted; /* "" inside a quoted cell toggles twice */
-    else if (*p == ',' && !quoted) break;
+    if (*p == '"')
+      quoted = !quoted; /* "" inside a quoted cell toggles twice */
+    else if (*p == ',' && !quoted)
+      break;
   }
   return p;
 }
@@ -61,7 +62,8 @@ static size_t count_cells(const char *begin, const char *end) {
 }
 
 static bool parse_number(const char *cell, double *value) {
-  if (cell[0] == '\0' || sf_compare_nocase(cell, "nan") == 0 || sf_compare_nocase(cell, "-nan") == 0) {
+  if (cell[0] == '\0' || sf_compare_nocase(cell, "nan") == 0 ||
+      sf_compare_nocase(cell, "-nan") == 0) {
     *value = NAN;
     return true;
   }
@@ -85,7 +87,8 @@ static sf_status parse_header(sf_table *t, const char *begin, const char *end, s
   t->ncols = count_cells(begin, end);
   t->names = calloc(t->ncols, sizeof *t->names);
   t->text_cell = calloc(t->ncols, sizeof *t->text_cell);
-  if (!t->names || !t->text_cell) return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
+  if (!t->names || !t->text_cell)
+    return sf_error_set(err, SF_ERR_NOMEM, "%s: out of memory", t->origin);
   const char *p = begin;
   for (size_t c = 0; c < t->ncols; c++) {
     const char *q = cell_end(p, end);
@@ -261,4 +264,3 @@ sf_status sf_table_read(const char *path, sf_table **out, sf_error *err) {
   free(text);
   return s;
 }
-

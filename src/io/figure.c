@@ -31,7 +31,8 @@ struct sf_plotter {
 
 /* Runs argv[0] = exe with argv in directory cwd (NULL: ours); the last output of the
  * child goes into out (size bytes). Returns the exit status, or -1 if it could not run. */
-static int run_captured(const char *exe, char *const argv[], const char *cwd, char *out, size_t size) {
+static int run_captured(const char *exe, char *const argv[], const char *cwd, char *out,
+                        size_t size) {
   out[0] = '\0';
   int fds[2];
   if (pipe(fds) != 0) return -1;
@@ -112,7 +113,8 @@ sf_plotter *sf_plotter_create(sf_logger *log) {
     char *argv[] = {"gnuplot", "-e", "set terminal pngcairo", NULL};
     int rc = run_captured(p->gnuplot, argv, NULL, output, sizeof output);
     p->can_render = (rc == 0);
-    if (!p->can_render) sf_log_debug(log, "gnuplot at %s lacks the pngcairo terminal: %s", p->gnuplot, output);
+    if (!p->can_render)
+      sf_log_debug(log, "gnuplot at %s lacks the pngcairo terminal: %s", p->gnuplot, output);
   }
   return p;
 }
@@ -123,15 +125,20 @@ void sf_plotter_destroy(sf_plotter **p) {
   *p = NULL;
 }
 
-bool sf_plotter_can_render(const sf_plotter *p) { return p && p->can_render; }
+bool sf_plotter_can_render(const sf_plotter *p) {
+  return p && p->can_render;
+}
 
 /* A gnuplot single-quoted string (no escapes inside; ' doubled; line breaks become spaces). */
 static void put_quoted(FILE *f, const char *text) {
   fputc('\'', f);
   for (const char *c = text ? text : ""; *c; c++) {
-    if (*c == '\'') fputs("''", f);
-    else if (*c == '\n' || *c == '\r') fputc(' ', f);
-    else fputc(*c, f);
+    if (*c == '\'')
+      fputs("''", f);
+    else if (*c == '\n' || *c == '\r')
+      fputc(' ', f);
+    else
+      fputc(*c, f);
   }
   fputc('\'', f);
 }
@@ -146,17 +153,19 @@ static void put_value(FILE *f, double v) {
   fputs(text, f);
 }
 
-static sf_status write_data(const sf_figure *fig, const char *dat_path, const char *name, sf_error *err) {
+static sf_status write_data(const sf_figure *fig, const char *dat_path, const char *name,
+                            sf_error *err) {
   sf_atomic_file af;
   sf_status s = sf_atomic_open(&af, dat_path, err);
   if (s != SF_OK) return s;
   FILE *f = af.f;
-  fprintf(f, "# %s.dat: data of %s.png, drawn by `gnuplot %s.gp` (gnuplot index blocks).\n", name, name, name);
+  fprintf(f, "# %s.dat: data of %s.png, drawn by `gnuplot %s.gp` (gnuplot index blocks).\n", name,
+          name, name);
   int index = 0;
   if (fig->heatmap) {
     const sf_heatmap *h = fig->heatmap;
-    fprintf(f, "# index %d: heatmap %s: x y value (cell centres; one grid row per block)\n", index++,
-            h->label ? h->label : "");
+    fprintf(f, "# index %d: heatmap %s: x y value (cell centres; one grid row per block)\n",
+            index++, h->label ? h->label : "");
     for (int j = 0; j < h->ny; j++) {
       for (int i = 0; i < h->nx; i++) {
         double v = h->values[(size_t)j * (size_t)h->nx + (size_t)i];
@@ -176,7 +185,8 @@ static sf_status write_data(const sf_figure *fig, const char *dat_path, const ch
     const sf_series *sr = &fig->series[k];
     if (sr->n == 0) continue;
     bool err_bars = (sr->style == SF_SERIES_ERRORBARS);
-    fprintf(f, "# index %d: series %s: x y%s\n", index++, sr->title ? sr->title : "", err_bars ? " yerr" : "");
+    fprintf(f, "# index %d: series %s: x y%s\n", index++, sr->title ? sr->title : "",
+            err_bars ? " yerr" : "");
     for (size_t i = 0; i < sr->n; i++) {
       /* A NaN coordinate breaks the line: several polylines (streamlines) in one series. */
       if (!isfinite(sr->x[i]) || !isfinite(sr->y[i])) {
@@ -215,17 +225,18 @@ static double tic_step(double w, int n) {
   return 10.0 * mag;
 }
 
-static sf_status write_script(const sf_figure *fig, const char *gp_path, const char *name, int width, int height,
-                              sf_error *err) {
+static sf_status write_script(const sf_figure *fig, const char *gp_path, const char *name,
+                              int width, int height, sf_error *err) {
   sf_atomic_file af;
   sf_status s = sf_atomic_open(&af, gp_path, err);
   if (s != SF_OK) return s;
   FILE *f = af.f;
   double scale = fmin(width / 800.0, height / 600.0);
   int font = (int)lround(fmin(24.0, fmax(7.0, 12.0 * scale)));
-  fprintf(f, "# %s.gp: draws %s.png from %s.dat; run `gnuplot %s.gp` in this directory.\n", name, name, name, name);
-  fprintf(f, "set terminal pngcairo size %d,%d enhanced font 'Sans,%d' linewidth 1.2\nset output ", width, height,
-          font);
+  fprintf(f, "# %s.gp: draws %s.png from %s.dat; run `gnuplot %s.gp` in this directory.\n", name,
+          name, name, name);
+  fprintf(f, "set terminal pngcairo size %d,%d enhanced font 'Sans,%d' linewidth 1.2\nset output ",
+          width, height, font);
   char png_name[SF_PATH_MAX + 8];
   snprintf(png_name, sizeof png_name, "%s.png", name);
   put_quoted(f, png_name);
@@ -253,7 +264,10 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
   const sf_heatmap *h = fig->heatmap;
   if (h) {
     /* Viridis (perceptually uniform, readable in grey and by colour-blind readers). */
-    fputs("set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 '#fde725')\n", f);
+    fputs(
+        "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 "
+        "'#fde725')\n",
+        f);
     fputs("set colorbox\n", f);
     if (h->label) {
       fputs("set cblabel ", f);
@@ -261,8 +275,10 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
       fputc('\n', f);
     }
     /* gnuplot's default colour-bar labels carry trailing zeros ("2.00000"). */
-    if (h->log_scale) fputs("set logscale cb 10\nset format cb '10^{%L}'\n", f);
-    else fputs("set format cb '%g'\n", f);
+    if (h->log_scale)
+      fputs("set logscale cb 10\nset format cb '10^{%L}'\n", f);
+    else
+      fputs("set format cb '%g'\n", f);
     fputs("set autoscale fix\n", f);
     if (!(fig->xmin < fig->xmax)) write_range(f, "x", h->x0, h->x0 + h->nx * h->dx);
     if (!(fig->ymin < fig->ymax)) write_range(f, "y", h->y0, h->y0 + h->ny * h->dy);
@@ -298,16 +314,27 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
     first = false;
     put_quoted(f, dat_name);
     fprintf(f, " index %d ", index++);
-    const int pt = fig->series_point && fig->series_point[k] > 0 ? fig->series_point[k] : 7; /* filled circle */
+    const int pt = fig->series_point && fig->series_point[k] > 0 ? fig->series_point[k]
+                                                                 : 7; /* filled circle */
     switch (sr->style) {
-      case SF_SERIES_POINTS: fprintf(f, "using 1:2 with points pt %d ps 0.8", pt); break;
-      case SF_SERIES_LINES: fputs("using 1:2 with lines lw 2", f); break;
-      case SF_SERIES_LINESPOINTS: fprintf(f, "using 1:2 with linespoints lw 2 pt %d ps 0.8", pt); break;
-      case SF_SERIES_ERRORBARS: fprintf(f, "using 1:2:3 with yerrorbars pt %d ps 0.8", pt); break;
+      case SF_SERIES_POINTS:
+        fprintf(f, "using 1:2 with points pt %d ps 0.8", pt);
+        break;
+      case SF_SERIES_LINES:
+        fputs("using 1:2 with lines lw 2", f);
+        break;
+      case SF_SERIES_LINESPOINTS:
+        fprintf(f, "using 1:2 with linespoints lw 2 pt %d ps 0.8", pt);
+        break;
+      case SF_SERIES_ERRORBARS:
+        fprintf(f, "using 1:2:3 with yerrorbars pt %d ps 0.8", pt);
+        break;
     }
     const int colour = fig->series_colour ? fig->series_colour[k] : 0;
-    if (colour > 0) fprintf(f, " lc %d", colour);
-    else if (h) fprintf(f, " lc rgb '%s'", over_heatmap[drawn % 5]);
+    if (colour > 0)
+      fprintf(f, " lc %d", colour);
+    else if (h)
+      fprintf(f, " lc rgb '%s'", over_heatmap[drawn % 5]);
     drawn++;
     if (sr->title) {
       fputs(" title ", f);
@@ -338,7 +365,8 @@ static sf_status check_figure(const sf_figure *fig, const char *png_path, sf_err
       return sf_error_set(err, SF_ERR_INPUT, "figure '%s': series %zu has no data", png_path, k);
   }
   if (!sf_figure_has_data(fig))
-    return sf_error_set(err, SF_ERR_INPUT, "figure '%s' has nothing to plot (no point with finite coordinates)",
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "figure '%s' has nothing to plot (no point with finite coordinates)",
                         png_path);
   const sf_heatmap *h = fig->heatmap;
   if (h && (h->nx < 1 || h->ny < 1 || !h->values || !(h->dx > 0) || !(h->dy > 0)))
@@ -346,7 +374,8 @@ static sf_status check_figure(const sf_figure *fig, const char *png_path, sf_err
   return SF_OK;
 }
 
-sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_path, sf_error *err) {
+sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_path,
+                          sf_error *err) {
   size_t len = strlen(png_path);
   if (len < 5 || strcmp(png_path + len - 4, ".png") != 0)
     return sf_error_set(err, SF_ERR_INPUT, "figure path '%s' must end in .png", png_path);
@@ -367,8 +396,10 @@ sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_p
   snprintf(sig_dat, sizeof sig_dat, "# %.40s.dat:", stem);
   snprintf(sig_gp, sizeof sig_gp, "# %.40s.gp:", stem);
   if ((s = sf_io_check_own_file(png_path, "\x89PNG", "figure", err)) != SF_OK ||
-      (s = sf_io_check_own_file(dat, strlen(stem) <= 40 ? sig_dat : "# ", "figure data", err)) != SF_OK ||
-      (s = sf_io_check_own_file(gp, strlen(stem) <= 40 ? sig_gp : "# ", "figure script", err)) != SF_OK)
+      (s = sf_io_check_own_file(dat, strlen(stem) <= 40 ? sig_dat : "# ", "figure data", err)) !=
+          SF_OK ||
+      (s = sf_io_check_own_file(gp, strlen(stem) <= 40 ? sig_gp : "# ", "figure script", err)) !=
+          SF_OK)
     return s;
   int width = fig->width_px > 0 ? fig->width_px : 800;
   int height = fig->height_px > 0 ? fig->height_px : 600;
@@ -377,8 +408,10 @@ sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_p
   if (s != SF_OK) return s;
   if (!p || !p->can_render) {
     if (p && !p->warned) {
-      sf_log_warn(p->log, "gnuplot with the pngcairo terminal was not found on PATH: figures are written as "
-                          ".dat and .gp only (install gnuplot and run `gnuplot NAME.gp` to draw them)");
+      sf_log_warn(
+          p->log,
+          "gnuplot with the pngcairo terminal was not found on PATH: figures are written as "
+          ".dat and .gp only (install gnuplot and run `gnuplot NAME.gp` to draw them)");
       p->warned = true;
     }
     return SF_OK;
@@ -397,8 +430,8 @@ sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_p
     size_t n = strlen(output);
     while (n > 0 && (output[n - 1] == '\n' || output[n - 1] == ' ')) output[--n] = '\0';
     unlink(png_path); /* gnuplot opens the output before it fails: no empty or partial picture */
-    return sf_error_set(err, SF_ERR_IO, "gnuplot could not draw '%s' (exit status %d)%s%s", png_path, rc,
-                        output[0] ? ": " : "", output);
+    return sf_error_set(err, SF_ERR_IO, "gnuplot could not draw '%s' (exit status %d)%s%s",
+                        png_path, rc, output[0] ? ": " : "", output);
   }
   return SF_OK;
 }

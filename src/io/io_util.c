@@ -8,9 +8,6 @@
  * for IEEE 754 binary64 (Goldberg 1991, theorem 15), fewer often do and read better. */
 #define _POSIX_C_SOURCE 200809L
 #include "io/io_util.h"
-#include "core/text.h"
-
-#include "siloflow/assert.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -19,6 +16,9 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include "core/text.h"
+#include "siloflow/assert.h"
 
 int sf_io_format_double(char *buf, double v) {
   if (isnan(v)) return snprintf(buf, SF_DOUBLE_CHARS, "nan");
@@ -38,7 +38,8 @@ sf_status sf_io_mkdir_p(const char *path, sf_error *err) {
   char buf[SF_PATH_MAX];
   size_t n = strlen(path);
   if (n == 0 || n >= sizeof buf)
-    return sf_error_set(err, SF_ERR_IO, "cannot create directory '%s': path empty or too long", path);
+    return sf_error_set(err, SF_ERR_IO, "cannot create directory '%s': path empty or too long",
+                        path);
   memcpy(buf, path, n + 1);
   for (size_t i = 1; i <= n; i++) {
     if (buf[i] != '/' && buf[i] != '\0') continue;
@@ -52,7 +53,8 @@ sf_status sf_io_mkdir_p(const char *path, sf_error *err) {
   if (stat(path, &st) != 0)
     return sf_error_set(err, SF_ERR_IO, "cannot create directory '%s': %s", path, strerror(errno));
   if (!S_ISDIR(st.st_mode))
-    return sf_error_set(err, SF_ERR_IO, "cannot create directory '%s': %s", path, strerror(ENOTDIR));
+    return sf_error_set(err, SF_ERR_IO, "cannot create directory '%s': %s", path,
+                        strerror(ENOTDIR));
   return SF_OK;
 }
 
@@ -71,11 +73,16 @@ sf_status sf_io_dirname(const char *path, char *out, size_t size, sf_error *err)
 }
 
 static const char *file_kind(mode_t m) {
-  return S_ISLNK(m) ? "a symbolic link" : S_ISCHR(m) || S_ISBLK(m) ? "a device node" : S_ISFIFO(m) ? "a FIFO"
-         : S_ISSOCK(m) ? "a socket" : S_ISDIR(m) ? "a directory" : "not a regular file";
+  return S_ISLNK(m)                 ? "a symbolic link"
+         : S_ISCHR(m) || S_ISBLK(m) ? "a device node"
+         : S_ISFIFO(m)              ? "a FIFO"
+         : S_ISSOCK(m)              ? "a socket"
+         : S_ISDIR(m)               ? "a directory"
+                                    : "not a regular file";
 }
 
-sf_status sf_io_check_own_file(const char *path, const char *signature, const char *what, sf_error *err) {
+sf_status sf_io_check_own_file(const char *path, const char *signature, const char *what,
+                               sf_error *err) {
   struct stat st;
   if (lstat(path, &st) != 0) {
     if (errno != ENOENT)
@@ -84,12 +91,15 @@ sf_status sf_io_check_own_file(const char *path, const char *signature, const ch
     sf_status s = sf_io_dirname(path, dir, sizeof dir, err);
     if (s != SF_OK) return s;
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-      return sf_error_set(err, SF_ERR_IO, "%s %s: the directory '%s' does not exist", what, path, dir);
+      return sf_error_set(err, SF_ERR_IO, "%s %s: the directory '%s' does not exist", what, path,
+                          dir);
     return SF_OK;
   }
   if (!S_ISREG(st.st_mode))
-    return sf_error_set(err, SF_ERR_INPUT, "%s %s is %s: siloflow writes only regular files it created; "
-                        "give a new file's path", what, path, file_kind(st.st_mode));
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "%s %s is %s: siloflow writes only regular files it created; "
+                        "give a new file's path",
+                        what, path, file_kind(st.st_mode));
   if (!signature || st.st_size == 0) return SF_OK;
   const size_t n = strlen(signature);
   char head[64];
@@ -99,14 +109,17 @@ sf_status sf_io_check_own_file(const char *path, const char *signature, const ch
   ssize_t got = read(fd, head, n);
   close(fd);
   if (got != (ssize_t)n || memcmp(head, signature, n) != 0)
-    return sf_error_set(err, SF_ERR_EXISTS, "%s %s exists and is not a file siloflow wrote: not replaced; "
-                        "give a new file's path or remove it", what, path);
+    return sf_error_set(err, SF_ERR_EXISTS,
+                        "%s %s exists and is not a file siloflow wrote: not replaced; "
+                        "give a new file's path or remove it",
+                        what, path);
   return SF_OK;
 }
 
 sf_status sf_io_fsync_path(const char *path, sf_error *err) {
   int fd = open(path, O_RDONLY);
-  if (fd < 0) return sf_error_set(err, SF_ERR_IO, "cannot open '%s' to sync it: %s", path, strerror(errno));
+  if (fd < 0)
+    return sf_error_set(err, SF_ERR_IO, "cannot open '%s' to sync it: %s", path, strerror(errno));
   int rc = fsync(fd);
   int saved = errno;
   close(fd);
@@ -125,7 +138,8 @@ sf_status sf_io_commit_rename(const char *tmp, const char *path, sf_error *err) 
   if (rename(tmp, path) != 0) {
     int saved = errno;
     unlink(tmp);
-    return sf_error_set(err, SF_ERR_IO, "cannot rename '%s' to '%s': %s", tmp, path, strerror(saved));
+    return sf_error_set(err, SF_ERR_IO, "cannot rename '%s' to '%s': %s", tmp, path,
+                        strerror(saved));
   }
   char dir[SF_PATH_MAX];
   s = sf_io_dirname(path, dir, sizeof dir, err);
@@ -177,7 +191,8 @@ sf_status sf_atomic_open(sf_atomic_file *af, const char *path, sf_error *err) {
       snprintf(af->tmp, sizeof af->tmp, "%s.tmp", path) >= (int)sizeof af->tmp)
     return sf_error_set(err, SF_ERR_IO, "path too long: '%s'", path);
   af->f = fopen(af->tmp, "wb");
-  if (!af->f) return sf_error_set(err, SF_ERR_IO, "cannot create '%s': %s", af->tmp, strerror(errno));
+  if (!af->f)
+    return sf_error_set(err, SF_ERR_IO, "cannot create '%s': %s", af->tmp, strerror(errno));
   return SF_OK;
 }
 
@@ -192,7 +207,8 @@ sf_status sf_atomic_commit(sf_atomic_file *af, sf_error *err) {
   af->f = NULL;
   if (failed) {
     unlink(af->tmp);
-    return sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", af->tmp, strerror(saved ? saved : EIO));
+    return sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", af->tmp,
+                        strerror(saved ? saved : EIO));
   }
   return sf_io_commit_rename(af->tmp, af->path, err);
 }
@@ -208,12 +224,23 @@ void sf_atomic_abort(sf_atomic_file *af) {
 void sf_io_xml_escape(FILE *f, const char *text) {
   for (const char *c = text; *c; c++) {
     switch (*c) {
-      case '&': fputs("&amp;", f); break;
-      case '<': fputs("&lt;", f); break;
-      case '>': fputs("&gt;", f); break;
-      case '"': fputs("&quot;", f); break;
-      case '\'': fputs("&apos;", f); break;
-      default: fputc(*c, f);
+      case '&':
+        fputs("&amp;", f);
+        break;
+      case '<':
+        fputs("&lt;", f);
+        break;
+      case '>':
+        fputs("&gt;", f);
+        break;
+      case '"':
+        fputs("&quot;", f);
+        break;
+      case '\'':
+        fputs("&apos;", f);
+        break;
+      default:
+        fputc(*c, f);
     }
   }
 }

@@ -42,7 +42,8 @@ sf_status sf_io_read_file(const char *path, char **data, size_t *size, sf_error 
  * SF_ERR_INPUT for a symbolic link, a device node, a FIFO, a socket or a directory;
  * SF_ERR_EXISTS for another file; SF_ERR_IO for a missing directory or a path that cannot
  * be examined. */
-sf_status sf_io_check_own_file(const char *path, const char *signature, const char *what, sf_error *err);
+sf_status sf_io_check_own_file(const char *path, const char *signature, const char *what,
+                               sf_error *err);
 
 /* A file being written for atomic replacement. */
 typedef struct sf_atomic_file {

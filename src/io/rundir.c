@@ -37,19 +37,22 @@ sf_status sf_rundir_name_at(const char *case_name, int64_t unix_seconds, char *b
   base = base ? base + 1 : case_name;
   size_t n = strlen(base);
   if (n > 4 && strcmp(base + n - 4, ".ini") == 0) n -= 4;
-  if (n == 0) return sf_error_set(err, SF_ERR_INPUT, "cannot name a run directory after case '%s'", case_name);
+  if (n == 0)
+    return sf_error_set(err, SF_ERR_INPUT, "cannot name a run directory after case '%s'",
+                        case_name);
   char clean[256];
   if (n >= sizeof clean) n = sizeof clean - 1;
   for (size_t i = 0; i < n; i++) {
     char c = base[i];
-    bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-              c == '_' || c == '-';
+    bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+              c == '.' || c == '_' || c == '-';
     clean[i] = ok ? c : '_';
   }
   clean[n] = '\0';
   time_t t = (time_t)unix_seconds;
   struct tm tm_utc;
-  if (!gmtime_r(&t, &tm_utc)) return sf_error_set(err, SF_ERR_INPUT, "time %lld out of range", (long long)unix_seconds);
+  if (!gmtime_r(&t, &tm_utc))
+    return sf_error_set(err, SF_ERR_INPUT, "time %lld out of range", (long long)unix_seconds);
   char stamp[32];
   strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm_utc);
   int len = snprintf(buffer, size, "runs/%s-%s", clean, stamp);
@@ -69,7 +72,8 @@ static int dir_is_empty(const char *path) {
   int empty = 1;
   struct dirent *e;
   while ((e = readdir(d)) != NULL) {
-    if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0 && strcmp(e->d_name, SF_RUNDIR_MARKER) != 0) {
+    if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0 &&
+        strcmp(e->d_name, SF_RUNDIR_MARKER) != 0) {
       empty = 0;
       break;
     }
@@ -86,9 +90,11 @@ static bool has_entry(const char *dir, const char *name) {
 
 /* Removes everything inside dir (not dir itself), depth first, without following links. */
 static sf_status remove_contents(const char *dir, int depth, sf_error *err) {
-  if (depth > 64) return sf_error_set(err, SF_ERR_IO, "cannot empty '%s': directory tree too deep", dir);
+  if (depth > 64)
+    return sf_error_set(err, SF_ERR_IO, "cannot empty '%s': directory tree too deep", dir);
   DIR *d = opendir(dir);
-  if (!d) return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
+  if (!d)
+    return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
   sf_status s = SF_OK;
   struct dirent *e;
   char child[SF_PATH_MAX];
@@ -102,7 +108,8 @@ static sf_status remove_contents(const char *dir, int depth, sf_error *err) {
     } else if (S_ISDIR(st.st_mode)) {
       s = remove_contents(child, depth + 1, err);
       if (s == SF_OK && rmdir(child) != 0)
-        s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child, strerror(errno));
+        s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child,
+                         strerror(errno));
     } else if (unlink(child) != 0) {
       s = sf_error_set(err, SF_ERR_IO, "cannot remove '%s': %s", child, strerror(errno));
     }
@@ -113,9 +120,10 @@ static sf_status remove_contents(const char *dir, int depth, sf_error *err) {
 
 /* The names a run writes at the top of its directory (docs/outputs.md, "Files in the run
  * directory"); FORCE removes these (and their `.tmp` files) and nothing else. */
-static const char *const run_files[] = {"case.ini", "summary.json", "flow.csv", "outlet.csv", "surface.csv",
-                                        "stagnant.csv", "fields.pvd", "particles.pvd", "checkpoint.h5",
-                                        "log.txt", "fields", "particles", "figures"};
+static const char *const run_files[] = {
+    "case.ini",     "summary.json", "flow.csv",      "outlet.csv",    "surface.csv",
+    "stagnant.csv", "fields.pvd",   "particles.pvd", "checkpoint.h5", "log.txt",
+    "fields",       "particles",    "figures"};
 
 static bool is_run_file(const char *name) {
   size_t n = strlen(name);
@@ -140,7 +148,8 @@ bool sf_rundir_is_run_path(const char *run_dir, const char *path) {
   /* inside a sub-folder the run fills */
   const char *dslash = strrchr(dir, '/');
   const char *dbase = dslash ? dslash + 1 : dir;
-  if (strcmp(dbase, "fields") != 0 && strcmp(dbase, "particles") != 0 && strcmp(dbase, "figures") != 0)
+  if (strcmp(dbase, "fields") != 0 && strcmp(dbase, "particles") != 0 &&
+      strcmp(dbase, "figures") != 0)
     return false;
   if (sf_io_dirname(dir, parent, sizeof parent, NULL) != SF_OK) return false;
   return same_dir(parent, run_dir);
@@ -149,7 +158,8 @@ bool sf_rundir_is_run_path(const char *run_dir, const char *path) {
 /* Removes the run's files at the top of dir (whole trees for fields/, particles/, figures/). */
 static sf_status remove_run_files(const char *dir, sf_error *err) {
   DIR *d = opendir(dir);
-  if (!d) return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
+  if (!d)
+    return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
   sf_status s = SF_OK;
   struct dirent *e;
   char child[SF_PATH_MAX];
@@ -163,7 +173,8 @@ static sf_status remove_run_files(const char *dir, sf_error *err) {
     } else if (S_ISDIR(st.st_mode)) {
       s = remove_contents(child, 1, err);
       if (s == SF_OK && rmdir(child) != 0)
-        s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child, strerror(errno));
+        s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child,
+                         strerror(errno));
     } else if (unlink(child) != 0) {
       s = sf_error_set(err, SF_ERR_IO, "cannot remove '%s': %s", child, strerror(errno));
     }
@@ -188,18 +199,21 @@ static sf_status lock_marker(const char *path, int *fd, sf_error *err) {
     int saved = errno;
     close(f);
     if (saved == EWOULDBLOCK)
-      return sf_error_set(err, SF_ERR_IO,
-                          "run directory '%s' is in use by another siloflow run (it holds the lock on %s); "
-                          "wait for it to end or choose another directory with -o",
-                          path, marker);
+      return sf_error_set(
+          err, SF_ERR_IO,
+          "run directory '%s' is in use by another siloflow run (it holds the lock on %s); "
+          "wait for it to end or choose another directory with -o",
+          path, marker);
     return sf_error_set(err, SF_ERR_IO, "cannot lock '%s': %s", marker, strerror(saved));
   }
   if (st.st_size == 0) {
-    static const char text[] = "siloflow run directory: the running siloflow holds an flock on this file\n";
+    static const char text[] =
+        "siloflow run directory: the running siloflow holds an flock on this file\n";
     if (write(f, text, sizeof text - 1) != (ssize_t)(sizeof text - 1)) {
       int saved = errno;
       close(f);
-      return sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", marker, strerror(saved ? saved : EIO));
+      return sf_error_set(err, SF_ERR_IO, "cannot write '%s': %s", marker,
+                          strerror(saved ? saved : EIO));
     }
   }
   *fd = f;
@@ -218,13 +232,15 @@ sf_status sf_rundir_open(const char *path, sf_rundir_mode mode, int *lock_fd, sf
   struct stat st;
   bool exists = (stat(path, &st) == 0);
   if (!exists && errno != ENOENT)
-    return sf_error_set(err, SF_ERR_IO, "cannot inspect run directory '%s': %s", path, strerror(errno));
+    return sf_error_set(err, SF_ERR_IO, "cannot inspect run directory '%s': %s", path,
+                        strerror(errno));
   if (exists && !S_ISDIR(st.st_mode))
     return sf_error_set(err, SF_ERR_IO, "run directory '%s': %s", path, strerror(ENOTDIR));
 
   if (mode == SF_RUNDIR_RESUME) {
     if (!exists)
-      return sf_error_set(err, SF_ERR_INPUT, "nothing to resume: run directory '%s' does not exist", path);
+      return sf_error_set(err, SF_ERR_INPUT, "nothing to resume: run directory '%s' does not exist",
+                          path);
     char ck[SF_PATH_MAX];
     sf_status s = sf_path_join(ck, sizeof ck, path, "checkpoint.h5", err);
     if (s != SF_OK) return s;
@@ -232,12 +248,13 @@ sf_status sf_rundir_open(const char *path, sf_rundir_mode mode, int *lock_fd, sf
       char summary[SF_PATH_MAX];
       if (sf_path_join(summary, sizeof summary, path, "summary.json", NULL) == SF_OK &&
           stat(summary, &st) == 0)
-        return sf_error_set(err, SF_ERR_INPUT,
-                            "nothing to resume: the run in '%s' has finished (summary.json) and its "
-                            "checkpoint.h5 was removed, as a finished run's is unless "
-                            "output.keep_checkpoint = true; start a new run (-o another directory, "
-                            "or --force)",
-                            path);
+        return sf_error_set(
+            err, SF_ERR_INPUT,
+            "nothing to resume: the run in '%s' has finished (summary.json) and its "
+            "checkpoint.h5 was removed, as a finished run's is unless "
+            "output.keep_checkpoint = true; start a new run (-o another directory, "
+            "or --force)",
+            path);
       return sf_error_set(err, SF_ERR_INPUT, "nothing to resume: '%s' has no checkpoint.h5", path);
     }
     return lock_marker(path, lock_fd, err);
@@ -248,7 +265,9 @@ sf_status sf_rundir_open(const char *path, sf_rundir_mode mode, int *lock_fd, sf
   }
 
   int empty = dir_is_empty(path);
-  if (empty < 0) return sf_error_set(err, SF_ERR_IO, "cannot read run directory '%s': %s", path, strerror(errno));
+  if (empty < 0)
+    return sf_error_set(err, SF_ERR_IO, "cannot read run directory '%s': %s", path,
+                        strerror(errno));
   if (!empty && mode == SF_RUNDIR_NEW)
     return sf_error_set(err, SF_ERR_EXISTS,
                         "run directory '%s' exists and is not empty: use --force to overwrite it, "
@@ -272,7 +291,8 @@ sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err
   return s;
 }
 
-sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, size_t size, sf_error *err) {
+sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, size_t size,
+                           sf_error *err) {
   char p[SF_PATH_MAX];
   sf_status s = sf_path_join(p, sizeof p, run_dir, name, err);
   if (s != SF_OK) return s;
@@ -285,4 +305,6 @@ sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, siz
   return SF_OK;
 }
 
-sf_status sf_mkdir_p(const char *path, sf_error *err) { return sf_io_mkdir_p(path, err); }
+sf_status sf_mkdir_p(const char *path, sf_error *err) {
+  return sf_io_mkdir_p(path, err);
+}

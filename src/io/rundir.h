@@ -58,7 +58,8 @@ sf_status sf_rundir_prepare(const char *path, sf_rundir_mode mode, sf_error *err
 
 /* Creates run_dir/name (e.g. "fields", "particles", "figures") if missing and, when out
  * is not NULL, writes its path into out (size bytes). */
-sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, size_t size, sf_error *err);
+sf_status sf_rundir_subdir(const char *run_dir, const char *name, char *out, size_t size,
+                           sf_error *err);
 
 /* Creates directory path and its missing parents (like `mkdir -p`); SF_ERR_IO with the
  * path and strerror on failure. */

@@ -22,8 +22,10 @@ static bool numbers_to_raw(cJSON *node) {
     cJSON *next = child->next;
     if (cJSON_IsNumber(child)) {
       char text[SF_DOUBLE_CHARS];
-      if (isfinite(child->valuedouble)) sf_io_format_double(text, child->valuedouble);
-      else memcpy(text, "null", 5);
+      if (isfinite(child->valuedouble))
+        sf_io_format_double(text, child->valuedouble);
+      else
+        memcpy(text, "null", 5);
       cJSON *raw = cJSON_CreateRaw(text);
       if (!raw) return false;
       /* Move the member name over (cJSON_ReplaceItemViaPointer keeps the replacement's). */
@@ -44,8 +46,10 @@ sf_status sf_json_write_file(const cJSON *json, const char *path, sf_error *err)
   char *text = NULL;
   if (cJSON_IsNumber(json)) {
     char number[SF_DOUBLE_CHARS];
-    if (isfinite(json->valuedouble)) sf_io_format_double(number, json->valuedouble);
-    else memcpy(number, "null", 5);
+    if (isfinite(json->valuedouble))
+      sf_io_format_double(number, json->valuedouble);
+    else
+      memcpy(number, "null", 5);
     text = malloc(strlen(number) + 1);
     if (text) memcpy(text, number, strlen(number) + 1);
   } else {
@@ -84,7 +88,8 @@ sf_status sf_json_read_file(const char *path, cJSON **out, sf_error *err) {
       }
     }
     free(data);
-    return sf_error_set(err, SF_ERR_IO, "'%s' is not valid JSON (line %d, column %d)", path, line, column);
+    return sf_error_set(err, SF_ERR_IO, "'%s' is not valid JSON (line %d, column %d)", path, line,
+                        column);
   }
   /* Only white space may follow the value. */
   for (const char *c = end; c && c < data + size; c++) {
@@ -101,8 +106,9 @@ sf_status sf_json_read_file(const char *path, cJSON **out, sf_error *err) {
 
 static sf_status set_item(cJSON *obj, const char *key, cJSON *item) {
   if (!item) return SF_ERR_NOMEM;
-  bool ok = cJSON_GetObjectItemCaseSensitive(obj, key) ? cJSON_ReplaceItemInObjectCaseSensitive(obj, key, item)
-                                                        : cJSON_AddItemToObject(obj, key, item);
+  bool ok = cJSON_GetObjectItemCaseSensitive(obj, key)
+                ? cJSON_ReplaceItemInObjectCaseSensitive(obj, key, item)
+                : cJSON_AddItemToObject(obj, key, item);
   if (!ok) {
     cJSON_Delete(item);
     return SF_ERR_NOMEM;
@@ -126,7 +132,9 @@ sf_status sf_json_set_bool(cJSON *obj, const char *key, bool value) {
   return set_item(obj, key, cJSON_CreateBool(value));
 }
 
-sf_status sf_json_set_null(cJSON *obj, const char *key) { return set_item(obj, key, cJSON_CreateNull()); }
+sf_status sf_json_set_null(cJSON *obj, const char *key) {
+  return set_item(obj, key, cJSON_CreateNull());
+}
 
 sf_status sf_json_set_numbers(cJSON *obj, const char *key, const double *values, size_t n) {
   cJSON *array = cJSON_CreateArray();

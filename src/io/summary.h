@@ -10,11 +10,10 @@
 #ifndef SILOFLOW_SUMMARY_H
 #define SILOFLOW_SUMMARY_H
 
+#include <cjson/cJSON.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
-
-#include <cjson/cJSON.h>
 
 #include "siloflow/status.h"
 

@@ -25,13 +25,15 @@ typedef enum { SOURCE_REAL, SOURCE_SEQUENCE } source_kind;
 typedef struct out_array {
   const char *name;
   source_kind source;
-  int components;            /* written components */
+  int components; /* written components */
   size_t ntuples;
-  const sf_real *values[3];  /* SOURCE_REAL: per component, NULL = 0 */
-  int64_t first;             /* SOURCE_SEQUENCE: values first, first+1, ... */
+  const sf_real *values[3]; /* SOURCE_REAL: per component, NULL = 0 */
+  int64_t first;            /* SOURCE_SEQUENCE: values first, first+1, ... */
 } out_array;
 
-static uint64_t array_bytes(const out_array *a) { return (uint64_t)a->ntuples * (uint64_t)a->components * 8u; }
+static uint64_t array_bytes(const out_array *a) {
+  return (uint64_t)a->ntuples * (uint64_t)a->components * 8u;
+}
 
 static bool little_endian(void) {
   const uint16_t one = 1;
@@ -49,7 +51,8 @@ typedef struct sink {
   int npending;
 } sink;
 
-static const char b64_alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+static const char b64_alphabet[] =
+    "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
 static void b64_group(FILE *f, const unsigned char *in, int n) {
   char out[4];
@@ -114,12 +117,15 @@ typedef struct vtk_writer {
 } vtk_writer;
 
 static void write_header(vtk_writer *w, const char *type) {
-  fprintf(w->f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">\n",
+  fprintf(w->f,
+          "<?xml version=\"1.0\"?>\n<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"%s\" "
+          "header_type=\"UInt64\">\n",
           type, little_endian() ? "LittleEndian" : "BigEndian");
 }
 
 static void write_data_array(vtk_writer *w, const out_array *a, const char *indent) {
-  fprintf(w->f, "%s<DataArray type=\"%s\" Name=\"", indent, a->source == SOURCE_SEQUENCE ? "Int64" : "Float64");
+  fprintf(w->f, "%s<DataArray type=\"%s\" Name=\"", indent,
+          a->source == SOURCE_SEQUENCE ? "Int64" : "Float64");
   sf_io_xml_escape(w->f, a->name);
   fprintf(w->f, "\" NumberOfComponents=\"%d\" NumberOfTuples=\"%zu\"", a->components, a->ntuples);
   if (w->encoding == SF_VTK_RAW) {
@@ -145,16 +151,18 @@ static sf_status check_field(const sf_vtk_field *field, const char *path, sf_err
   if (!field->name || !*field->name)
     return sf_error_set(err, SF_ERR_INPUT, "'%s': a data array has no name", path);
   if (field->components < 1 || field->components > 3)
-    return sf_error_set(err, SF_ERR_INPUT, "'%s': array '%s' has %d components (1 to 3 allowed)", path, field->name,
-                        field->components);
+    return sf_error_set(err, SF_ERR_INPUT, "'%s': array '%s' has %d components (1 to 3 allowed)",
+                        path, field->name, field->components);
   for (int c = 0; c < field->components; c++)
     if (!field->values[c])
-      return sf_error_set(err, SF_ERR_INPUT, "'%s': array '%s' has no values for component %d", path, field->name, c);
+      return sf_error_set(err, SF_ERR_INPUT, "'%s': array '%s' has no values for component %d",
+                          path, field->name, c);
   return SF_OK;
 }
 
 static out_array field_array(const sf_vtk_field *field, size_t ntuples) {
-  out_array a = {field->name, SOURCE_REAL, field->components == 2 ? 3 : field->components, ntuples, {NULL, NULL, NULL}, 0};
+  out_array a = {field->name, SOURCE_REAL,        field->components == 2 ? 3 : field->components,
+                 ntuples,     {NULL, NULL, NULL}, 0};
   for (int c = 0; c < field->components; c++) a.values[c] = field->values[c];
   return a;
 }
@@ -165,11 +173,11 @@ static void print_double(FILE *f, double v) {
   fputs(text, f);
 }
 
-sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields, size_t nfields,
-                             sf_vtk_encoding encoding, sf_error *err) {
+sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields,
+                             size_t nfields, sf_vtk_encoding encoding, sf_error *err) {
   if (grid->nx < 1 || grid->ny < 1 || !(grid->dx > 0) || !(grid->dy > 0))
-    return sf_error_set(err, SF_ERR_INPUT, "'%s': invalid grid (%d x %d cells of %g x %g m)", path, grid->nx, grid->ny,
-                        grid->dx, grid->dy);
+    return sf_error_set(err, SF_ERR_INPUT, "'%s': invalid grid (%d x %d cells of %g x %g m)", path,
+                        grid->nx, grid->ny, grid->dx, grid->dy);
   size_t ncells = (size_t)grid->nx * (size_t)grid->ny;
   out_array *arrays = calloc(nfields ? nfields : 1, sizeof *arrays);
   if (!arrays) return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing '%s'", path);
@@ -196,7 +204,9 @@ sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf
   print_double(af.f, grid->dy);
   fputc(' ', af.f);
   print_double(af.f, grid->dx);
-  fprintf(af.f, "\">\n    <Piece Extent=\"0 %d 0 %d 0 0\">\n      <PointData>\n      </PointData>\n      <CellData>\n",
+  fprintf(af.f,
+          "\">\n    <Piece Extent=\"0 %d 0 %d 0 0\">\n      <PointData>\n      </PointData>\n      "
+          "<CellData>\n",
           grid->nx, grid->ny);
   for (size_t i = 0; i < nfields; i++) write_data_array(&w, &arrays[i], "        ");
   fputs("      </CellData>\n    </Piece>\n  </ImageData>\n", af.f);
@@ -206,16 +216,18 @@ sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf
   return sf_atomic_commit(&af, err);
 }
 
-sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *p, sf_vtk_encoding encoding,
-                                 sf_error *err) {
+sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *p,
+                                 sf_vtk_encoding encoding, sf_error *err) {
   if (p->n > 0 && (!p->x || !p->y))
     return sf_error_set(err, SF_ERR_INPUT, "'%s': particle positions missing", path);
   size_t npoint_arrays = 3 + p->nextra;
   out_array *arrays = calloc(npoint_arrays + 3, sizeof *arrays);
   if (!arrays) return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing '%s'", path);
   size_t na = 0;
-  if (p->radius) arrays[na++] = (out_array){"radius", SOURCE_REAL, 1, p->n, {p->radius, NULL, NULL}, 0};
-  if (p->vx && p->vy) arrays[na++] = (out_array){"velocity", SOURCE_REAL, 3, p->n, {p->vx, p->vy, p->vz}, 0};
+  if (p->radius)
+    arrays[na++] = (out_array){"radius", SOURCE_REAL, 1, p->n, {p->radius, NULL, NULL}, 0};
+  if (p->vx && p->vy)
+    arrays[na++] = (out_array){"velocity", SOURCE_REAL, 3, p->n, {p->vx, p->vy, p->vz}, 0};
   if (p->spin) arrays[na++] = (out_array){"spin", SOURCE_REAL, 1, p->n, {p->spin, NULL, NULL}, 0};
   sf_status s = SF_OK;
   for (size_t i = 0; i < p->nextra && s == SF_OK; i++) {
@@ -234,10 +246,11 @@ sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *p, sf
   }
   vtk_writer w = {af.f, encoding, 0};
   write_header(&w, "PolyData");
-  fprintf(af.f,
-          "  <PolyData>\n    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\" NumberOfLines=\"0\" "
-          "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n      <PointData>\n",
-          p->n, p->n);
+  fprintf(
+      af.f,
+      "  <PolyData>\n    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\" NumberOfLines=\"0\" "
+      "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n      <PointData>\n",
+      p->n, p->n);
   for (size_t i = 0; i < npoint_data; i++) write_data_array(&w, &arrays[i], "        ");
   fputs("      </PointData>\n      <CellData>\n      </CellData>\n      <Points>\n", af.f);
   write_data_array(&w, &arrays[npoint_data], "        ");
@@ -298,10 +311,12 @@ static sf_status pvd_load(sf_pvd *pvd, sf_error *err) {
     double t = NAN;
     if (sf_xml_attr_get(&tag, "timestep", time_text, sizeof time_text)) t = strtod(time_text, &end);
     if (!end || end == time_text || !sf_xml_attr_get(&tag, "file", file, sizeof file)) {
-      s = sf_error_set(err, SF_ERR_IO, "'%s': a DataSet entry lacks a valid timestep or file", pvd->path);
+      s = sf_error_set(err, SF_ERR_IO, "'%s': a DataSet entry lacks a valid timestep or file",
+                       pvd->path);
       break;
     }
-    if (pvd_push(pvd, t, file) != SF_OK) s = sf_error_set(err, SF_ERR_NOMEM, "out of memory reading '%s'", pvd->path);
+    if (pvd_push(pvd, t, file) != SF_OK)
+      s = sf_error_set(err, SF_ERR_NOMEM, "out of memory reading '%s'", pvd->path);
   }
   if (s == SF_OK && (rc < 0 || !collection))
     s = sf_error_set(err, SF_ERR_IO, "'%s' is not a ParaView collection (.pvd) file", pvd->path);
@@ -333,13 +348,17 @@ sf_status sf_pvd_open(sf_pvd **out, const char *path, bool keep_existing, sf_err
 }
 
 sf_status sf_pvd_add(sf_pvd *pvd, double time, const char *file, sf_error *err) {
-  if (!isfinite(time)) return sf_error_set(err, SF_ERR_INPUT, "'%s': snapshot time is not finite", pvd->path);
-  while (pvd->count > 0 && pvd->entries[pvd->count - 1].time >= time) free(pvd->entries[--pvd->count].file);
-  if (pvd_push(pvd, time, file) != SF_OK) return sf_error_set(err, SF_ERR_NOMEM, "out of memory in '%s'", pvd->path);
+  if (!isfinite(time))
+    return sf_error_set(err, SF_ERR_INPUT, "'%s': snapshot time is not finite", pvd->path);
+  while (pvd->count > 0 && pvd->entries[pvd->count - 1].time >= time)
+    free(pvd->entries[--pvd->count].file);
+  if (pvd_push(pvd, time, file) != SF_OK)
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory in '%s'", pvd->path);
   sf_atomic_file af;
   sf_status s = sf_atomic_open(&af, pvd->path, err);
   if (s != SF_OK) return s;
-  fputs("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n  <Collection>\n", af.f);
+  fputs("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n  <Collection>\n",
+        af.f);
   for (size_t i = 0; i < pvd->count; i++) {
     fputs("    <DataSet timestep=\"", af.f);
     print_double(af.f, pvd->entries[i].time);
@@ -351,9 +370,15 @@ sf_status sf_pvd_add(sf_pvd *pvd, double time, const char *file, sf_error *err) 
   return sf_atomic_commit(&af, err);
 }
 
-size_t sf_pvd_count(const sf_pvd *pvd) { return pvd->count; }
-double sf_pvd_time(const sf_pvd *pvd, size_t i) { return i < pvd->count ? pvd->entries[i].time : NAN; }
-const char *sf_pvd_file(const sf_pvd *pvd, size_t i) { return i < pvd->count ? pvd->entries[i].file : NULL; }
+size_t sf_pvd_count(const sf_pvd *pvd) {
+  return pvd->count;
+}
+double sf_pvd_time(const sf_pvd *pvd, size_t i) {
+  return i < pvd->count ? pvd->entries[i].time : NAN;
+}
+const char *sf_pvd_file(const sf_pvd *pvd, size_t i) {
+  return i < pvd->count ? pvd->entries[i].file : NULL;
+}
 
 void sf_pvd_destroy(sf_pvd **pvd) {
   if (!pvd || !*pvd) return;

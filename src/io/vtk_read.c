@@ -10,8 +10,6 @@
  * is checked against the tuples the dataset needs. Values are converted to double;
  * data in the other byte order is swapped. */
 #define _POSIX_C_SOURCE 200809L
-#include "siloflow/vtk.h"
-
 #include <errno.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -19,8 +17,15 @@
 
 #include "io/io_util.h"
 #include "io/xml_scan.h"
+#include "siloflow/vtk.h"
 
-typedef enum { SECTION_NONE, SECTION_POINT_DATA, SECTION_CELL_DATA, SECTION_POINTS, SECTION_OTHER } section;
+typedef enum {
+  SECTION_NONE,
+  SECTION_POINT_DATA,
+  SECTION_CELL_DATA,
+  SECTION_POINTS,
+  SECTION_OTHER
+} section;
 typedef enum { FORMAT_APPENDED, FORMAT_BINARY, FORMAT_ASCII } data_format;
 
 typedef struct pending_array {
@@ -29,8 +34,8 @@ typedef struct pending_array {
   int components;
   section where;
   data_format format;
-  uint64_t offset;           /* appended */
-  const char *text;          /* inline */
+  uint64_t offset;  /* appended */
+  const char *text; /* inline */
   size_t text_len;
 } pending_array;
 
@@ -38,8 +43,8 @@ typedef struct reader {
   const char *path;
   char *data;
   size_t size;
-  bool swap;          /* file byte order differs from ours */
-  int header_bytes;   /* 4 (UInt32) or 8 (UInt64) */
+  bool swap;        /* file byte order differs from ours */
+  int header_bytes; /* 4 (UInt32) or 8 (UInt64) */
   size_t npending, capacity;
   pending_array *pending;
   const char *appended; /* first byte after '_' */
@@ -65,7 +70,7 @@ static int type_size(const char *type) {
   static const struct {
     const char *name;
     int size;
-  } types[] = {{"Float64", 8}, {"Float32", 4}, {"Int64", 8}, {"UInt64", 8}, {"Int32", 4},
+  } types[] = {{"Float64", 8}, {"Float32", 4}, {"Int64", 8},  {"UInt64", 8}, {"Int32", 4},
                {"UInt32", 4},  {"Int16", 2},   {"UInt16", 2}, {"Int8", 1},   {"UInt8", 1}};
   for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
     if (strcmp(type, types[i].name) == 0) return types[i].size;
@@ -74,15 +79,51 @@ static int type_size(const char *type) {
 
 /* Converts one element of the given type at p (already in host byte order). */
 static double element_value(const char *type, const unsigned char *p) {
-  if (strcmp(type, "Float64") == 0) { double v; memcpy(&v, p, 8); return v; }
-  if (strcmp(type, "Float32") == 0) { float v; memcpy(&v, p, 4); return v; }
-  if (strcmp(type, "Int64") == 0) { int64_t v; memcpy(&v, p, 8); return (double)v; }
-  if (strcmp(type, "UInt64") == 0) { uint64_t v; memcpy(&v, p, 8); return (double)v; }
-  if (strcmp(type, "Int32") == 0) { int32_t v; memcpy(&v, p, 4); return v; }
-  if (strcmp(type, "UInt32") == 0) { uint32_t v; memcpy(&v, p, 4); return v; }
-  if (strcmp(type, "Int16") == 0) { int16_t v; memcpy(&v, p, 2); return v; }
-  if (strcmp(type, "UInt16") == 0) { uint16_t v; memcpy(&v, p, 2); return v; }
-  if (strcmp(type, "Int8") == 0) { int8_t v; memcpy(&v, p, 1); return v; }
+  if (strcmp(type, "Float64") == 0) {
+    double v;
+    memcpy(&v, p, 8);
+    return v;
+  }
+  if (strcmp(type, "Float32") == 0) {
+    float v;
+    memcpy(&v, p, 4);
+    return v;
+  }
+  if (strcmp(type, "Int64") == 0) {
+    int64_t v;
+    memcpy(&v, p, 8);
+    return (double)v;
+  }
+  if (strcmp(type, "UInt64") == 0) {
+    uint64_t v;
+    memcpy(&v, p, 8);
+    return (double)v;
+  }
+  if (strcmp(type, "Int32") == 0) {
+    int32_t v;
+    memcpy(&v, p, 4);
+    return v;
+  }
+  if (strcmp(type, "UInt32") == 0) {
+    uint32_t v;
+    memcpy(&v, p, 4);
+    return v;
+  }
+  if (strcmp(type, "Int16") == 0) {
+    int16_t v;
+    memcpy(&v, p, 2);
+    return v;
+  }
+  if (strcmp(type, "UInt16") == 0) {
+    uint16_t v;
+    memcpy(&v, p, 2);
+    return v;
+  }
+  if (strcmp(type, "Int8") == 0) {
+    int8_t v;
+    memcpy(&v, p, 1);
+    return v;
+  }
   return (double)p[0];
 }
 
@@ -114,7 +155,8 @@ static long b64_decode(const char *text, size_t len, unsigned char *out) {
       group[ngroup++] = v;
     }
     if (ngroup == 4) {
-      unsigned bits = (unsigned)group[0] << 18 | (unsigned)group[1] << 12 | (unsigned)group[2] << 6 | (unsigned)group[3];
+      unsigned bits = (unsigned)group[0] << 18 | (unsigned)group[1] << 12 |
+                      (unsigned)group[2] << 6 | (unsigned)group[3];
       out[n++] = (unsigned char)(bits >> 16);
       if (npad < 2) out[n++] = (unsigned char)(bits >> 8);
       if (npad < 1) out[n++] = (unsigned char)bits;
@@ -151,11 +193,13 @@ static sf_status add_pending(reader *r, const sf_xml_tag *tag, section where, sf
   char text[64];
   if (!sf_xml_attr_get(tag, "Name", a->name, sizeof a->name)) a->name[0] = '\0';
   if (!sf_xml_attr_get(tag, "type", a->type, sizeof a->type) || type_size(a->type) == 0)
-    return sf_error_set(err, SF_ERR_IO, "'%s': DataArray '%s' has a missing or unknown type", r->path, a->name);
+    return sf_error_set(err, SF_ERR_IO, "'%s': DataArray '%s' has a missing or unknown type",
+                        r->path, a->name);
   a->components = 1;
   if (sf_xml_attr_get(tag, "NumberOfComponents", text, sizeof text)) a->components = atoi(text);
   if (a->components < 1 || a->components > 64)
-    return sf_error_set(err, SF_ERR_IO, "'%s': DataArray '%s' has %d components", r->path, a->name, a->components);
+    return sf_error_set(err, SF_ERR_IO, "'%s': DataArray '%s' has %d components", r->path, a->name,
+                        a->components);
   if (!sf_xml_attr_get(tag, "format", text, sizeof text))
     return sf_error_set(err, SF_ERR_IO, "'%s': DataArray '%s' has no format", r->path, a->name);
   if (strcmp(text, "appended") == 0) {
@@ -163,15 +207,18 @@ static sf_status add_pending(reader *r, const sf_xml_tag *tag, section where, sf
     char offset[32];
     char *end;
     if (!sf_xml_attr_get(tag, "offset", offset, sizeof offset))
-      return sf_error_set(err, SF_ERR_IO, "'%s': appended DataArray '%s' has no offset", r->path, a->name);
+      return sf_error_set(err, SF_ERR_IO, "'%s': appended DataArray '%s' has no offset", r->path,
+                          a->name);
     a->offset = strtoull(offset, &end, 10);
-    if (end == offset) return sf_error_set(err, SF_ERR_IO, "'%s': bad offset of '%s'", r->path, a->name);
+    if (end == offset)
+      return sf_error_set(err, SF_ERR_IO, "'%s': bad offset of '%s'", r->path, a->name);
   } else if (strcmp(text, "binary") == 0) {
     a->format = FORMAT_BINARY;
   } else if (strcmp(text, "ascii") == 0) {
     a->format = FORMAT_ASCII;
   } else {
-    return sf_error_set(err, SF_ERR_IO, "'%s': DataArray '%s' has unknown format '%s'", r->path, a->name, text);
+    return sf_error_set(err, SF_ERR_IO, "'%s': DataArray '%s' has unknown format '%s'", r->path,
+                        a->name, text);
   }
   a->where = where;
   r->npending++;
@@ -180,14 +227,17 @@ static sf_status add_pending(reader *r, const sf_xml_tag *tag, section where, sf
 
 /* The bytes of pending array a (header checked); *bytes points into r->data or into
  * *scratch (malloc'd, caller frees). */
-static sf_status array_bytes_of(reader *r, const pending_array *a, const unsigned char **bytes, uint64_t *nbytes,
-                                unsigned char **scratch, sf_error *err) {
+static sf_status array_bytes_of(reader *r, const pending_array *a, const unsigned char **bytes,
+                                uint64_t *nbytes, unsigned char **scratch, sf_error *err) {
   *scratch = NULL;
   if (a->format == FORMAT_APPENDED) {
     if (!r->appended)
-      return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' is appended but there is no AppendedData", r->path, a->name);
+      return sf_error_set(err, SF_ERR_IO,
+                          "'%s': array '%s' is appended but there is no AppendedData", r->path,
+                          a->name);
     if (a->offset + (uint64_t)r->header_bytes > r->appended_len)
-      return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' lies past the end of the file", r->path, a->name);
+      return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' lies past the end of the file", r->path,
+                          a->name);
     const unsigned char *p = (const unsigned char *)r->appended + a->offset;
     *nbytes = read_header(r, p);
     if (*nbytes > r->appended_len - a->offset - (uint64_t)r->header_bytes)
@@ -200,13 +250,14 @@ static sf_status array_bytes_of(reader *r, const pending_array *a, const unsigne
   long n = b64_decode(a->text, a->text_len, buf);
   if (n < r->header_bytes) {
     free(buf);
-    return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' is not valid base64 data", r->path, a->name);
+    return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' is not valid base64 data", r->path,
+                        a->name);
   }
   *nbytes = read_header(r, buf);
   if (*nbytes != (uint64_t)(n - r->header_bytes)) {
     free(buf);
-    return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' announces %llu bytes but holds %ld", r->path, a->name,
-                        (unsigned long long)*nbytes, n - r->header_bytes);
+    return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' announces %llu bytes but holds %ld",
+                        r->path, a->name, (unsigned long long)*nbytes, n - r->header_bytes);
   }
   *scratch = buf;
   *bytes = buf + r->header_bytes;
@@ -214,7 +265,8 @@ static sf_status array_bytes_of(reader *r, const pending_array *a, const unsigne
 }
 
 /* Decodes pending array a of ntuples tuples into out (ntuples * components doubles). */
-static sf_status decode_array(reader *r, const pending_array *a, size_t ntuples, double *out, sf_error *err) {
+static sf_status decode_array(reader *r, const pending_array *a, size_t ntuples, double *out,
+                              sf_error *err) {
   size_t count = ntuples * (size_t)a->components;
   if (a->format == FORMAT_ASCII) {
     const char *p = a->text, *end = a->text + a->text_len;
@@ -223,7 +275,8 @@ static sf_status decode_array(reader *r, const pending_array *a, size_t ntuples,
       char *stop;
       out[i] = p < end ? strtod(p, &stop) : 0.0;
       if (p >= end || stop == p || stop > end)
-        return sf_error_set(err, SF_ERR_IO, "'%s': ascii array '%s' has fewer than %zu values", r->path, a->name, count);
+        return sf_error_set(err, SF_ERR_IO, "'%s': ascii array '%s' has fewer than %zu values",
+                            r->path, a->name, count);
       p = stop;
     }
     return SF_OK;
@@ -236,8 +289,10 @@ static sf_status decode_array(reader *r, const pending_array *a, size_t ntuples,
   size_t size = (size_t)type_size(a->type);
   if (nbytes != (uint64_t)count * size) {
     free(scratch);
-    return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' has %llu bytes, expected %zu (%zu tuples of %d %s)", r->path,
-                        a->name, (unsigned long long)nbytes, count * size, ntuples, a->components, a->type);
+    return sf_error_set(err, SF_ERR_IO,
+                        "'%s': array '%s' has %llu bytes, expected %zu (%zu tuples of %d %s)",
+                        r->path, a->name, (unsigned long long)nbytes, count * size, ntuples,
+                        a->components, a->type);
   }
   unsigned char element[8];
   for (size_t i = 0; i < count; i++) {
@@ -290,26 +345,34 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
   while ((rc = sf_xml_next(r->data, r->size, &pos, &tag)) == 1) {
     char text[256];
     if (tag.kind == SF_XML_CLOSE) {
-      if (depth == 0 || tag.name_len >= sizeof stack[0] || strncmp(stack[depth - 1], tag.name, tag.name_len) != 0 ||
+      if (depth == 0 || tag.name_len >= sizeof stack[0] ||
+          strncmp(stack[depth - 1], tag.name, tag.name_len) != 0 ||
           stack[depth - 1][tag.name_len] != '\0')
         return malformed(r, tag.start, "closing tag does not match the open element", err);
       depth--;
-      if (sf_xml_is(&tag, "PointData") || sf_xml_is(&tag, "CellData") || sf_xml_is(&tag, "Points") ||
-          sf_xml_is(&tag, "Verts") || sf_xml_is(&tag, "Lines") || sf_xml_is(&tag, "Strips") ||
-          sf_xml_is(&tag, "Polys") || sf_xml_is(&tag, "FieldData"))
+      if (sf_xml_is(&tag, "PointData") || sf_xml_is(&tag, "CellData") ||
+          sf_xml_is(&tag, "Points") || sf_xml_is(&tag, "Verts") || sf_xml_is(&tag, "Lines") ||
+          sf_xml_is(&tag, "Strips") || sf_xml_is(&tag, "Polys") || sf_xml_is(&tag, "FieldData"))
         where = SECTION_NONE;
       continue;
     }
-    if (depth == 0 && seen_root) return malformed(r, tag.start, "content after the root element", err);
+    if (depth == 0 && seen_root)
+      return malformed(r, tag.start, "content after the root element", err);
     if (sf_xml_is(&tag, "VTKFile")) {
       if (depth != 0) return malformed(r, tag.start, "nested VTKFile", err);
       seen_root = true;
-      if (!sf_xml_attr_get(&tag, "type", text, sizeof text)) return malformed(r, tag.start, "VTKFile has no type", err);
-      if (strcmp(text, "ImageData") == 0) d->kind = SF_VTK_IMAGE_DATA;
-      else if (strcmp(text, "PolyData") == 0) d->kind = SF_VTK_POLY_DATA;
-      else return sf_error_set(err, SF_ERR_UNSUPPORTED, "'%s': VTK dataset type '%s' is not supported", r->path, text);
+      if (!sf_xml_attr_get(&tag, "type", text, sizeof text))
+        return malformed(r, tag.start, "VTKFile has no type", err);
+      if (strcmp(text, "ImageData") == 0)
+        d->kind = SF_VTK_IMAGE_DATA;
+      else if (strcmp(text, "PolyData") == 0)
+        d->kind = SF_VTK_POLY_DATA;
+      else
+        return sf_error_set(err, SF_ERR_UNSUPPORTED, "'%s': VTK dataset type '%s' is not supported",
+                            r->path, text);
       if (sf_xml_attr_get(&tag, "compressor", text, sizeof text) && text[0])
-        return sf_error_set(err, SF_ERR_UNSUPPORTED, "'%s': compressed VTK data (%s) is not supported", r->path, text);
+        return sf_error_set(err, SF_ERR_UNSUPPORTED,
+                            "'%s': compressed VTK data (%s) is not supported", r->path, text);
       if (sf_xml_attr_get(&tag, "byte_order", text, sizeof text)) {
         if (strcmp(text, "LittleEndian") != 0 && strcmp(text, "BigEndian") != 0)
           return malformed(r, tag.start, "unknown byte_order", err);
@@ -317,8 +380,10 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
       }
       r->header_bytes = 4;
       if (sf_xml_attr_get(&tag, "header_type", text, sizeof text)) {
-        if (strcmp(text, "UInt64") == 0) r->header_bytes = 8;
-        else if (strcmp(text, "UInt32") != 0) return malformed(r, tag.start, "unknown header_type", err);
+        if (strcmp(text, "UInt64") == 0)
+          r->header_bytes = 8;
+        else if (strcmp(text, "UInt32") != 0)
+          return malformed(r, tag.start, "unknown header_type", err);
       }
     } else if (!seen_root) {
       return malformed(r, tag.start, "the root element is not VTKFile", err);
@@ -327,13 +392,16 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
         return malformed(r, tag.start, "dataset element does not match VTKFile type", err);
       seen_dataset = true;
       if (d->kind == SF_VTK_IMAGE_DATA) {
-        if (!sf_xml_attr_get(&tag, "WholeExtent", text, sizeof text) || !parse_ints(text, d->extent, 6))
+        if (!sf_xml_attr_get(&tag, "WholeExtent", text, sizeof text) ||
+            !parse_ints(text, d->extent, 6))
           return malformed(r, tag.start, "ImageData needs a WholeExtent of 6 integers", err);
         d->origin[0] = d->origin[1] = d->origin[2] = 0;
         d->spacing[0] = d->spacing[1] = d->spacing[2] = 1;
-        if (sf_xml_attr_get(&tag, "Origin", text, sizeof text) && !parse_doubles(text, d->origin, 3))
+        if (sf_xml_attr_get(&tag, "Origin", text, sizeof text) &&
+            !parse_doubles(text, d->origin, 3))
           return malformed(r, tag.start, "bad Origin", err);
-        if (sf_xml_attr_get(&tag, "Spacing", text, sizeof text) && !parse_doubles(text, d->spacing, 3))
+        if (sf_xml_attr_get(&tag, "Spacing", text, sizeof text) &&
+            !parse_doubles(text, d->spacing, 3))
           return malformed(r, tag.start, "bad Spacing", err);
         size_t cells = 1;
         for (int axis = 0; axis < 3; axis++) {
@@ -343,18 +411,23 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
         }
         *ncells = cells;
         size_t points = 1;
-        for (int axis = 0; axis < 3; axis++) points *= (size_t)(d->extent[2 * axis + 1] - d->extent[2 * axis] + 1);
+        for (int axis = 0; axis < 3; axis++)
+          points *= (size_t)(d->extent[2 * axis + 1] - d->extent[2 * axis] + 1);
         d->npoints = points;
       }
     } else if (sf_xml_is(&tag, "Piece")) {
-      if (++pieces > 1) return sf_error_set(err, SF_ERR_UNSUPPORTED, "'%s': files with several pieces are not supported", r->path);
+      if (++pieces > 1)
+        return sf_error_set(err, SF_ERR_UNSUPPORTED,
+                            "'%s': files with several pieces are not supported", r->path);
       if (d->kind == SF_VTK_POLY_DATA) {
-        static const char *const cell_kinds[] = {"NumberOfVerts", "NumberOfLines", "NumberOfStrips", "NumberOfPolys"};
+        static const char *const cell_kinds[] = {"NumberOfVerts", "NumberOfLines", "NumberOfStrips",
+                                                 "NumberOfPolys"};
         if (!sf_xml_attr_get(&tag, "NumberOfPoints", text, sizeof text))
           return malformed(r, tag.start, "Piece has no NumberOfPoints", err);
         d->npoints = strtoull(text, NULL, 10);
         for (int k = 0; k < 4; k++)
-          if (sf_xml_attr_get(&tag, cell_kinds[k], text, sizeof text)) *ncells += strtoull(text, NULL, 10);
+          if (sf_xml_attr_get(&tag, cell_kinds[k], text, sizeof text))
+            *ncells += strtoull(text, NULL, 10);
       }
     } else if (sf_xml_is(&tag, "PointData")) {
       where = SECTION_POINT_DATA;
@@ -377,12 +450,14 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
       }
     } else if (sf_xml_is(&tag, "AppendedData")) {
       if (!sf_xml_attr_get(&tag, "encoding", text, sizeof text) || strcmp(text, "raw") != 0)
-        return sf_error_set(err, SF_ERR_UNSUPPORTED, "'%s': only raw AppendedData is supported", r->path);
+        return sf_error_set(err, SF_ERR_UNSUPPORTED, "'%s': only raw AppendedData is supported",
+                            r->path);
       if (tag.kind != SF_XML_OPEN) return malformed(r, tag.start, "empty AppendedData", err);
       const char *underscore = memchr(r->data + tag.end, '_', r->size - tag.end);
       if (!underscore) return malformed(r, tag.start, "AppendedData without '_'", err);
       for (const char *c = r->data + tag.end; c < underscore; c++)
-        if (*c != ' ' && *c != '\n' && *c != '\r' && *c != '\t') return malformed(r, tag.start, "text before '_'", err);
+        if (*c != ' ' && *c != '\n' && *c != '\r' && *c != '\t')
+          return malformed(r, tag.start, "text before '_'", err);
       r->appended = underscore + 1;
       r->appended_len = (size_t)(r->data + r->size - r->appended);
       /* Skip the binary blocks: the end is the farthest block end. */
@@ -391,7 +466,9 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
         const pending_array *a = &r->pending[i];
         if (a->format != FORMAT_APPENDED) continue;
         if (a->offset + (uint64_t)r->header_bytes > r->appended_len)
-          return sf_error_set(err, SF_ERR_IO, "'%s': array '%s' lies past the end of the file (truncated?)", r->path, a->name);
+          return sf_error_set(err, SF_ERR_IO,
+                              "'%s': array '%s' lies past the end of the file (truncated?)",
+                              r->path, a->name);
         uint64_t nbytes = read_header(r, (const unsigned char *)r->appended + a->offset);
         uint64_t block_end = a->offset + (uint64_t)r->header_bytes + nbytes;
         if (block_end > r->appended_len)
@@ -401,7 +478,8 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
       pos = (size_t)(r->appended - r->data) + (size_t)end;
     }
     if (tag.kind == SF_XML_OPEN) {
-      if (depth == 16 || tag.name_len >= sizeof stack[0]) return malformed(r, tag.start, "elements nested too deep", err);
+      if (depth == 16 || tag.name_len >= sizeof stack[0])
+        return malformed(r, tag.start, "elements nested too deep", err);
       memcpy(stack[depth], tag.name, tag.name_len);
       stack[depth][tag.name_len] = '\0';
       depth++;
@@ -409,7 +487,9 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
   }
   if (rc < 0) return malformed(r, pos, "malformed markup", err);
   if (!seen_root || !seen_dataset || depth != 0)
-    return malformed(r, r->size, depth ? "unclosed elements at the end of the file (truncated?)" : "no dataset", err);
+    return malformed(r, r->size,
+                     depth ? "unclosed elements at the end of the file (truncated?)" : "no dataset",
+                     err);
   if (pieces != 1) return malformed(r, r->size, "no Piece", err);
   return SF_OK;
 }
@@ -429,7 +509,8 @@ sf_status sf_vtk_read(const char *path, sf_vtk_dataset **out, sf_error *err) {
   s = scan(&r, d, &ncells, err);
   size_t ndata = 0;
   for (size_t i = 0; s == SF_OK && i < r.npending; i++)
-    if (r.pending[i].where == SECTION_POINT_DATA || r.pending[i].where == SECTION_CELL_DATA) ndata++;
+    if (r.pending[i].where == SECTION_POINT_DATA || r.pending[i].where == SECTION_CELL_DATA)
+      ndata++;
   if (s == SF_OK && ndata > 0) {
     d->arrays = calloc(ndata, sizeof *d->arrays);
     if (!d->arrays) s = sf_error_set(err, SF_ERR_NOMEM, "out of memory reading '%s'", path);
@@ -442,17 +523,22 @@ sf_status sf_vtk_read(const char *path, sf_vtk_dataset **out, sf_error *err) {
         break;
       }
       d->points = malloc((d->npoints ? d->npoints : 1) * 3 * sizeof *d->points);
-      if (!d->points) s = sf_error_set(err, SF_ERR_NOMEM, "out of memory reading '%s'", path);
-      else s = decode_array(&r, a, d->npoints, d->points, err);
+      if (!d->points)
+        s = sf_error_set(err, SF_ERR_NOMEM, "out of memory reading '%s'", path);
+      else
+        s = decode_array(&r, a, d->npoints, d->points, err);
     } else if (a->where == SECTION_POINT_DATA || a->where == SECTION_CELL_DATA) {
       sf_vtk_array *dst = &d->arrays[d->narrays++];
       snprintf(dst->name, sizeof dst->name, "%s", a->name);
       dst->on_cells = (a->where == SECTION_CELL_DATA);
       dst->components = a->components;
       dst->ntuples = dst->on_cells ? ncells : d->npoints;
-      dst->values = malloc((dst->ntuples ? dst->ntuples : 1) * (size_t)a->components * sizeof *dst->values);
-      if (!dst->values) s = sf_error_set(err, SF_ERR_NOMEM, "out of memory reading '%s'", path);
-      else s = decode_array(&r, a, dst->ntuples, dst->values, err);
+      dst->values =
+          malloc((dst->ntuples ? dst->ntuples : 1) * (size_t)a->components * sizeof *dst->values);
+      if (!dst->values)
+        s = sf_error_set(err, SF_ERR_NOMEM, "out of memory reading '%s'", path);
+      else
+        s = decode_array(&r, a, dst->ntuples, dst->values, err);
     }
   }
   if (s == SF_OK && d->kind == SF_VTK_POLY_DATA && !d->points && d->npoints > 0)

@@ -4,11 +4,13 @@
 
 #include <string.h>
 
-static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+static bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
 
 static bool is_name_char(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == ':' ||
-         c == '.' || c == '-';
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+         c == ':' || c == '.' || c == '-';
 }
 
 /* Index of the first occurrence of needle at or after from, or len. */
@@ -91,7 +93,8 @@ int sf_xml_next(const char *buf, size_t len, size_t *pos, sf_xml_tag *tag) {
       /* Attributes must be separated by white space. */
       if (j < len && !is_space(buf[j]) && buf[j] != '>' && buf[j] != '/') goto malformed;
       for (int k = 0; k < tag->nattrs; k++)
-        if (tag->attrs[k].name_len == a->name_len && memcmp(tag->attrs[k].name, a->name, a->name_len) == 0)
+        if (tag->attrs[k].name_len == a->name_len &&
+            memcmp(tag->attrs[k].name, a->name, a->name_len) == 0)
           goto malformed;
       tag->nattrs++;
     }
@@ -113,7 +116,8 @@ bool sf_xml_attr_get(const sf_xml_tag *tag, const char *name, char *out, size_t 
     static const struct {
       const char *entity;
       char c;
-    } entities[] = {{"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}};
+    } entities[] = {
+        {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}};
     size_t n = 0;
     for (size_t i = 0; i < a->value_len;) {
       if (n + 1 >= size) return false;

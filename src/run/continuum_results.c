@@ -28,12 +28,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "run/continuum_run.h"
-#include "siloflow/figure.h"
-#include "run/flow_field.h"
 #include "io/rundir.h"
-#include "siloflow/steady.h"
 #include "io/summary.h"
+#include "run/continuum_run.h"
+#include "run/flow_field.h"
+#include "siloflow/figure.h"
+#include "siloflow/steady.h"
 
 enum { SF_CR_STREAMLINES = 14, SF_CR_SURFACES_DRAWN = 12 };
 
@@ -158,10 +158,17 @@ static sf_status field_outputs(const sf_cr *r, const results *res, sf_plotter *p
   if (!res->averaged || !(res->stagnant_threshold > 0)) return SF_OK;
   const int nx = r->nx, ny = r->ny;
   const double hs = r->h * r->sc.length, Ls = r->sc.length;
-  const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = hs, .dy = hs,
-                            .u = res->mu, .v = res->mv, .speed = res->mspeed, .fraction = res->mf,
+  const sf_flow_field ff = {.nx = nx,
+                            .ny = ny,
+                            .dx = hs,
+                            .dy = hs,
+                            .u = res->mu,
+                            .v = res->mv,
+                            .speed = res->mspeed,
+                            .fraction = res->mf,
                             .fraction_min = sf_flow_field_fraction_min(false, NAN),
-                            .seed_x = (nx - 0.5) * hs, .seed_y0 = r->p.silo.orifice.y0 * Ls,
+                            .seed_x = (nx - 0.5) * hs,
+                            .seed_y0 = r->p.silo.orifice.y0 * Ls,
                             .seed_y1 = (r->p.silo.orifice.y0 + r->p.silo.orifice.D) * Ls,
                             .nlines = SF_CR_STREAMLINES,
                             .stagnant_threshold = res->stagnant_threshold};

@@ -7,13 +7,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "siloflow/csv.h"
 #include "io/rundir.h"
+#include "siloflow/csv.h"
 #include "siloflow/streamline.h"
 
 /* Appends the polylines to (x, y) separated by NaN (one figure series). */
-static sf_status append_lines(const sf_polyline *lines, int n, double **x, double **y,
-                              size_t *len, sf_error *err) {
+static sf_status append_lines(const sf_polyline *lines, int n, double **x, double **y, size_t *len,
+                              sf_error *err) {
   size_t total = *len;
   for (int k = 0; k < n; k++) total += lines[k].n + 1 + (lines[k].closed ? 1 : 0);
   double *nx_ = realloc(*x, (total ? total : 1) * sizeof(double));
@@ -80,21 +80,33 @@ static sf_status write_figure(const sf_flow_field *ff, const double *u, const do
   if (st == SF_OK) st = append_lines(lines, n, &sx, &sy, &ns, err);
   if (st == SF_OK && ncontour > 0) st = append_lines(contour, ncontour, &cx, &cy, &nc, err);
   if (st == SF_OK) {
-    sf_heatmap map = {shown, nx, ny, 0.0, 0.0, ff->dx, ff->dy, "mean speed of the grains (m/s)", false};
+    sf_heatmap map = {shown, nx, ny, 0.0, 0.0, ff->dx, ff->dy, "mean speed of the grains (m/s)",
+                      false};
     sf_series series[2] = {
         {"streamlines", sx, sy, NULL, ns, SF_SERIES_LINES},
         {"stagnant limit (1% of outlet speed)", cx, cy, NULL, nc, SF_SERIES_LINES}};
     const double L = nx * ff->dx, H = ny * ff->dy, shown_h = sf_flow_field_view_height(L, H);
     char title[128];
     if (shown_h < H)
-      snprintf(title, sizeof title, "mean speed over the steady window (bottom %.3g m of %.3g m)", shown_h, H);
+      snprintf(title, sizeof title, "mean speed over the steady window (bottom %.3g m of %.3g m)",
+               shown_h, H);
     else
       snprintf(title, sizeof title, "mean speed over the steady window");
     /* the key below the plot: inside, its long entries overflow a narrow silo */
-    const sf_figure fig = {.title = title, .xlabel = "x (m)", .ylabel = "y (m)", .equal_axes = true,
-                           .xmin = 0.0, .xmax = L, .ymin = 0.0, .ymax = shown_h, .series = series,
-                           .nseries = nc > 0 ? 2 : 1, .heatmap = &map, .width_px = 600,
-                           .height_px = 1000, .key_position = "below"};
+    const sf_figure fig = {.title = title,
+                           .xlabel = "x (m)",
+                           .ylabel = "y (m)",
+                           .equal_axes = true,
+                           .xmin = 0.0,
+                           .xmax = L,
+                           .ymin = 0.0,
+                           .ymax = shown_h,
+                           .series = series,
+                           .nseries = nc > 0 ? 2 : 1,
+                           .heatmap = &map,
+                           .width_px = 600,
+                           .height_px = 1000,
+                           .key_position = "below"};
     char fdir[SF_PATH_MAX], path[SF_PATH_MAX];
     st = sf_rundir_subdir(dir, "figures", fdir, sizeof fdir, err);
     if (st == SF_OK) st = sf_path_join(path, sizeof path, fdir, "speed_streamlines.png", err);
@@ -115,7 +127,8 @@ sf_status sf_flow_field_write(const sf_flow_field *ff, const char *dir, sf_plott
                               sf_error *err) {
   if (ff->nx <= 0 || ff->ny <= 0 || !(ff->dx > 0.0) || !(ff->dy > 0.0) || ff->nlines <= 0 ||
       !(ff->stagnant_threshold > 0.0))
-    return sf_error_set(err, SF_ERR_INPUT, "flow field: empty grid, no streamlines or no threshold");
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "flow field: empty grid, no streamlines or no threshold");
   const size_t ncells = (size_t)ff->nx * (size_t)ff->ny;
   double *u = malloc(4 * ncells * sizeof(double));
   if (!u) return sf_error_set(err, SF_ERR_NOMEM, "flow field: out of memory");

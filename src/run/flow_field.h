@@ -30,14 +30,14 @@
 
 typedef struct sf_flow_field {
   int nx, ny;
-  double dx, dy;               /* cell size, m */
-  const double *u, *v;         /* mean velocity, m/s, nx * ny */
-  const double *speed;         /* speed of the mean velocity, m/s, nx * ny */
-  const double *fraction;      /* grain fraction, nx * ny */
-  double fraction_min;         /* a cell holds grains when fraction >= fraction_min */
+  double dx, dy;                   /* cell size, m */
+  const double *u, *v;             /* mean velocity, m/s, nx * ny */
+  const double *speed;             /* speed of the mean velocity, m/s, nx * ny */
+  const double *fraction;          /* grain fraction, nx * ny */
+  double fraction_min;             /* a cell holds grains when fraction >= fraction_min */
   double seed_x, seed_y0, seed_y1; /* streamline seed segment (the outlet), m */
-  int nlines;                  /* number of streamlines (> 0) */
-  double stagnant_threshold;   /* m/s (> 0) */
+  int nlines;                      /* number of streamlines (> 0) */
+  double stagnant_threshold;       /* m/s (> 0) */
 } sf_flow_field;
 
 /* The grain-cell threshold above: 1/2 of the VOF fraction (continuum), phi_b / 2 of the solid
@@ -51,7 +51,9 @@ static inline double sf_flow_field_fraction_min(bool discrete, double phi_b) {
  * grains turn towards the orifice and where the stagnant zone lies; higher up the column
  * descends as a plug, and the whole of a tall discrete column (about 10 L) would be drawn as a
  * strip too narrow to read. */
-static inline double sf_flow_field_view_height(double L, double H) { return H <= 4.0 * L ? H : 4.0 * L; }
+static inline double sf_flow_field_view_height(double L, double H) {
+  return H <= 4.0 * L ? H : 4.0 * L;
+}
 
 sf_status sf_flow_field_write(const sf_flow_field *ff, const char *dir, sf_plotter *plotter,
                               sf_error *err);

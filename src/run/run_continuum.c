@@ -34,10 +34,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "run/continuum_run.h"
-#include "siloflow/checkpoint.h"
 #include "core/progress.h"
 #include "io/rundir.h"
+#include "run/continuum_run.h"
+#include "siloflow/checkpoint.h"
 
 #define SF_CR_FORMAT "siloflow-continuum-run-1"
 enum { SF_CR_OUTLET_INTERVALS = 64, SF_CR_FIELD_INTERVALS_MAX = 32, SF_CR_FIELD_INTERVALS_MIN = 8 };
@@ -82,7 +82,8 @@ void sf_cr_series_free(sf_cr_series *s) {
 /* SIGINT/SIGTERM during the set-up: stop between its stages (there is no state to save). */
 static bool setup_interrupted(const sf_cr *r, sf_status *st, sf_error *err) {
   if (!*r->env->stop_requested) return false;
-  *st = sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted during the set-up, before the first step");
+  *st =
+      sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted during the set-up, before the first step");
   return true;
 }
 
@@ -362,18 +363,22 @@ static sf_status read_acc(sf_checkpoint_reader *cr, const char *sums_name, const
                           sf_window_acc **acc, double t1_old, sf_error *err) {
   sf_window_acc *a = *acc;
   if (t1_old == a->t1) {
-    sf_status st = sf_checkpoint_read_double(cr, sums_name, a->sums, (size_t)a->intervals * a->width, err);
-    if (st == SF_OK) st = sf_checkpoint_read_double(cr, covered_name, a->covered, (size_t)a->intervals, err);
+    sf_status st =
+        sf_checkpoint_read_double(cr, sums_name, a->sums, (size_t)a->intervals * a->width, err);
+    if (st == SF_OK)
+      st = sf_checkpoint_read_double(cr, covered_name, a->covered, (size_t)a->intervals, err);
     return st;
   }
   size_t n1 = 0;
   sf_status st = sf_checkpoint_length(cr, covered_name, &n1, err);
   if (st != SF_OK) return st;
   if (n1 < 1 || n1 > (size_t)INT_MAX / 2 || !(t1_old > 0) || !(a->t1 > t1_old))
-    return sf_error_set(err, SF_ERR_INPUT, "checkpoint: %s of %zu intervals over [0, %g] cannot be extended",
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "checkpoint: %s of %zu intervals over [0, %g] cannot be extended",
                         covered_name, n1, t1_old);
   double *sums = malloc(n1 * a->width * sizeof(double)), *covered = malloc(n1 * sizeof(double));
-  if (!sums || !covered) st = sf_error_set(err, SF_ERR_NOMEM, "checkpoint: cannot allocate %s", sums_name);
+  if (!sums || !covered)
+    st = sf_error_set(err, SF_ERR_NOMEM, "checkpoint: cannot allocate %s", sums_name);
   if (st == SF_OK) st = sf_checkpoint_read_double(cr, sums_name, sums, n1 * a->width, err);
   if (st == SF_OK) st = sf_checkpoint_read_double(cr, covered_name, covered, n1, err);
   double w1 = t1_old / (double)n1;
@@ -433,10 +438,11 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
     t_end_ck = t_end_was;
   const bool shortened = st == SF_OK && !(t_end_ck <= r->c->numerics.t_end);
   if (shortened)
-    st = sf_error_set(err, SF_ERR_INPUT,
-                      "numerics.t_end = %g s is before the t_end of the run in %s (%g s); accepted: "
-                      "numerics.t_end >= %g s (--resume can lengthen a run, not shorten it)",
-                      r->c->numerics.t_end, path, t_end_ck, t_end_ck);
+    st =
+        sf_error_set(err, SF_ERR_INPUT,
+                     "numerics.t_end = %g s is before the t_end of the run in %s (%g s); accepted: "
+                     "numerics.t_end >= %g s (--resume can lengthen a run, not shorten it)",
+                     r->c->numerics.t_end, path, t_end_ck, t_end_ck);
   const double t1_old = t_end_ck == r->c->numerics.t_end ? r->t_end : t_end_ck / r->sc.time;
   if (st == SF_OK) st = sf_checkpoint_length(cr, "solver/state", &bytes, err);
   if (st == SF_OK) {
@@ -455,14 +461,17 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
   if (st == SF_OK)
     st = read_acc(cr, "driver/field_sums", "driver/field_covered", &r->fields, t1_old, err);
   if (st == SF_OK && !(field_index >= 0 && field_index <= LONG_MAX && surface_index >= 0 &&
-                       surface_index <= LONG_MAX && isfinite(r->wall_before) && r->wall_before >= 0.0 &&
-                       isfinite(r->dt_last) && r->dt_last >= 0.0))
-    st = sf_error_set(err, SF_ERR_IO, "%s: field_index %lld, surface_index %lld, wall_seconds %g, dt_last %g: "
-                      "out of range (corrupt checkpoint)", path, (long long)field_index,
-                      (long long)surface_index, r->wall_before, r->dt_last);
+                       surface_index <= LONG_MAX && isfinite(r->wall_before) &&
+                       r->wall_before >= 0.0 && isfinite(r->dt_last) && r->dt_last >= 0.0))
+    st = sf_error_set(err, SF_ERR_IO,
+                      "%s: field_index %lld, surface_index %lld, wall_seconds %g, dt_last %g: "
+                      "out of range (corrupt checkpoint)",
+                      path, (long long)field_index, (long long)surface_index, r->wall_before,
+                      r->dt_last);
   for (int k = 0; st == SF_OK && k < 6; k++)
     if (!isfinite(balance[k]))
-      st = sf_error_set(err, SF_ERR_IO, "%s: driver/balance holds a non-finite value (corrupt checkpoint)", path);
+      st = sf_error_set(err, SF_ERR_IO,
+                        "%s: driver/balance holds a non-finite value (corrupt checkpoint)", path);
   free(state);
   sf_checkpoint_close(&cr);
   /* a checkpoint that does not fit this case, or whose values are out of range, is refused as
@@ -545,7 +554,8 @@ static sf_status run_loop(sf_cr *r, double wall0, sf_error *err) {
   sf_progress progress;
   sf_progress_begin(&progress, NULL, r->c->info.name, time_si(r, sf_continuum_time(r->solver)),
                     time_si(r, r->t_end), env->quiet);
-  sf_progress_set_status_file(&progress, env->progress_file, time_si(r, sf_continuum_time(r->solver)));
+  sf_progress_set_status_file(&progress, env->progress_file,
+                              time_si(r, sf_continuum_time(r->solver)));
   sf_status st = SF_OK;
   while (!reached(sf_continuum_time(r->solver), r->t_end)) {
     if (*env->stop_requested) {

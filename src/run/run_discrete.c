@@ -36,24 +36,25 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/progress.h"
+#include "io/rundir.h"
+#include "io/summary.h"
+#include "run/flow_field.h"
+#include "run/packing_cache.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/csv.h"
 #include "siloflow/diagnostics.h"
 #include "siloflow/figure.h"
-#include "run/flow_field.h"
-#include "run/packing_cache.h"
-#include "core/progress.h"
-#include "io/rundir.h"
 #include "siloflow/silo_discrete.h"
 #include "siloflow/steady.h"
-#include "io/summary.h"
 #include "siloflow/vtk.h"
 
 enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 };
 
 /* The time step in the model's own time unit sqrt(d/g) (summary.json `dt_star`), and the value
  * up to which the discharge was measured to be converged in dt (docs/discrete.md, "Froude
- * scaling and the time step": dt* = 0.020 and 0.010 agree within the statistics, 0.035 does not). */
+ * scaling and the time step": dt* = 0.020 and 0.010 agree within the statistics, 0.035 does not).
+ */
 #define DT_STAR_RESOLVED 0.021
 static double dt_star(const sf_case *c, double dt) {
   return dt / sqrt(c->material.d / c->geometry.g);
@@ -68,14 +69,15 @@ typedef struct run_state {
   const sf_run_env *env;
   sf_silo *silo;
   sf_dem *world;
-  int64_t steps, step;        /* target and done since opening */
+  int64_t steps, step; /* target and done since opening */
   double dt, phi_b, column_top;
   /* the time of step n is t_base + (n - step_base) dt: 0 and 0 unless a --resume changed dt
    * (then the checkpoint's time and step) */
   double t_base;
   int64_t step_base;
-  double window_end;          /* end of the accumulators' time window (fixed by the first segment) */
-  double wall0, wall_before;  /* this process's start; wall seconds of the earlier segments (--resume) */
+  double window_end; /* end of the accumulators' time window (fixed by the first segment) */
+  double wall0,
+      wall_before; /* this process's start; wall seconds of the earlier segments (--resume) */
   int deposit_steps;
   bool deposit_cached;
   /* per-row accumulators */
@@ -83,8 +85,8 @@ typedef struct run_state {
   int64_t row_unconverged, row_reinserted, row_steps;
   /* totals */
   double it_sum, contacts_sum;
-  double res_sum;   /* final e_k summed over res_steps steps (all of them, unless resumed from an
-                     * older checkpoint without it) */
+  double res_sum; /* final e_k summed over res_steps steps (all of them, unless resumed from an
+                   * older checkpoint without it) */
   int64_t res_steps;
   int64_t capped;
   double t_last_flux;
@@ -156,11 +158,15 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
       (s = sf_checkpoint_set_int64(cw, "snap_index", r->snap_index, err)) ||
       (s = sf_checkpoint_set_double(cw, "next_snap", r->next_snap, err)) ||
       (s = sf_checkpoint_set_int64(cw, "png_index", r->png_index, err)) ||
-      (s = sf_checkpoint_set_double(cw, "wall_seconds", r->wall_before + sf_wall_time() - r->wall0, err)) ||
-      (s = sf_checkpoint_write_double(cw, "flow_rows", r->rows, (size_t)r->nrows * SF_NCOLS, err)) ||
-      (s = sf_checkpoint_write_double(cw, "outlet/sums", r->outlet_acc->sums, nin * r->outlet_acc->width, err)) ||
+      (s = sf_checkpoint_set_double(cw, "wall_seconds", r->wall_before + sf_wall_time() - r->wall0,
+                                    err)) ||
+      (s = sf_checkpoint_write_double(cw, "flow_rows", r->rows, (size_t)r->nrows * SF_NCOLS,
+                                      err)) ||
+      (s = sf_checkpoint_write_double(cw, "outlet/sums", r->outlet_acc->sums,
+                                      nin * r->outlet_acc->width, err)) ||
       (s = sf_checkpoint_write_double(cw, "outlet/covered", r->outlet_acc->covered, nin, err)) ||
-      (s = sf_checkpoint_write_double(cw, "fields/sums", r->field_acc->sums, nin * r->field_acc->width, err)) ||
+      (s = sf_checkpoint_write_double(cw, "fields/sums", r->field_acc->sums,
+                                      nin * r->field_acc->width, err)) ||
       (s = sf_checkpoint_write_double(cw, "fields/covered", r->field_acc->covered, nin, err))) {
     sf_checkpoint_abort(&cw);
     return s;
@@ -204,18 +210,23 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
   }
   /* the wall time of the earlier segments; a checkpoint written before siloflow kept it has none
    * (summary.json then counts this segment only, and says so in the log) */
-  if (sf_checkpoint_get_double(cr, "wall_seconds", &r->wall_before, NULL) != SF_OK || !(r->wall_before >= 0.0)) {
+  if (sf_checkpoint_get_double(cr, "wall_seconds", &r->wall_before, NULL) != SF_OK ||
+      !(r->wall_before >= 0.0)) {
     r->wall_before = 0.0;
-    sf_log_warn(r->env->log, "%s has no wall_seconds (an older siloflow wrote it): the run's wall_seconds "
-                "will count the time from this resume only", path);
+    sf_log_warn(r->env->log,
+                "%s has no wall_seconds (an older siloflow wrote it): the run's wall_seconds "
+                "will count the time from this resume only",
+                path);
   }
   /* likewise the final residuals: then the mean covers the steps from this resume on */
   if (sf_checkpoint_get_double(cr, "res_sum", &r->res_sum, NULL) != SF_OK ||
       sf_checkpoint_get_int64(cr, "res_steps", &r->res_steps, NULL) != SF_OK) {
     r->res_sum = 0.0;
     r->res_steps = 0;
-    sf_log_warn(r->env->log, "%s has no res_sum (an older siloflow wrote it): mean_final_residual "
-                "will cover the steps from this resume only", path);
+    sf_log_warn(r->env->log,
+                "%s has no res_sum (an older siloflow wrote it): mean_final_residual "
+                "will cover the steps from this resume only",
+                path);
   }
   /* steps since the last flow row; an older checkpoint has none: from the rows' times */
   bool have_row_steps = sf_checkpoint_get_int64(cr, "row_steps", &r->row_steps, NULL) == SF_OK;
@@ -224,20 +235,31 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
   r->png_index = (int)png;
   /* every counter against its range: a corrupt one is refused here, not used */
   const char *bad = NULL;
-  if (r->step < 0 || r->step > r->steps) bad = "run_step";
-  else if (!(isfinite(k->mass_out) && k->mass_out >= 0.0)) bad = "mass_out";
-  else if (k->disks_out < 0) bad = "disks_out";
-  else if (k->reinserted < 0) bad = "reinserted";
-  else if (!(r->phi_b > 0.0 && r->phi_b <= 1.0)) bad = "phi_b";
-  else if (dep < 0 || dep > INT_MAX) bad = "deposit_steps";
-  else if (r->snap_index < 0 || r->snap_index > r->step + 1) bad = "snap_index";
-  else if (png < 0 || png > INT_MAX || png > r->step + 1) bad = "png_index";
-  else if (!isfinite(r->next_snap) || !isfinite(r->t_last_flux)) bad = "next_snap or t_last_flux";
-  else if (r->capped < 0 || r->row_unconverged < 0 || r->row_reinserted < 0) bad = "a step counter";
+  if (r->step < 0 || r->step > r->steps)
+    bad = "run_step";
+  else if (!(isfinite(k->mass_out) && k->mass_out >= 0.0))
+    bad = "mass_out";
+  else if (k->disks_out < 0)
+    bad = "disks_out";
+  else if (k->reinserted < 0)
+    bad = "reinserted";
+  else if (!(r->phi_b > 0.0 && r->phi_b <= 1.0))
+    bad = "phi_b";
+  else if (dep < 0 || dep > INT_MAX)
+    bad = "deposit_steps";
+  else if (r->snap_index < 0 || r->snap_index > r->step + 1)
+    bad = "snap_index";
+  else if (png < 0 || png > INT_MAX || png > r->step + 1)
+    bad = "png_index";
+  else if (!isfinite(r->next_snap) || !isfinite(r->t_last_flux))
+    bad = "next_snap or t_last_flux";
+  else if (r->capped < 0 || r->row_unconverged < 0 || r->row_reinserted < 0)
+    bad = "a step counter";
   if (bad) {
     sf_checkpoint_close(&cr);
-    return sf_error_set(err, SF_ERR_IO, "%s: %s out of range (corrupt checkpoint, or one of another case)",
-                        path, bad);
+    return sf_error_set(err, SF_ERR_IO,
+                        "%s: %s out of range (corrupt checkpoint, or one of another case)", path,
+                        bad);
   }
   if (nrows_len % SF_NCOLS != 0 || nrows_len / SF_NCOLS > (size_t)r->rows_cap) {
     sf_checkpoint_close(&cr);
@@ -246,16 +268,19 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
   r->nrows = (int64_t)(nrows_len / SF_NCOLS);
   if (!have_row_steps) r->row_steps = -1; /* set below, from the last row */
   if ((s = sf_checkpoint_read_double(cr, "flow_rows", r->rows, nrows_len, err)) ||
-      (s = sf_checkpoint_read_double(cr, "outlet/sums", r->outlet_acc->sums, nin * r->outlet_acc->width, err)) ||
+      (s = sf_checkpoint_read_double(cr, "outlet/sums", r->outlet_acc->sums,
+                                     nin * r->outlet_acc->width, err)) ||
       (s = sf_checkpoint_read_double(cr, "outlet/covered", r->outlet_acc->covered, nin, err)) ||
-      (s = sf_checkpoint_read_double(cr, "fields/sums", r->field_acc->sums, nin * r->field_acc->width, err)) ||
+      (s = sf_checkpoint_read_double(cr, "fields/sums", r->field_acc->sums,
+                                     nin * r->field_acc->width, err)) ||
       (s = sf_checkpoint_read_double(cr, "fields/covered", r->field_acc->covered, nin, err))) {
     sf_checkpoint_close(&cr);
     return s;
   }
   sf_checkpoint_close(&cr);
   if (r->row_steps < 0)
-    r->row_steps = r->step - (r->nrows > 0 ? llround(r->rows[(r->nrows - 1) * SF_NCOLS] / r->dt) : 0);
+    r->row_steps =
+        r->step - (r->nrows > 0 ? llround(r->rows[(r->nrows - 1) * SF_NCOLS] / r->dt) : 0);
   if (r->row_steps < 0 || r->row_steps > r->step)
     return sf_error_set(err, SF_ERR_IO, "%s: row_steps out of range (corrupt checkpoint)", path);
   k->open = 1;
@@ -271,8 +296,8 @@ static sf_status write_particles(run_state *r, double t, sf_error *err) {
   sf_status s = join(path, r, rel, err);
   if (s != SF_OK) return s;
   sf_dem_bodies b = sf_dem_get_bodies(r->world);
-  sf_vtk_particles vp = {.n = (size_t)b.n, .x = b.x, .y = b.y, .radius = b.r, .vx = b.vx, .vy = b.vy,
-                         .spin = b.w};
+  sf_vtk_particles vp = {
+      .n = (size_t)b.n, .x = b.x, .y = b.y, .radius = b.r, .vx = b.vx, .vy = b.vy, .spin = b.w};
   if ((s = sf_vtk_write_particles(path, &vp, SF_VTK_RAW, err)) != SF_OK) return s;
   if ((s = sf_pvd_add(r->particles_pvd, t, rel, err)) != SF_OK) return s;
   r->snap_index++;
@@ -307,18 +332,26 @@ static void write_png_snapshot(run_state *r, double t) {
   if (!f) return;
   double top = fmin(g->wall_top, r->column_top * 1.1);
   double h_px = 900, w_px = fmax(300, h_px * (g->silo->L + 6 * g->d_M) / top);
-  fprintf(f, "set terminal pngcairo size %d,%d\nset output '%s'\n", (int)w_px + 120, (int)h_px, png);
-  fprintf(f, "set size ratio -1\nset xrange [%g:%g]\nset yrange [%g:%g]\n", -g->d_M, g->silo->L + 6 * g->d_M,
-          -g->d_M, top);
-  fprintf(f, "set title 'disks coloured by speed, t = %.3f s'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n", t);
-  fprintf(f, "set palette rgb 33,13,10\nset cbrange [0:%g]\nset cblabel 'speed (m/s)'\n", vmax > 0 ? vmax : 1.0);
+  fprintf(f, "set terminal pngcairo size %d,%d\nset output '%s'\n", (int)w_px + 120, (int)h_px,
+          png);
+  fprintf(f, "set size ratio -1\nset xrange [%g:%g]\nset yrange [%g:%g]\n", -g->d_M,
+          g->silo->L + 6 * g->d_M, -g->d_M, top);
+  fprintf(
+      f,
+      "set title 'disks coloured by speed, t = %.3f s'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n",
+      t);
+  fprintf(f, "set palette rgb 33,13,10\nset cbrange [0:%g]\nset cblabel 'speed (m/s)'\n",
+          vmax > 0 ? vmax : 1.0);
   fprintf(f, "set style fill solid noborder\n");
-  fprintf(f, "set object 1 rect from %g,%g to 0,%g fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M, g->wall_top);
-  fprintf(f, "set object 2 rect from %g,%g to %g,0 fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M, g->silo->L + g->d_M);
-  fprintf(f, "set object 3 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L, -g->d_M, g->silo->L + g->d_M,
-          g->silo->orifice.y0 - 0.5 * g->d_M);
-  fprintf(f, "set object 4 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L, g->silo->orifice.y0 + g->silo->orifice.D + 0.5 * g->d_M,
-          g->silo->L + g->d_M, g->wall_top);
+  fprintf(f, "set object 1 rect from %g,%g to 0,%g fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M,
+          g->wall_top);
+  fprintf(f, "set object 2 rect from %g,%g to %g,0 fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M,
+          g->silo->L + g->d_M);
+  fprintf(f, "set object 3 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L, -g->d_M,
+          g->silo->L + g->d_M, g->silo->orifice.y0 - 0.5 * g->d_M);
+  fprintf(f, "set object 4 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L,
+          g->silo->orifice.y0 + g->silo->orifice.D + 0.5 * g->d_M, g->silo->L + g->d_M,
+          g->wall_top);
   fprintf(f, "plot '%s' using 1:2:3:4 with circles lc palette notitle\n", dat);
   fclose(f);
   char cmd[3 * SF_PATH_MAX];
@@ -347,8 +380,8 @@ static sf_status write_figure(run_state *r, const char *name, const char *title,
 /* The coarse-grained fields over [t0, t1] (fields/fields_steady.vti, figures/fields_speed.png)
  * and, when stagnant_threshold > 0, the streamlines and the stagnant zone (flow_field.h:
  * figures/speed_streamlines.png, stagnant.csv), with the continuum's analysis. */
-static sf_status write_fields(run_state *r, double t0, double t1, double tmid, double stagnant_threshold,
-                              sf_error *err) {
+static sf_status write_fields(run_state *r, double t0, double t1, double tmid,
+                              double stagnant_threshold, sf_error *err) {
   const int nx = r->fnx, ny = r->fny;
   const size_t nc = (size_t)nx * ny;
   double *mean = malloc(nc * SF_SILO_FIELD_WIDTH * sizeof(double));
@@ -367,8 +400,9 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid, d
     return SF_OK;
   }
   const double dx = r->c->geometry.L / nx, dy = r->fH / ny, A = dx * dy, rho = r->c->material.rho_p;
-  double *phi = f, *u = f + nc, *v = f + 2 * nc, *speed = f + 3 * nc, *kxx = f + 4 * nc, *kxy = f + 5 * nc,
-         *kyy = f + 6 * nc, *cxx = f + 7 * nc, *cxy = f + 8 * nc, *cyy = f + 9 * nc, *p = f + 10 * nc;
+  double *phi = f, *u = f + nc, *v = f + 2 * nc, *speed = f + 3 * nc, *kxx = f + 4 * nc,
+         *kxy = f + 5 * nc, *kyy = f + 6 * nc, *cxx = f + 7 * nc, *cxy = f + 8 * nc,
+         *cyy = f + 9 * nc, *p = f + 10 * nc;
   for (size_t k = 0; k < nc; k++) {
     const double *o = mean + SF_SILO_FIELD_WIDTH * k;
     double M = rho * o[0];
@@ -386,32 +420,54 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid, d
   }
   sf_vtk_grid grid = {nx, ny, 0.0, 0.0, dx, dy};
   sf_vtk_field fields[] = {
-      {"phi", 1, {phi, NULL, NULL}},         {"f", 1, {phi, NULL, NULL}},
-      {"velocity", 2, {u, v, NULL}},         {"u", 1, {u, NULL, NULL}},
-      {"v", 1, {v, NULL, NULL}},             {"speed", 1, {speed, NULL, NULL}},
+      {"phi", 1, {phi, NULL, NULL}},
+      {"f", 1, {phi, NULL, NULL}},
+      {"velocity", 2, {u, v, NULL}},
+      {"u", 1, {u, NULL, NULL}},
+      {"v", 1, {v, NULL, NULL}},
+      {"speed", 1, {speed, NULL, NULL}},
       {"p", 1, {p, NULL, NULL}},
-      {"stress_kinetic", 3, {kxx, kxy, kyy}}, {"stress_contact", 3, {cxx, cxy, cyy}},
+      {"stress_kinetic", 3, {kxx, kxy, kyy}},
+      {"stress_contact", 3, {cxx, cxy, cyy}},
   };
   char path[SF_PATH_MAX];
   sf_pvd *pvd = NULL;
   if ((s = sf_rundir_subdir(r->dir, "fields", NULL, 0, err)) == SF_OK &&
       (s = join(path, r, "fields/fields_steady.vti", err)) == SF_OK &&
-      (s = sf_vtk_write_image(path, &grid, fields, sizeof fields / sizeof fields[0], SF_VTK_RAW, err)) == SF_OK &&
-      (s = join(path, r, "fields.pvd", err)) == SF_OK && (s = sf_pvd_open(&pvd, path, false, err)) == SF_OK)
+      (s = sf_vtk_write_image(path, &grid, fields, sizeof fields / sizeof fields[0], SF_VTK_RAW,
+                              err)) == SF_OK &&
+      (s = join(path, r, "fields.pvd", err)) == SF_OK &&
+      (s = sf_pvd_open(&pvd, path, false, err)) == SF_OK)
     s = sf_pvd_add(pvd, tmid, "fields/fields_steady.vti", err);
   sf_pvd_destroy(&pvd);
   if (s == SF_OK && r->c->output.figures && r->plotter) {
     sf_heatmap hm = {speed, nx, ny, 0.0, 0.0, dx, dy, "speed (m/s)", false};
-    sf_figure fig = {.title = "Coarse-grained speed, steady window", .xlabel = "x (m)", .ylabel = "y (m)",
-                     .equal_axes = true, .heatmap = &hm, .width_px = 500, .height_px = 1000};
-    if ((s = join(path, r, "figures/fields_speed.png", err)) == SF_OK) s = sf_figure_write(r->plotter, &fig, path, err);
+    sf_figure fig = {.title = "Coarse-grained speed, steady window",
+                     .xlabel = "x (m)",
+                     .ylabel = "y (m)",
+                     .equal_axes = true,
+                     .heatmap = &hm,
+                     .width_px = 500,
+                     .height_px = 1000};
+    if ((s = join(path, r, "figures/fields_speed.png", err)) == SF_OK)
+      s = sf_figure_write(r->plotter, &fig, path, err);
   }
   if (s == SF_OK && isgreater(stagnant_threshold, 0.0)) { /* NaN when no steady window: quiet */
     const sf_silo_layout *g = sf_silo_get_layout(r->silo);
-    const sf_flow_field ff = {.nx = nx, .ny = ny, .dx = dx, .dy = dy, .u = u, .v = v, .speed = speed,
-                              .fraction = phi, .fraction_min = sf_flow_field_fraction_min(true, r->phi_b),
-                              .seed_x = (nx - 0.5) * dx, .seed_y0 = g->silo->orifice.y0, .seed_y1 = g->silo->orifice.y0 + g->silo->orifice.D,
-                              .nlines = 14, .stagnant_threshold = stagnant_threshold};
+    const sf_flow_field ff = {.nx = nx,
+                              .ny = ny,
+                              .dx = dx,
+                              .dy = dy,
+                              .u = u,
+                              .v = v,
+                              .speed = speed,
+                              .fraction = phi,
+                              .fraction_min = sf_flow_field_fraction_min(true, r->phi_b),
+                              .seed_x = (nx - 0.5) * dx,
+                              .seed_y0 = g->silo->orifice.y0,
+                              .seed_y1 = g->silo->orifice.y0 + g->silo->orifice.D,
+                              .nlines = 14,
+                              .stagnant_threshold = stagnant_threshold};
     s = sf_flow_field_write(&ff, r->dir, r->c->output.figures ? r->plotter : NULL, err);
   }
   free(mean);
@@ -422,10 +478,15 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid, d
 static sf_status write_results(run_state *r, const char *status_text, double wall, sf_error *err) {
   const sf_case *c = r->c;
   const int64_t n = r->nrows;
-  double *t = malloc(((size_t)n + 1) * sizeof(double)), *out = malloc(((size_t)n + 1) * sizeof(double));
-  double *qi = malloc(((size_t)n + 1) * sizeof(double)), *h = malloc(((size_t)n + 1) * sizeof(double));
+  double *t = malloc(((size_t)n + 1) * sizeof(double)),
+         *out = malloc(((size_t)n + 1) * sizeof(double));
+  double *qi = malloc(((size_t)n + 1) * sizeof(double)),
+         *h = malloc(((size_t)n + 1) * sizeof(double));
   if (!t || !out || !qi || !h) {
-    free(t); free(out); free(qi); free(h);
+    free(t);
+    free(out);
+    free(qi);
+    free(h);
     return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   }
   for (int64_t k = 0; k < n; k++) {
@@ -444,9 +505,12 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
     if (s != SF_OK) goto done;
   }
   char status[200];
-  if (status_text) snprintf(status, sizeof status, "%s", status_text);
-  else if (!sr.found) snprintf(status, sizeof status, "no steady discharge: %s", sr.reason);
-  else snprintf(status, sizeof status, "ok");
+  if (status_text)
+    snprintf(status, sizeof status, "%s", status_text);
+  else if (!sr.found)
+    snprintf(status, sizeof status, "no steady discharge: %s", sr.reason);
+  else
+    snprintf(status, sizeof status, "ok");
 
   /* outlet profiles over the steady window (or the whole run when none) */
   const int nb = r->bins;
@@ -476,7 +540,8 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
     }
   }
   double phi_mean = have ? phi_sum / nb : NAN;
-  double u_mean = cov_sum > 0.0 ? u_sum / cov_sum : NAN, v_mean = cov_sum > 0.0 ? v_sum / cov_sum : NAN;
+  double u_mean = cov_sum > 0.0 ? u_sum / cov_sum : NAN,
+         v_mean = cov_sum > 0.0 ? v_sum / cov_sum : NAN;
   /* stagnant zone: mean speed below 1 % of the mean outlet speed (coverage-weighted), as in the
    * continuum; only over a steady window */
   double stagnant_threshold = sr.found && cov_sum > 0.0 ? 0.01 * sp_sum / cov_sum : NAN;
@@ -508,19 +573,26 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
     double qx[2] = {w0, w1}, qy[2] = {sr.found ? sr.rate : NAN, sr.found ? sr.rate : NAN};
     sf_series qs[2] = {{"Q_i(t)", t, qi, NULL, (size_t)n, SF_SERIES_LINES},
                        {"steady mean Q", qx, qy, NULL, sr.found ? 2 : 0, SF_SERIES_LINES}};
-    if ((s = write_figure(r, "figures/flow_rate.png", "Instantaneous mass flow rate (per metre of thickness)",
-                          "t (s)", "Q_i (kg/(m s))", qs, sr.found ? 2 : 1, err)) != SF_OK) goto done;
+    if ((s = write_figure(r, "figures/flow_rate.png",
+                          "Instantaneous mass flow rate (per metre of thickness)", "t (s)",
+                          "Q_i (kg/(m s))", qs, sr.found ? 2 : 1, err)) != SF_OK)
+      goto done;
     sf_series hs[1] = {{"column height", t, h, NULL, (size_t)n, SF_SERIES_LINES}};
-    if ((s = write_figure(r, "figures/column_height.png", "Column height (area inside / (phi_b L))", "t (s)",
-                          "h (m)", hs, 1, err)) != SF_OK) goto done;
+    if ((s = write_figure(r, "figures/column_height.png", "Column height (area inside / (phi_b L))",
+                          "t (s)", "h (m)", hs, 1, err)) != SF_OK)
+      goto done;
     sf_series ps[1] = {{"phi(y)", y_over_R, phi, NULL, (size_t)nb, SF_SERIES_LINESPOINTS}};
-    if ((s = write_figure(r, "figures/outlet_phi.png", "Solid fraction on the outlet line (steady window)", "y/R",
-                          "phi", ps, 1, err)) != SF_OK) goto done;
+    if ((s = write_figure(r, "figures/outlet_phi.png",
+                          "Solid fraction on the outlet line (steady window)", "y/R", "phi", ps, 1,
+                          err)) != SF_OK)
+      goto done;
     sf_series vs[3] = {{"u(y)", y_over_R, u, NULL, (size_t)nb, SF_SERIES_LINESPOINTS},
                        {"v(y)", y_over_R, v, NULL, (size_t)nb, SF_SERIES_LINESPOINTS},
                        {"|u|(y)", y_over_R, sp, NULL, (size_t)nb, SF_SERIES_LINESPOINTS}};
-    if ((s = write_figure(r, "figures/outlet_velocity.png", "Velocity on the outlet line (steady window)", "y/R",
-                          "velocity (m/s)", vs, 3, err)) != SF_OK) goto done;
+    if ((s = write_figure(r, "figures/outlet_velocity.png",
+                          "Velocity on the outlet line (steady window)", "y/R", "velocity (m/s)",
+                          vs, 3, err)) != SF_OK)
+      goto done;
   }
 
   /* summary.json, last */
@@ -532,12 +604,16 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   double steps_done = (double)(r->step > 0 ? r->step : 1);
   const double mean_res = r->res_steps > 0 ? r->res_sum / (double)r->res_steps : NAN;
   if (sf_summary_add_case(j, c) || sf_json_set_number(j, "phi_b", r->phi_b) ||
-      sf_summary_add_flow(j, c, r->phi_b, sr.found, sr.rate, sr.rate_stderr, sr.t_start, sr.t_end) ||
+      sf_summary_add_flow(j, c, r->phi_b, sr.found, sr.rate, sr.rate_stderr, sr.t_start,
+                          sr.t_end) ||
       sf_json_set_number(j, "u_mean", u_mean) || sf_json_set_number(j, "v_mean", v_mean) ||
-      sf_json_set_number(j, "phi_mean", phi_mean) || sf_json_set_number(j, "speed_center", speed_center) ||
-      sf_json_set_number(j, "theta_center_deg", theta_center) || sf_json_set_int(j, "steps", r->step) ||
+      sf_json_set_number(j, "phi_mean", phi_mean) ||
+      sf_json_set_number(j, "speed_center", speed_center) ||
+      sf_json_set_number(j, "theta_center_deg", theta_center) ||
+      sf_json_set_int(j, "steps", r->step) ||
       sf_json_set_number(j, "stagnant_threshold", stagnant_threshold) ||
-      sf_json_set_int(j, "particles", c->numerics.particles) || sf_json_set_number(j, "wall_seconds", wall) ||
+      sf_json_set_int(j, "particles", c->numerics.particles) ||
+      sf_json_set_number(j, "wall_seconds", wall) ||
       sf_summary_add_state_hash(j, sf_dem_state_hash(r->world)) ||
       sf_json_set_string(j, "status", status) ||
       sf_json_set_number(j, "solver_tolerance", c->numerics.nlgs_tolerance) ||
@@ -561,18 +637,23 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   if ((s = join(path, r, "summary.json", err)) == SF_OK) s = sf_json_write_file(j, path, err);
   cJSON_Delete(j);
   if (s == SF_OK && !sr.found)
-    sf_log_info(r->env->log, "no flow rate, phi_b = %.4f, %.1f NLGS sweeps per step, %lld capped steps, "
+    sf_log_info(r->env->log,
+                "no flow rate, phi_b = %.4f, %.1f NLGS sweeps per step, %lld capped steps, "
                 "mean final e_k %.2g (tolerance %.2g): %s",
                 r->phi_b, r->it_sum / steps_done, (long long)r->capped, mean_res,
                 c->numerics.nlgs_tolerance, status);
   else if (s == SF_OK)
-    sf_log_info(r->env->log, "Q = %.5g +- %.2g kg/(m s), Q_hb = %.4g, phi_b = %.4f, phi_mean = %.3f, "
-                "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps, "
-                "mean final e_k %.2g (tolerance %.2g): %s",
-                sr.found ? sr.rate : NAN, sr.found ? sr.rate_stderr : NAN,
-                sr.found ? sr.rate / (c->material.rho_p * r->phi_b * sqrt(c->geometry.g) * pow(c->orifice.D, 1.5)) : NAN,
-                r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, mean_res,
-                c->numerics.nlgs_tolerance, status);
+    sf_log_info(
+        r->env->log,
+        "Q = %.5g +- %.2g kg/(m s), Q_hb = %.4g, phi_b = %.4f, phi_mean = %.3f, "
+        "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps, "
+        "mean final e_k %.2g (tolerance %.2g): %s",
+        sr.found ? sr.rate : NAN, sr.found ? sr.rate_stderr : NAN,
+        sr.found ? sr.rate /
+                       (c->material.rho_p * r->phi_b * sqrt(c->geometry.g) * pow(c->orifice.D, 1.5))
+                 : NAN,
+        r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, mean_res,
+        c->numerics.nlgs_tolerance, status);
   /* No success without a result (docs/outputs.md): a run that neither found a steady
    * window nor clogged keeps its outputs and ends with SF_ERR_NO_RESULT (exit status 3). */
   if (s == SF_OK && !status_text && !sr.found)
@@ -581,7 +662,10 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
                      "a longer numerics.t_end may reach one)",
                      status, r->env->dir);
 done:
-  free(t); free(out); free(qi); free(h);
+  free(t);
+  free(out);
+  free(qi);
+  free(h);
   return s;
 }
 
@@ -613,7 +697,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
                                 sf_error *err) {
   const double wall0 = sf_wall_time();
   if (c->model.dimension != SF_DIM_2D)
-    return sf_error_set(err, SF_ERR_UNSUPPORTED, "the discrete model is 2D only (model.dimension = 2)");
+    return sf_error_set(err, SF_ERR_UNSUPPORTED,
+                        "the discrete model is 2D only (model.dimension = 2)");
   run_state r;
   memset(&r, 0, sizeof r);
   r.c = c;
@@ -649,7 +734,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       r.t_base = 0.0;
       r.step_base = 0;
     }
-    if (sf_checkpoint_get_double(cr, "window_end", &r.window_end, NULL) != SF_OK) r.window_end = NAN;
+    if (sf_checkpoint_get_double(cr, "window_end", &r.window_end, NULL) != SF_OK)
+      r.window_end = NAN;
     if (sf_checkpoint_get_double(cr, "run_dt", &ck_dt, NULL) != SF_OK) ck_dt = NAN;
     if (sf_checkpoint_get_double(cr, "run_t", &ck_t, NULL) != SF_OK) ck_t = NAN;
     if (sf_checkpoint_get_int64(cr, "run_step", &ck_step, NULL) != SF_OK) ck_step = -1;
@@ -657,29 +743,37 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     const double wall_top = sf_silo_get_layout(r.silo)->wall_top;
     if (!(r.column_top > 0.0 && r.column_top <= wall_top)) {
       run_free(&r);
-      return sf_error_set(err, SF_ERR_IO, "%s: column_top = %g m, not in (0, %g] m (the silo's walls): "
-                          "corrupt checkpoint", path, r.column_top, wall_top);
+      return sf_error_set(err, SF_ERR_IO,
+                          "%s: column_top = %g m, not in (0, %g] m (the silo's walls): "
+                          "corrupt checkpoint",
+                          path, r.column_top, wall_top);
     }
     if (!(isfinite(r.t_base) && r.t_base >= 0.0) || r.step_base < 0 ||
         !(isnan(r.window_end) || r.window_end > 0.0)) {
       run_free(&r);
-      return sf_error_set(err, SF_ERR_IO, "%s: time_base_t, time_base_step or window_end out of range "
-                          "(corrupt checkpoint)", path);
+      return sf_error_set(err, SF_ERR_IO,
+                          "%s: time_base_t, time_base_step or window_end out of range "
+                          "(corrupt checkpoint)",
+                          path);
     }
     if (isfinite(ck_dt) && ck_dt != r.dt) {
       if (!(isfinite(ck_t) && ck_t >= 0.0) || ck_step < 0) {
         run_free(&r);
-        return sf_error_set(err, SF_ERR_IO, "%s: run_t or run_step out of range (corrupt checkpoint)", path);
+        return sf_error_set(err, SF_ERR_IO,
+                            "%s: run_t or run_step out of range (corrupt checkpoint)", path);
       }
       r.t_base = ck_t;
       r.step_base = ck_step;
-      sf_log_info(env->log, "numerics.dt changed from %g s to %g s: the run continues from step %lld "
-                  "(t = %.6g s) with the new time step", ck_dt, r.dt, (long long)ck_step, ck_t);
+      sf_log_info(env->log,
+                  "numerics.dt changed from %g s to %g s: the run continues from step %lld "
+                  "(t = %.6g s) with the new time step",
+                  ck_dt, r.dt, (long long)ck_step, ck_t);
     }
   }
   /* numerics.steps counts steps; t_end counts time, whatever time steps came before */
-  r.steps = c->numerics.steps > 0 ? c->numerics.steps
-                                  : r.step_base + (int64_t)llround((c->numerics.t_end - r.t_base) / r.dt);
+  r.steps = c->numerics.steps > 0
+                ? c->numerics.steps
+                : r.step_base + (int64_t)llround((c->numerics.t_end - r.t_base) / r.dt);
   if (r.steps < r.step_base) r.steps = r.step_base;
   r.plotter = c->output.figures ? sf_plotter_create(env->log) : NULL;
   r.bins = c->output.outlet_bins;
@@ -691,10 +785,13 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   }
   const double T_case = run_time(&r, r.steps);
-  if (isnan(r.window_end)) r.window_end = T_case;
+  if (isnan(r.window_end))
+    r.window_end = T_case;
   else if (fabs(r.window_end - T_case) > 1e-9 * T_case)
-    sf_log_warn(env->log, "the run now ends at t = %.6g s, its first part planned %.6g s: the outlet "
-                "profiles and fields average over [0, %.6g] s only", T_case, r.window_end, r.window_end);
+    sf_log_warn(env->log,
+                "the run now ends at t = %.6g s, its first part planned %.6g s: the outlet "
+                "profiles and fields average over [0, %.6g] s only",
+                T_case, r.window_end, r.window_end);
   const double T = r.window_end;
   const sf_silo_layout *geo = sf_silo_get_layout(r.silo);
 
@@ -705,9 +802,12 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     char cache[SF_PATH_MAX];
     sf_error ce;
     const char *cache_dir = NULL;
-    if (sf_packing_cache_dir(cache, sizeof cache, &ce) == SF_OK) cache_dir = cache;
-    else sf_log_warn(env->log, "no packing cache: %s", ce.message);
-    if ((s = sf_silo_deposit_until(r.silo, cache_dir, env->log, env->stop_requested, &di, err)) != SF_OK) {
+    if (sf_packing_cache_dir(cache, sizeof cache, &ce) == SF_OK)
+      cache_dir = cache;
+    else
+      sf_log_warn(env->log, "no packing cache: %s", ce.message);
+    if ((s = sf_silo_deposit_until(r.silo, cache_dir, env->log, env->stop_requested, &di, err)) !=
+        SF_OK) {
       run_free(&r);
       return s;
     }
@@ -724,7 +824,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   r.fH = r.fny * dxf;
   r.field_buf = malloc((size_t)SF_SILO_FIELD_WIDTH * r.fnx * r.fny * sizeof(double));
   if (!r.field_buf ||
-      (s = sf_window_acc_create(&r.outlet_acc, SF_INTERVALS, 0.0, T, 4 * (size_t)r.bins, err)) != SF_OK ||
+      (s = sf_window_acc_create(&r.outlet_acc, SF_INTERVALS, 0.0, T, 4 * (size_t)r.bins, err)) !=
+          SF_OK ||
       (s = sf_window_acc_create(&r.field_acc, SF_INTERVALS, 0.0, T,
                                 (size_t)SF_SILO_FIELD_WIDTH * r.fnx * r.fny, err)) != SF_OK) {
     run_free(&r);
@@ -735,8 +836,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       run_free(&r);
       return s;
     }
-    sf_log_info(env->log, "resumed at step %lld of %lld (t = %.4g s)", (long long)r.step, (long long)r.steps,
-                run_time(&r, r.step));
+    sf_log_info(env->log, "resumed at step %lld of %lld (t = %.4g s)", (long long)r.step,
+                (long long)r.steps, run_time(&r, r.step));
   }
   char path[SF_PATH_MAX];
   if ((s = sf_rundir_subdir(r.dir, "particles", NULL, 0, err)) != SF_OK ||
@@ -749,18 +850,22 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   }
   const double dts = dt_star(c, r.dt);
   if (dts > DT_STAR_RESOLVED)
-    sf_log_warn(env->log, "dt = %g s is %.3f sqrt(d/g): above %.2f the packing and the flow rate depend on "
-                "the time step (docs/discrete.md, \"Froude scaling and the time step\")", r.dt, dts,
-                DT_STAR_RESOLVED);
+    sf_log_warn(env->log,
+                "dt = %g s is %.3f sqrt(d/g): above %.2f the packing and the flow rate depend on "
+                "the time step (docs/discrete.md, \"Froude scaling and the time step\")",
+                r.dt, dts, DT_STAR_RESOLVED);
   const double field_interval = c->output.field_interval;
   const double t_clog = fmax(0.5, 20.0 * sqrt(c->orifice.D / c->geometry.g));
   const double ck_interval = c->output.checkpoint_interval;
   double last_ck = sf_wall_time();
   if (!env->resume) {
-    sf_log_info(env->log, "discrete silo: %d disks, L = %g m, D = %g m, y0 = %g m, d_M = %g m, outlet line "
-                "x = %g m, %lld steps of %g s, theta = %g, NLGS tolerance %g (cap %d), %d thread(s)",
-                sp.particles, geo->silo->L, geo->silo->orifice.D, geo->silo->orifice.y0, geo->d_M, geo->x_out, (long long)r.steps, r.dt,
-                sp.theta, sp.nlgs_tolerance, sp.nlgs_max_iterations, sp.threads);
+    sf_log_info(
+        env->log,
+        "discrete silo: %d disks, L = %g m, D = %g m, y0 = %g m, d_M = %g m, outlet line "
+        "x = %g m, %lld steps of %g s, theta = %g, NLGS tolerance %g (cap %d), %d thread(s)",
+        sp.particles, geo->silo->L, geo->silo->orifice.D, geo->silo->orifice.y0, geo->d_M,
+        geo->x_out, (long long)r.steps, r.dt, sp.theta, sp.nlgs_tolerance, sp.nlgs_max_iterations,
+        sp.threads);
     if (field_interval > 0.0 && (s = write_particles(&r, 0.0, err)) != SF_OK) {
       run_free(&r);
       return s;
@@ -778,8 +883,10 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       sf_progress_end(&prog, (double)r.step);
       s = write_checkpoint(&r, err);
       if (s == SF_OK)
-        s = sf_error_set(err, SF_ERR_INTERRUPTED, "interrupted at t = %.4g s (step %lld of %lld); checkpoint "
-                         "written", run_time(&r, r.step), (long long)r.step, (long long)r.steps);
+        s = sf_error_set(err, SF_ERR_INTERRUPTED,
+                         "interrupted at t = %.4g s (step %lld of %lld); checkpoint "
+                         "written",
+                         run_time(&r, r.step), (long long)r.step, (long long)r.steps);
       run_free(&r);
       return s;
     }
@@ -794,8 +901,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       sf_error ck;
       sf_status cs = write_checkpoint(&r, &ck);
       if (cs == SF_OK)
-        sf_error_set(err, s, "%s; the last good state (step %lld, t = %.6g s) is in checkpoint.h5", msg,
-                     (long long)r.step, run_time(&r, r.step));
+        sf_error_set(err, s, "%s; the last good state (step %lld, t = %.6g s) is in checkpoint.h5",
+                     msg, (long long)r.step, run_time(&r, r.step));
       else
         sf_error_set(err, s, "%s; the last good state (step %lld) could not be saved: %s", msg,
                      (long long)r.step, ck.message);
@@ -866,7 +973,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     if (r.step == r.steps / 2) write_png_snapshot(&r, t1);
     if (clogged) {
       status_text = "clogged";
-      sf_log_info(env->log, "clogged: no disk crossed the outlet for %.3g s (t = %.4g s)", t_clog, t1);
+      sf_log_info(env->log, "clogged: no disk crossed the outlet for %.3g s (t = %.4g s)", t_clog,
+                  t1);
       break;
     }
     if (ck_interval > 0.0 && sf_wall_time() - last_ck > ck_interval) {
@@ -880,10 +988,12 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   sf_progress_end(&prog, (double)r.step);
   write_png_snapshot(&r, run_time(&r, r.step));
   if (r.capped > 0)
-    sf_log_warn(env->log, "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
-                "tolerance %g: the flow rate depends on the cap (docs/discrete.md, \"Convergence of the "
-                "Gauss–Seidel in the silo\")", (long long)r.capped, (long long)r.step,
-                sp.nlgs_max_iterations, sp.nlgs_tolerance);
+    sf_log_warn(
+        env->log,
+        "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
+        "tolerance %g: the flow rate depends on the cap (docs/discrete.md, \"Convergence of the "
+        "Gauss–Seidel in the silo\")",
+        (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations, sp.nlgs_tolerance);
   if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK) {
     run_free(&r);
     return s;

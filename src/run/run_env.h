@@ -23,14 +23,14 @@
 #include "siloflow/status.h"
 
 typedef struct sf_run_env {
-  const char *dir;      /* the run directory (exists; policy applied) */
-  const char *case_origin; /* file path or "builtin:NAME" */
-  bool resume;          /* continue from dir/checkpoint.h5 */
-  double resumed_t_end; /* extending a run (resume, a later numerics.t_end): the t_end its
-                         * case.ini had, s; 0 otherwise */
-  bool quiet;           /* no progress bar */
+  const char *dir;           /* the run directory (exists; policy applied) */
+  const char *case_origin;   /* file path or "builtin:NAME" */
+  bool resume;               /* continue from dir/checkpoint.h5 */
+  double resumed_t_end;      /* extending a run (resume, a later numerics.t_end): the t_end its
+                              * case.ini had, s; 0 otherwise */
+  bool quiet;                /* no progress bar */
   const char *progress_file; /* NULL, or the progress status file (progress.h) */
-  sf_logger *log;       /* the run's logger (stderr + dir/log.txt) */
+  sf_logger *log;            /* the run's logger (stderr + dir/log.txt) */
   volatile sig_atomic_t *stop_requested; /* set by SIGINT/SIGTERM */
 } sf_run_env;
 
@@ -54,9 +54,8 @@ sf_status sf_run_discrete(const sf_case *c, const sf_run_env *env, sf_error *err
 #endif
 
 /* ---- Shared by both drivers (run_summary.c) ----------------------------------------- */
-#include <stdint.h>
-
 #include <cjson/cJSON.h>
+#include <stdint.h>
 
 /* The summary.json keys every run carries (docs/outputs.md), from the case: model,
  * dimension, L, W (null in pure 2D), D, d, y0, g, rho_p, phi_b (the value the case
@@ -69,8 +68,8 @@ sf_status sf_summary_add_case(cJSON *summary, const sf_case *c);
  * rate through the whole thickness W in pseudo-3D (Q = W Q2D). When found is false the
  * numbers are null and status carries the reason. phi_b is the packing fraction used. */
 sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bool found,
-                              double mass_flow_rate, double mass_flow_rate_stderr,
-                              double t_start, double t_end);
+                              double mass_flow_rate, double mass_flow_rate_stderr, double t_start,
+                              double t_end);
 
 /* state_hash: the hash of the final solver state (hash.h) as "fnv1a:" and 16 hex digits (a
  * text cell, never taken for a number in results.csv); equal for bit-identical runs (the

@@ -73,10 +73,10 @@ sf_status sf_run_check_memory(const sf_case *c, sf_error *err) {
   const char *fix = c->model.kind == SF_MODEL_CONTINUUM
                         ? "fewer numerics.cells, or a smaller geometry.H / geometry.L"
                         : "fewer numerics.particles";
-  return sf_error_set(err, SF_ERR_INPUT,
-                      "the case needs an estimated %s of memory (%s), more than %s (%s); "
-                      "accepted: an estimate of at most %s (%s%s)",
-                      need_text, what, whose, limit_text, limit_text, fix,
-                      c->numerics.max_memory > 0 ? ""
-                                                 : "; or numerics.max_memory above it to try anyway");
+  return sf_error_set(
+      err, SF_ERR_INPUT,
+      "the case needs an estimated %s of memory (%s), more than %s (%s); "
+      "accepted: an estimate of at most %s (%s%s)",
+      need_text, what, whose, limit_text, limit_text, fix,
+      c->numerics.max_memory > 0 ? "" : "; or numerics.max_memory above it to try anyway");
 }

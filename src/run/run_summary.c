@@ -8,24 +8,28 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "run/run_env.h"
-#include "siloflow/geometry.h"
 #include "io/rundir.h"
 #include "io/summary.h"
+#include "run/run_env.h"
+#include "siloflow/geometry.h"
 
 sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
   sf_status s = sf_json_set_string(summary, "model",
                                    c->model.kind == SF_MODEL_DISCRETE ? "discrete" : "continuum");
   /* docs/outputs.md: 2 (pure 2D), "pseudo-3d", or 3. */
   if (s == SF_OK) {
-    if (c->model.dimension == SF_DIM_PSEUDO3D) s = sf_json_set_string(summary, "dimension", "pseudo-3d");
-    else s = sf_json_set_int(summary, "dimension", c->model.dimension == SF_DIM_3D ? 3 : 2);
+    if (c->model.dimension == SF_DIM_PSEUDO3D)
+      s = sf_json_set_string(summary, "dimension", "pseudo-3d");
+    else
+      s = sf_json_set_int(summary, "dimension", c->model.dimension == SF_DIM_3D ? 3 : 2);
   }
   if (s == SF_OK) s = sf_json_set_string(summary, "case", c->info.name);
   if (s == SF_OK) s = sf_json_set_number(summary, "L", c->geometry.L);
   if (s == SF_OK) {
-    if (c->model.dimension == SF_DIM_2D) s = sf_json_set_null(summary, "W");
-    else s = sf_json_set_number(summary, "W", c->geometry.W);
+    if (c->model.dimension == SF_DIM_2D)
+      s = sf_json_set_null(summary, "W");
+    else
+      s = sf_json_set_number(summary, "W", c->geometry.W);
   }
   if (s == SF_OK) s = sf_json_set_number(summary, "D", c->orifice.D);
   if (s == SF_OK) s = sf_json_set_number(summary, "d", c->material.d);
@@ -37,8 +41,8 @@ sf_status sf_summary_add_case(cJSON *summary, const sf_case *c) {
 }
 
 sf_status sf_summary_add_flow(cJSON *summary, const sf_case *c, double phi_b, bool found,
-                              double mass_flow_rate, double mass_flow_rate_stderr,
-                              double t_start, double t_end) {
+                              double mass_flow_rate, double mass_flow_rate_stderr, double t_start,
+                              double t_end) {
   double nan = NAN;
   double Q = found ? mass_flow_rate : nan;
   double Q_err = found ? mass_flow_rate_stderr : nan;

@@ -9,14 +9,15 @@
  *   numbers    summary.json values (null stands for a JSON null, which must stay null),
  *   near_zero  round-off quantities (balance drift) and the bound that each must stay under,
  *   state_hash per build tag (compiler-buildtype[-sanitize][-nan-arena]), the exact final state.
- * A number passes when |run - answer| <= rtol |answer| (a near_zero key when |run| <= its bound). The
- * hash is compared when the answer stores one for BUILD_TAG; a tag without one is reported
+ * A number passes when |run - answer| <= rtol |answer| (a near_zero key when |run| <= its bound).
+ * The hash is compared when the answer stores one for BUILD_TAG; a tag without one is reported
  * (with the value to store) and does not fail, so a new build type is added in its own commit.
  * --record prints the run's values in the answer format and compares nothing.
  *
  * The run gets a fresh packing cache (SILOFLOW_CACHE=WORKDIR/cache, emptied first), so a
  * discrete answer covers the deposition as well. Exit 0 on agreement, 1 otherwise. */
 #define _POSIX_C_SOURCE 200809L
+#include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,10 +26,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cjson/cJSON.h>
-
-#include "siloflow/init.h"
 #include "io/summary.h"
+#include "siloflow/init.h"
 
 enum { MAX_ARGS = 64 };
 
@@ -81,7 +80,8 @@ static int run_case(const char *exe, const cJSON *answer, const char *workdir, c
 }
 
 /* Compares one key; returns the number of failures (0 or 1). */
-static int compare(const char *key, const cJSON *want, const cJSON *got, double tol, bool relative) {
+static int compare(const char *key, const cJSON *want, const cJSON *got, double tol,
+                   bool relative) {
   if (cJSON_IsArray(want)) { /* element by element (steady_window) */
     int n = cJSON_GetArraySize(want);
     if (!cJSON_IsArray(got) || cJSON_GetArraySize(got) != n) {
@@ -90,7 +90,8 @@ static int compare(const char *key, const cJSON *want, const cJSON *got, double 
     }
     int failures = 0;
     for (int k = 0; k < n; k++)
-      failures += compare(key, cJSON_GetArrayItem(want, k), cJSON_GetArrayItem(got, k), tol, relative);
+      failures +=
+          compare(key, cJSON_GetArrayItem(want, k), cJSON_GetArrayItem(got, k), tol, relative);
     return failures > 0;
   }
   if (cJSON_IsNull(want)) {
@@ -186,8 +187,8 @@ int main(int argc, char **argv) {
     compared++;
   }
   const cJSON *hash = cJSON_GetObjectItemCaseSensitive(summary, "state_hash");
-  const cJSON *want = cJSON_GetObjectItemCaseSensitive(
-      cJSON_GetObjectItemCaseSensitive(answer, "state_hash"), tag);
+  const cJSON *want =
+      cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(answer, "state_hash"), tag);
   if (!cJSON_IsString(hash)) {
     fprintf(stderr, "  state_hash: missing from summary.json\n");
     failures++;
@@ -195,7 +196,8 @@ int main(int argc, char **argv) {
     printf("state_hash: no stored hash for build %s (this build gives \"%s\")\n", tag,
            hash->valuestring);
   } else if (strcmp(want->valuestring, hash->valuestring) != 0) {
-    fprintf(stderr, "  state_hash (%s): %s, answer %s\n", tag, hash->valuestring, want->valuestring);
+    fprintf(stderr, "  state_hash (%s): %s, answer %s\n", tag, hash->valuestring,
+            want->valuestring);
     failures++;
   } else {
     compared++;
