@@ -408,9 +408,7 @@ static void overrides_apply_and_explain(sf_test *t) {
   SF_CHECK_INT(t, sf_case_set(&c, "case.description=x ; y", &err), SF_ERR_INPUT);
   SF_CHECK_MSG(t, err, "';'");
   /* control bytes are refused and shown escaped, never echoed raw to the terminal */
-  static const char *const controlled[] = {"orifice.D=0.3\x1b[2J",
-                                           "case.description=a\x07"
-                                           "b",
+  static const char *const controlled[] = {"orifice.D=0.3\x1b[2J", "case.description=a\007b",
                                            "orif\x1b]0;x\x07ice.D=1", "numerics.cells=64\r",
                                            "case.name=x\x7f"};
   for (size_t i = 0; i < sizeof controlled / sizeof controlled[0]; i++) {
