@@ -735,6 +735,30 @@ static void memory_refused_and_setup_interruptible(sf_test *t) {
   SF_CHECK(t, !file_exists("setup_stop", "checkpoint.h5"));
 }
 
+/* One meaning per key: rho_p is the grain density and phi_b the packing fraction in the
+ * continuum too, its fluid's bulk density being rho_p phi_b. Glass beads (2500 kg/m^3,
+ * phi_b = 0.6) are the bulk density 1500 kg/m^3 of the quick case (rho_p 1500, phi_b 1):
+ * the same mass flow rate and the same Q_hb (2500 x 0.6 is 1500 in doubles too, so the
+ * runs agree to round-off). */
+static void glass_beads_are_their_bulk_density(sf_test *t) {
+  if (!quick_run(t)) return;
+  char args[2048];
+  snprintf(args, sizeof args,
+           "run continuum-2d-quick -o '%s/glass' --force --quiet --threads 1 --set "
+           "material.rho_p=2500 --set material.phi_b=0.6",
+           work_dir);
+  SF_CHECK_INT(t, run_cli("glass", NULL, args), 0);
+  cJSON *a = read_summary(t, "full"), *b = read_summary(t, "glass");
+  if (a && b) {
+    SF_CHECK_REL(t, sf_json_number(b, "mass_flow_rate"), sf_json_number(a, "mass_flow_rate"),
+                 1e-12);
+    SF_CHECK_REL(t, sf_json_number(b, "Q_hb"), sf_json_number(a, "Q_hb"), 1e-12);
+    SF_CHECK_REL(t, sf_json_number(b, "phi_b"), 0.6, 0);
+  }
+  cJSON_Delete(a);
+  cJSON_Delete(b);
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
     fprintf(stderr, "usage: %s SILOFLOW_EXECUTABLE WORK_DIR [TEST]\n", argv[0]);
@@ -752,6 +776,7 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(numerical_failure_exit_3),
                                         SF_TEST_ENTRY(memory_refused_and_setup_interruptible),
                                         SF_TEST_ENTRY(finished_run_checkpoint),
-                                        SF_TEST_ENTRY(finished_run_extended)};
+                                        SF_TEST_ENTRY(finished_run_extended),
+                                        SF_TEST_ENTRY(glass_beads_are_their_bulk_density)};
   return sf_test_run(argc - 2, argv + 2, tests, sizeof tests / sizeof tests[0]);
 }

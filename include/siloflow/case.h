@@ -45,8 +45,8 @@ typedef struct sf_orifice_params {
 
 typedef struct sf_material_params {
   double d;     /* mean grain diameter, m */
-  double rho_p; /* grain (continuum: bulk) density, kg/m^3 */
-  double phi_b; /* bulk packing fraction used to scale results (continuum: 1) */
+  double rho_p; /* grain density, kg/m^3 (the continuum's bulk density is rho_p phi_b) */
+  double phi_b; /* bulk packing fraction (discrete: measured by the solver) */
   /* mu(I) rheology (continuum) */
   double mu_s, dmu, I0;
   double eta_max;             /* viscosity cap, units of rho sqrt(g) L^1.5 (dimensionless) */

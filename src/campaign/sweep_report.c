@@ -409,8 +409,8 @@ static void section_runs(doc *d, const sf_sweep *s, const sf_sweep_results *r) {
            "Every run's effective case is its case.ini; results.csv has every summary field.",
            r->nruns, count[SF_RUN_DONE], count[SF_RUN_FAILED], count[SF_RUN_INCOMPLETE],
            count[SF_RUN_PENDING], wall);
-  static const char *const head[] = {"run",  "state", "Q (kg/s)", "+-",
-                                     "Q_hb", "Q_A",   "wall (s)", "failure"};
+  static const char *const head[] = {
+      "run", "state", "Q (kg/s; kg/(m s) in 2D)", "+-", "Q_hb", "Q_A", "wall (s)", "failure"};
   doc_table_begin(d, head, 8);
   for (size_t i = 0; i < r->nruns; i++) {
     char cells[8][256];

@@ -79,11 +79,11 @@ static const sf_key keys[] = {
      "diameter)",
      K(material, d)},
     {"material", "rho_p", SF_KEY_REAL, SF_UNIT_DENSITY, "1500", 1e-6, 1e5, NULL,
-     "grain density (discrete) or bulk density rho of the continuum (continuum)",
+     "grain density; the continuum's fluid has the bulk density rho_p phi_b (both)",
      K(material, rho_p)},
     {"material", "phi_b", SF_KEY_REAL, SF_UNIT_NONE, "1", 0.01, 1, NULL,
-     "bulk packing fraction used to scale results (continuum: 1; discrete: placeholder, measured "
-     "by the solver)",
+     "bulk packing fraction: the continuum's bulk density is rho_p phi_b, and results are "
+     "scaled by rho_p phi_b (discrete: a placeholder, measured by the solver)",
      K(material, phi_b)},
     {"material", "mu_s", SF_KEY_REAL, SF_UNIT_NONE, "0.4", 0, 2, NULL,
      "static friction coefficient of mu(I) = mu_s + dmu / (I0/I + 1) (continuum)",

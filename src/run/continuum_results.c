@@ -212,7 +212,7 @@ static sf_status flow_figure(const sf_cr *r, const results *res, sf_plotter *plo
   fig.title = s->found ? "instantaneous flow rate, steady mean and window"
                        : "instantaneous flow rate (no steady window)";
   fig.xlabel = "t (s)";
-  fig.ylabel = r->c->model.dimension == SF_DIM_2D ? "Q_i (kg/s per m)" : "Q_i (kg/s)";
+  fig.ylabel = r->c->model.dimension == SF_DIM_2D ? "Q_i (kg/(m s))" : "Q_i (kg/s)";
   fig.series = series;
   fig.nseries = s->found ? 4 : 1;
   char path[SF_PATH_MAX];
@@ -354,9 +354,9 @@ sf_status sf_cr_write_results(sf_cr *r, double wall_seconds, sf_error *err) {
   free(t);
   if (st != SF_OK) return st;
   if (res.steady.found)
-    sf_log_info(r->env->log, "steady window [%.4g, %.4g] s: Q = %.6g +- %.2g kg/s%s",
+    sf_log_info(r->env->log, "steady window [%.4g, %.4g] s: Q = %.6g +- %.2g %s",
                 res.steady.t_start, res.steady.t_end, res.steady.rate, res.steady.rate_stderr,
-                r->c->model.dimension == SF_DIM_2D ? " per m" : "");
+                r->c->model.dimension == SF_DIM_2D ? "kg/(m s)" : "kg/s");
   st = outlet_profiles(r, &res, err);
   if (st == SF_OK) st = mean_fields(r, &res, err);
   if (st == SF_OK) st = write_outlet_csv(r, &res, err);

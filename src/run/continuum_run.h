@@ -4,8 +4,8 @@
  * Units. The solver is dimensionless (continuum.h: lengths in L, times in sqrt(L/g),
  * velocities in sqrt(g L), pressures in rho g L, viscosities in rho sqrt(g) L^1.5); every
  * file the driver writes is SI: lengths * L, times * sqrt(L/g), a grain area a (length^2)
- * becomes the mass rho_p a L^2 per metre of thickness (pure 2D) or rho_p a L^2 W through the
- * whole thickness W (pseudo-3D). */
+ * becomes the mass rho a L^2 per metre of thickness (pure 2D) or rho a L^2 W through the
+ * whole thickness W (pseudo-3D), rho = rho_p phi_b the bulk density. */
 #ifndef SF_CLI_CONTINUUM_RUN_H
 #define SF_CLI_CONTINUUM_RUN_H
 
@@ -31,9 +31,9 @@ typedef struct sf_cr_scales {
   double length;    /* m per length unit (L) */
   double time;      /* s per time unit (sqrt(L/g)) */
   double velocity;  /* m/s per velocity unit (sqrt(g L)) */
-  double pressure;  /* Pa per pressure unit (rho_p g L) */
-  double viscosity; /* Pa s per viscosity unit (rho_p sqrt(g) L^1.5) */
-  double mass;      /* kg (per m in pure 2D) per grain area unit (rho_p L^2 [W]) */
+  double pressure;  /* Pa per pressure unit (rho g L, rho = rho_p phi_b) */
+  double viscosity; /* Pa s per viscosity unit (rho sqrt(g) L^1.5) */
+  double mass;      /* kg (per m in pure 2D) per grain area unit (rho L^2 [W]) */
 } sf_cr_scales;
 
 /* Per orifice face: the four values accumulated for outlet profiles. */

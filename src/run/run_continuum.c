@@ -91,7 +91,9 @@ static sf_status setup(sf_cr *r, sf_error *err) {
   const sf_case *c = r->c;
   sf_status st = sf_continuum_params_from_case(c, &r->p, err);
   if (st != SF_OK) return st;
-  double L = c->geometry.L, g = c->geometry.g, rho = c->material.rho_p;
+  /* the mu(I) fluid's bulk density: grain density times packing fraction (docs/model.md §2;
+   * phi_b = 1 gives rho_p itself, bit for bit) */
+  double L = c->geometry.L, g = c->geometry.g, rho = c->material.rho_p * c->material.phi_b;
   r->sc.length = L;
   r->sc.time = sqrt(L / g);
   r->sc.velocity = sqrt(g * L);
@@ -601,8 +603,8 @@ static sf_status run_loop(sf_cr *r, double wall0, sf_error *err) {
     st = snapshots(r, tb, err);
     if (st != SF_OK) return st;
     char extra[96];
-    snprintf(extra, sizeof extra, "step %ld  Q_i %.4g kg/s  drift %.1e", stats.step, q_i,
-             r->balance.max_drift);
+    snprintf(extra, sizeof extra, "step %ld  Q_i %.4g %s  drift %.1e", stats.step, q_i,
+             r->c->model.dimension == SF_DIM_2D ? "kg/(m s)" : "kg/s", r->balance.max_drift);
     sf_progress_update(&progress, time_si(r, tb), extra);
     bool forced = stop_after > 0 && stats.step == stop_after;
     if (forced) {
