@@ -178,8 +178,7 @@ char *sf_case_to_string(const sf_case *c);
 /* Parses a length or time with an optional unit suffix ("10mm", "0.5ms"). */
 sf_status sf_parse_quantity(const char *text, sf_unit unit, double *value, sf_error *err);
 
-/* ---- Built-in cases (the files cases/NAME.ini, compiled into the executable) -------------------
- */
+/* ---- Built-in cases (the files cases/NAME.ini, compiled into the executable) ---- */
 
 typedef struct sf_builtin_text {
   const char *name; /* file stem: "continuum-2d" */

@@ -90,8 +90,7 @@ sf_status sf_polyline_push(sf_polyline *line, double x, double y, sf_error *err)
   return SF_OK;
 }
 
-/* ---- Streamlines ------------------------------------------------------------------------------
- */
+/* ---- Streamlines ---- */
 
 /* The right-hand side: direction (arclength) or velocity (time), signed; false if |u| = 0. */
 static bool rhs(const sf_vfield2 *f, const sf_streamline_options *o, double x, double y, double *kx,
@@ -171,8 +170,7 @@ sf_status sf_streamlines_from_line(const sf_vfield2 *field, double xa, double ya
   return SF_OK;
 }
 
-/* ---- Stagnant zone ------------------------------------------------------------------------------
- */
+/* ---- Stagnant zone ---- */
 
 void sf_stagnant_height(const double *speed, int nx, int ny, double y0, double dy, double threshold,
                         double *height) {

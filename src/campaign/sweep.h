@@ -261,8 +261,7 @@ sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r,
                                 const sf_sweep_analysis *a, const sf_sweep_provenance *prov,
                                 sf_error *err);
 
-/* ---- Scale-out --------------------------------------------------------------------------------
- */
+/* ---- Scale-out ---- */
 
 typedef struct sf_emit_options {
   const char *exe;     /* the siloflow executable written into the commands (absolute path) */

@@ -40,8 +40,7 @@
 #include "siloflow/table.h"
 #include "siloflow/vtk.h"
 
-/* ---- The runs' data ----------------------------------------------------------------------------
- */
+/* ---- The runs' data ---- */
 
 static const char *const group_names[SF_SWEEP_NGROUPS] = {"continuum-2d", "continuum-pseudo3d",
                                                           "discrete-2d"};
@@ -377,8 +376,7 @@ static void profile_fits(const sf_sweep *s, sf_sweep_analysis *a, double g, sf_l
   }
 }
 
-/* ---- Figures -----------------------------------------------------------------------------------
- */
+/* ---- Figures ---- */
 
 typedef struct figure_ctx {
   sf_sweep_analysis *a;
@@ -1261,8 +1259,7 @@ static void figures_surfaces(figure_ctx *fc) {
   series_free(&ss);
 }
 
-/* ---- Entry points ------------------------------------------------------------------------------
- */
+/* ---- Entry points ---- */
 
 /* Removes the figures of an earlier analysis (NAME.png, .gp, .dat) from our own folder, so that
  * the folder holds exactly the figures of the report. */

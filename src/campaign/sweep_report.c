@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "campaign/sweep.h"
+#include "io/io_util.h"
 #include "io/summary.h"
 #include "siloflow/init.h"
 
@@ -98,33 +99,11 @@ sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_result
   return SF_OK;
 }
 
-/* ---- A writer of Markdown and HTML at once ----------------------------------------------------
- */
+/* ---- A writer of Markdown and HTML at once (HTML escaped by sf_io_xml_escape) ---- */
 
 typedef struct doc {
   FILE *md, *html;
 } doc;
-
-static void html_escaped(FILE *f, const char *text) {
-  for (const char *c = text; *c; c++) {
-    switch (*c) {
-      case '<':
-        fputs("&lt;", f);
-        break;
-      case '>':
-        fputs("&gt;", f);
-        break;
-      case '&':
-        fputs("&amp;", f);
-        break;
-      case '"':
-        fputs("&quot;", f);
-        break;
-      default:
-        fputc(*c, f);
-    }
-  }
-}
 
 /* Markdown table cells: a '|' would end the cell. */
 static void md_cell(FILE *f, const char *text) {
@@ -141,7 +120,7 @@ static void md_cell(FILE *f, const char *text) {
 static void doc_heading(doc *d, int level, const char *text) {
   fprintf(d->md, "\n%.*s %s\n\n", level, "######", text);
   fprintf(d->html, "<h%d>", level);
-  html_escaped(d->html, text);
+  sf_io_xml_escape(d->html, text);
   fprintf(d->html, "</h%d>\n", level);
 }
 
@@ -154,7 +133,7 @@ static void doc_para(doc *d, const char *fmt, ...) {
   va_end(ap);
   fprintf(d->md, "%s\n\n", text);
   fputs("<p>", d->html);
-  html_escaped(d->html, text);
+  sf_io_xml_escape(d->html, text);
   fputs("</p>\n", d->html);
 }
 
@@ -162,9 +141,9 @@ static void doc_code(doc *d, const char *title, const char *text) {
   fprintf(d->md, "%s:\n\n```ini\n%s%s```\n\n", title, text,
           text[0] && text[strlen(text) - 1] == '\n' ? "" : "\n");
   fputs("<details><summary>", d->html);
-  html_escaped(d->html, title);
+  sf_io_xml_escape(d->html, title);
   fputs("</summary><pre>", d->html);
-  html_escaped(d->html, text);
+  sf_io_xml_escape(d->html, text);
   fputs("</pre></details>\n", d->html);
 }
 
@@ -181,7 +160,7 @@ static void doc_table_begin(doc *d, const char *const *head, int n) {
   fputs("<table>\n<tr>", d->html);
   for (int k = 0; k < n; k++) {
     fputs("<th>", d->html);
-    html_escaped(d->html, head[k]);
+    sf_io_xml_escape(d->html, head[k]);
     fputs("</th>", d->html);
   }
   fputs("</tr>\n", d->html);
@@ -195,7 +174,7 @@ static void doc_table_row(doc *d, char cells[][256], int n) {
     md_cell(d->md, cells[k]);
     fputs(" |", d->md);
     fputs("<td>", d->html);
-    html_escaped(d->html, cells[k]);
+    sf_io_xml_escape(d->html, cells[k]);
     fputs("</td>", d->html);
   }
   fputc('\n', d->md);
@@ -231,11 +210,11 @@ static void doc_figure(doc *d, const sf_sweep_figure *fig, const char *root, boo
   if (strncmp(rel, root, n) == 0 && rel[n] == '/') rel += n + 1;
   fprintf(d->md, "![%s](%s)\n\n*%s*\n\n", fig->name, rel, fig->caption);
   fprintf(d->html, "<figure%s><img alt=\"", inline_block ? " class=\"side\"" : "");
-  html_escaped(d->html, fig->name);
+  sf_io_xml_escape(d->html, fig->name);
   fputs("\" src=\"data:image/png;base64,", d->html);
   base64_file(d->html, fig->path);
   fputs("\"><figcaption>", d->html);
-  html_escaped(d->html, fig->caption);
+  sf_io_xml_escape(d->html, fig->caption);
   fputs("</figcaption></figure>\n", d->html);
 }
 
@@ -246,8 +225,7 @@ static void fmt_num(char *out, size_t n, double v, const char *format) {
     snprintf(out, n, "-");
 }
 
-/* ---- The report -------------------------------------------------------------------------------
- */
+/* ---- The report ---- */
 
 static void section_fits(doc *d, const sf_sweep_analysis *a) {
   doc_heading(d, 2, "Fitted constants");
@@ -530,7 +508,7 @@ sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r,
                         strerror(errno));
   }
   fputs("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>", d.html);
-  html_escaped(d.html, s->name);
+  sf_io_xml_escape(d.html, s->name);
   fputs(
       "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
       "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:2px "
@@ -544,7 +522,7 @@ sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r,
   snprintf(title, sizeof title, "Sweep %s", s->name);
   fprintf(d.md, "# %s\n\n", title);
   fputs("<h1>", d.html);
-  html_escaped(d.html, title);
+  sf_io_xml_escape(d.html, title);
   fputs("</h1>\n", d.html);
   if (s->description[0]) doc_para(&d, "%s", s->description);
   section_fits(&d, a);

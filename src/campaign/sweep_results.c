@@ -107,8 +107,7 @@ sf_run_state sf_sweep_run_state(const char *dir, char *reason, size_t reason_siz
   return state;
 }
 
-/* ---- Logs of the runner ------------------------------------------------------------------------
- */
+/* ---- Logs of the runner ---- */
 
 void sf_sweep_log_paths(const sf_sweep *s, size_t i, char *log_path, char *exit_path, size_t n) {
   const char *dir = s->runs[i].dir, *slash = strrchr(dir, '/');
@@ -155,8 +154,7 @@ void sf_sweep_failure_reason(const sf_sweep *s, size_t i, const char *what, char
   snprintf(out, n, "%s%s%s", what, tail[0] ? ": " : "", tail);
 }
 
-/* ---- Collection -------------------------------------------------------------------------------
- */
+/* ---- Collection ---- */
 
 sf_status sf_sweep_collect(const sf_sweep *s, sf_sweep_results **out, sf_error *err) {
   *out = NULL;
@@ -241,8 +239,7 @@ bool sf_sweep_value_number(const char *key, const char *text, double *value) {
   return false;
 }
 
-/* ---- results.csv --------------------------------------------------------------------------------
- */
+/* ---- results.csv ---- */
 
 typedef struct column_list {
   char **names;

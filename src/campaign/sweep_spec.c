@@ -378,8 +378,7 @@ static int handler(void *user, const char *section, const char *name, const char
               "unknown section [%s] (sections: [sweep], [vary], [set], [outputs])", section);
 }
 
-/* ---- Expansion ---------------------------------------------------------------------------------
- */
+/* ---- Expansion ---- */
 
 static void sanitise(char *dst, size_t n, const char *src) {
   size_t k = 0;
@@ -508,8 +507,7 @@ static sf_status apply_name_keys(sf_sweep *s, const char *list, int line, sf_err
   return SF_OK;
 }
 
-/* ---- Combined sweeps (top of file) ------------------------------------------------------------
- */
+/* ---- Combined sweeps (top of file) ---- */
 
 /* The sweeps being loaded, innermost first: a part that names one of them is a cycle. */
 typedef struct load_chain {

@@ -88,36 +88,6 @@ static bool has_entry(const char *dir, const char *name) {
   return sf_path_join(p, sizeof p, dir, name, NULL) == SF_OK && lstat(p, &st) == 0;
 }
 
-/* Removes everything inside dir (not dir itself), depth first, without following links. */
-static sf_status remove_contents(const char *dir, int depth, sf_error *err) {
-  if (depth > 64)
-    return sf_error_set(err, SF_ERR_IO, "cannot empty '%s': directory tree too deep", dir);
-  DIR *d = opendir(dir);
-  if (!d)
-    return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
-  sf_status s = SF_OK;
-  struct dirent *e;
-  char child[SF_PATH_MAX];
-  while (s == SF_OK && (e = readdir(d)) != NULL) {
-    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
-    s = sf_path_join(child, sizeof child, dir, e->d_name, err);
-    if (s != SF_OK) break;
-    struct stat st;
-    if (lstat(child, &st) != 0) {
-      s = sf_error_set(err, SF_ERR_IO, "cannot inspect '%s': %s", child, strerror(errno));
-    } else if (S_ISDIR(st.st_mode)) {
-      s = remove_contents(child, depth + 1, err);
-      if (s == SF_OK && rmdir(child) != 0)
-        s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child,
-                         strerror(errno));
-    } else if (unlink(child) != 0) {
-      s = sf_error_set(err, SF_ERR_IO, "cannot remove '%s': %s", child, strerror(errno));
-    }
-  }
-  closedir(d);
-  return s;
-}
-
 /* The names a run writes at the top of its directory (docs/outputs.md, "Files in the run
  * directory"); FORCE removes these (and their `.tmp` files) and nothing else. */
 static const char *const run_files[] = {
@@ -155,8 +125,16 @@ bool sf_rundir_is_run_path(const char *run_dir, const char *path) {
   return same_dir(parent, run_dir);
 }
 
-/* Removes the run's files at the top of dir (whole trees for fields/, particles/, figures/). */
-static sf_status remove_run_files(const char *dir, sf_error *err) {
+static bool any_entry(const char *name) {
+  return strcmp(name, ".") != 0 && strcmp(name, "..") != 0;
+}
+
+/* Removes the entries of dir that `selected` names (whole trees for directories, depth first,
+ * without following links); dir itself stays. */
+static sf_status remove_entries(const char *dir, int depth, bool (*selected)(const char *name),
+                                sf_error *err) {
+  if (depth > 64)
+    return sf_error_set(err, SF_ERR_IO, "cannot empty '%s': directory tree too deep", dir);
   DIR *d = opendir(dir);
   if (!d)
     return sf_error_set(err, SF_ERR_IO, "cannot open directory '%s': %s", dir, strerror(errno));
@@ -164,14 +142,14 @@ static sf_status remove_run_files(const char *dir, sf_error *err) {
   struct dirent *e;
   char child[SF_PATH_MAX];
   while (s == SF_OK && (e = readdir(d)) != NULL) {
-    if (!is_run_file(e->d_name)) continue;
+    if (!selected(e->d_name)) continue;
     s = sf_path_join(child, sizeof child, dir, e->d_name, err);
     if (s != SF_OK) break;
     struct stat st;
     if (lstat(child, &st) != 0) {
       s = sf_error_set(err, SF_ERR_IO, "cannot inspect '%s': %s", child, strerror(errno));
     } else if (S_ISDIR(st.st_mode)) {
-      s = remove_contents(child, 1, err);
+      s = remove_entries(child, depth + 1, any_entry, err);
       if (s == SF_OK && rmdir(child) != 0)
         s = sf_error_set(err, SF_ERR_IO, "cannot remove directory '%s': %s", child,
                          strerror(errno));
@@ -279,7 +257,8 @@ sf_status sf_rundir_open(const char *path, sf_rundir_mode mode, int *lock_fd, sf
                         "(no %s, the marker every run leaves); choose another directory with -o",
                         path, SF_RUNDIR_MARKER);
   sf_status s = lock_marker(path, lock_fd, err);
-  if (s == SF_OK && !empty) s = remove_run_files(path, err);
+  /* the run's files at the top; whole trees for fields/, particles/, figures/ */
+  if (s == SF_OK && !empty) s = remove_entries(path, 0, is_run_file, err);
   if (s != SF_OK) sf_rundir_unlock(lock_fd);
   return s;
 }
