@@ -27,7 +27,7 @@ set(SF_PUBLIC_HEADERS
     "geometry:geometry"
     "continuum:continuum,vof"
     "discrete:contact,discrete,silo_discrete"
-    "analysis:diagnostics,fit,predict,steady,streamline"
+    "analysis:coarse_grain,diagnostics,fit,predict,steady,streamline"
     "umbrella:siloflow")
 set(SF_STD_HEADERS assert complex ctype errno fenv float inttypes limits locale math setjmp signal
                    stdalign stdarg stdatomic stdbool stddef stdint stdio stdlib stdnoreturn string

@@ -11,7 +11,7 @@
  *   geometry   geometry (the silo, its orifice, the flow-rate scalings)
  *   continuum  continuum, vof
  *   discrete   contact, discrete, silo_discrete
- *   analysis   steady, diagnostics, streamline, fit, predict
+ *   analysis   steady, diagnostics, coarse_grain, streamline, fit, predict
  *
  * Ownership: an object made by sf_X_create is destroyed by sf_X_destroy(&p), which sets p to
  * NULL; memory a function hands back is the caller's only where its comment says so
@@ -26,6 +26,7 @@
 #include "siloflow/assert.h"
 #include "siloflow/case.h"
 #include "siloflow/checkpoint.h"
+#include "siloflow/coarse_grain.h"
 #include "siloflow/contact.h"
 #include "siloflow/continuum.h"
 #include "siloflow/csv.h"
