@@ -190,7 +190,9 @@ static void vtp_round_trip_both_encodings(sf_test *t) {
     contacts[i] = i % 5;
   }
   const sf_vtk_field extra[] = {{"contacts", 1, {contacts, NULL, NULL}}};
-  const sf_vtk_particles particles = {N, x, y, NULL, r, vx, vy, NULL, w, extra, 1};
+  int64_t id[N];
+  for (int i = 0; i < N; i++) id[i] = 1000000007LL * i; /* beyond 2^53 for large i: exact */
+  const sf_vtk_particles particles = {N, x, y, NULL, r, vx, vy, NULL, w, extra, 1, id};
   const sf_vtk_encoding encodings[] = {SF_VTK_RAW, SF_VTK_BASE64};
   for (int e = 0; e < 2; e++) {
     char path[2048];
@@ -211,7 +213,13 @@ static void vtp_round_trip_both_encodings(sf_test *t) {
     const sf_vtk_array *av = sf_vtk_dataset_array(d, "velocity");
     const sf_vtk_array *as = sf_vtk_dataset_array(d, "spin");
     const sf_vtk_array *ac = sf_vtk_dataset_array(d, "contacts");
-    SF_CHECK(t, ar && av && as && ac);
+    const sf_vtk_array *ai = sf_vtk_dataset_array(d, "id");
+    SF_CHECK(t, ar && av && as && ac && ai);
+    if (ai) {
+      exact = 0;
+      for (int i = 0; i < N; i++) exact += ai->values[i] == (double)id[i];
+      SF_CHECK_INT(t, exact, N);
+    }
     if (ar && av && as && ac) {
       SF_CHECK(t, !ar->on_cells && ar->ntuples == N && tio_same_bits(ar->values, r, N));
       SF_CHECK(t, tio_same_bits(as->values, w, N) && tio_same_bits(ac->values, contacts, N));
@@ -228,12 +236,77 @@ static void vtp_round_trip_both_encodings(sf_test *t) {
   char path[2048];
   sf_error err;
   tio_path(path, sizeof path, scratch, "empty.vtp");
-  const sf_vtk_particles none = {0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, 0};
+  const sf_vtk_particles none = {0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, 0, NULL};
   SF_CHECK_INT(t, sf_vtk_write_particles(path, &none, SF_VTK_RAW, &err), SF_OK);
   sf_vtk_dataset *d = NULL;
   SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_OK);
   SF_CHECK(t, d && d->npoints == 0 && d->narrays == 0);
   sf_vtk_dataset_destroy(&d);
+}
+
+/* A 9-component tensor on an ImageData and line segments with cell data (force chains) come
+ * back exactly: NumberOfComponents 9 in row order, 2 points per segment, one cell value per
+ * segment, in both encodings. */
+static void tensor_and_segments_round_trip(sf_test *t) {
+  enum { TX = 3, TY = 2, TC = TX * TY, NS = 5 };
+  double comp[9][TC];
+  for (int c = 0; c < 9; c++)
+    for (int k = 0; k < TC; k++) comp[c][k] = (c + 1) * 0.1 + k / 7.0;
+  sf_vtk_field tensor = {"stress", 9, {NULL}};
+  for (int c = 0; c < 9; c++) tensor.values[c] = comp[c];
+  sf_vtk_grid tgrid = {TX, TY, 0.0, 0.0, 0.5, 0.25};
+  double x0[NS], y0[NS], x1[NS], y1[NS], fn[NS], ft[NS];
+  for (int k = 0; k < NS; k++) {
+    x0[k] = k / 3.0;
+    y0[k] = -k / 11.0;
+    x1[k] = x0[k] + 0.1;
+    y1[k] = y0[k] + 0.2 * k;
+    fn[k] = 1.5 * k;
+    ft[k] = -0.25 * k;
+  }
+  const sf_vtk_field cell[] = {{"normal_force", 1, {fn}}, {"tangential_force", 1, {ft}}};
+  const sf_vtk_segments seg = {NS, x0, y0, x1, y1, cell, 2};
+  const sf_vtk_encoding encodings[] = {SF_VTK_RAW, SF_VTK_BASE64};
+  for (int e = 0; e < 2; e++) {
+    char path[2048];
+    sf_error err;
+    tio_path(path, sizeof path, scratch, e ? "t64.vti" : "traw.vti");
+    SF_CHECK_INT(t, sf_vtk_write_image(path, &tgrid, &tensor, 1, encodings[e], &err), SF_OK);
+    sf_vtk_dataset *d = NULL;
+    SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_OK);
+    const sf_vtk_array *a = d ? sf_vtk_dataset_array(d, "stress") : NULL;
+    SF_CHECK(t, a && a->on_cells && a->components == 9 && a->ntuples == TC);
+    if (a) {
+      int exact = 0;
+      for (int k = 0; k < TC; k++)
+        for (int c = 0; c < 9; c++) exact += a->values[9 * k + c] == comp[c][k];
+      SF_CHECK_INT(t, exact, 9 * TC);
+    }
+    sf_vtk_dataset_destroy(&d);
+    tio_path(path, sizeof path, scratch, e ? "s64.vtp" : "sraw.vtp");
+    SF_CHECK_INT(t, sf_vtk_write_segments(path, &seg, encodings[e], &err), SF_OK);
+    SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_OK);
+    if (!d) continue;
+    SF_CHECK_INT(t, d->npoints, 2 * NS);
+    int exact = 0;
+    for (int k = 0; k < NS; k++)
+      exact += d->points[6 * k] == x0[k] && d->points[6 * k + 1] == y0[k] &&
+               d->points[6 * k + 3] == x1[k] && d->points[6 * k + 4] == y1[k] &&
+               d->points[6 * k + 2] == 0 && d->points[6 * k + 5] == 0;
+    SF_CHECK_INT(t, exact, NS);
+    const sf_vtk_array *an = sf_vtk_dataset_array(d, "normal_force"),
+                       *at = sf_vtk_dataset_array(d, "tangential_force");
+    SF_CHECK(t, an && at && an->on_cells && an->ntuples == NS && at->ntuples == NS);
+    if (an && at)
+      SF_CHECK(t, tio_same_bits(an->values, fn, NS) && tio_same_bits(at->values, ft, NS));
+    sf_vtk_dataset_destroy(&d);
+  }
+  /* a 4-component array is neither a vector nor a tensor */
+  char path[2048];
+  sf_error err;
+  tio_path(path, sizeof path, scratch, "bad.vti");
+  tensor.components = 4;
+  SF_CHECK_INT(t, sf_vtk_write_image(path, &tgrid, &tensor, 1, SF_VTK_RAW, &err), SF_ERR_INPUT);
 }
 
 /* An ascii ImageData file as ParaView's "Save Data" writes it (typed by hand here). */
@@ -378,6 +451,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(vti_round_trip_both_encodings),
       SF_TEST_ENTRY(vti_headers_match_the_vtk_format),
       SF_TEST_ENTRY(vtp_round_trip_both_encodings),
+      SF_TEST_ENTRY(tensor_and_segments_round_trip),
       SF_TEST_ENTRY(vtk_reads_a_hand_written_ascii_file),
       SF_TEST_ENTRY(vtk_reader_refuses_damaged_files),
       SF_TEST_ENTRY(pvd_lists_snapshots_in_time),

@@ -1,5 +1,6 @@
 /* vtk.h — ParaView files: VTK XML ImageData (.vti) for continuum fields, PolyData
- * (.vtp) for particles, and the .pvd collection that lists the snapshots in time.
+ * (.vtp) for particles (points) and for line segments (force chains), and the .pvd
+ * collection that lists the snapshots in time.
  *
  * Format (VTK "XML file formats", VTKFile version 1.0, header_type UInt64, host byte
  * order, no compression):
@@ -20,18 +21,21 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "siloflow/status.h"
 #include "siloflow/types.h"
 
 typedef enum { SF_VTK_RAW, SF_VTK_BASE64 } sf_vtk_encoding;
 
-/* A data array: a scalar (components = 1) or a vector (2 or 3 components). */
+/* A data array: a scalar (components = 1), a vector (2 or 3 components) or a tensor
+ * (9 components, row by row: xx xy xz yx yy yz zx zy zz, which ParaView shows as a tensor). */
+enum { SF_VTK_MAX_COMPONENTS = 9 };
 typedef struct sf_vtk_field {
   const char *name; /* ParaView's array name, e.g. "speed", "velocity" */
-  int components;   /* 1, 2 or 3 */
-  const sf_real
-      *values[3]; /* values[c][k]: component c of cell (or point) k; unused entries NULL */
+  int components;   /* 1, 2, 3 or 9 */
+  const sf_real *values[SF_VTK_MAX_COMPONENTS]; /* values[c][k]: component c of cell (or
+                                                 * point) k; unused entries NULL */
 } sf_vtk_field;
 
 /* A uniform 2D grid of nx * ny cells; cell (i, j) is [x0 + i dx, x0 + (i+1) dx] x
@@ -59,11 +63,26 @@ typedef struct sf_vtk_particles {
   const sf_real *spin;         /* written as "spin": angular velocity about z (rad/s) */
   const sf_vtk_field *extra;   /* more point arrays (e.g. contact count, pressure) */
   size_t nextra;
+  const int64_t *id; /* written as "id" (Int64), the first point array; NULL: none */
 } sf_vtk_particles;
 
 /* Writes the particles to path (.vtp). */
 sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *particles,
                                  sf_vtk_encoding encoding, sf_error *err);
+
+/* Line segments (2D), e.g. the force chains of a packing: segment k runs from (x0[k], y0[k])
+ * to (x1[k], y1[k]) (z = 0); each is one line cell with its own two points (2 k and 2 k + 1),
+ * and fields[] are cell data (one value per segment). */
+typedef struct sf_vtk_segments {
+  size_t n;                         /* number of segments */
+  const sf_real *x0, *y0, *x1, *y1; /* end points (m) */
+  const sf_vtk_field *fields;       /* cell arrays */
+  size_t nfields;
+} sf_vtk_segments;
+
+/* Writes the segments to path (.vtp, PolyData with Lines). */
+sf_status sf_vtk_write_segments(const char *path, const sf_vtk_segments *segments,
+                                sf_vtk_encoding encoding, sf_error *err);
 
 /* ---- reading back (.vti and .vtp as written above; also inline "ascii" arrays) ---- */
 

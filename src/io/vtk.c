@@ -20,16 +20,22 @@
 
 /* ---- one output array ---- */
 
-typedef enum { SOURCE_REAL, SOURCE_SEQUENCE } source_kind;
+typedef enum { SOURCE_REAL, SOURCE_SEQUENCE, SOURCE_INT64, SOURCE_SEGMENT_POINTS } source_kind;
 
 typedef struct out_array {
   const char *name;
   source_kind source;
   int components; /* written components */
   size_t ntuples;
-  const sf_real *values[3]; /* SOURCE_REAL: per component, NULL = 0 */
-  int64_t first;            /* SOURCE_SEQUENCE: values first, first+1, ... */
+  const sf_real *values[SF_VTK_MAX_COMPONENTS]; /* SOURCE_REAL: per component, NULL = 0;
+                                                 * SOURCE_SEGMENT_POINTS: x0, y0, x1, y1 */
+  int64_t first, stride; /* SOURCE_SEQUENCE: values first, first + stride, ... */
+  const int64_t *ints;   /* SOURCE_INT64 */
 } out_array;
+
+static bool is_integer(const out_array *a) {
+  return a->source == SOURCE_SEQUENCE || a->source == SOURCE_INT64;
+}
 
 static uint64_t array_bytes(const out_array *a) {
   return (uint64_t)a->ntuples * (uint64_t)a->components * 8u;
@@ -91,18 +97,27 @@ static void write_array_data(sink *s, const out_array *a) {
   sink_put(s, &header, sizeof header);
   sink_finish(s);
   enum { BLOCK = 512 };
-  double buffer[BLOCK * 3];
+  double buffer[BLOCK * SF_VTK_MAX_COMPONENTS];
   for (size_t k0 = 0; k0 < a->ntuples; k0 += BLOCK) {
     size_t k1 = a->ntuples - k0 < BLOCK ? a->ntuples : k0 + BLOCK;
     size_t m = 0;
-    if (a->source == SOURCE_SEQUENCE) {
+    if (a->source == SOURCE_SEQUENCE || a->source == SOURCE_INT64) {
       int64_t seq[BLOCK];
-      for (size_t k = k0; k < k1; k++) seq[m++] = a->first + (int64_t)k;
+      for (size_t k = k0; k < k1; k++)
+        seq[m++] = a->source == SOURCE_INT64 ? a->ints[k] : a->first + a->stride * (int64_t)k;
       sink_put(s, seq, m * sizeof seq[0]);
       continue;
     }
-    for (size_t k = k0; k < k1; k++)
+    for (size_t k = k0; k < k1; k++) {
+      if (a->source == SOURCE_SEGMENT_POINTS) { /* point 2 q: start of segment q, 2 q + 1: end */
+        const size_t q = k / 2, e = 2 * (k % 2);
+        buffer[m++] = a->values[e][q];
+        buffer[m++] = a->values[e + 1][q];
+        buffer[m++] = 0.0;
+        continue;
+      }
       for (int c = 0; c < a->components; c++) buffer[m++] = a->values[c] ? a->values[c][k] : 0.0;
+    }
     sink_put(s, buffer, m * sizeof buffer[0]);
   }
   sink_finish(s);
@@ -124,8 +139,7 @@ static void write_header(vtk_writer *w, const char *type) {
 }
 
 static void write_data_array(vtk_writer *w, const out_array *a, const char *indent) {
-  fprintf(w->f, "%s<DataArray type=\"%s\" Name=\"", indent,
-          a->source == SOURCE_SEQUENCE ? "Int64" : "Float64");
+  fprintf(w->f, "%s<DataArray type=\"%s\" Name=\"", indent, is_integer(a) ? "Int64" : "Float64");
   sf_io_xml_escape(w->f, a->name);
   fprintf(w->f, "\" NumberOfComponents=\"%d\" NumberOfTuples=\"%zu\"", a->components, a->ntuples);
   if (w->encoding == SF_VTK_RAW) {
@@ -150,9 +164,10 @@ static void write_appended(vtk_writer *w, const out_array *arrays, size_t n) {
 static sf_status check_field(const sf_vtk_field *field, const char *path, sf_error *err) {
   if (!field->name || !*field->name)
     return sf_error_set(err, SF_ERR_INPUT, "'%s': a data array has no name", path);
-  if (field->components < 1 || field->components > 3)
-    return sf_error_set(err, SF_ERR_INPUT, "'%s': array '%s' has %d components (1 to 3 allowed)",
-                        path, field->name, field->components);
+  if (field->components < 1 || (field->components > 3 && field->components != 9))
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "'%s': array '%s' has %d components (1 to 3, or 9 for a tensor)", path,
+                        field->name, field->components);
   for (int c = 0; c < field->components; c++)
     if (!field->values[c])
       return sf_error_set(err, SF_ERR_INPUT, "'%s': array '%s' has no values for component %d",
@@ -161,10 +176,30 @@ static sf_status check_field(const sf_vtk_field *field, const char *path, sf_err
 }
 
 static out_array field_array(const sf_vtk_field *field, size_t ntuples) {
-  out_array a = {field->name, SOURCE_REAL,        field->components == 2 ? 3 : field->components,
-                 ntuples,     {NULL, NULL, NULL}, 0};
+  out_array a = {.name = field->name,
+                 .source = SOURCE_REAL,
+                 .components = field->components == 2 ? 3 : field->components,
+                 .ntuples = ntuples};
   for (int c = 0; c < field->components; c++) a.values[c] = field->values[c];
   return a;
+}
+
+static out_array real_array(const char *name, int components, size_t ntuples, const sf_real *v0,
+                            const sf_real *v1, const sf_real *v2) {
+  return (out_array){.name = name,
+                     .source = SOURCE_REAL,
+                     .components = components,
+                     .ntuples = ntuples,
+                     .values = {v0, v1, v2}};
+}
+
+static out_array sequence_array(const char *name, size_t ntuples, int64_t first, int64_t stride) {
+  return (out_array){.name = name,
+                     .source = SOURCE_SEQUENCE,
+                     .components = 1,
+                     .ntuples = ntuples,
+                     .first = first,
+                     .stride = stride};
 }
 
 static void print_double(FILE *f, double v) {
@@ -220,24 +255,25 @@ sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *p,
                                  sf_vtk_encoding encoding, sf_error *err) {
   if (p->n > 0 && (!p->x || !p->y))
     return sf_error_set(err, SF_ERR_INPUT, "'%s': particle positions missing", path);
-  size_t npoint_arrays = 3 + p->nextra;
+  size_t npoint_arrays = 4 + p->nextra;
   out_array *arrays = calloc(npoint_arrays + 3, sizeof *arrays);
   if (!arrays) return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing '%s'", path);
   size_t na = 0;
-  if (p->radius)
-    arrays[na++] = (out_array){"radius", SOURCE_REAL, 1, p->n, {p->radius, NULL, NULL}, 0};
-  if (p->vx && p->vy)
-    arrays[na++] = (out_array){"velocity", SOURCE_REAL, 3, p->n, {p->vx, p->vy, p->vz}, 0};
-  if (p->spin) arrays[na++] = (out_array){"spin", SOURCE_REAL, 1, p->n, {p->spin, NULL, NULL}, 0};
+  if (p->id)
+    arrays[na++] = (out_array){
+        .name = "id", .source = SOURCE_INT64, .components = 1, .ntuples = p->n, .ints = p->id};
+  if (p->radius) arrays[na++] = real_array("radius", 1, p->n, p->radius, NULL, NULL);
+  if (p->vx && p->vy) arrays[na++] = real_array("velocity", 3, p->n, p->vx, p->vy, p->vz);
+  if (p->spin) arrays[na++] = real_array("spin", 1, p->n, p->spin, NULL, NULL);
   sf_status s = SF_OK;
   for (size_t i = 0; i < p->nextra && s == SF_OK; i++) {
     s = check_field(&p->extra[i], path, err);
     arrays[na++] = field_array(&p->extra[i], p->n);
   }
   size_t npoint_data = na;
-  arrays[na++] = (out_array){"Points", SOURCE_REAL, 3, p->n, {p->x, p->y, p->z}, 0};
-  arrays[na++] = (out_array){"connectivity", SOURCE_SEQUENCE, 1, p->n, {NULL, NULL, NULL}, 0};
-  arrays[na++] = (out_array){"offsets", SOURCE_SEQUENCE, 1, p->n, {NULL, NULL, NULL}, 1};
+  arrays[na++] = real_array("Points", 3, p->n, p->x, p->y, p->z);
+  arrays[na++] = sequence_array("connectivity", p->n, 0, 1);
+  arrays[na++] = sequence_array("offsets", p->n, 1, 1);
   sf_atomic_file af;
   if (s == SF_OK) s = sf_atomic_open(&af, path, err);
   if (s != SF_OK) {
@@ -259,6 +295,51 @@ sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *p,
   write_data_array(&w, &arrays[npoint_data + 2], "        ");
   fputs("      </Verts>\n    </Piece>\n  </PolyData>\n", af.f);
   write_appended(&w, arrays, na);
+  fputs("</VTKFile>\n", af.f);
+  free(arrays);
+  return sf_atomic_commit(&af, err);
+}
+
+sf_status sf_vtk_write_segments(const char *path, const sf_vtk_segments *sg,
+                                sf_vtk_encoding encoding, sf_error *err) {
+  if (sg->n > 0 && (!sg->x0 || !sg->y0 || !sg->x1 || !sg->y1))
+    return sf_error_set(err, SF_ERR_INPUT, "'%s': segment end points missing", path);
+  out_array *arrays = calloc(sg->nfields + 3, sizeof *arrays);
+  if (!arrays) return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing '%s'", path);
+  sf_status s = SF_OK;
+  size_t na = 0;
+  for (size_t i = 0; i < sg->nfields && s == SF_OK; i++) {
+    s = check_field(&sg->fields[i], path, err);
+    arrays[na++] = field_array(&sg->fields[i], sg->n);
+  }
+  arrays[na] = (out_array){.name = "Points",
+                           .source = SOURCE_SEGMENT_POINTS,
+                           .components = 3,
+                           .ntuples = 2 * sg->n,
+                           .values = {sg->x0, sg->y0, sg->x1, sg->y1}};
+  arrays[na + 1] = sequence_array("connectivity", 2 * sg->n, 0, 1);
+  arrays[na + 2] = sequence_array("offsets", sg->n, 2, 2);
+  sf_atomic_file af;
+  if (s == SF_OK) s = sf_atomic_open(&af, path, err);
+  if (s != SF_OK) {
+    free(arrays);
+    return s;
+  }
+  vtk_writer w = {af.f, encoding, 0};
+  write_header(&w, "PolyData");
+  fprintf(af.f,
+          "  <PolyData>\n    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"0\" "
+          "NumberOfLines=\"%zu\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n      "
+          "<PointData>\n      </PointData>\n      <CellData>\n",
+          2 * sg->n, sg->n);
+  for (size_t i = 0; i < na; i++) write_data_array(&w, &arrays[i], "        ");
+  fputs("      </CellData>\n      <Points>\n", af.f);
+  write_data_array(&w, &arrays[na], "        ");
+  fputs("      </Points>\n      <Lines>\n", af.f);
+  write_data_array(&w, &arrays[na + 1], "        ");
+  write_data_array(&w, &arrays[na + 2], "        ");
+  fputs("      </Lines>\n    </Piece>\n  </PolyData>\n", af.f);
+  write_appended(&w, arrays, na + 3);
   fputs("</VTKFile>\n", af.f);
   free(arrays);
   return sf_atomic_commit(&af, err);
