@@ -1,6 +1,6 @@
 /* silo_discrete.h — the 2D lateral-orifice silo of rigid disks (docs/model.md §3): geometry,
  * deposition, the packing cache, the opening, re-insertion, and the outlet diagnostics
- * (crossings of the outlet line, outlet profiles, coarse-grained fields).
+ * (crossings of the outlet line, outlet profiles).
  *
  * Geometry (x horizontal, y up, floor at y = 0, inner faces at x = 0 and x = L): the
  * walls are d_M thick (d_M = largest diameter, d (1 + dispersion/2)). The right wall has
@@ -149,12 +149,6 @@ sf_status sf_silo_read_state(sf_silo *silo, sf_checkpoint_reader *r, sf_error *e
  * with cov in [0, 1] the fraction of the bin covered by disk chords. */
 void sf_silo_outlet_sample(sf_silo *silo, int nbins, double *out);
 
-/* ---- Coarse-grained fields: a grid of nx * ny cells over [0, L] x [0, H] ---- */
-enum { SF_SILO_FIELD_WIDTH = 9 };
-/* Per cell (k = j nx + i), values out[9 k + ...]: 0 disk area, 1 m vx, 2 m vy, 3 m vx vx,
- * 4 m vx vy, 5 m vy vy (mass-weighted sums of the disks whose centre is in the cell,
- * per metre of thickness) and 6..8 the contact sums of (r/dt) (x) l: xx, xy (symmetrised),
- * yy over the contacts whose contact point is in the cell (l the branch vector). */
-void sf_silo_field_sample(sf_silo *silo, int nx, int ny, double H, double *out);
+/* Coarse-grained fields of the disks (solid fraction, velocity, stress): coarse_grain.h. */
 
 #endif

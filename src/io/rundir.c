@@ -91,9 +91,9 @@ static bool has_entry(const char *dir, const char *name) {
 /* The names a run writes at the top of its directory (docs/outputs.md, "Files in the run
  * directory"); FORCE removes these (and their `.tmp` files) and nothing else. */
 static const char *const run_files[] = {
-    "case.ini",     "summary.json", "flow.csv",      "outlet.csv",    "surface.csv",
-    "stagnant.csv", "fields.pvd",   "particles.pvd", "checkpoint.h5", "log.txt",
-    "fields",       "particles",    "figures"};
+    "case.ini",     "summary.json", "flow.csv",      "outlet.csv",       "surface.csv",
+    "stagnant.csv", "fields.pvd",   "particles.pvd", "force_chains.pvd", "checkpoint.h5",
+    "log.txt",      "fields",       "particles",     "figures"};
 
 static bool is_run_file(const char *name) {
   size_t n = strlen(name);

@@ -5,10 +5,11 @@
  * time loop { silo step (world step, outlet crossings, re-insertion, count and mass check);
  * outlet profile sample (every step) and coarse-grained field sample (every
  * SF_FIELD_EVERY steps) into window accumulators (diagnostics.h); a flow.csv row every
- * SF_ROW_EVERY steps; particle snapshots every output.field_interval; checkpoints every
- * output.checkpoint_interval wall seconds and on SIGINT/SIGTERM; clogging check } ->
- * steady window of the cumulative outflow (steady.h) -> outlet.csv, fields (.vti, the
- * continuum's format), figures, summary.json (last).
+ * SF_ROW_EVERY steps; snapshots every output.field_interval (particles with ids and contact
+ * forces, force chains, coarse-grained fields); free-surface profiles every
+ * output.surface_interval; checkpoints every output.checkpoint_interval wall seconds and on
+ * SIGINT/SIGTERM; clogging check } -> steady window of the cumulative outflow (steady.h) ->
+ * outlet.csv, mean fields (.vti, the continuum's format), figures, summary.json (last).
  *
  * Definitions. Time t counts from the opening. Masses are per metre of thickness (rho_p
  * times disk area, kg/m); Q is the steady slope of the cumulative net mass that crossed the
@@ -18,11 +19,11 @@
  * mean of phi over the bins, u_mean, v_mean = coverage-weighted means over the whole outlet
  * (so that Q ~ rho_p phi_mean u_mean D). Clogging: no disk has crossed for
  * max(0.5 s, 20 sqrt(D/g)): the run ends with status "clogged" (a result).
- * Coarse-grained fields: cells of size d over [0, L] x [0, H] (H: top of the deposited
- * column); solid fraction = disk area with centre in the cell / cell area; velocity =
- * mass-weighted mean; kinetic stress = (sum m v v)/A - rho u u; contact stress =
- * -(1/A) sum (r/dt) (x) l (Love–Weber, compression positive) over contacts whose point is in
- * the cell; all time-averaged over the steady window. Streamlines and the stagnant zone
+ * Coarse-grained fields (coarse_grain.h): cells of size d over [0, L] x [0, H] (H: top of the
+ * deposited column); solid fraction = exact disk area in the cell / cell area; velocity =
+ * mass-weighted mean; Cauchy stress (tension positive) = kinetic + contact part, the branch
+ * vectors split between cells by length; snapshots and the mean over the steady window.
+ * Particle ids are the disks' indices, which re-insertion keeps. Streamlines and the stagnant zone
  * (speed below 1 % of the coverage-weighted mean outlet speed) of those mean fields, with
  * the continuum's analysis (flow_field.h; cells with phi >= phi_b / 2 hold grains). */
 #define _POSIX_C_SOURCE 200809L
@@ -42,6 +43,7 @@
 #include "run/flow_field.h"
 #include "run/packing_cache.h"
 #include "siloflow/checkpoint.h"
+#include "siloflow/coarse_grain.h"
 #include "siloflow/csv.h"
 #include "siloflow/diagnostics.h"
 #include "siloflow/figure.h"
@@ -49,7 +51,13 @@
 #include "siloflow/steady.h"
 #include "siloflow/vtk.h"
 
-enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 };
+enum {
+  SF_ROW_EVERY = 20,
+  SF_FIELD_EVERY = 10,
+  SF_INTERVALS = 40,
+  SF_NCOLS = 11,
+  SF_SURFACE_COLS = 7
+};
 
 /* The time step in the model's own time unit sqrt(d/g) (summary.json `dt_star`), and the value
  * up to which the discharge was measured to be converged in dt (docs/discrete.md, "Froude
@@ -59,6 +67,8 @@ enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 
 static double dt_star(const sf_case *c, double dt) {
   return dt / sqrt(c->material.d / c->geometry.g);
 }
+
+static const char *const surface_header = "t,x,h,h_fill,x_over_d,h_over_d,h_fill_over_d";
 
 static const char *const flow_header =
     "t,inside,outflow,Q_i,column_height,disks_inside,mean_iterations,max_residual,mean_contacts,"
@@ -102,9 +112,19 @@ typedef struct run_state {
   int64_t snap_index;
   double next_snap;
   int png_index;
+  /* per-disk and per-contact buffers of the snapshots: ids, resultant contact forces and
+   * active contacts per disk (n each); force-chain segments (contact capacity each) */
+  int64_t *ids;
+  double *force_x, *force_y, *coordination;
+  double *seg; /* 8 arrays of the contact capacity: x0 y0 x1 y1 f_n f_t id_i id_j */
+  int seg_cap;
+  /* free-surface profiles: rows of SF_SURFACE_COLS, one per strip and profile */
+  int64_t surface_index, nsurface, surface_cap;
+  double *surface_rows;
+  double *surface_top, *surface_fill; /* fnx each */
   /* outputs */
-  sf_csv *flow_csv;
-  sf_pvd *particles_pvd;
+  sf_csv *flow_csv, *surface_csv;
+  sf_pvd *particles_pvd, *fields_pvd, *chains_pvd;
   sf_plotter *plotter;
   char dir[SF_PATH_MAX];
 } run_state;
@@ -124,6 +144,7 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
   sf_status s = join(path, r, "checkpoint.h5", err);
   if (s != SF_OK) return s;
   if (r->flow_csv && (s = sf_csv_flush(r->flow_csv, err)) != SF_OK) return s;
+  if (r->surface_csv && (s = sf_csv_flush(r->surface_csv, err)) != SF_OK) return s;
   sf_checkpoint_writer *cw = NULL;
   if ((s = sf_checkpoint_create(&cw, path, err)) != SF_OK) return s;
   sf_silo_counters *k = sf_silo_get_counters(r->silo);
@@ -158,6 +179,9 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
       (s = sf_checkpoint_set_int64(cw, "snap_index", r->snap_index, err)) ||
       (s = sf_checkpoint_set_double(cw, "next_snap", r->next_snap, err)) ||
       (s = sf_checkpoint_set_int64(cw, "png_index", r->png_index, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "surface_index", r->surface_index, err)) ||
+      (s = sf_checkpoint_write_double(cw, "surface_rows", r->surface_rows,
+                                      (size_t)r->nsurface * SF_SURFACE_COLS, err)) ||
       (s = sf_checkpoint_set_double(cw, "wall_seconds", r->wall_before + sf_wall_time() - r->wall0,
                                     err)) ||
       (s = sf_checkpoint_write_double(cw, "flow_rows", r->rows, (size_t)r->nrows * SF_NCOLS,
@@ -228,6 +252,28 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
                 "will cover the steps from this resume only",
                 path);
   }
+  /* the free-surface profiles; a checkpoint of an older siloflow has none (then they start
+   * at this resume) */
+  size_t nsurf_len = 0;
+  if (sf_checkpoint_get_int64(cr, "surface_index", &r->surface_index, NULL) != SF_OK ||
+      sf_checkpoint_length(cr, "surface_rows", &nsurf_len, NULL) != SF_OK) {
+    r->surface_index = -1; /* the next profile is the first due after this resume */
+    nsurf_len = 0;
+  }
+  if (nsurf_len % SF_SURFACE_COLS != 0 || nsurf_len / SF_SURFACE_COLS > (size_t)r->surface_cap ||
+      r->surface_index < -1 || r->surface_index > r->step + 1) {
+    sf_checkpoint_close(&cr);
+    return sf_error_set(err, SF_ERR_IO,
+                        "%s: surface_rows (%zu values) or surface_index out of range (corrupt "
+                        "checkpoint, or one of another case)",
+                        path, nsurf_len);
+  }
+  r->nsurface = (int64_t)(nsurf_len / SF_SURFACE_COLS);
+  if (nsurf_len > 0 && (s = sf_checkpoint_read_double(cr, "surface_rows", r->surface_rows,
+                                                      nsurf_len, err)) != SF_OK) {
+    sf_checkpoint_close(&cr);
+    return s;
+  }
   /* steps since the last flow row; an older checkpoint has none: from the rows' times */
   bool have_row_steps = sf_checkpoint_get_int64(cr, "row_steps", &r->row_steps, NULL) == SF_OK;
   r->deposit_steps = (int)dep;
@@ -290,18 +336,179 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
 
 /* ---- snapshots ----------------------------------------------------------------------- */
 
-static sf_status write_particles(run_state *r, double t, sf_error *err) {
-  char rel[64], path[SF_PATH_MAX];
-  snprintf(rel, sizeof rel, "particles/particles_%06lld.vtp", (long long)r->snap_index);
-  sf_status s = join(path, r, rel, err);
-  if (s != SF_OK) return s;
-  sf_dem_bodies b = sf_dem_get_bodies(r->world);
-  sf_vtk_particles vp = {
-      .n = (size_t)b.n, .x = b.x, .y = b.y, .radius = b.r, .vx = b.vx, .vy = b.vy, .spin = b.w};
-  if ((s = sf_vtk_write_particles(path, &vp, SF_VTK_RAW, err)) != SF_OK) return s;
-  if ((s = sf_pvd_add(r->particles_pvd, t, rel, err)) != SF_OK) return s;
-  r->snap_index++;
+/* The grid of the coarse-grained fields: cells of size L / fnx over [0, L] x [0, fH]. */
+static sf_cg_grid field_grid(const run_state *r) {
+  return (sf_cg_grid){r->fnx, r->fny, 0.0, 0.0, r->c->geometry.L / r->fnx, r->fH / r->fny};
+}
+
+/* The fields of coarse-graining sums (coarse_grain.h) and the arrays of a .vti: 15 arrays of
+ * the cells, and a zero array for the tensors' out-of-plane components. */
+typedef struct cg_arrays {
+  double *mem, *zero;
+  sf_cg_fields f;
+} cg_arrays;
+
+static sf_status cg_arrays_make(cg_arrays *a, const run_state *r, const double *sums,
+                                sf_error *err) {
+  const size_t nc = (size_t)r->fnx * r->fny;
+  a->mem = calloc(16 * nc, sizeof(double));
+  if (!a->mem) return sf_error_set(err, SF_ERR_NOMEM, "out of memory for the fields");
+  double *m = a->mem;
+  a->f = (sf_cg_fields){m,           m + nc,      m + 2 * nc,  m + 3 * nc, m + 4 * nc,
+                        m + 5 * nc,  m + 6 * nc,  m + 7 * nc,  m + 8 * nc, m + 9 * nc,
+                        m + 10 * nc, m + 11 * nc, m + 12 * nc, m + 13 * nc};
+  a->zero = m + 14 * nc; /* calloc: zeros */
+  const sf_cg_grid g = field_grid(r);
+  sf_cg_fields_from_sums(&g, r->c->material.rho_p, sums, &a->f);
   return SF_OK;
+}
+
+static void cg_arrays_free(cg_arrays *a) {
+  free(a->mem);
+  a->mem = NULL;
+}
+
+/* A 2D symmetric tensor as VTK's 9 components (row by row; xz, yz, zx, zy, zz are 0). */
+static sf_vtk_field tensor_field(const char *name, const double *xx, const double *xy,
+                                 const double *yy, const double *zero) {
+  return (sf_vtk_field){name, 9, {xx, xy, zero, xy, yy, zero, zero, zero, zero}};
+}
+
+/* Writes the fields of a to rel (a path in the run directory), .vti. */
+static sf_status write_cg_vti(run_state *r, const char *rel, const cg_arrays *a, sf_error *err) {
+  const sf_cg_grid g = field_grid(r);
+  const sf_cg_fields *f = &a->f;
+  sf_vtk_grid grid = {g.nx, g.ny, g.x0, g.y0, g.dx, g.dy};
+  sf_vtk_field fields[] = {
+      {"phi", 1, {f->phi}},
+      {"f", 1, {f->phi}},
+      {"velocity", 2, {f->u, f->v}},
+      {"u", 1, {f->u}},
+      {"v", 1, {f->v}},
+      {"speed", 1, {f->speed}},
+      {"p", 1, {f->p}},
+      tensor_field("stress", f->stress_xx, f->stress_xy, f->stress_yy, a->zero),
+      tensor_field("stress_kinetic", f->kin_xx, f->kin_xy, f->kin_yy, a->zero),
+      tensor_field("stress_contact", f->con_xx, f->con_xy, f->con_yy, a->zero),
+  };
+  char path[SF_PATH_MAX];
+  sf_status s = join(path, r, rel, err);
+  if (s == SF_OK)
+    s = sf_vtk_write_image(path, &grid, fields, sizeof fields / sizeof fields[0], SF_VTK_RAW, err);
+  return s;
+}
+
+/* The particles with their ids, resultant contact forces and active contacts
+ * (particles/particles_N.vtp), the force chains (particles/force_chains_N.vtp: one segment
+ * per contact with r_n > 0) and the coarse-grained fields of this configuration
+ * (fields/fields_N.vti), at time t. */
+static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
+  sf_dem_bodies b = sf_dem_get_bodies(r->world);
+  sf_dem_contacts c = sf_dem_get_contacts(r->world);
+  const double dt = sf_dem_get_params(r->world)->dt;
+  for (int k = 0; k < b.n; k++) r->force_x[k] = r->force_y[k] = r->coordination[k] = 0.0;
+  double *sx0 = r->seg, *sy0 = sx0 + r->seg_cap, *sx1 = sy0 + r->seg_cap, *sy1 = sx1 + r->seg_cap,
+         *sfn = sy1 + r->seg_cap, *sft = sfn + r->seg_cap, *sid_i = sft + r->seg_cap,
+         *sid_j = sid_i + r->seg_cap;
+  size_t nseg = 0;
+  for (int q = 0; q < c.n; q++) {
+    if (!(c.rn[q] > 0.0)) continue;
+    const int i = c.body_i[q], j = c.body_j[q];
+    const double nx = c.nx[q], ny = c.ny[q];
+    /* the force on i (N/m); j feels the opposite */
+    const double fx = (c.rn[q] * nx - c.rt[q] * ny) / dt, fy = (c.rn[q] * ny + c.rt[q] * nx) / dt;
+    r->force_x[i] += fx;
+    r->force_y[i] += fy;
+    r->coordination[i] += 1.0;
+    double xj, yj;
+    if (j >= 0) {
+      r->force_x[j] -= fx;
+      r->force_y[j] -= fy;
+      r->coordination[j] += 1.0;
+      xj = b.x[j];
+      yj = b.y[j];
+    } else { /* the contact point on the wall */
+      xj = b.x[i] - (b.r[i] + c.gap[q]) * nx;
+      yj = b.y[i] - (b.r[i] + c.gap[q]) * ny;
+    }
+    sx0[nseg] = b.x[i];
+    sy0[nseg] = b.y[i];
+    sx1[nseg] = xj;
+    sy1[nseg] = yj;
+    sfn[nseg] = c.rn[q] / dt;
+    sft[nseg] = fabs(c.rt[q]) / dt;
+    sid_i[nseg] = i;
+    sid_j[nseg] = j;
+    nseg++;
+  }
+  char rel[96], path[SF_PATH_MAX];
+  const long long idx = (long long)r->snap_index;
+  const sf_vtk_field extra[] = {{"force", 2, {r->force_x, r->force_y}},
+                                {"contacts", 1, {r->coordination}}};
+  sf_vtk_particles vp = {.n = (size_t)b.n,
+                         .x = b.x,
+                         .y = b.y,
+                         .radius = b.r,
+                         .vx = b.vx,
+                         .vy = b.vy,
+                         .spin = b.w,
+                         .extra = extra,
+                         .nextra = 2,
+                         .id = r->ids};
+  snprintf(rel, sizeof rel, "particles/particles_%06lld.vtp", idx);
+  sf_status s = join(path, r, rel, err);
+  if (s == SF_OK) s = sf_vtk_write_particles(path, &vp, SF_VTK_RAW, err);
+  if (s == SF_OK) s = sf_pvd_add(r->particles_pvd, t, rel, err);
+  const sf_vtk_field cell[] = {{"normal_force", 1, {sfn}},
+                               {"tangential_force", 1, {sft}},
+                               {"id_i", 1, {sid_i}},
+                               {"id_j", 1, {sid_j}}};
+  sf_vtk_segments vs = {nseg, sx0, sy0, sx1, sy1, cell, 4};
+  snprintf(rel, sizeof rel, "particles/force_chains_%06lld.vtp", idx);
+  if (s == SF_OK) s = join(path, r, rel, err);
+  if (s == SF_OK) s = sf_vtk_write_segments(path, &vs, SF_VTK_RAW, err);
+  if (s == SF_OK) s = sf_pvd_add(r->chains_pvd, t, rel, err);
+  /* the fields of this configuration (field_buf is free between the window samples) */
+  if (s == SF_OK) {
+    const sf_cg_grid g = field_grid(r);
+    sf_cg_sample(&g, &b, &c, dt, r->field_buf);
+    cg_arrays a = {0};
+    snprintf(rel, sizeof rel, "fields/fields_%06lld.vti", idx);
+    if ((s = cg_arrays_make(&a, r, r->field_buf, err)) == SF_OK &&
+        (s = write_cg_vti(r, rel, &a, err)) == SF_OK)
+      s = sf_pvd_add(r->fields_pvd, t, rel, err);
+    cg_arrays_free(&a);
+  }
+  if (s == SF_OK) r->snap_index++;
+  return s;
+}
+
+/* A free-surface profile at time t (surface.csv; coarse_grain.h): per strip of the field grid
+ * the top of the loaded grains and the fill height at phi_b, in m and in units of d. */
+static sf_status write_surface(run_state *r, double t, sf_error *err) {
+  sf_dem_bodies b = sf_dem_get_bodies(r->world);
+  sf_dem_contacts c = sf_dem_get_contacts(r->world);
+  const sf_cg_grid g = field_grid(r);
+  const double d = r->c->material.d;
+  sf_cg_surface(&b, &c, g.nx, g.x0, g.dx, r->phi_b, r->surface_top, r->surface_fill);
+  sf_status s = SF_OK;
+  for (int i = 0; i < g.nx && s == SF_OK; i++) {
+    if (r->nsurface >= r->surface_cap)
+      return sf_error_set(err, SF_ERR_NUMERIC, "surface.csv: more profiles than planned");
+    double *row = r->surface_rows + r->nsurface * SF_SURFACE_COLS;
+    const double x = g.x0 + (i + 0.5) * g.dx;
+    row[0] = t;
+    row[1] = x;
+    row[2] = r->surface_top[i];
+    row[3] = r->surface_fill[i];
+    row[4] = x / d;
+    row[5] = r->surface_top[i] / d;
+    row[6] = r->surface_fill[i] / d;
+    r->nsurface++;
+    s = sf_csv_write_row(r->surface_csv, row, SF_SURFACE_COLS, err);
+  }
+  if (s == SF_OK) r->surface_index++;
+  return s;
 }
 
 /* A PNG of the silo with disks coloured by speed (gnuplot `with circles`). */
@@ -380,68 +587,24 @@ static sf_status write_figure(run_state *r, const char *name, const char *title,
 /* The coarse-grained fields over [t0, t1] (fields/fields_steady.vti, figures/fields_speed.png)
  * and, when stagnant_threshold > 0, the streamlines and the stagnant zone (flow_field.h:
  * figures/speed_streamlines.png, stagnant.csv), with the continuum's analysis. */
-static sf_status write_fields(run_state *r, double t0, double t1, double tmid,
-                              double stagnant_threshold, sf_error *err) {
-  const int nx = r->fnx, ny = r->fny;
-  const size_t nc = (size_t)nx * ny;
-  double *mean = malloc(nc * SF_SILO_FIELD_WIDTH * sizeof(double));
-  double *f = malloc(nc * 11 * sizeof(double));
-  sf_status s = SF_OK;
-  if (!mean || !f) {
-    free(mean);
-    free(f);
-    return sf_error_set(err, SF_ERR_NOMEM, "out of memory for the fields");
-  }
-  bool ok = sf_window_acc_mean(r->field_acc, t0, t1, mean, NULL, NULL);
-  if (!ok) {
+static sf_status write_fields(run_state *r, double t0, double t1, double stagnant_threshold,
+                              sf_error *err) {
+  const sf_cg_grid g = field_grid(r);
+  const size_t nc = (size_t)g.nx * g.ny;
+  double *mean = malloc(nc * SF_CG_WIDTH * sizeof(double));
+  if (!mean) return sf_error_set(err, SF_ERR_NOMEM, "out of memory for the fields");
+  if (!sf_window_acc_mean(r->field_acc, t0, t1, mean, NULL, NULL)) {
     sf_log_warn(r->env->log, "no field samples in the steady window: fields not written");
     free(mean);
-    free(f);
     return SF_OK;
   }
-  const double dx = r->c->geometry.L / nx, dy = r->fH / ny, A = dx * dy, rho = r->c->material.rho_p;
-  double *phi = f, *u = f + nc, *v = f + 2 * nc, *speed = f + 3 * nc, *kxx = f + 4 * nc,
-         *kxy = f + 5 * nc, *kyy = f + 6 * nc, *cxx = f + 7 * nc, *cxy = f + 8 * nc,
-         *cyy = f + 9 * nc, *p = f + 10 * nc;
-  for (size_t k = 0; k < nc; k++) {
-    const double *o = mean + SF_SILO_FIELD_WIDTH * k;
-    double M = rho * o[0];
-    phi[k] = o[0] / A;
-    u[k] = M > 0.0 ? o[1] / M : 0.0;
-    v[k] = M > 0.0 ? o[2] / M : 0.0;
-    speed[k] = hypot(u[k], v[k]);
-    kxx[k] = (o[3] - M * u[k] * u[k]) / A;
-    kxy[k] = (o[4] - M * u[k] * v[k]) / A;
-    kyy[k] = (o[5] - M * v[k] * v[k]) / A;
-    cxx[k] = o[6] / A;
-    cxy[k] = o[7] / A;
-    cyy[k] = o[8] / A;
-    p[k] = 0.5 * (cxx[k] + cyy[k] + kxx[k] + kyy[k]);
-  }
-  sf_vtk_grid grid = {nx, ny, 0.0, 0.0, dx, dy};
-  sf_vtk_field fields[] = {
-      {"phi", 1, {phi, NULL, NULL}},
-      {"f", 1, {phi, NULL, NULL}},
-      {"velocity", 2, {u, v, NULL}},
-      {"u", 1, {u, NULL, NULL}},
-      {"v", 1, {v, NULL, NULL}},
-      {"speed", 1, {speed, NULL, NULL}},
-      {"p", 1, {p, NULL, NULL}},
-      {"stress_kinetic", 3, {kxx, kxy, kyy}},
-      {"stress_contact", 3, {cxx, cxy, cyy}},
-  };
+  cg_arrays a = {0};
+  sf_status s = cg_arrays_make(&a, r, mean, err);
+  free(mean);
+  if (s == SF_OK) s = write_cg_vti(r, "fields/fields_steady.vti", &a, err);
   char path[SF_PATH_MAX];
-  sf_pvd *pvd = NULL;
-  if ((s = sf_rundir_subdir(r->dir, "fields", NULL, 0, err)) == SF_OK &&
-      (s = join(path, r, "fields/fields_steady.vti", err)) == SF_OK &&
-      (s = sf_vtk_write_image(path, &grid, fields, sizeof fields / sizeof fields[0], SF_VTK_RAW,
-                              err)) == SF_OK &&
-      (s = join(path, r, "fields.pvd", err)) == SF_OK &&
-      (s = sf_pvd_open(&pvd, path, false, err)) == SF_OK)
-    s = sf_pvd_add(pvd, tmid, "fields/fields_steady.vti", err);
-  sf_pvd_destroy(&pvd);
   if (s == SF_OK && r->c->output.figures && r->plotter) {
-    sf_heatmap hm = {speed, nx, ny, 0.0, 0.0, dx, dy, "speed (m/s)", false};
+    sf_heatmap hm = {a.f.speed, g.nx, g.ny, 0.0, 0.0, g.dx, g.dy, "speed (m/s)", false};
     sf_figure fig = {.title = "Coarse-grained speed, steady window",
                      .xlabel = "x (m)",
                      .ylabel = "y (m)",
@@ -453,25 +616,24 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid,
       s = sf_figure_write(r->plotter, &fig, path, err);
   }
   if (s == SF_OK && isgreater(stagnant_threshold, 0.0)) { /* NaN when no steady window: quiet */
-    const sf_silo_layout *g = sf_silo_get_layout(r->silo);
-    const sf_flow_field ff = {.nx = nx,
-                              .ny = ny,
-                              .dx = dx,
-                              .dy = dy,
-                              .u = u,
-                              .v = v,
-                              .speed = speed,
-                              .fraction = phi,
+    const sf_silo_layout *geo = sf_silo_get_layout(r->silo);
+    const sf_flow_field ff = {.nx = g.nx,
+                              .ny = g.ny,
+                              .dx = g.dx,
+                              .dy = g.dy,
+                              .u = a.f.u,
+                              .v = a.f.v,
+                              .speed = a.f.speed,
+                              .fraction = a.f.phi,
                               .fraction_min = sf_flow_field_fraction_min(true, r->phi_b),
-                              .seed_x = (nx - 0.5) * dx,
-                              .seed_y0 = g->silo->orifice.y0,
-                              .seed_y1 = g->silo->orifice.y0 + g->silo->orifice.D,
+                              .seed_x = (g.nx - 0.5) * g.dx,
+                              .seed_y0 = geo->silo->orifice.y0,
+                              .seed_y1 = geo->silo->orifice.y0 + geo->silo->orifice.D,
                               .nlines = 14,
                               .stagnant_threshold = stagnant_threshold};
     s = sf_flow_field_write(&ff, r->dir, r->c->output.figures ? r->plotter : NULL, err);
   }
-  free(mean);
-  free(f);
+  cg_arrays_free(&a);
   return s;
 }
 
@@ -566,7 +728,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   if (s != SF_OK) goto done;
 
   /* fields */
-  if ((s = write_fields(r, w0, w1, 0.5 * (w0 + w1), stagnant_threshold, err)) != SF_OK) goto done;
+  if ((s = write_fields(r, w0, w1, stagnant_threshold, err)) != SF_OK) goto done;
 
   /* figures */
   if (c->output.figures && r->plotter) {
@@ -674,7 +836,18 @@ done:
 static void run_free(run_state *r) {
   sf_error e;
   sf_csv_close(&r->flow_csv, &e);
+  sf_csv_close(&r->surface_csv, &e);
   sf_pvd_destroy(&r->particles_pvd);
+  sf_pvd_destroy(&r->fields_pvd);
+  sf_pvd_destroy(&r->chains_pvd);
+  free(r->ids);
+  free(r->force_x);
+  free(r->force_y);
+  free(r->coordination);
+  free(r->seg);
+  free(r->surface_rows);
+  free(r->surface_top);
+  free(r->surface_fill);
   sf_plotter_destroy(&r->plotter);
   sf_window_acc_destroy(&r->outlet_acc);
   sf_window_acc_destroy(&r->field_acc);
@@ -684,12 +857,15 @@ static void run_free(run_state *r) {
   sf_silo_destroy(&r->silo);
 }
 
-static sf_status rewrite_flow_csv(run_state *r, sf_error *err) {
+/* A CSV written again from the rows kept in memory (a new run: none; --resume: those of the
+ * checkpoint). */
+static sf_status rewrite_csv(run_state *r, sf_csv **csv, const char *name, const char *header,
+                             const double *rows, int64_t nrows, int cols, sf_error *err) {
   char path[SF_PATH_MAX];
-  sf_status s = join(path, r, "flow.csv", err);
-  if (s == SF_OK) s = sf_csv_open(&r->flow_csv, path, flow_header, SF_CSV_CREATE, err);
-  for (int64_t k = 0; k < r->nrows && s == SF_OK; k++)
-    s = sf_csv_write_row(r->flow_csv, r->rows + k * SF_NCOLS, SF_NCOLS, err);
+  sf_status s = join(path, r, name, err);
+  if (s == SF_OK) s = sf_csv_open(csv, path, header, SF_CSV_CREATE, err);
+  for (int64_t k = 0; k < nrows && s == SF_OK; k++)
+    s = sf_csv_write_row(*csv, rows + k * cols, (size_t)cols, err);
   return s;
 }
 
@@ -822,12 +998,35 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   double dxf = c->geometry.L / r.fnx;
   r.fny = (int)fmax(2.0, ceil(r.column_top * 1.05 / dxf));
   r.fH = r.fny * dxf;
-  r.field_buf = malloc((size_t)SF_SILO_FIELD_WIDTH * r.fnx * r.fny * sizeof(double));
+  r.field_buf = malloc((size_t)SF_CG_WIDTH * r.fnx * r.fny * sizeof(double));
+  /* snapshot buffers: per disk, per contact, and the free-surface profiles (one per
+   * output.surface_interval, at most one per step) */
+  const int n_disks = sf_dem_get_bodies(r.world).n;
+  r.seg_cap = sf_dem_contact_capacity(r.world);
+  const double s_int = c->output.surface_interval;
+  const int64_t profiles =
+      s_int > 0.0 ? (int64_t)fmin((double)(r.steps + 1), floor(T_case / s_int) + 2.0) : 0;
+  r.surface_cap = profiles * r.fnx;
+  r.ids = malloc(((size_t)n_disks + 1) * sizeof *r.ids);
+  r.force_x = malloc(((size_t)n_disks + 1) * sizeof(double));
+  r.force_y = malloc(((size_t)n_disks + 1) * sizeof(double));
+  r.coordination = malloc(((size_t)n_disks + 1) * sizeof(double));
+  r.seg = malloc((8 * (size_t)r.seg_cap + 1) * sizeof(double));
+  r.surface_rows = malloc(((size_t)r.surface_cap * SF_SURFACE_COLS + 1) * sizeof(double));
+  r.surface_top = malloc((size_t)r.fnx * sizeof(double));
+  r.surface_fill = malloc((size_t)r.fnx * sizeof(double));
+  if (!r.ids || !r.force_x || !r.force_y || !r.coordination || !r.seg || !r.surface_rows ||
+      !r.surface_top || !r.surface_fill) {
+    run_free(&r);
+    return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  }
+  /* a disk's id is its index: re-insertion moves a disk and keeps its index */
+  for (int k = 0; k < n_disks; k++) r.ids[k] = k;
   if (!r.field_buf ||
       (s = sf_window_acc_create(&r.outlet_acc, SF_INTERVALS, 0.0, T, 4 * (size_t)r.bins, err)) !=
           SF_OK ||
       (s = sf_window_acc_create(&r.field_acc, SF_INTERVALS, 0.0, T,
-                                (size_t)SF_SILO_FIELD_WIDTH * r.fnx * r.fny, err)) != SF_OK) {
+                                (size_t)SF_CG_WIDTH * r.fnx * r.fny, err)) != SF_OK) {
     run_free(&r);
     return r.field_buf ? s : sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   }
@@ -838,13 +1037,23 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     }
     sf_log_info(env->log, "resumed at step %lld of %lld (t = %.4g s)", (long long)r.step,
                 (long long)r.steps, run_time(&r, r.step));
+    if (r.surface_index < 0) /* an older checkpoint: profiles from the next one due on */
+      r.surface_index = s_int > 0.0 ? (int64_t)ceil(run_time(&r, r.step) / s_int - 1e-9) : 0;
   }
   char path[SF_PATH_MAX];
   if ((s = sf_rundir_subdir(r.dir, "particles", NULL, 0, err)) != SF_OK ||
+      (s = sf_rundir_subdir(r.dir, "fields", NULL, 0, err)) != SF_OK ||
       (c->output.figures && (s = sf_rundir_subdir(r.dir, "figures", NULL, 0, err)) != SF_OK) ||
       (s = join(path, &r, "particles.pvd", err)) != SF_OK ||
       (s = sf_pvd_open(&r.particles_pvd, path, env->resume, err)) != SF_OK ||
-      (s = rewrite_flow_csv(&r, err)) != SF_OK) {
+      (s = join(path, &r, "force_chains.pvd", err)) != SF_OK ||
+      (s = sf_pvd_open(&r.chains_pvd, path, env->resume, err)) != SF_OK ||
+      (s = join(path, &r, "fields.pvd", err)) != SF_OK ||
+      (s = sf_pvd_open(&r.fields_pvd, path, env->resume, err)) != SF_OK ||
+      (s = rewrite_csv(&r, &r.flow_csv, "flow.csv", flow_header, r.rows, r.nrows, SF_NCOLS, err)) !=
+          SF_OK ||
+      (s = rewrite_csv(&r, &r.surface_csv, "surface.csv", surface_header, r.surface_rows,
+                       r.nsurface, SF_SURFACE_COLS, err)) != SF_OK) {
     run_free(&r);
     return s;
   }
@@ -866,7 +1075,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
         sp.particles, geo->silo->L, geo->silo->orifice.D, geo->silo->orifice.y0, geo->d_M,
         geo->x_out, (long long)r.steps, r.dt, sp.theta, sp.nlgs_tolerance, sp.nlgs_max_iterations,
         sp.threads);
-    if (field_interval > 0.0 && (s = write_particles(&r, 0.0, err)) != SF_OK) {
+    if ((field_interval > 0.0 && (s = write_snapshot(&r, 0.0, err)) != SF_OK) ||
+        (s_int > 0.0 && (s = write_surface(&r, 0.0, err)) != SF_OK)) {
       run_free(&r);
       return s;
     }
@@ -928,7 +1138,10 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     sf_silo_outlet_sample(r.silo, r.bins, r.outlet_buf);
     sf_window_acc_add(r.outlet_acc, t0, t1, r.outlet_buf);
     if (r.step % SF_FIELD_EVERY == 0) {
-      sf_silo_field_sample(r.silo, r.fnx, r.fny, r.fH, r.field_buf);
+      const sf_cg_grid fg = field_grid(&r);
+      const sf_dem_bodies fb = sf_dem_get_bodies(r.world);
+      const sf_dem_contacts fc = sf_dem_get_contacts(r.world);
+      sf_cg_sample(&fg, &fb, &fc, sf_dem_get_params(r.world)->dt, r.field_buf);
       sf_window_acc_add(r.field_acc, t1 - SF_FIELD_EVERY * r.dt, t1, r.field_buf);
     }
     bool clogged = t1 - r.t_last_flux > t_clog;
@@ -964,11 +1177,16 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       sf_progress_update(&prog, (double)r.step, extra);
     }
     if (field_interval > 0.0 && t1 >= r.next_snap - 1e-9 * r.dt) {
-      if ((s = write_particles(&r, t1, err)) != SF_OK) {
+      if ((s = write_snapshot(&r, t1, err)) != SF_OK) {
         run_free(&r);
         return s;
       }
       r.next_snap += field_interval;
+    }
+    if (s_int > 0.0 && t1 >= (double)r.surface_index * s_int - 1e-9 * r.dt &&
+        (s = write_surface(&r, t1, err)) != SF_OK) {
+      run_free(&r);
+      return s;
     }
     if (r.step == r.steps / 2) write_png_snapshot(&r, t1);
     if (clogged) {
@@ -994,7 +1212,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
         "tolerance %g: the flow rate depends on the cap (docs/discrete.md, \"Convergence of the "
         "Gauss–Seidel in the silo\")",
         (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations, sp.nlgs_tolerance);
-  if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK) {
+  if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK ||
+      (s = sf_csv_close(&r.surface_csv, err)) != SF_OK) {
     run_free(&r);
     return s;
   }
