@@ -16,7 +16,7 @@ sf_add_test_exe(test_discrete_run ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete_run.
 # corrupt_rng_state_is_refused rewrites a dataset of a checkpoint with HDF5 itself
 target_include_directories(test_discrete_run PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(test_discrete_run PRIVATE ${HDF5_C_LIBRARIES})
-foreach(t silo_run_writes_outputs cached_packing_gives_the_same_run resume_is_bit_identical
+foreach(t silo_run_writes_outputs snapshots_carry_ids_forces_and_chains cached_packing_gives_the_same_run resume_is_bit_identical
           corrupt_rng_state_is_refused
           narrow_outlet_clogs run_without_outflow_writes_its_summary reinserted_disks_land_on_the_column
           steady_run_has_a_stagnant_zone blow_up_keeps_the_last_good_state)

@@ -94,6 +94,20 @@ static void disk_cell_area_is_exact(sf_test *t) {
                    : pi * R * R - (R * R * acos(-delta / R) + delta * sqrt(R * R - delta * delta));
     SF_CHECK_CLOSE(t, beyond, seg, AREA_TOL(R));
   }
+  /* a face that touches the disk to a few ulps (a disk resting on a wall): the segment beyond
+   * it is below 1e-20 of the disk, so the area inside is the whole disk to round-off (with
+   * sqrt(R^2 - x^2) and asin(x / R) it lost up to 3e-9 of it) */
+  double touch = 0.0;
+  for (int k = 0; k <= 40; k++) {
+    const double xc = 0.0350475, yc = 0.0227304, r = 0.000952485;
+    const double xb = xc + r * (1.0 - k * 1e-16), yb = yc + r * (1.0 - k * 3e-16);
+    touch =
+        fmax(touch, fabs(sf_cg_disk_rect_area(xc, yc, r, 0.0, xb, 0.0, 1.0) / (pi * r * r) - 1));
+    touch =
+        fmax(touch, fabs(sf_cg_disk_rect_area(xc, yc, r, 0.0, 1.0, 0.0, yb) / (pi * r * r) - 1));
+  }
+  printf("  disk touching a face to a few ulps: relative area error %.2g\n", touch);
+  SF_CHECK(t, touch <= 1e-14);
   /* any rectangle (straddling a corner, thin slabs, inside the disk) against the quadrature */
   sf_rng *rng = sf_rng_create(5);
   double worst = 0.0;

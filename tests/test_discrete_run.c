@@ -22,6 +22,7 @@
 #include "siloflow/csv.h"
 #include "siloflow/silo_discrete.h"
 #include "siloflow/table.h"
+#include "siloflow/vtk.h"
 
 /* A small silo: d = 2 mm, D = 6 d, L = 3 D, 500 disks (a column of about 5 D), a cap of 60
  * sweeps (these tests check the driver, not the accuracy of the flow). */
@@ -48,6 +49,7 @@ static void small_case(sf_case *c, int steps) {
   c->numerics.nlgs_max_iterations = 60;
   c->numerics.seed = 3;
   c->output.field_interval = 0.05;
+  c->output.surface_interval = 0.025;
   c->output.checkpoint_interval = 0;
   c->output.outlet_bins = 8;
   c->output.figures = false;
@@ -123,6 +125,33 @@ static bool same_array(const char *a, const char *b, const char *name) {
   return same;
 }
 
+/* Area of the circular segment of depth h of a disk of radius r: (r^2 / 2)(a - sin a) with the
+ * central angle a = 4 asin(sqrt(h / 2r)), by its series for small a (the overlaps with the walls
+ * are nanometres to micrometres: r^2 acos(1 - h/r) - (r - h) sqrt(2 r h - h^2) would cancel to
+ * nothing there). */
+static double segment_area(double r, double h) {
+  const double a = 4.0 * asin(sqrt(h / (2.0 * r)));
+  const double a2 = a * a;
+  const double a_minus_sin =
+      a < 0.1 ? a * a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0)))
+              : a - sin(a);
+  return 0.5 * r * r * a_minus_sin;
+}
+
+/* Two files with the same bytes (both must exist). */
+static bool same_file(const char *a, const char *b) {
+  FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+  bool same = fa && fb;
+  while (same) {
+    int ca = fgetc(fa), cb = fgetc(fb);
+    if (ca != cb) same = false;
+    if (ca == EOF || cb == EOF) break;
+  }
+  if (fa) fclose(fa);
+  if (fb) fclose(fb);
+  return same;
+}
+
 static void silo_run_writes_outputs(sf_test *t) {
   use_test_cache();
   sf_case c;
@@ -179,7 +208,194 @@ static void silo_run_writes_outputs(sf_test *t) {
                   stat("discrete_run_a/fields.pvd", &st) != 0);
 }
 
-/* The second run reads the packing from the cache and must end exactly like the first. */
+/* The snapshots of a 400-step run (0.2 s: disks leave and are re-inserted; one every 0.05 s)
+ * as ParaView and OVITO users read them: every file parses (sf_vtk_read); the particles carry
+ * "id" = their index and keep it (the radius of each id is the same in every snapshot, after
+ * re-insertions too); the force chains have one segment per contact with r_n > 0 (at the last
+ * snapshot, the end of the run: the contacts of the final checkpoint) and the particles'
+ * "contacts" add up to two per disk pair and one per wall contact; the coarse-grained fields
+ * of the deposited packing (t = 0) hold the disks' area inside the silo (sum phi A = sum of
+ * pi r^2 less the circular segments beyond the walls x = 0, x = L and the floor of the disks
+ * that overlap them, to 1e-12; segment_area) with phi <= 1
+ * (binning by centre, the old method, is printed for comparison), the stress is a symmetric
+ * 9-component tensor, and surface.csv's fill heights hold the area inside the walls
+ * (sum h_fill phi_b dx, strips of all heights). */
+static void snapshots_carry_ids_forces_and_chains(sf_test *t) {
+  use_test_cache();
+  sf_case c;
+  small_case(&c, 400);
+  c.output.keep_checkpoint = true;
+  sf_error err;
+  sf_status st = run(&c, "discrete_run_snap", false, -1, &err);
+  if (!finished(st)) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, finished(st));
+  cJSON *j = NULL;
+  SF_CHECK(t, sf_json_read_file("discrete_run_snap/summary.json", &j, NULL) == SF_OK);
+  const double phi_b = j ? sf_json_number(j, "phi_b") : NAN;
+  const double reinserted = j ? sf_json_number(j, "reinserted") : NAN;
+  cJSON_Delete(j);
+  SF_CHECK(t, reinserted > 0);
+  sf_pvd *pp = NULL, *pc = NULL, *pf = NULL;
+  SF_CHECK(t, sf_pvd_open(&pp, "discrete_run_snap/particles.pvd", true, &err) == SF_OK);
+  SF_CHECK(t, sf_pvd_open(&pc, "discrete_run_snap/force_chains.pvd", true, &err) == SF_OK);
+  SF_CHECK(t, sf_pvd_open(&pf, "discrete_run_snap/fields.pvd", true, &err) == SF_OK);
+  if (!pp || !pc || !pf) {
+    sf_pvd_destroy(&pp);
+    sf_pvd_destroy(&pc);
+    sf_pvd_destroy(&pf);
+    return;
+  }
+  const size_t ns = sf_pvd_count(pp);
+  SF_CHECK_INT(t, ns, 5);
+  SF_CHECK_INT(t, sf_pvd_count(pc), ns);
+  SF_CHECK_INT(t, sf_pvd_count(pf), ns);
+  double *radius0 = NULL;
+  size_t n0 = 0;
+  double disk_area = 0.0, below_floor = 0.0;
+  int last_segments = -1;
+  for (size_t i = 0; i < ns; i++) {
+    char path[512];
+    sf_vtk_dataset *dp = NULL, *dc = NULL, *df = NULL;
+    snprintf(path, sizeof path, "discrete_run_snap/%s", sf_pvd_file(pp, i));
+    SF_CHECK_INT(t, sf_vtk_read(path, &dp, &err), SF_OK);
+    snprintf(path, sizeof path, "discrete_run_snap/%s", sf_pvd_file(pc, i));
+    SF_CHECK_INT(t, sf_vtk_read(path, &dc, &err), SF_OK);
+    snprintf(path, sizeof path, "discrete_run_snap/%s", sf_pvd_file(pf, i));
+    SF_CHECK_INT(t, sf_vtk_read(path, &df, &err), SF_OK);
+    SF_CHECK(t,
+             sf_pvd_time(pp, i) == sf_pvd_time(pc, i) && sf_pvd_time(pp, i) == sf_pvd_time(pf, i));
+    const sf_vtk_array *id = dp ? sf_vtk_dataset_array(dp, "id") : NULL,
+                       *rad = dp ? sf_vtk_dataset_array(dp, "radius") : NULL,
+                       *force = dp ? sf_vtk_dataset_array(dp, "force") : NULL,
+                       *coord = dp ? sf_vtk_dataset_array(dp, "contacts") : NULL,
+                       *spin = dp ? sf_vtk_dataset_array(dp, "spin") : NULL,
+                       *vel = dp ? sf_vtk_dataset_array(dp, "velocity") : NULL;
+    SF_CHECK(t, id && rad && force && coord && spin && vel);
+    const sf_vtk_array *fn = dc ? sf_vtk_dataset_array(dc, "normal_force") : NULL,
+                       *ft = dc ? sf_vtk_dataset_array(dc, "tangential_force") : NULL,
+                       *idj = dc ? sf_vtk_dataset_array(dc, "id_j") : NULL;
+    SF_CHECK(t, fn && ft && idj);
+    if (id && rad && force && coord && fn && idj) {
+      SF_CHECK_INT(t, id->ntuples, 500);
+      SF_CHECK_INT(t, force->components, 3);
+      int ids_ok = 0;
+      for (size_t k = 0; k < id->ntuples; k++) ids_ok += id->values[k] == (double)k;
+      SF_CHECK_INT(t, ids_ok, id->ntuples);
+      if (!radius0) {
+        n0 = rad->ntuples;
+        radius0 = malloc(n0 * sizeof *radius0);
+        if (radius0) memcpy(radius0, rad->values, n0 * sizeof *radius0);
+      } else {
+        SF_CHECK(t, rad->ntuples == n0 && memcmp(rad->values, radius0, n0 * sizeof *radius0) == 0);
+      }
+      /* contacts per disk: 2 per disk pair, 1 per wall contact */
+      double coord_sum = 0.0, expect = 0.0;
+      for (size_t k = 0; k < coord->ntuples; k++) coord_sum += coord->values[k];
+      for (size_t k = 0; k < idj->ntuples; k++) expect += idj->values[k] >= 0 ? 2.0 : 1.0;
+      SF_CHECK_CLOSE(t, coord_sum, expect, 0.0);
+      double fmin_n = INFINITY;
+      for (size_t k = 0; k < fn->ntuples; k++) fmin_n = fmin(fmin_n, fn->values[k]);
+      SF_CHECK(t, fn->ntuples == 0 || fmin_n > 0.0);
+      SF_CHECK_INT(t, dc->npoints, 2 * fn->ntuples);
+      last_segments = (int)fn->ntuples;
+    }
+    const sf_vtk_array *phi = df ? sf_vtk_dataset_array(df, "phi") : NULL,
+                       *stress = df ? sf_vtk_dataset_array(df, "stress") : NULL;
+    SF_CHECK(t, phi && stress && stress->components == 9);
+    if (phi && stress && stress->components == 9) {
+      const double A = df->spacing[0] * df->spacing[1];
+      double sum = 0.0, phi_max = 0.0, asym = 0.0, out_of_plane = 0.0;
+      for (size_t k = 0; k < phi->ntuples; k++) {
+        sum += phi->values[k] * A;
+        phi_max = fmax(phi_max, phi->values[k]);
+        const double *T = stress->values + 9 * k;
+        asym = fmax(asym, fabs(T[1] - T[3]));
+        out_of_plane =
+            fmax(out_of_plane, fabs(T[2]) + fabs(T[5]) + fabs(T[6]) + fabs(T[7]) + fabs(T[8]));
+      }
+      SF_CHECK(t, phi_max <= 1.0 + 1e-9);
+      SF_CHECK(t, asym == 0.0 && out_of_plane == 0.0);
+      if (i == 0 && rad && dp) {
+        /* binning by centre, for comparison */
+        const int nx = df->extent[1], ny = df->extent[3];
+        double *bin = calloc((size_t)nx * ny, sizeof *bin), bin_max = 0.0;
+        double overlap = 0.0;
+        for (size_t k = 0; k < rad->ntuples; k++) {
+          const double rk = rad->values[k], xk = dp->points[3 * k], yk = dp->points[3 * k + 1];
+          const double e[3] = {xk, c.geometry.L - xk, yk}; /* to the walls and the floor */
+          disk_area += 3.14159265358979323846 * rk * rk;
+          for (int w = 0; w < 3; w++)
+            if (e[w] < rk) {
+              disk_area -= segment_area(rk, rk - e[w]);
+              if (w == 2) below_floor += segment_area(rk, rk - e[w]);
+              overlap = fmax(overlap, rk - e[w]);
+            }
+          int ci = (int)floor(dp->points[3 * k] / df->spacing[0]),
+              cj = (int)floor(dp->points[3 * k + 1] / df->spacing[1]);
+          if (bin && ci >= 0 && cj >= 0 && ci < nx && cj < ny)
+            bin[(size_t)cj * nx + ci] +=
+                3.14159265358979323846 * rad->values[k] * rad->values[k] / A;
+        }
+        for (size_t k = 0; bin && k < (size_t)nx * ny; k++) bin_max = fmax(bin_max, bin[k]);
+        free(bin);
+        printf(
+            "  deposited packing: sum phi A / area inside - 1 = %.2e (largest overlap with a "
+            "wall %.2g d), max phi %.4f (binned by centre: %.4f)\n",
+            sum / disk_area - 1.0, overlap / c.material.d, phi_max, bin_max);
+        SF_CHECK_REL(t, sum, disk_area, 1e-12);
+      }
+    }
+    sf_vtk_dataset_destroy(&dp);
+    sf_vtk_dataset_destroy(&dc);
+    sf_vtk_dataset_destroy(&df);
+  }
+  SF_CHECK_CLOSE(t, sf_pvd_time(pp, ns - 1), 0.2, 1e-12);
+  sf_pvd_destroy(&pp);
+  sf_pvd_destroy(&pc);
+  sf_pvd_destroy(&pf);
+  free(radius0);
+  /* the last snapshot is the end of the run: its chains are the final active contacts */
+  size_t nc = 0;
+  double *rn = read_array("discrete_run_snap/checkpoint.h5", "contacts/rn", &nc);
+  int active = 0;
+  for (size_t q = 0; rn && q < nc; q++) active += rn[q] > 0.0;
+  free(rn);
+  printf("  last snapshot: %d force-chain segments, %d active contacts at the end\n", last_segments,
+         active);
+  SF_CHECK(t, active > 0 && last_segments == active);
+  /* surface.csv at t = 0: the fill heights hold the disks' area */
+  sf_table *surf = NULL;
+  SF_CHECK(t, sf_table_read("discrete_run_snap/surface.csv", &surf, NULL) == SF_OK);
+  const double *ts = surf ? sf_table_column(surf, "t") : NULL,
+               *hf = surf ? sf_table_column(surf, "h_fill") : NULL,
+               *h = surf ? sf_table_column(surf, "h") : NULL,
+               *hd = surf ? sf_table_column(surf, "h_over_d") : NULL;
+  SF_CHECK(t, ts && hf && h && hd);
+  if (ts && hf && h && hd) {
+    const double dx = c.geometry.L / 18; /* strips of d across L = 18 d */
+    double fill_area = 0.0, hmin = INFINITY, hmax = 0.0;
+    size_t rows0 = 0, times = 0;
+    for (size_t r = 0; r < surf->nrows; r++) {
+      if (r == 0 || ts[r] != ts[r - 1]) times++;
+      SF_CHECK_CLOSE(t, hd[r], h[r] / c.material.d, 1e-12 * hd[r]);
+      if (ts[r] != 0.0) continue;
+      rows0++;
+      fill_area += hf[r] * phi_b * dx;
+      hmin = fmin(hmin, h[r]);
+      hmax = fmax(hmax, h[r]);
+    }
+    printf("  surface.csv: %zu profiles; at t = 0 the top of the column is %.2f to %.2f d\n", times,
+           hmin / c.material.d, hmax / c.material.d);
+    SF_CHECK_INT(t, rows0, 18);
+    SF_CHECK_INT(t, times, 9);                                  /* every 0.025 s over 0.2 s */
+    SF_CHECK_REL(t, fill_area, disk_area + below_floor, 1e-12); /* strips of all y */
+    SF_CHECK(t, hmin > 0.0 && hmax - hmin < 5.0 * c.material.d);
+  }
+  sf_table_destroy(&surf);
+}
+
+/* The second run reads the packing from the cache and must end exactly like the first, with
+ * the same contact forces in its first snapshot. */
 static void cached_packing_gives_the_same_run(sf_test *t) {
   use_test_cache();
   sf_case c;
@@ -199,6 +415,17 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
            same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/x"));
   SF_CHECK(
       t, same_array("discrete_run_c1/checkpoint.h5", "discrete_run_c2/checkpoint.h5", "disks/vy"));
+  /* the snapshot at the opening has the packing's contacts in both runs (a world read from the
+   * cache has taken no step: its force chains come from the warm-start list) */
+  sf_vtk_dataset *a = NULL, *b = NULL;
+  SF_CHECK(t, sf_vtk_read("discrete_run_c1/particles/force_chains_000000.vtp", &a, &err) == SF_OK);
+  SF_CHECK(t, sf_vtk_read("discrete_run_c2/particles/force_chains_000000.vtp", &b, &err) == SF_OK);
+  const sf_vtk_array *fa = a ? sf_vtk_dataset_array(a, "normal_force") : NULL,
+                     *fb = b ? sf_vtk_dataset_array(b, "normal_force") : NULL;
+  SF_CHECK(t, fa && fb && fa->ntuples > 500 && fa->ntuples == fb->ntuples &&
+                  memcmp(fa->values, fb->values, fa->ntuples * sizeof(double)) == 0);
+  sf_vtk_dataset_destroy(&a);
+  sf_vtk_dataset_destroy(&b);
 }
 
 /* Overwrites the bytes of dataset "rng" of an HDF5 file in place with 0x80 (an MT19937 index
@@ -320,6 +547,24 @@ static void resume_is_bit_identical(sf_test *t) {
   SF_CHECK(t, same_array(a, b, "flow_rows"));
   SF_CHECK(t, same_array(a, b, "outlet/sums"));
   SF_CHECK(t, same_array(a, b, "fields/sums"));
+  /* the outputs written in both segments: the free-surface rows (kept in the checkpoint and
+   * surface.csv written again from them), the collections and the last snapshot */
+  SF_CHECK(t, same_array(a, b, "surface_rows"));
+  static const char *const files[] = {"surface.csv",
+                                      "fields.pvd",
+                                      "particles.pvd",
+                                      "force_chains.pvd",
+                                      "fields/fields_000004.vti",
+                                      "particles/particles_000004.vtp",
+                                      "particles/force_chains_000004.vtp"};
+  for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
+    char pa[256], pb[256];
+    snprintf(pa, sizeof pa, "discrete_run_full/%s", files[k]);
+    snprintf(pb, sizeof pb, "discrete_run_part/%s", files[k]);
+    bool same = same_file(pa, pb);
+    if (!same) fprintf(stderr, "  %s differs after the resume\n", files[k]);
+    SF_CHECK(t, same);
+  }
 }
 
 /* An outlet of 2.5 d (D = 5 mm, L = 15 mm, 150 disks) arches almost at once: the run
@@ -555,6 +800,7 @@ static void blow_up_keeps_the_last_good_state(sf_test *t) {
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(silo_run_writes_outputs),
+      SF_TEST_ENTRY(snapshots_carry_ids_forces_and_chains),
       SF_TEST_ENTRY(cached_packing_gives_the_same_run),
       SF_TEST_ENTRY(resume_is_bit_identical),
       SF_TEST_ENTRY(corrupt_rng_state_is_refused),

@@ -20,12 +20,19 @@
 
 static const double cg_pi = 3.14159265358979323846;
 
-/* P(x) = int_0^x sqrt(R^2 - t^2) dt for x in [-R, R]. */
+/* sqrt(R^2 - x^2) for |x| <= R, without the cancellation of R^2 - x^2 near |x| = R (R - |x|
+ * is exact there): a disk that touches a cell face to a few ulps otherwise loses ~1e-9 of its
+ * area. */
+static double half_chord(double x, double R) {
+  const double ax = fabs(x);
+  return ax >= R ? 0.0 : sqrt((R - ax) * (R + ax));
+}
+
+/* P(x) = int_0^x sqrt(R^2 - t^2) dt = (x s + R^2 asin(x / R)) / 2 for x in [-R, R], the angle
+ * as atan2(x, s) (asin(x / R) loses half its digits near |x| = R). */
 static double prim(double x, double R) {
-  double q = x / R;
-  q = q < -1.0 ? -1.0 : q > 1.0 ? 1.0 : q;
-  double s = sqrt(fmax(0.0, R * R - x * x));
-  return 0.5 * (x * s + R * R * asin(q));
+  const double s = half_chord(x, R);
+  return 0.5 * (x * s + R * R * atan2(x, s));
 }
 
 /* G(a, b): area of the disk of radius R centred at 0 with x <= a and y <= b. */
@@ -34,7 +41,7 @@ static double quadrant_area(double a, double b, double R) {
   if (a > R) a = R;
   const double p_lo = prim(-R, R);
   if (b >= R) return 2.0 * (prim(a, R) - p_lo);
-  const double c = sqrt(fmax(0.0, R * R - b * b));
+  const double c = half_chord(b, R);
   if (b >= 0.0) {
     /* s over [-R, a], plus min(b, s): s outside [-c, c], b inside */
     double area = prim(a, R) - p_lo;

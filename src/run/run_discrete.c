@@ -398,13 +398,49 @@ static sf_status write_cg_vti(run_state *r, const char *rel, const cg_arrays *a,
   return s;
 }
 
+/* The contacts of the world's last step. A world restored from a packing-cache entry has taken
+ * no step yet and keeps only its warm-start list (pairs and impulses of the last deposition
+ * step): then the contacts are that list with its normals and gaps at the current positions
+ * (a disk pair: along the line of centres; a wall: sf_dem_wall_distance), so that the
+ * snapshot at the opening has the same contacts and impulses whether the packing was
+ * deposited or read (the normals of a deposited one are those at the start of its last
+ * step, which the settled disks hardly change). The
+ * arrays are in *mem (free it; NULL when the world's own contacts are returned). */
+static sf_status current_contacts(run_state *r, sf_dem_contacts *out, void **mem, sf_error *err) {
+  *mem = NULL;
+  *out = sf_dem_get_contacts(r->world);
+  sf_dem_state_view v = sf_dem_state(r->world);
+  if (out->n > 0 || v.ncontacts == 0) return SF_OK;
+  const size_t n = (size_t)v.ncontacts;
+  double *d = malloc(3 * n * sizeof(double));
+  if (!d) return sf_error_set(err, SF_ERR_NOMEM, "out of memory for the contacts");
+  double *nx = d, *ny = d + n, *gap = d + 2 * n;
+  for (size_t q = 0; q < n; q++) {
+    const int i = v.body_i[q], j = v.body_j[q];
+    if (j >= 0) {
+      const double ex = v.x[i] - v.x[j], ey = v.y[i] - v.y[j], len = hypot(ex, ey);
+      nx[q] = len > 0.0 ? ex / len : 0.0;
+      ny[q] = len > 0.0 ? ey / len : 1.0;
+      gap[q] = len - v.r[i] - v.r[j];
+    } else {
+      gap[q] = sf_dem_wall_distance(r->world, -1 - j, v.x[i], v.y[i], &nx[q], &ny[q]) - v.r[i];
+    }
+  }
+  *out = (sf_dem_contacts){v.ncontacts, v.body_i, v.body_j, nx, ny, gap, v.rn, v.rt};
+  *mem = d;
+  return SF_OK;
+}
+
 /* The particles with their ids, resultant contact forces and active contacts
  * (particles/particles_N.vtp), the force chains (particles/force_chains_N.vtp: one segment
  * per contact with r_n > 0) and the coarse-grained fields of this configuration
  * (fields/fields_N.vti), at time t. */
 static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
   sf_dem_bodies b = sf_dem_get_bodies(r->world);
-  sf_dem_contacts c = sf_dem_get_contacts(r->world);
+  sf_dem_contacts c;
+  void *cmem = NULL;
+  sf_status s = current_contacts(r, &c, &cmem, err);
+  if (s != SF_OK) return s;
   const double dt = sf_dem_get_params(r->world)->dt;
   for (int k = 0; k < b.n; k++) r->force_x[k] = r->force_y[k] = r->coordination[k] = 0.0;
   double *sx0 = r->seg, *sy0 = sx0 + r->seg_cap, *sx1 = sy0 + r->seg_cap, *sy1 = sx1 + r->seg_cap,
@@ -456,7 +492,7 @@ static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
                          .nextra = 2,
                          .id = r->ids};
   snprintf(rel, sizeof rel, "particles/particles_%06lld.vtp", idx);
-  sf_status s = join(path, r, rel, err);
+  s = join(path, r, rel, err);
   if (s == SF_OK) s = sf_vtk_write_particles(path, &vp, SF_VTK_RAW, err);
   if (s == SF_OK) s = sf_pvd_add(r->particles_pvd, t, rel, err);
   const sf_vtk_field cell[] = {{"normal_force", 1, {sfn}},
@@ -479,6 +515,7 @@ static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
       s = sf_pvd_add(r->fields_pvd, t, rel, err);
     cg_arrays_free(&a);
   }
+  free(cmem);
   if (s == SF_OK) r->snap_index++;
   return s;
 }
@@ -487,11 +524,14 @@ static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
  * the top of the loaded grains and the fill height at phi_b, in m and in units of d. */
 static sf_status write_surface(run_state *r, double t, sf_error *err) {
   sf_dem_bodies b = sf_dem_get_bodies(r->world);
-  sf_dem_contacts c = sf_dem_get_contacts(r->world);
+  sf_dem_contacts c;
+  void *cmem = NULL;
+  sf_status s = current_contacts(r, &c, &cmem, err);
+  if (s != SF_OK) return s;
   const sf_cg_grid g = field_grid(r);
   const double d = r->c->material.d;
   sf_cg_surface(&b, &c, g.nx, g.x0, g.dx, r->phi_b, r->surface_top, r->surface_fill);
-  sf_status s = SF_OK;
+  free(cmem);
   for (int i = 0; i < g.nx && s == SF_OK; i++) {
     if (r->nsurface >= r->surface_cap)
       return sf_error_set(err, SF_ERR_NUMERIC, "surface.csv: more profiles than planned");
