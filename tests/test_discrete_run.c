@@ -548,15 +548,16 @@ static void resume_is_bit_identical(sf_test *t) {
   SF_CHECK(t, same_array(a, b, "outlet/sums"));
   SF_CHECK(t, same_array(a, b, "fields/sums"));
   /* the outputs written in both segments: the free-surface rows (kept in the checkpoint and
-   * surface.csv written again from them), the collections and the last snapshot */
+   * surface.csv written again from them), the collections and the last snapshot (t = 0.1 s,
+   * written after the resume at 0.06 s) */
   SF_CHECK(t, same_array(a, b, "surface_rows"));
   static const char *const files[] = {"surface.csv",
                                       "fields.pvd",
                                       "particles.pvd",
                                       "force_chains.pvd",
-                                      "fields/fields_000004.vti",
-                                      "particles/particles_000004.vtp",
-                                      "particles/force_chains_000004.vtp"};
+                                      "fields/fields_000002.vti",
+                                      "particles/particles_000002.vtp",
+                                      "particles/force_chains_000002.vtp"};
   for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
     char pa[256], pb[256];
     snprintf(pa, sizeof pa, "discrete_run_full/%s", files[k]);

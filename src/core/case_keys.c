@@ -157,9 +157,12 @@ static const sf_key keys[] = {
 
     /* [output] */
     {"output", "field_interval", SF_KEY_REAL, SF_UNIT_TIME, "0.25", 0, SF_TIME_MAX, NULL,
-     "simulated time between field snapshots; 0 = none (both)", K(output, field_interval)},
+     "simulated time between snapshots (continuum: fields; discrete: particles, force chains, "
+     "coarse-grained fields); 0 = none (both)",
+     K(output, field_interval)},
     {"output", "surface_interval", SF_KEY_REAL, SF_UNIT_TIME, "0.25", 0, SF_TIME_MAX, NULL,
-     "simulated time between free-surface profiles; 0 = none (both)", K(output, surface_interval)},
+     "simulated time between free-surface profiles (surface.csv); 0 = none (both)",
+     K(output, surface_interval)},
     {"output", "checkpoint_interval", SF_KEY_REAL, SF_UNIT_WALLTIME, "60", 0, 1e7, NULL,
      "wall-clock time between checkpoints; 0 = only at the end (both)",
      K(output, checkpoint_interval)},

@@ -42,6 +42,7 @@
 #include "io/summary.h"
 #include "run/flow_field.h"
 #include "run/packing_cache.h"
+#include "siloflow/assert.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/coarse_grain.h"
 #include "siloflow/csv.h"
@@ -442,6 +443,7 @@ static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
   sf_status s = current_contacts(r, &c, &cmem, err);
   if (s != SF_OK) return s;
   const double dt = sf_dem_get_params(r->world)->dt;
+  SF_ASSERT(b.n <= r->c->numerics.particles && c.n <= r->seg_cap);
   for (int k = 0; k < b.n; k++) r->force_x[k] = r->force_y[k] = r->coordination[k] = 0.0;
   double *sx0 = r->seg, *sy0 = sx0 + r->seg_cap, *sx1 = sy0 + r->seg_cap, *sy1 = sx1 + r->seg_cap,
          *sfn = sy1 + r->seg_cap, *sft = sfn + r->seg_cap, *sid_i = sft + r->seg_cap,
@@ -1041,7 +1043,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   r.field_buf = malloc((size_t)SF_CG_WIDTH * r.fnx * r.fny * sizeof(double));
   /* snapshot buffers: per disk, per contact, and the free-surface profiles (one per
    * output.surface_interval, at most one per step) */
-  const int n_disks = sf_dem_get_bodies(r.world).n;
+  const int n_disks = sp.particles; /* the world holds them once deposited or restored */
   r.seg_cap = sf_dem_contact_capacity(r.world);
   const double s_int = c->output.surface_interval;
   const int64_t profiles =
