@@ -752,6 +752,17 @@ static void steady_run_has_a_stagnant_zone(sf_test *t) {
   }
   sf_table_destroy(&out);
   sf_table_destroy(&st);
+  /* the mean fields over the steady window: phi <= 1 everywhere (exact disk areas; with the
+   * disks binned by their centre the mean reached 1.60 in this run, 0.90 with the exact areas) */
+  sf_vtk_dataset *f = NULL;
+  SF_CHECK(t, sf_vtk_read("discrete_run_steady/fields/fields_steady.vti", &f, &err) == SF_OK);
+  const sf_vtk_array *phi = f ? sf_vtk_dataset_array(f, "phi") : NULL;
+  SF_CHECK(t, phi != NULL);
+  double phi_max = 0.0;
+  for (size_t k = 0; phi && k < phi->ntuples; k++) phi_max = fmax(phi_max, phi->values[k]);
+  printf("  mean fields: max phi %.4f\n", phi_max);
+  SF_CHECK(t, phi_max > 0.5 && phi_max <= 1.0);
+  sf_vtk_dataset_destroy(&f);
 }
 
 /* A run that blows up (dt = 3 ms: disks leaving the outlet soon move a diameter per step)
