@@ -643,6 +643,7 @@ static sf_status write_fields(run_state *r, double t0, double t1, double stagnan
   cg_arrays a = {0};
   sf_status s = cg_arrays_make(&a, r, mean, err);
   free(mean);
+  if (s == SF_OK) s = sf_rundir_subdir(r->dir, "fields", NULL, 0, err);
   if (s == SF_OK) s = write_cg_vti(r, "fields/fields_steady.vti", &a, err);
   char path[SF_PATH_MAX];
   if (s == SF_OK && r->c->output.figures && r->plotter) {
@@ -1084,7 +1085,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   }
   char path[SF_PATH_MAX];
   if ((s = sf_rundir_subdir(r.dir, "particles", NULL, 0, err)) != SF_OK ||
-      (s = sf_rundir_subdir(r.dir, "fields", NULL, 0, err)) != SF_OK ||
+      (c->output.field_interval > 0.0 &&
+       (s = sf_rundir_subdir(r.dir, "fields", NULL, 0, err)) != SF_OK) ||
       (c->output.figures && (s = sf_rundir_subdir(r.dir, "figures", NULL, 0, err)) != SF_OK) ||
       (s = join(path, &r, "particles.pvd", err)) != SF_OK ||
       (s = sf_pvd_open(&r.particles_pvd, path, env->resume, err)) != SF_OK ||
