@@ -211,7 +211,8 @@ static void silo_run_writes_outputs(sf_test *t) {
 /* The snapshots of a 400-step run (0.2 s: disks leave and are re-inserted; one every 0.05 s)
  * as ParaView and OVITO users read them: every file parses (sf_vtk_read); the particles carry
  * "id" = their index and keep it (the radius of each id is the same in every snapshot, after
- * re-insertions too); the force chains have one segment per contact with r_n > 0 (at the last
+ * re-insertions too) and their "force" is the sum of their chains' forces; the force chains
+ * have one segment per contact with r_n > 0 (at the last
  * snapshot, the end of the run: the contacts of the final checkpoint) and the particles'
  * "contacts" add up to two per disk pair and one per wall contact; the coarse-grained fields
  * of the deposited packing (t = 0) hold the disks' area inside the silo (sum phi A = sum of
@@ -273,8 +274,30 @@ static void snapshots_carry_ids_forces_and_chains(sf_test *t) {
     SF_CHECK(t, id && rad && force && coord && spin && vel);
     const sf_vtk_array *fn = dc ? sf_vtk_dataset_array(dc, "normal_force") : NULL,
                        *ft = dc ? sf_vtk_dataset_array(dc, "tangential_force") : NULL,
-                       *idj = dc ? sf_vtk_dataset_array(dc, "id_j") : NULL;
-    SF_CHECK(t, fn && ft && idj);
+                       *idj = dc ? sf_vtk_dataset_array(dc, "id_j") : NULL,
+                       *idi = dc ? sf_vtk_dataset_array(dc, "id_i") : NULL,
+                       *fc = dc ? sf_vtk_dataset_array(dc, "force") : NULL;
+    SF_CHECK(t, fn && ft && idj && idi && fc);
+    /* every particle's force is the sum of its chains' forces (on i, minus on j) */
+    if (force && idi && idj && fc && fc->components == 3) {
+      double *sum = calloc(2 * force->ntuples + 2, sizeof *sum), worst = 0.0, scale = 0.0;
+      for (size_t q = 0; sum && q < fc->ntuples; q++) {
+        const size_t a = (size_t)idi->values[q];
+        sum[2 * a] += fc->values[3 * q];
+        sum[2 * a + 1] += fc->values[3 * q + 1];
+        if (idj->values[q] >= 0) {
+          const size_t b = (size_t)idj->values[q];
+          sum[2 * b] -= fc->values[3 * q];
+          sum[2 * b + 1] -= fc->values[3 * q + 1];
+        }
+        scale = fmax(scale, hypot(fc->values[3 * q], fc->values[3 * q + 1]));
+      }
+      for (size_t k = 0; sum && k < force->ntuples; k++)
+        worst = fmax(worst, fabs(sum[2 * k] - force->values[3 * k]) +
+                                fabs(sum[2 * k + 1] - force->values[3 * k + 1]));
+      free(sum);
+      SF_CHECK(t, worst <= 1e-12 * scale); /* the same sums, in another order */
+    }
     if (id && rad && force && coord && fn && idj) {
       SF_CHECK_INT(t, id->ntuples, 500);
       SF_CHECK_INT(t, force->components, 3);

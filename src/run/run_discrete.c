@@ -117,7 +117,7 @@ typedef struct run_state {
    * active contacts per disk (n each); force-chain segments (contact capacity each) */
   int64_t *ids;
   double *force_x, *force_y, *coordination;
-  double *seg; /* 8 arrays of the contact capacity: x0 y0 x1 y1 f_n f_t id_i id_j */
+  double *seg; /* 10 arrays of the contact capacity: x0 y0 x1 y1 f_n f_t fx fy id_i id_j */
   int seg_cap;
   /* free-surface profiles: rows of SF_SURFACE_COLS, one per strip and profile */
   int64_t surface_index, nsurface, surface_cap;
@@ -446,8 +446,8 @@ static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
   SF_ASSERT(b.n <= r->c->numerics.particles && c.n <= r->seg_cap);
   for (int k = 0; k < b.n; k++) r->force_x[k] = r->force_y[k] = r->coordination[k] = 0.0;
   double *sx0 = r->seg, *sy0 = sx0 + r->seg_cap, *sx1 = sy0 + r->seg_cap, *sy1 = sx1 + r->seg_cap,
-         *sfn = sy1 + r->seg_cap, *sft = sfn + r->seg_cap, *sid_i = sft + r->seg_cap,
-         *sid_j = sid_i + r->seg_cap;
+         *sfn = sy1 + r->seg_cap, *sft = sfn + r->seg_cap, *sfx = sft + r->seg_cap,
+         *sfy = sfx + r->seg_cap, *sid_i = sfy + r->seg_cap, *sid_j = sid_i + r->seg_cap;
   size_t nseg = 0;
   for (int q = 0; q < c.n; q++) {
     if (!(c.rn[q] > 0.0)) continue;
@@ -475,6 +475,8 @@ static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
     sy1[nseg] = yj;
     sfn[nseg] = c.rn[q] / dt;
     sft[nseg] = fabs(c.rt[q]) / dt;
+    sfx[nseg] = fx;
+    sfy[nseg] = fy;
     sid_i[nseg] = i;
     sid_j[nseg] = j;
     nseg++;
@@ -499,9 +501,10 @@ static sf_status write_snapshot(run_state *r, double t, sf_error *err) {
   if (s == SF_OK) s = sf_pvd_add(r->particles_pvd, t, rel, err);
   const sf_vtk_field cell[] = {{"normal_force", 1, {sfn}},
                                {"tangential_force", 1, {sft}},
+                               {"force", 2, {sfx, sfy}},
                                {"id_i", 1, {sid_i}},
                                {"id_j", 1, {sid_j}}};
-  sf_vtk_segments vs = {nseg, sx0, sy0, sx1, sy1, cell, 4};
+  sf_vtk_segments vs = {nseg, sx0, sy0, sx1, sy1, cell, 5};
   snprintf(rel, sizeof rel, "particles/force_chains_%06lld.vtp", idx);
   if (s == SF_OK) s = join(path, r, rel, err);
   if (s == SF_OK) s = sf_vtk_write_segments(path, &vs, SF_VTK_RAW, err);
@@ -1054,7 +1057,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   r.force_x = malloc(((size_t)n_disks + 1) * sizeof(double));
   r.force_y = malloc(((size_t)n_disks + 1) * sizeof(double));
   r.coordination = malloc(((size_t)n_disks + 1) * sizeof(double));
-  r.seg = malloc((8 * (size_t)r.seg_cap + 1) * sizeof(double));
+  r.seg = malloc((10 * (size_t)r.seg_cap + 1) * sizeof(double));
   r.surface_rows = malloc(((size_t)r.surface_cap * SF_SURFACE_COLS + 1) * sizeof(double));
   r.surface_top = malloc((size_t)r.fnx * sizeof(double));
   r.surface_fill = malloc((size_t)r.fnx * sizeof(double));
