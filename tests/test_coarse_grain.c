@@ -166,9 +166,10 @@ static void phi_conserves_area_and_stays_below_one(sf_test *t) {
   dense_packing(&p, 30, 40, d, 2500);
   double total = 0.0;
   for (int k = 0; k < p.n; k++) total += pi * p.r[k] * p.r[k];
-  /* cells of size d, and cells of 0.3 d (many lie entirely inside one disk: phi = 1) */
-  const double sizes[2] = {d, 0.3 * d};
-  for (int s = 0; s < 2; s++) {
+  /* cells of size d, of 0.3 d (many lie entirely inside one disk: phi = 1) and of 0.08 d (a
+   * disk spans more cells than the table of corners holds: cell by cell) */
+  const double sizes[3] = {d, 0.3 * d, 0.08 * d};
+  for (int s = 0; s < 3; s++) {
     const double h = sizes[s];
     sf_cg_grid g = {(int)ceil(36 * d / h), (int)ceil(40 * d / h), -d, -d, h, h};
     const size_t nc = (size_t)g.nx * g.ny;
@@ -189,12 +190,14 @@ static void phi_conserves_area_and_stays_below_one(sf_test *t) {
     for (size_t k = 0; k < nc; k++) centre_max = fmax(centre_max, centre[k]);
     printf("  cells of %.2g d: sum phi A / disk area - 1 = %.2e, max phi %.6f (by centre: %.3f)\n",
            h / d, sum / total - 1.0, phi_max, centre_max);
-    /* conserved to round-off: ~10 area terms of relative error 1e-16 per disk */
-    SF_CHECK_REL(t, sum, total, 1e-13);
+    /* conserved to round-off: a few ulps of r^2 per cell a disk covers ((1.1 d / h + 1)^2
+     * cells: 4 to 210 here) */
+    const double per_disk = (1.1 * d / h + 1.0) * (1.1 * d / h + 1.0);
+    SF_CHECK_REL(t, sum, total, 1e-14 * per_disk);
     /* disks that do not overlap cover at most the whole cell; small cells inside a disk are
      * covered exactly */
     SF_CHECK(t, phi_max <= 1.0 + 1e-13);
-    if (s == 1) SF_CHECK(t, phi_max >= 1.0 - 1e-13);
+    if (s >= 1) SF_CHECK(t, phi_max >= 1.0 - 1e-13);
     if (s == 0) SF_CHECK(t, centre_max > 1.0); /* the artefact the exact areas remove */
     free(sums);
     free(centre);

@@ -72,8 +72,27 @@ static int cell_floor(double x, double x0, double h) {
   return q < -1e9 ? -1000000000 : q > 1e9 ? 1000000000 : (int)q;
 }
 
-/* Adds the disks' areas and momenta. */
+enum { NODES_MAX = 12 }; /* a disk spanning up to 11 x 11 cells uses a table of corners */
+
+/* Adds one disk's share of its area, momentum and second moments to cell (i, j). */
+static void add_share(const sf_cg_grid *g, int i, int j, double area, double disk, double m,
+                      double vx, double vy, double *out) {
+  if (area <= 0.0) return;
+  const double wm = m * (area / disk);
+  double *o = out + (size_t)SF_CG_WIDTH * ((size_t)j * g->nx + i);
+  o[0] += area;
+  o[1] += wm * vx;
+  o[2] += wm * vy;
+  o[3] += wm * vx * vx;
+  o[4] += wm * vx * vy;
+  o[5] += wm * vy * vy;
+}
+
+/* Adds the disks' areas and momenta. The quadrant areas G are evaluated once per cell corner
+ * of a disk (16 for a disk inside 3 x 3 cells) and combined per cell; a disk wider than the
+ * table (cells much smaller than the disks) is done cell by cell. */
 static void add_disks(const sf_cg_grid *g, const sf_dem_bodies *b, double *out) {
+  double G[NODES_MAX][NODES_MAX];
   for (int k = 0; k < b->n; k++) {
     const double r = b->r[k], xc = b->x[k], yc = b->y[k];
     int i0 = cell_floor(xc - r, g->x0, g->dx), i1 = cell_floor(xc + r, g->x0, g->dx);
@@ -84,22 +103,31 @@ static void add_disks(const sf_cg_grid *g, const sf_dem_bodies *b, double *out) 
     i1 = i1 >= g->nx ? g->nx - 1 : i1;
     j1 = j1 >= g->ny ? g->ny - 1 : j1;
     const double disk = cg_pi * r * r, m = b->m[k], vx = b->vx[k], vy = b->vy[k];
-    for (int j = j0; j <= j1; j++) {
-      const double ya = g->y0 + j * g->dy, yb = ya + g->dy;
-      for (int i = i0; i <= i1; i++) {
-        const double xa = g->x0 + i * g->dx;
-        const double area = sf_cg_disk_rect_area(xc, yc, r, xa, xa + g->dx, ya, yb);
-        if (area <= 0.0) continue;
-        const double wm = m * (area / disk);
-        double *o = out + (size_t)SF_CG_WIDTH * ((size_t)j * g->nx + i);
-        o[0] += area;
-        o[1] += wm * vx;
-        o[2] += wm * vy;
-        o[3] += wm * vx * vx;
-        o[4] += wm * vx * vy;
-        o[5] += wm * vy * vy;
+    if (i1 - i0 + 2 > NODES_MAX || j1 - j0 + 2 > NODES_MAX) {
+      for (int j = j0; j <= j1; j++) {
+        const double ya = g->y0 + j * g->dy;
+        for (int i = i0; i <= i1; i++) {
+          const double xa = g->x0 + i * g->dx;
+          add_share(g, i, j, sf_cg_disk_rect_area(xc, yc, r, xa, xa + g->dx, ya, ya + g->dy), disk,
+                    m, vx, vy, out);
+        }
+      }
+      continue;
+    }
+    /* corners relative to the centre, clipped to the disk's box as sf_cg_disk_rect_area does */
+    for (int j = j0; j <= j1 + 1; j++) {
+      const double bq = fmin(fmax(g->y0 + j * g->dy - yc, -r), r);
+      for (int i = i0; i <= i1 + 1; i++) {
+        const double aq = fmin(fmax(g->x0 + i * g->dx - xc, -r), r);
+        G[j - j0][i - i0] = quadrant_area(aq, bq, r);
       }
     }
+    for (int j = j0; j <= j1; j++)
+      for (int i = i0; i <= i1; i++) {
+        const int p = i - i0, q = j - j0;
+        const double area = G[q + 1][p + 1] - G[q + 1][p] - G[q][p + 1] + G[q][p];
+        add_share(g, i, j, area, disk, m, vx, vy, out);
+      }
   }
 }
 
