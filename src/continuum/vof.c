@@ -1,188 +1,44 @@
-/* vof.c — volume-of-fluid advection of the grain fraction f: PLIC reconstruction and the
- * conservative direction-split scheme of Weymouth & Yue (2010).
+/* vof.c — volume-of-fluid advection of the grain fraction f in 2D and 3D: the context, the ghost
+ * layers, the reconstruction of every cell and the conservative direction-split scheme of
+ * Weymouth & Yue (2010). The cell geometry (areas, volumes, normals) is in vof_plic.c.
  *
- * Reconstruction. In a mixed cell (0 < f < 1) the interface is the line m . X = alpha in the
- * cell's unit square X in [0,1]^2, grains where m . X <= alpha, |m_x| + |m_y| = 1. The normal m
- * is the mixed Youngs-centred estimate (MYC) of Aulisa et al. (2007, J. Comput. Phys. 225, 2301),
- * the `mycs` of Basilisk: the centred (height-function) normal of the 3x3 block in the direction
- * closest to the interface normal, replaced by Youngs' gradient normal when that one is
- * steeper. The line constant alpha is the exact inverse of the cut area (Scardovelli & Zaleski
- * 2000, J. Comput. Phys. 164, 228): with m1 = min|m|, m2 = max|m| (reflected into the first
- * quadrant),
- *     A(a) = a^2 / (2 m1 m2)             0 <= a < m1
- *          = (a - m1/2) / m2             m1 <= a <= m2
- *          = 1 - (1 - a)^2 / (2 m1 m2)   m2 < a <= 1
- * and A(1 - a) = 1 - A(a), which inverts in closed form.
- *
- * Advection (Weymouth & Yue 2010, J. Comput. Phys. 229, 2853, eqs. 7-10). Each step is two
- * one-dimensional sweeps, x then y on even steps and y then x on odd ones. The sweep in
- * direction d, with a = u_d dt / h on each face (CFL numbers), is
+ * Advection (Weymouth & Yue 2010, J. Comput. Phys. 229, 2853, eqs. 7-10). Each step is one
+ * one-dimensional sweep per direction: 2D x y on even steps, y x on odd ones; 3D x y z, y z x,
+ * z x y in rotation. The sweep in direction d, with a = u_d dt / h on each face (CFL numbers),
+ * is
  *     f_P <- f_P - (G_{P+1/2} - G_{P-1/2}) + c_P (a_{P+1/2} - a_{P-1/2})
- * where G = a F is the volume (in units of h^2) swept through the face in dt: F is the fraction
- * of the donor cell's strip of width |a| next to the face (upwind cell, reconstructed from the
- * current f) that lies on the grain side of its PLIC line. The cell-centred indicator
- * c = [f > 1/2] is computed once at the start of the step and used in both sweeps: the two
- * divergence terms then add up to c (div u) dt, which is zero for a discretely divergence-free
- * field, so sum f changes only by the boundary fluxes (the G telescope) — exact up to the
- * round-off of the additions. Boundedness: in a cell with c = 0 the update is the plain flux
- * difference, and with |a| <= 1/2 its two outgoing strips do not overlap, so it cannot lose
- * more grains than it holds (f >= 0); a cell with c = 1 evolves its light-fluid content 1 - f
- * in the same way (f <= 1). The opposite bounds (f <= 1 for c = 0, f >= 0 for c = 1) hold
- * while at most one face of the cell carries inflow, or the inflow CFL numbers of both sum
- * to at most 1/2 (f <= 1/2 + inflow).
+ * where G = a F is the volume (in units of h^dim) swept through the face in dt: F is the fraction
+ * of the donor cell's strip (2D) or slab (3D) of width |a| next to the face (upwind cell,
+ * reconstructed from the current f) that lies on the grain side of its PLIC line or plane.
+ * The cell-centred indicator c = [f > 1/2] is computed once at the start of the step and used
+ * in all sweeps: the divergence terms then add up to c (div u) dt, which is zero for a
+ * discretely divergence-free field, so sum f changes only by the boundary fluxes (the G
+ * telescope along every line) — exact up to the round-off of the additions. Boundedness: in a
+ * cell with c = 0 the update is the plain flux difference, and with |a| <= 1/2 its two outgoing
+ * strips do not overlap, so it cannot lose more grains than it holds (f >= 0); a cell with
+ * c = 1 evolves its light-fluid content 1 - f in the same way (f <= 1). The opposite bounds
+ * (f <= 1 for c = 0, f >= 0 for c = 1) hold while at most one face of the cell carries inflow,
+ * or the inflow CFL numbers of both sum to at most 1/2 (f <= 1/2 + inflow).
+ *
+ * One code for both dimensions: a sweep runs over the grid lines along d (2D: the rows or the
+ * columns; 3D: the lines of the two transverse directions), with strides from the layout of
+ * that direction; only the cell geometry differs (line or plane).
  *
  * Boundary faces: outflow takes the PLIC flux of the interior donor; inflow carries the side's
  * value (SF_VOF_BC_OUTFLOW, SF_VOF_BC_VALUE) or the ghost's f (SF_VOF_BC_SYMMETRIC); on periodic
  * sides the first face's flux is set equal to the last face's, so the pair cancels exactly. */
-#include "siloflow/vof.h"
-
 #include <math.h>
 #include <omp.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "siloflow/assert.h"
-
-/* Cells within this of 0 or 1 are treated as uniform (no line); their fluxes are a f, which
- * keeps the scheme exactly conservative whatever the threshold. */
-#define SF_VOF_UNIFORM_EPS 1e-12
+#include "vof_internal.h"
 
 /* Grids smaller than this (cells) run the sweeps on one thread: below it the cost of waking the
  * OpenMP team exceeds the work (measured: a 128 x 128 sweep is ~0.1 ms). */
 #define SF_VOF_PARALLEL_CELLS 65536
-
-struct sf_vof {
-  sf_vof_def def;
-  bool owns_memory; /* true: one malloc block starting at `block` */
-  void *block;
-  sf_real *mx, *my, *alpha; /* [nx ny] PLIC line of each cell in the current sweep */
-  unsigned char *c;         /* [nx ny] indicator frozen over the step */
-  sf_real *flux_x;          /* [(nx+1) ny] G on x-faces, indexed like uf */
-  sf_real *flux_y;          /* [nx (ny+1)] G on y-faces, indexed like vf */
-  sf_real *out_left, *out_right, *out_bottom, *out_top; /* areas of the last step */
-  sf_real *row_dilation; /* [max(nx, ny)] per-row sums of c (a_out - a_in) */
-  int threads;           /* resolved def.threads, >= 1 */
-};
-
-/* ---------------------------------------------------------------- PLIC geometry */
-
-sf_real sf_vof_plic_area(sf_real mx, sf_real my, sf_real alpha) {
-  /* Reflect into m >= 0: X -> 1 - X turns mx X <= ... into |mx| X' <= ... + |mx|. */
-  if (mx < 0) {
-    alpha -= mx;
-    mx = -mx;
-  }
-  if (my < 0) {
-    alpha -= my;
-    my = -my;
-  }
-  sf_real s = mx + my;
-  if (!(s > 0)) return alpha >= 0 ? 1.0 : 0.0;
-  sf_real a = alpha / s;
-  if (a <= 0) return 0.0;
-  if (a >= 1) return 1.0;
-  sf_real m1 = fmin(mx, my) / s, m2 = 1.0 - m1;
-  if (a < m1) return a * a / (2.0 * m1 * m2);
-  if (a <= m2) return (a - 0.5 * m1) / m2;
-  sf_real b = 1.0 - a;
-  return 1.0 - b * b / (2.0 * m1 * m2);
-}
-
-sf_real sf_vof_plic_alpha(sf_real mx, sf_real my, sf_real area) {
-  sf_real ax = fabs(mx), ay = fabs(my), s = ax + ay;
-  SF_ASSERT(s > 0);
-  sf_real m1 = fmin(ax, ay) / s, m2 = 1.0 - m1;
-  sf_real v = area < 0 ? 0.0 : (area > 1 ? 1.0 : area);
-  bool upper = v > 0.5;
-  if (upper) v = 1.0 - v;
-  /* v in [0, 1/2]: the triangle while v < A(m1) = m1 / (2 m2), then the trapezoid. */
-  sf_real a = v < 0.5 * m1 / m2 ? sqrt(2.0 * m1 * m2 * v) : v * m2 + 0.5 * m1;
-  if (upper) a = 1.0 - a;
-  return a * s + fmin(mx, 0.0) + fmin(my, 0.0);
-}
-
-/* MYC normal of the cell whose ghosted index is k (row length w), |mx| + |my| = 1, pointing
- * from high f to low f. After Basilisk's mycs() (Aulisa et al. 2007). */
-static void mycs_normal(const sf_real *f, size_t k, size_t w, sf_real *nx_out, sf_real *ny_out) {
-  const sf_real *r0 = f + k - w, *r1 = f + k, *r2 = f + k + w; /* rows below, at, above */
-  sf_real c_t = r2[-1] + r2[0] + r2[1];
-  sf_real c_b = r0[-1] + r0[0] + r0[1];
-  sf_real c_r = r0[1] + r1[1] + r2[1];
-  sf_real c_l = r0[-1] + r1[-1] + r2[-1];
-  /* Centred candidates: sgn(my) Y = mx0 X + alpha, or sgn(mx) X = my0 Y + alpha. */
-  sf_real mx0 = 0.5 * (c_l - c_r), my0 = 0.5 * (c_b - c_t);
-  bool ix;
-  if (fabs(mx0) <= fabs(my0)) {
-    my0 = my0 > 0 ? 1.0 : -1.0;
-    ix = true;
-  } else {
-    mx0 = mx0 > 0 ? 1.0 : -1.0;
-    ix = false;
-  }
-  /* Youngs' normal (the 1e-30 avoids 0/0 in a uniform block). */
-  sf_real mx1 = (r0[-1] + 2.0 * r1[-1] + r2[-1]) - (r0[1] + 2.0 * r1[1] + r2[1]) + 1e-30;
-  sf_real my1 = (r0[-1] + 2.0 * r0[0] + r0[1]) - (r2[-1] + 2.0 * r2[0] + r2[1]) + 1e-30;
-  if (ix) {
-    if (fabs(mx1) / fabs(my1) > fabs(mx0)) {
-      mx0 = mx1;
-      my0 = my1;
-    }
-  } else {
-    if (fabs(my1) / fabs(mx1) > fabs(my0)) {
-      mx0 = mx1;
-      my0 = my1;
-    }
-  }
-  sf_real norm = fabs(mx0) + fabs(my0);
-  *nx_out = mx0 / norm;
-  *ny_out = my0 / norm;
-}
-
-bool sf_vof_cell_segment(sf_real mx, sf_real my, sf_real alpha, sf_real x0, sf_real y0, sf_real h,
-                         sf_real seg[4]) {
-  sf_real area = sf_vof_plic_area(mx, my, alpha);
-  if (area <= 0 || area >= 1) return false;
-  sf_real px[4], py[4];
-  int n = 0;
-  if (my != 0) {
-    for (int e = 0; e < 2; e++) { /* edges X = 0, X = 1 */
-      sf_real y = (alpha - mx * e) / my;
-      if (y >= 0 && y <= 1) {
-        px[n] = e;
-        py[n] = y;
-        n++;
-      }
-    }
-  }
-  if (mx != 0) {
-    for (int e = 0; e < 2; e++) { /* edges Y = 0, Y = 1 */
-      sf_real x = (alpha - my * e) / mx;
-      if (x >= 0 && x <= 1) {
-        px[n] = x;
-        py[n] = e;
-        n++;
-      }
-    }
-  }
-  if (n < 2) return false;
-  /* A line through a corner is found twice: keep the pair farthest apart. */
-  int best_a = 0, best_b = 1;
-  sf_real best = -1;
-  for (int a = 0; a < n; a++)
-    for (int b = a + 1; b < n; b++) {
-      sf_real d = (px[a] - px[b]) * (px[a] - px[b]) + (py[a] - py[b]) * (py[a] - py[b]);
-      if (d > best) {
-        best = d;
-        best_a = a;
-        best_b = b;
-      }
-    }
-  seg[0] = x0 + h * px[best_a];
-  seg[1] = y0 + h * py[best_a];
-  seg[2] = x0 + h * px[best_b];
-  seg[3] = y0 + h * py[best_b];
-  return true;
-}
 
 /* ---------------------------------------------------------------- context */
 
@@ -191,6 +47,7 @@ sf_vof_def sf_vof_default_def(int nx, int ny, sf_real h) {
   memset(&d, 0, sizeof d);
   d.nx = nx;
   d.ny = ny;
+  d.nz = 1;
   d.h = h;
   for (int s = 0; s < SF_VOF_SIDES; s++) {
     d.bc[s].kind = SF_VOF_BC_SYMMETRIC;
@@ -200,8 +57,15 @@ sf_vof_def sf_vof_default_def(int nx, int ny, sf_real h) {
   return d;
 }
 
+sf_vof_def sf_vof_default_def_3d(int nx, int ny, int nz, sf_real h) {
+  sf_vof_def d = sf_vof_default_def(nx, ny, h);
+  d.nz = nz;
+  return d;
+}
+
 static const char *side_name(int s) {
-  static const char *const names[SF_VOF_SIDES] = {"left", "right", "bottom", "top"};
+  static const char *const names[SF_VOF_SIDES] = {"left", "right", "bottom",
+                                                  "top",  "front", "back"};
   return names[s];
 }
 
@@ -209,13 +73,20 @@ static sf_status check_def(const sf_vof_def *def, sf_error *err) {
   if (def->nx < 2 || def->ny < 2 || def->nx > (1 << 20) || def->ny > (1 << 20))
     return sf_error_set(err, SF_ERR_INPUT, "VOF grid %d x %d: need at least 2 cells each way",
                         def->nx, def->ny);
+  if (def->nz < 1 || def->nz > (1 << 20))
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "VOF grid nz = %d: must be 1 (a 2D field) or at least 2 (3D)", def->nz);
+  if ((double)def->nx * def->ny * def->nz > 4e9)
+    return sf_error_set(err, SF_ERR_INPUT, "VOF grid %d x %d x %d: more than 4e9 cells", def->nx,
+                        def->ny, def->nz);
   if (!(def->h > 0) || !isfinite(def->h))
     return sf_error_set(err, SF_ERR_INPUT, "VOF cell size h = %g: must be positive", def->h);
   if (!(def->max_cfl > 0) || def->max_cfl > 1)
     return sf_error_set(err, SF_ERR_INPUT,
                         "VOF max_cfl = %g: must be in (0, 1] (0.5 keeps f within [0, 1])",
                         def->max_cfl);
-  for (int s = 0; s < SF_VOF_SIDES; s++) {
+  const int sides = def->nz > 1 ? 6 : 4;
+  for (int s = 0; s < sides; s++) {
     const sf_vof_bc *bc = &def->bc[s];
     if (bc->kind < SF_VOF_BC_SYMMETRIC || bc->kind > SF_VOF_BC_PERIODIC)
       return sf_error_set(err, SF_ERR_INPUT, "VOF %s boundary: unknown kind %d", side_name(s),
@@ -224,7 +95,7 @@ static sf_status check_def(const sf_vof_def *def, sf_error *err) {
       return sf_error_set(err, SF_ERR_INPUT, "VOF %s boundary value %g: must be in [0, 1]",
                           side_name(s), bc->value);
   }
-  for (int s = 0; s < SF_VOF_SIDES; s += 2) {
+  for (int s = 0; s < sides; s += 2) {
     bool p0 = def->bc[s].kind == SF_VOF_BC_PERIODIC, p1 = def->bc[s + 1].kind == SF_VOF_BC_PERIODIC;
     if (p0 != p1)
       return sf_error_set(err, SF_ERR_INPUT,
@@ -235,49 +106,81 @@ static sf_status check_def(const sf_vof_def *def, sf_error *err) {
   return SF_OK;
 }
 
+/* Cells of the directions other than d (the number of grid lines along d). */
+static size_t lines_of(const sf_vof *v, int d) {
+  size_t n = 1;
+  for (int e = 0; e < v->dim; e++)
+    if (e != d) n *= (size_t)v->n[e];
+  return n;
+}
+
+size_t sf_vof_face_count(const sf_vof *vof, int d) {
+  SF_ASSERT(d >= 0 && d < vof->dim);
+  return (size_t)(vof->n[d] + 1) * lines_of(vof, d);
+}
+
 sf_status sf_vof_create(const sf_vof_def *def, sf_arena *arena, sf_vof **out, sf_error *err) {
   SF_ASSERT(def != NULL && out != NULL);
   *out = NULL;
   sf_status st = check_def(def, err);
   if (st != SF_OK) return st;
-  size_t nx = (size_t)def->nx, ny = (size_t)def->ny, nmax = nx > ny ? nx : ny;
-  size_t nreal = 3 * nx * ny + (nx + 1) * ny + nx * (ny + 1) + 2 * ny + 2 * nx + nmax;
-  size_t bytes = sizeof(struct sf_vof) + 64 + nreal * sizeof(sf_real) + nx * ny + 64;
+  sf_vof tmp;
+  memset(&tmp, 0, sizeof tmp);
+  tmp.dim = def->nz > 1 ? 3 : 2;
+  tmp.n[0] = def->nx;
+  tmp.n[1] = def->ny;
+  tmp.n[2] = def->nz;
+  tmp.cells = (size_t)def->nx * (size_t)def->ny * (size_t)def->nz;
+  size_t faces = 0, lines_max = 0, boundary = 0;
+  for (int d = 0; d < tmp.dim; d++) {
+    size_t lines = lines_of(&tmp, d);
+    faces += (size_t)(tmp.n[d] + 1) * lines;
+    boundary += 2 * lines;
+    if (lines > lines_max) lines_max = lines;
+  }
+  size_t nreal = ((size_t)tmp.dim + 1) * tmp.cells + faces + boundary + lines_max;
+  size_t bytes = sizeof(struct sf_vof) + 64 + nreal * sizeof(sf_real) + tmp.cells + 64;
   unsigned char *mem = arena ? sf_arena_alloc_zeroed(arena, bytes) : calloc(1, bytes);
   if (mem == NULL)
-    return sf_error_set(err, SF_ERR_NOMEM, "VOF %zu x %zu: cannot allocate %zu bytes", nx, ny,
-                        bytes);
+    return sf_error_set(err, SF_ERR_NOMEM, "VOF %d x %d x %d: cannot allocate %zu bytes", def->nx,
+                        def->ny, def->nz, bytes);
   sf_vof *v = (sf_vof *)mem;
+  *v = tmp;
   v->def = *def;
   v->threads = def->threads > 0 ? def->threads : omp_get_max_threads();
   v->owns_memory = arena == NULL;
   v->block = mem;
+  v->sweeps_done = -1;
+  const ptrdiff_t w = def->nx + 2 * SF_VOF_GHOSTS;
+  v->fs[0] = 1;
+  v->fs[1] = w;
+  v->fs[2] = w * (def->ny + 2 * SF_VOF_GHOSTS);
+  v->f0 = (size_t)(SF_VOF_GHOSTS * (v->fs[0] + v->fs[1] + (v->dim == 3 ? v->fs[2] : 0)));
+  v->cell_volume = def->h * def->h;
+  if (v->dim == 3) v->cell_volume *= def->h;
   /* Carve the arrays after the struct, the reals 64-byte aligned. */
   size_t off = (sizeof(struct sf_vof) + 63) / 64 * 64;
   size_t skip = (64 - (size_t)((uintptr_t)(mem + off) % 64)) % 64;
   sf_real *r = (sf_real *)(mem + off + skip);
-  v->mx = r;
-  r += nx * ny;
-  v->my = r;
-  r += nx * ny;
+  for (int d = 0; d < v->dim; d++) {
+    v->m[d] = r;
+    r += v->cells;
+  }
   v->alpha = r;
-  r += nx * ny;
-  v->flux_x = r;
-  r += (nx + 1) * ny;
-  v->flux_y = r;
-  r += nx * (ny + 1);
-  v->out_left = r;
-  r += ny;
-  v->out_right = r;
-  r += ny;
-  v->out_bottom = r;
-  r += nx;
-  v->out_top = r;
-  r += nx;
-  v->row_dilation = r;
-  r += nmax;
+  r += v->cells;
+  for (int d = 0; d < v->dim; d++) {
+    v->flux[d] = r;
+    r += (size_t)(v->n[d] + 1) * lines_of(v, d);
+  }
+  for (int d = 0; d < v->dim; d++)
+    for (int e = 0; e < 2; e++) {
+      v->out[2 * d + e] = r;
+      r += lines_of(v, d);
+    }
+  v->line_dilation = r;
+  r += lines_max;
   v->c = (unsigned char *)r;
-  SF_ASSERT((unsigned char *)r + nx * ny <= mem + bytes);
+  SF_ASSERT((unsigned char *)r + v->cells <= mem + bytes);
   *out = v;
   return SF_OK;
 }
@@ -292,8 +195,13 @@ const sf_vof_def *sf_vof_get_def(const sf_vof *vof) {
   return &vof->def;
 }
 
+int sf_vof_dim(const sf_vof *vof) {
+  return vof->dim;
+}
+
 size_t sf_vof_field_size(const sf_vof *vof) {
-  return (size_t)(vof->def.nx + 2 * SF_VOF_GHOSTS) * (size_t)(vof->def.ny + 2 * SF_VOF_GHOSTS);
+  size_t n = (size_t)(vof->def.nx + 2 * SF_VOF_GHOSTS) * (size_t)(vof->def.ny + 2 * SF_VOF_GHOSTS);
+  return vof->dim == 3 ? n * (size_t)(vof->def.nz + 2 * SF_VOF_GHOSTS) : n;
 }
 
 /* ---------------------------------------------------------------- ghosts */
@@ -316,112 +224,136 @@ static sf_real ghost_value(const sf_vof_bc *bc, const sf_real *line, ptrdiff_t s
 }
 
 void sf_vof_fill_ghosts(const sf_vof *vof, sf_real *f) {
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  const ptrdiff_t w = nx + 2 * SF_VOF_GHOSTS;
-  /* x ghosts of the interior rows, then y ghosts of whole rows (which fills the corners). */
-  for (int j = 0; j < ny; j++) {
-    sf_real *line = f + sf_vof_index(nx, 0, j);
-    for (int g = 1; g <= SF_VOF_GHOSTS; g++) {
-      line[-g] = ghost_value(&vof->def.bc[SF_VOF_LEFT], line, 1, nx, g, true);
-      line[nx - 1 + g] = ghost_value(&vof->def.bc[SF_VOF_RIGHT], line, 1, nx, g, false);
+  const int G = SF_VOF_GHOSTS;
+  /* Direction d fills the ghosts of the lines along d whose other coordinates run over the
+   * interior for the directions after d and over the ghosts too for those before d (already
+   * filled): x ghosts of interior rows, y ghosts of whole rows, z ghosts of whole planes. */
+  for (int d = 0; d < vof->dim; d++) {
+    const int n = vof->n[d];
+    const ptrdiff_t sd = vof->fs[d];
+    const sf_vof_bc *lo = &vof->def.bc[2 * d], *hi = &vof->def.bc[2 * d + 1];
+    int from[SF_VOF_MAX_DIM] = {0, 0, 0}, to[SF_VOF_MAX_DIM] = {1, 1, 1};
+    for (int e = 0; e < vof->dim; e++) {
+      if (e == d) continue;
+      from[e] = e < d ? -G : 0;
+      to[e] = e < d ? vof->n[e] + G : vof->n[e];
     }
-  }
-  for (int i = -SF_VOF_GHOSTS; i < nx + SF_VOF_GHOSTS; i++) {
-    sf_real *line = f + sf_vof_index(nx, i, 0);
-    for (int g = 1; g <= SF_VOF_GHOSTS; g++) {
-      line[-g * w] = ghost_value(&vof->def.bc[SF_VOF_BOTTOM], line, w, ny, g, true);
-      line[(ny - 1 + g) * w] = ghost_value(&vof->def.bc[SF_VOF_TOP], line, w, ny, g, false);
-    }
+    from[d] = 0;
+    to[d] = 1;
+    for (int k = from[2]; k < to[2]; k++)
+      for (int j = from[1]; j < to[1]; j++)
+        for (int i = from[0]; i < to[0]; i++) {
+          sf_real *line = f + sf_vof_cell(vof, i, j, k);
+          for (int g = 1; g <= G; g++) {
+            line[-g * sd] = ghost_value(lo, line, sd, n, g, true);
+            line[(n - 1 + g) * sd] = ghost_value(hi, line, sd, n, g, false);
+          }
+        }
   }
 }
 
 /* ---------------------------------------------------------------- reconstruction */
 
-/* PLIC lines of all interior cells from f (ghosts filled). */
-static void reconstruct_all(const sf_vof *vof, const sf_real *f, sf_real *mx, sf_real *my,
+/* PLIC lines or planes of all interior cells from f (ghosts filled). */
+static void reconstruct_all(const sf_vof *vof, const sf_real *f, sf_real *const m[],
                             sf_real *alpha) {
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  const size_t w = (size_t)nx + 2 * SF_VOF_GHOSTS;
-  const bool parallel = (long)nx * ny >= SF_VOF_PARALLEL_CELLS;
+  const int nx = vof->n[0], ny = vof->n[1], nz = vof->n[2], nrows = ny * nz;
+  const size_t w = (size_t)vof->fs[1];
+  const bool parallel = (long)vof->cells >= SF_VOF_PARALLEL_CELLS;
+  const bool three = vof->dim == 3;
 #pragma omp parallel for schedule(static) if (parallel) num_threads(vof->threads)
-  for (int j = 0; j < ny; j++) {
+  for (int row = 0; row < nrows; row++) {
+    const int j = row % ny, k = row / ny;
     for (int i = 0; i < nx; i++) {
-      size_t k = sf_vof_index(nx, i, j), c = (size_t)j * (size_t)nx + (size_t)i;
-      sf_real fc = f[k];
-      if (fc <= SF_VOF_UNIFORM_EPS || fc >= 1.0 - SF_VOF_UNIFORM_EPS) {
-        mx[c] = 0.0;
-        my[c] = 0.0;
+      size_t kf = sf_vof_cell(vof, i, j, k), c = (size_t)row * (size_t)nx + (size_t)i;
+      sf_real fc = f[kf];
+      if (sf_vof_uniform(fc)) {
+        for (int d = 0; d < vof->dim; d++) m[d][c] = 0.0;
         alpha[c] = fc >= 0.5 ? 1.0 : -1.0;
+      } else if (!three) {
+        sf_vof_mycs_2d(f, kf, w, &m[0][c], &m[1][c]);
+        alpha[c] = sf_vof_plic_alpha(m[0][c], m[1][c], fc);
       } else {
-        mycs_normal(f, k, w, &mx[c], &my[c]);
-        alpha[c] = sf_vof_plic_alpha(mx[c], my[c], fc);
+        sf_real n[3];
+        sf_vof_mycs_3d(f, kf, vof->fs, n);
+        for (int d = 0; d < 3; d++) m[d][c] = n[d];
+        alpha[c] = sf_vof_plane_alpha(n, fc);
       }
     }
   }
 }
 
-void sf_vof_reconstruct(const sf_vof *vof, sf_real *f, sf_real *mx, sf_real *my, sf_real *alpha) {
+void sf_vof_reconstruct_nd(const sf_vof *vof, sf_real *f, sf_real *const m[], sf_real *alpha) {
   sf_vof_fill_ghosts(vof, f);
-  reconstruct_all(vof, f, mx, my, alpha);
+  reconstruct_all(vof, f, m, alpha);
+}
+
+void sf_vof_reconstruct(const sf_vof *vof, sf_real *f, sf_real *mx, sf_real *my, sf_real *alpha) {
+  SF_ASSERT(vof->dim == 2);
+  sf_real *const m[2] = {mx, my};
+  sf_vof_reconstruct_nd(vof, f, m, alpha);
 }
 
 /* ---------------------------------------------------------------- advection */
 
-/* Fraction of grains in the donor's strip of width |a| next to the face it crosses: the strip
- * is [1 - a, 1] along d for a > 0 (flow towards +d), [0, -a] for a < 0. m_d, m_t: the normal's
- * components along and across d. Uniform donors give f itself. */
-static sf_real strip_fraction(sf_real fd, sf_real m_d, sf_real m_t, sf_real alpha, sf_real a) {
-  if (fd <= SF_VOF_UNIFORM_EPS || fd >= 1.0 - SF_VOF_UNIFORM_EPS) return fd;
-  sf_real w = fabs(a), start = a > 0 ? 1.0 - w : 0.0;
-  /* In the strip's own unit coordinate xi (X = start + w xi) the line reads
-   * (m_d w) xi + m_t Y <= alpha - m_d start. */
-  return sf_vof_plic_area(m_d * w, m_t, alpha - m_d * start);
-}
-
-/* The layout of one sweep direction: cell p along the sweep, q across; strides into the
- * ghosted f, the interior arrays and the face arrays (velocity and flux share the layout). */
+/* The layout of one sweep direction d: cell p along the sweep; the lines along d are numbered
+ * q = q2 n_t1 + q1 over the transverse directions t1, t2 (t2 has one cell in 2D). Strides into
+ * the ghosted f, the interior arrays and the face arrays (velocity and flux share the layout). */
 typedef struct sweep_layout {
-  int n_d, n_t;
-  ptrdiff_t f_sd, f_st;       /* ghosted f */
-  ptrdiff_t c_sd, c_st;       /* interior arrays (mx, my, alpha, c) */
-  ptrdiff_t face_sd, face_st; /* face arrays */
-  const sf_real *m_d, *m_t;   /* normal components along and across the sweep */
+  int n_d, n_t1, n_lines;
+  ptrdiff_t f_sd, f_st1, f_st2;          /* ghosted f */
+  ptrdiff_t c_sd, c_st1, c_st2;          /* interior arrays (m, alpha, c) */
+  ptrdiff_t face_sd, face_st1, face_st2; /* face arrays of direction d */
+  const sf_real *m_d, *m_t1, *m_t2;      /* normal components along d and across (m_t2: 3D) */
+  const sf_real *alpha;                  /* plane constants */
   const sf_vof_bc *bc_low, *bc_high;
-  sf_real *out_low, *out_high; /* boundary outflow per q, area */
+  sf_real *out_low, *out_high; /* boundary outflow per line, volume */
 } sweep_layout;
 
 static sweep_layout layout_of(sf_vof *vof, int d) {
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  const ptrdiff_t w = nx + 2 * SF_VOF_GHOSTS;
-  if (d == 0)
-    return (sweep_layout){.n_d = nx,
-                          .n_t = ny,
-                          .f_sd = 1,
-                          .f_st = w,
-                          .c_sd = 1,
-                          .c_st = nx,
-                          .face_sd = 1,
-                          .face_st = nx + 1,
-                          .m_d = vof->mx,
-                          .m_t = vof->my,
-                          .bc_low = &vof->def.bc[SF_VOF_LEFT],
-                          .bc_high = &vof->def.bc[SF_VOF_RIGHT],
-                          .out_low = vof->out_left,
-                          .out_high = vof->out_right};
-  return (sweep_layout){.n_d = ny,
-                        .n_t = nx,
-                        .f_sd = w,
-                        .f_st = 1,
-                        .c_sd = nx,
-                        .c_st = 1,
-                        .face_sd = nx,
-                        .face_st = 1,
-                        .m_d = vof->my,
-                        .m_t = vof->mx,
-                        .bc_low = &vof->def.bc[SF_VOF_BOTTOM],
-                        .bc_high = &vof->def.bc[SF_VOF_TOP],
-                        .out_low = vof->out_bottom,
-                        .out_high = vof->out_top};
+  /* 2D: x-sweeps run along the rows (t1 = y), y-sweeps along the columns (t1 = x); 3D adds z
+   * (or y for the z-sweep) as t2. */
+  const int t1 = d == 0 ? 1 : 0, t2 = d == 2 ? 1 : 2;
+  ptrdiff_t cs[SF_VOF_MAX_DIM], fcs[SF_VOF_MAX_DIM];
+  cs[0] = 1;
+  fcs[0] = 1;
+  for (int e = 1; e < SF_VOF_MAX_DIM; e++) {
+    cs[e] = cs[e - 1] * vof->n[e - 1];
+    fcs[e] = fcs[e - 1] * (vof->n[e - 1] + (e - 1 == d));
+  }
+  return (sweep_layout){.n_d = vof->n[d],
+                        .n_t1 = vof->n[t1],
+                        .n_lines = vof->n[t1] * vof->n[t2],
+                        .f_sd = vof->fs[d],
+                        .f_st1 = vof->fs[t1],
+                        .f_st2 = vof->fs[t2],
+                        .c_sd = cs[d],
+                        .c_st1 = cs[t1],
+                        .c_st2 = cs[t2],
+                        .face_sd = fcs[d],
+                        .face_st1 = fcs[t1],
+                        .face_st2 = fcs[t2],
+                        .m_d = vof->m[d],
+                        .m_t1 = vof->m[t1],
+                        .m_t2 = vof->dim == 3 ? vof->m[t2] : NULL,
+                        .alpha = vof->alpha,
+                        .bc_low = &vof->def.bc[2 * d],
+                        .bc_high = &vof->def.bc[2 * d + 1],
+                        .out_low = vof->out[2 * d],
+                        .out_high = vof->out[2 * d + 1]};
+}
+
+/* Fraction of grains in the donor's strip (slab in 3D) of width |a| next to the face it
+ * crosses: the strip is [1 - a, 1] along d for a > 0 (flow towards +d), [0, -a] for a < 0.
+ * In the strip's own unit coordinate xi (X_d = start + |a| xi) the line or plane reads
+ * (m_d |a|) xi + m_t . X_t <= alpha - m_d start, so its fraction is again the exact area or
+ * volume. Uniform donors give f itself. cd: the donor's index in the interior arrays. */
+static sf_real strip_fraction(const sweep_layout *L, ptrdiff_t cd, sf_real fd, sf_real a) {
+  if (sf_vof_uniform(fd)) return fd;
+  const sf_real w = fabs(a), start = a > 0 ? 1.0 - w : 0.0, m_d = L->m_d[cd];
+  if (L->m_t2 == NULL) return sf_vof_plic_area(m_d * w, L->m_t1[cd], L->alpha[cd] - m_d * start);
+  const sf_real m[3] = {m_d * w, L->m_t1[cd], L->m_t2[cd]};
+  return sf_vof_plane_volume(m, L->alpha[cd] - m_d * start);
 }
 
 /* Fraction carried by inflow through a boundary face: the side's value, or the ghost's f. */
@@ -430,24 +362,24 @@ static sf_real inflow_fraction(const sf_vof_bc *bc, sf_real f_ghost) {
   return f_ghost;
 }
 
-/* One sweep along direction d (0: x, 1: y) with CFL numbers a = vel dt / h on its faces. f has
- * its ghosts filled and the PLIC lines of its interior in vof->mx/my/alpha. */
-static void sweep(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real dt, int d) {
+/* One sweep along direction d with CFL numbers a = vel dt / h on its faces. f has its ghosts
+ * filled and the PLIC planes of its interior in vof->m, vof->alpha. */
+static void sweep_direction(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real dt, int d) {
   const sweep_layout L = layout_of(vof, d);
-  const sf_real h = vof->def.h, h2 = h * h, k = dt / h;
-  const size_t f0 = sf_vof_index(vof->def.nx, 0, 0);
+  const sf_real k = dt / vof->def.h, cell_volume = vof->cell_volume;
   const bool periodic = L.bc_low->kind == SF_VOF_BC_PERIODIC;
-  sf_real *flux = d == 0 ? vof->flux_x : vof->flux_y;
-  const sf_real *alpha = vof->alpha;
+  sf_real *flux = vof->flux[d];
   const unsigned char *c = vof->c;
-  const bool parallel = (long)L.n_d * L.n_t >= SF_VOF_PARALLEL_CELLS;
+  const bool parallel = (long)L.n_d * L.n_lines >= SF_VOF_PARALLEL_CELLS;
 #pragma omp parallel for schedule(static) if (parallel) num_threads(vof->threads)
-  for (int q = 0; q < L.n_t; q++) {
-    const sf_real *vrow = vel + q * L.face_st;
-    sf_real *G = flux + q * L.face_st;
-    sf_real *frow = f + f0 + q * L.f_st;
-    const ptrdiff_t crow = q * L.c_st;
-    /* Fluxes G (volume / h^2, positive towards +d) on faces p = 0..n_d. */
+  for (int q = 0; q < L.n_lines; q++) {
+    const int q1 = q % L.n_t1, q2 = q / L.n_t1;
+    const ptrdiff_t face0 = q1 * L.face_st1 + q2 * L.face_st2;
+    const sf_real *vrow = vel + face0;
+    sf_real *G = flux + face0;
+    sf_real *frow = f + vof->f0 + q1 * L.f_st1 + q2 * L.f_st2;
+    const ptrdiff_t crow = q1 * L.c_st1 + q2 * L.c_st2;
+    /* Fluxes G (volume / h^dim, positive towards +d) on faces p = 0..n_d. */
     for (int p = 0; p <= L.n_d; p++) {
       sf_real a = vrow[p * L.face_sd] * k;
       int donor = a > 0 ? p - 1 : p;
@@ -457,15 +389,13 @@ static void sweep(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real dt, int d
       } else if (donor < 0 || donor >= L.n_d) {
         if (periodic) {
           donor = donor < 0 ? L.n_d - 1 : 0;
-          ptrdiff_t cd = crow + donor * L.c_sd;
-          frac = strip_fraction(frow[donor * L.f_sd], L.m_d[cd], L.m_t[cd], alpha[cd], a);
+          frac = strip_fraction(&L, crow + donor * L.c_sd, frow[donor * L.f_sd], a);
         } else {
           bool low = donor < 0;
           frac = inflow_fraction(low ? L.bc_low : L.bc_high, frow[donor * L.f_sd]);
         }
       } else {
-        ptrdiff_t cd = crow + donor * L.c_sd;
-        frac = strip_fraction(frow[donor * L.f_sd], L.m_d[cd], L.m_t[cd], alpha[cd], a);
+        frac = strip_fraction(&L, crow + donor * L.c_sd, frow[donor * L.f_sd], a);
       }
       G[p * L.face_sd] = a * frac;
     }
@@ -478,18 +408,10 @@ static void sweep(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real dt, int d
       frow[p * L.f_sd] += -(G[(p + 1) * L.face_sd] - G[p * L.face_sd]) + div;
       dil += div;
     }
-    vof->row_dilation[q] = dil;
-    L.out_low[q] = -G[0] * h2;
-    L.out_high[q] = G[L.n_d * L.face_sd] * h2;
+    vof->line_dilation[q] = dil;
+    L.out_low[q] = -G[0] * cell_volume;
+    L.out_high[q] = G[L.n_d * L.face_sd] * cell_volume;
   }
-}
-
-sf_real sf_vof_max_dt(const sf_vof *vof, const sf_real *uf, const sf_real *vf) {
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  sf_real umax = 0.0;
-  for (size_t n = 0; n < (size_t)(nx + 1) * (size_t)ny; n++) umax = fmax(umax, fabs(uf[n]));
-  for (size_t n = 0; n < (size_t)nx * (size_t)(ny + 1); n++) umax = fmax(umax, fabs(vf[n]));
-  return umax > 0 ? vof->def.max_cfl * vof->def.h / umax : INFINITY;
 }
 
 /* Largest |vel| over n values, NaN if any is not finite. */
@@ -502,18 +424,46 @@ static sf_real max_abs(const sf_real *vel, size_t n) {
   return m;
 }
 
-sf_status sf_vof_advect(sf_vof *vof, sf_real *f, const sf_real *uf, const sf_real *vf, sf_real dt,
-                        long step_index, sf_vof_fluxes *fluxes, sf_error *err) {
-  SF_ASSERT(vof != NULL && f != NULL && uf != NULL && vf != NULL);
-  const int nx = vof->def.nx, ny = vof->def.ny;
+sf_real sf_vof_max_dt_nd(const sf_vof *vof, const sf_real *const vel[]) {
+  sf_real umax = 0.0;
+  for (int d = 0; d < vof->dim; d++) {
+    const size_t n = sf_vof_face_count(vof, d);
+    for (size_t i = 0; i < n; i++) umax = fmax(umax, fabs(vel[d][i]));
+  }
+  return umax > 0 ? vof->def.max_cfl * vof->def.h / umax : INFINITY;
+}
+
+sf_real sf_vof_max_dt(const sf_vof *vof, const sf_real *uf, const sf_real *vf) {
+  SF_ASSERT(vof->dim == 2);
+  const sf_real *const vel[2] = {uf, vf};
+  return sf_vof_max_dt_nd(vof, vel);
+}
+
+int sf_vof_sweep_direction(const sf_vof *vof, long step_index, int s) {
+  SF_ASSERT(s >= 0 && s < vof->dim);
+  long r = step_index % vof->dim;
+  if (r < 0) r += vof->dim;
+  /* 2D: parity 0 -> x y, 1 -> y x. 3D: rotation x y z, y z x, z x y. */
+  if (vof->dim == 2) return r == 0 ? s : 1 - s;
+  return (int)((r + s) % 3);
+}
+
+sf_status sf_vof_step_begin(sf_vof *vof, const sf_real *f, const sf_real *const vel[], sf_real dt,
+                            long step_index, sf_error *err) {
+  SF_ASSERT(vof != NULL && f != NULL && vel != NULL);
   const sf_real h = vof->def.h;
   /* (fmax would drop a NaN: test each maximum.) */
-  sf_real umax_x = max_abs(uf, (size_t)(nx + 1) * (size_t)ny);
-  sf_real umax_y = max_abs(vf, (size_t)nx * (size_t)(ny + 1));
-  if (isnan(umax_x) || isnan(umax_y) || !isfinite(dt) || dt < 0)
+  sf_real umax = 0.0;
+  bool finite = isfinite(dt) && dt >= 0;
+  for (int d = 0; d < vof->dim; d++) {
+    SF_ASSERT(vel[d] != NULL);
+    sf_real m = max_abs(vel[d], sf_vof_face_count(vof, d));
+    if (isnan(m)) finite = false;
+    if (m > umax) umax = m;
+  }
+  if (!finite)
     return sf_error_set(err, SF_ERR_NUMERIC,
                         "VOF advection: non-finite face velocity or time step (dt = %g)", dt);
-  sf_real umax = umax_x > umax_y ? umax_x : umax_y;
   sf_real cfl = umax * dt / h;
   if (cfl > vof->def.max_cfl * (1.0 + 1e-12))
     return sf_error_set(err, SF_ERR_NUMERIC,
@@ -521,123 +471,69 @@ sf_status sf_vof_advect(sf_vof *vof, sf_real *f, const sf_real *uf, const sf_rea
                         "reduce the time step to at most %g",
                         cfl, vof->def.max_cfl, umax, dt, h, vof->def.max_cfl * h / umax);
 
-  /* Weymouth & Yue's indicator, frozen over both sweeps. */
-  for (int j = 0; j < ny; j++)
+  /* Weymouth & Yue's indicator, frozen over all sweeps. */
+  const int nx = vof->n[0], nrows = vof->n[1] * vof->n[2];
+  for (int row = 0; row < nrows; row++)
     for (int i = 0; i < nx; i++)
-      vof->c[(size_t)j * (size_t)nx + (size_t)i] = f[sf_vof_index(nx, i, j)] > 0.5;
-
-  sf_real dilation = 0.0;
-  const int order[2][2] = {{0, 1}, {1, 0}};
-  const int *dirs = order[step_index % 2 == 0 ? 0 : 1];
-  for (int s = 0; s < 2; s++) {
-    int d = dirs[s];
-    sf_vof_fill_ghosts(vof, f);
-    reconstruct_all(vof, f, vof->mx, vof->my, vof->alpha);
-    sweep(vof, f, d == 0 ? uf : vf, dt, d);
-    int n_rows = d == 0 ? ny : nx;
-    sf_real sum = 0.0;
-    for (int q = 0; q < n_rows; q++) sum += vof->row_dilation[q];
-    dilation += sum * h * h;
-  }
-  sf_vof_fill_ghosts(vof, f);
-
-  if (fluxes != NULL) {
-    sf_real out = 0.0;
-    for (int j = 0; j < ny; j++) out += vof->out_left[j] + vof->out_right[j];
-    for (int i = 0; i < nx; i++) out += vof->out_bottom[i] + vof->out_top[i];
-    fluxes->left = vof->out_left;
-    fluxes->right = vof->out_right;
-    fluxes->bottom = vof->out_bottom;
-    fluxes->top = vof->out_top;
-    fluxes->outflow = out;
-    fluxes->dilation = dilation;
-  }
+      vof->c[(size_t)row * (size_t)nx + (size_t)i] =
+          f[sf_vof_cell(vof, i, row % vof->n[1], row / vof->n[1])] > 0.5;
+  for (int d = 0; d < SF_VOF_MAX_DIM; d++) vof->vel[d] = d < vof->dim ? vel[d] : NULL;
+  vof->dt = dt;
+  vof->step_index = step_index;
+  vof->dilation = 0.0;
+  vof->sweeps_done = 0;
   return SF_OK;
 }
 
-/* ---------------------------------------------------------------- diagnostics */
+void sf_vof_sweep(sf_vof *vof, sf_real *f, int s) {
+  SF_ASSERT(vof->sweeps_done == s && s < vof->dim);
+  const int d = sf_vof_sweep_direction(vof, vof->step_index, s);
+  reconstruct_all(vof, f, vof->m, vof->alpha);
+  sweep_direction(vof, f, vof->vel[d], vof->dt, d);
+  const int n_lines = (int)lines_of(vof, d);
+  sf_real sum = 0.0;
+  for (int q = 0; q < n_lines; q++) sum += vof->line_dilation[q];
+  for (int e = 0; e < vof->dim; e++) sum *= vof->def.h; /* (sum h) h in 2D, as always */
+  vof->dilation += sum;
+  vof->sweeps_done++;
+}
 
-sf_real sf_vof_volume(const sf_vof *vof, const sf_real *f) {
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  sf_real total = 0.0;
-  for (int j = 0; j < ny; j++) {
-    const sf_real *row = f + sf_vof_index(nx, 0, j);
-    sf_real s = 0.0;
-    for (int i = 0; i < nx; i++) s += row[i];
-    total += s;
+void sf_vof_step_end(sf_vof *vof, sf_vof_fluxes *fluxes) {
+  SF_ASSERT(vof->sweeps_done == vof->dim);
+  vof->sweeps_done = -1;
+  for (int d = 0; d < SF_VOF_MAX_DIM; d++) vof->vel[d] = NULL;
+  if (fluxes == NULL) return;
+  sf_real out = 0.0;
+  for (int d = 0; d < vof->dim; d++) {
+    const size_t n = lines_of(vof, d);
+    for (size_t q = 0; q < n; q++) out += vof->out[2 * d][q] + vof->out[2 * d + 1][q];
   }
-  return total * vof->def.h * vof->def.h;
+  fluxes->left = vof->out[SF_VOF_LEFT];
+  fluxes->right = vof->out[SF_VOF_RIGHT];
+  fluxes->bottom = vof->out[SF_VOF_BOTTOM];
+  fluxes->top = vof->out[SF_VOF_TOP];
+  fluxes->front = vof->dim == 3 ? vof->out[SF_VOF_FRONT] : NULL;
+  fluxes->back = vof->dim == 3 ? vof->out[SF_VOF_BACK] : NULL;
+  fluxes->outflow = out;
+  fluxes->dilation = vof->dilation;
 }
 
-void sf_vof_range(const sf_vof *vof, const sf_real *f, sf_real *f_min, sf_real *f_max) {
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  sf_real lo = INFINITY, hi = -INFINITY;
-  for (int j = 0; j < ny; j++)
-    for (int i = 0; i < nx; i++) {
-      sf_real v = f[sf_vof_index(nx, i, j)];
-      lo = fmin(lo, v);
-      hi = fmax(hi, v);
-    }
-  if (f_min) *f_min = lo;
-  if (f_max) *f_max = hi;
-}
-
-void sf_vof_surface_height(const sf_vof *vof, const sf_real *f, sf_real *height) {
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  const sf_real h = vof->def.h, tol = SF_VOF_UNIFORM_EPS;
-  for (int i = 0; i < nx; i++) {
-    int full = ny - 1; /* topmost full cell of the column */
-    while (full >= 0 && f[sf_vof_index(nx, i, full)] < 1.0 - tol) full--;
-    sf_real sum = 0.0;
-    if (full < 0) { /* no full cell: a film or nothing */
-      for (int j = 0; j < ny; j++) sum += f[sf_vof_index(nx, i, j)];
-      height[i] = h * sum;
-      continue;
-    }
-    /* The mixed cells stacked on it, up to the first empty one. */
-    for (int j = full + 1; j < ny && f[sf_vof_index(nx, i, j)] > tol; j++)
-      sum += f[sf_vof_index(nx, i, j)];
-    height[i] = h * ((full + 1) + sum);
+sf_status sf_vof_advect_nd(sf_vof *vof, sf_real *f, const sf_real *const vel[], sf_real dt,
+                           long step_index, sf_vof_fluxes *fluxes, sf_error *err) {
+  sf_status st = sf_vof_step_begin(vof, f, vel, dt, step_index, err);
+  if (st != SF_OK) return st;
+  for (int s = 0; s < vof->dim; s++) {
+    sf_vof_fill_ghosts(vof, f);
+    sf_vof_sweep(vof, f, s);
   }
+  sf_vof_fill_ghosts(vof, f);
+  sf_vof_step_end(vof, fluxes);
+  return SF_OK;
 }
 
-/* ---------------------------------------------------------------- initialisation */
-
-void sf_vof_init_half_plane(const sf_vof *vof, sf_real *f, sf_real a, sf_real b, sf_real c) {
-  SF_ASSERT(a != 0 || b != 0);
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  const sf_real h = vof->def.h;
-  /* a x + b y <= c with x = h (i + X), y = h (j + Y): (a h) X + (b h) Y <= c - a h i - b h j. */
-  for (int j = 0; j < ny; j++)
-    for (int i = 0; i < nx; i++)
-      f[sf_vof_index(nx, i, j)] = sf_vof_plic_area(a * h, b * h, c - a * h * i - b * h * j);
-  sf_vof_fill_ghosts(vof, f);
-}
-
-void sf_vof_init_implicit(const sf_vof *vof, sf_real *f,
-                          sf_real (*phi)(sf_real x, sf_real y, void *user), void *user, int samples,
-                          sf_real lipschitz) {
-  SF_ASSERT(phi != NULL && samples >= 1);
-  const int nx = vof->def.nx, ny = vof->def.ny;
-  const sf_real h = vof->def.h;
-  /* Every point of a cell is within h / sqrt(2) of its centre. */
-  const sf_real reach = lipschitz > 0 ? lipschitz * h * sqrt(0.5) : INFINITY;
-  for (int j = 0; j < ny; j++)
-    for (int i = 0; i < nx; i++) {
-      sf_real centre = phi((i + 0.5) * h, (j + 0.5) * h, user);
-      sf_real value;
-      if (fabs(centre) > reach) {
-        value = centre < 0 ? 1.0 : 0.0;
-      } else {
-        int inside = 0;
-        for (int sj = 0; sj < samples; sj++)
-          for (int si = 0; si < samples; si++) {
-            sf_real x = (i + (si + 0.5) / samples) * h, y = (j + (sj + 0.5) / samples) * h;
-            inside += phi(x, y, user) < 0;
-          }
-        value = (sf_real)inside / ((sf_real)samples * samples);
-      }
-      f[sf_vof_index(nx, i, j)] = value;
-    }
-  sf_vof_fill_ghosts(vof, f);
+sf_status sf_vof_advect(sf_vof *vof, sf_real *f, const sf_real *uf, const sf_real *vf, sf_real dt,
+                        long step_index, sf_vof_fluxes *fluxes, sf_error *err) {
+  SF_ASSERT(vof != NULL && vof->dim == 2 && uf != NULL && vf != NULL);
+  const sf_real *const vel[2] = {uf, vf};
+  return sf_vof_advect_nd(vof, f, vel, dt, step_index, fluxes, err);
 }
