@@ -13,58 +13,11 @@
 
 #include "sf_test.h"
 #include "siloflow/vof.h"
+#include "vof_exact.h"
 
 #define PI 3.14159265358979323846
 
 /* ------------------------------------------------------------------ exact disk areas */
-
-/* Antiderivative of sqrt(r^2 - x^2) on [-r, r]. */
-static double chord_primitive(double x, double r) {
-  double s = sqrt(fmax(r * r - x * x, 0.0));
-  double q = fmax(-1.0, fmin(1.0, x / r));
-  return 0.5 * (x * s + r * r * asin(q));
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-/* Area of the disk (cx, cy, r) inside the rectangle [x0, x1] x [y0, y1], exact to round-off. */
-static double disk_rect_area(double cx, double cy, double r, double x0, double x1, double y0,
-                             double y1) {
-  x0 -= cx;
-  x1 -= cx;
-  y0 -= cy;
-  y1 -= cy;
-  double a = fmax(x0, -r), b = fmin(x1, r);
-  if (a >= b || y0 >= r || y1 <= -r) return 0.0;
-  /* Break points: where the circle crosses y = y0 or y = y1. */
-  double pts[6];
-  int n = 0;
-  pts[n++] = a;
-  pts[n++] = b;
-  double ys[2] = {y0, y1};
-  for (int k = 0; k < 2; k++)
-    if (fabs(ys[k]) < r) {
-      double xb = sqrt(r * r - ys[k] * ys[k]);
-      if (xb > a && xb < b) pts[n++] = xb;
-      if (-xb > a && -xb < b) pts[n++] = -xb;
-    }
-  qsort(pts, (size_t)n, sizeof pts[0], cmp_double);
-  double area = 0.0;
-  for (int k = 0; k + 1 < n; k++) {
-    double p = pts[k], q = pts[k + 1];
-    if (q <= p) continue;
-    double m = 0.5 * (p + q), s = sqrt(r * r - m * m);
-    bool upper_is_circle = s<y1, lower_is_circle = -s> y0;
-    double up = upper_is_circle ? s : y1, lo = lower_is_circle ? -s : y0;
-    if (up <= lo) continue;
-    double chord = chord_primitive(q, r) - chord_primitive(p, r);
-    area += (upper_is_circle ? chord : y1 * (q - p)) - (lower_is_circle ? -chord : y0 * (q - p));
-  }
-  return area;
-}
 
 /* Exact fractions of a disk, optionally minus a slot rectangle (Zalesak's disk), in every cell. */
 typedef struct shape {
