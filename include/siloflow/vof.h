@@ -49,8 +49,8 @@
  * Each sweep reads the ghosts of f and changes only the interior, so the sweeps and the ghost
  * fills alternate: sf_vof_advect_nd runs that sequence with sf_vof_fill_ghosts, and a caller
  * that owns the ghost layers (for example one rank's box of a distributed grid, whose halo is
- * exchanged between the sweeps) runs it itself with sf_vof_step_begin, sf_vof_sweep and
- * sf_vof_step_end (see there).
+ * exchanged between the sweeps: sides of kind SF_VOF_BC_HALO) runs it itself with
+ * sf_vof_step_begin, sf_vof_sweep and sf_vof_step_end (see there).
  *
  * The context is not thread-safe: one context per concurrent field. The sweeps use OpenMP
  * over grid lines and are deterministic (independent of the thread count: every sum is formed
@@ -96,7 +96,15 @@ typedef enum {
   /* Periodic: both opposite sides must be periodic, and the caller's face velocities on the two
    * sides must be equal (uf[j (nx+1) + 0] == uf[j (nx+1) + nx]). The flux through the first
    * face is then the flux through the last, so nothing is gained or lost. */
-  SF_VOF_BC_PERIODIC
+  SF_VOF_BC_PERIODIC,
+  /* A side shared with a neighbouring box (one rank's box of a distributed grid): its two ghost
+   * layers, with the edges and corners they share with other halo sides, hold the neighbour's
+   * cells and are filled by the caller before every sweep (sf_vof_fill_ghosts leaves them and
+   * fills the other sides after them, over the halo's extent). The flux through a face of
+   * this side is computed from its donor like an interior face, the ghost donor reconstructed
+   * from its own block; both boxes then compute the same number for their common face, so the
+   * boxes together conserve volume exactly and reproduce the undivided field bit for bit. */
+  SF_VOF_BC_HALO
 } sf_vof_bc_kind;
 
 typedef struct sf_vof_bc {
@@ -200,7 +208,7 @@ sf_status sf_vof_advect(sf_vof *vof, sf_real *f, const sf_real *uf, const sf_rea
  *
  *   sf_vof_step_begin(vof, f, vel, dt, step_index, err);  // checks, freezes the indicator
  *   for (int s = 0; s < sf_vof_dim(vof); s++) {
- *     fill the ghosts of f (sf_vof_fill_ghosts, or a halo exchange and the boundary ghosts);
+ *     fill the ghosts of f (the halo exchange of SF_VOF_BC_HALO sides, then sf_vof_fill_ghosts);
  *     sf_vof_sweep(vof, f, s);                              // one direction
  *   }
  *   fill the ghosts of f;

@@ -88,7 +88,7 @@ static sf_status check_def(const sf_vof_def *def, sf_error *err) {
   const int sides = def->nz > 1 ? 6 : 4;
   for (int s = 0; s < sides; s++) {
     const sf_vof_bc *bc = &def->bc[s];
-    if (bc->kind < SF_VOF_BC_SYMMETRIC || bc->kind > SF_VOF_BC_PERIODIC)
+    if (bc->kind < SF_VOF_BC_SYMMETRIC || bc->kind > SF_VOF_BC_HALO)
       return sf_error_set(err, SF_ERR_INPUT, "VOF %s boundary: unknown kind %d", side_name(s),
                           (int)bc->kind);
     if (!(bc->value >= 0 && bc->value <= 1))
@@ -138,7 +138,7 @@ sf_status sf_vof_create(const sf_vof_def *def, sf_arena *arena, sf_vof **out, sf
     boundary += 2 * lines;
     if (lines > lines_max) lines_max = lines;
   }
-  size_t nreal = ((size_t)tmp.dim + 1) * tmp.cells + faces + boundary + lines_max;
+  size_t nreal = faces + boundary + lines_max;
   size_t bytes = sizeof(struct sf_vof) + 64 + nreal * sizeof(sf_real) + tmp.cells + 64;
   unsigned char *mem = arena ? sf_arena_alloc_zeroed(arena, bytes) : calloc(1, bytes);
   if (mem == NULL)
@@ -162,12 +162,6 @@ sf_status sf_vof_create(const sf_vof_def *def, sf_arena *arena, sf_vof **out, sf
   size_t off = (sizeof(struct sf_vof) + 63) / 64 * 64;
   size_t skip = (64 - (size_t)((uintptr_t)(mem + off) % 64)) % 64;
   sf_real *r = (sf_real *)(mem + off + skip);
-  for (int d = 0; d < v->dim; d++) {
-    v->m[d] = r;
-    r += v->cells;
-  }
-  v->alpha = r;
-  r += v->cells;
   for (int d = 0; d < v->dim; d++) {
     v->flux[d] = r;
     r += (size_t)(v->n[d] + 1) * lines_of(v, d);
@@ -219,6 +213,8 @@ static sf_real ghost_value(const sf_vof_bc *bc, const sf_real *line, ptrdiff_t s
       return bc->value;
     case SF_VOF_BC_PERIODIC:
       return low ? line[(n - g) * stride] : line[(g - 1) * stride];
+    case SF_VOF_BC_HALO: /* never asked: the caller fills these ghosts */
+      break;
   }
   return bc->value;
 }
@@ -226,27 +222,29 @@ static sf_real ghost_value(const sf_vof_bc *bc, const sf_real *line, ptrdiff_t s
 void sf_vof_fill_ghosts(const sf_vof *vof, sf_real *f) {
   const int G = SF_VOF_GHOSTS;
   /* Direction d fills the ghosts of the lines along d whose other coordinates run over the
-   * interior for the directions after d and over the ghosts too for those before d (already
-   * filled): x ghosts of interior rows, y ghosts of whole rows, z ghosts of whole planes. */
+   * interior, extended over the ghosts of the directions before d (already filled) and over
+   * those of halo sides (filled by the caller): x ghosts of interior rows, y ghosts of whole
+   * rows, z ghosts of whole planes. The ghosts of halo sides are left as they are. */
   for (int d = 0; d < vof->dim; d++) {
     const int n = vof->n[d];
     const ptrdiff_t sd = vof->fs[d];
     const sf_vof_bc *lo = &vof->def.bc[2 * d], *hi = &vof->def.bc[2 * d + 1];
+    const bool fill_lo = lo->kind != SF_VOF_BC_HALO, fill_hi = hi->kind != SF_VOF_BC_HALO;
+    if (!fill_lo && !fill_hi) continue;
     int from[SF_VOF_MAX_DIM] = {0, 0, 0}, to[SF_VOF_MAX_DIM] = {1, 1, 1};
     for (int e = 0; e < vof->dim; e++) {
       if (e == d) continue;
-      from[e] = e < d ? -G : 0;
-      to[e] = e < d ? vof->n[e] + G : vof->n[e];
+      bool before = e < d;
+      from[e] = before || vof->def.bc[2 * e].kind == SF_VOF_BC_HALO ? -G : 0;
+      to[e] = vof->n[e] + (before || vof->def.bc[2 * e + 1].kind == SF_VOF_BC_HALO ? G : 0);
     }
-    from[d] = 0;
-    to[d] = 1;
     for (int k = from[2]; k < to[2]; k++)
       for (int j = from[1]; j < to[1]; j++)
         for (int i = from[0]; i < to[0]; i++) {
           sf_real *line = f + sf_vof_cell(vof, i, j, k);
           for (int g = 1; g <= G; g++) {
-            line[-g * sd] = ghost_value(lo, line, sd, n, g, true);
-            line[(n - 1 + g) * sd] = ghost_value(hi, line, sd, n, g, false);
+            if (fill_lo) line[-g * sd] = ghost_value(lo, line, sd, n, g, true);
+            if (fill_hi) line[(n - 1 + g) * sd] = ghost_value(hi, line, sd, n, g, false);
           }
         }
   }
@@ -298,14 +296,13 @@ void sf_vof_reconstruct(const sf_vof *vof, sf_real *f, sf_real *mx, sf_real *my,
 
 /* The layout of one sweep direction d: cell p along the sweep; the lines along d are numbered
  * q = q2 n_t1 + q1 over the transverse directions t1, t2 (t2 has one cell in 2D). Strides into
- * the ghosted f, the interior arrays and the face arrays (velocity and flux share the layout). */
+ * the ghosted f, the indicator and the face arrays (velocity and flux share the layout). */
 typedef struct sweep_layout {
+  int d, t1, t2;
   int n_d, n_t1, n_lines;
   ptrdiff_t f_sd, f_st1, f_st2;          /* ghosted f */
-  ptrdiff_t c_sd, c_st1, c_st2;          /* interior arrays (m, alpha, c) */
+  ptrdiff_t c_sd, c_st1, c_st2;          /* interior arrays (c) */
   ptrdiff_t face_sd, face_st1, face_st2; /* face arrays of direction d */
-  const sf_real *m_d, *m_t1, *m_t2;      /* normal components along d and across (m_t2: 3D) */
-  const sf_real *alpha;                  /* plane constants */
   const sf_vof_bc *bc_low, *bc_high;
   sf_real *out_low, *out_high; /* boundary outflow per line, volume */
 } sweep_layout;
@@ -321,7 +318,10 @@ static sweep_layout layout_of(sf_vof *vof, int d) {
     cs[e] = cs[e - 1] * vof->n[e - 1];
     fcs[e] = fcs[e - 1] * (vof->n[e - 1] + (e - 1 == d));
   }
-  return (sweep_layout){.n_d = vof->n[d],
+  return (sweep_layout){.d = d,
+                        .t1 = t1,
+                        .t2 = t2,
+                        .n_d = vof->n[d],
                         .n_t1 = vof->n[t1],
                         .n_lines = vof->n[t1] * vof->n[t2],
                         .f_sd = vof->fs[d],
@@ -333,10 +333,6 @@ static sweep_layout layout_of(sf_vof *vof, int d) {
                         .face_sd = fcs[d],
                         .face_st1 = fcs[t1],
                         .face_st2 = fcs[t2],
-                        .m_d = vof->m[d],
-                        .m_t1 = vof->m[t1],
-                        .m_t2 = vof->dim == 3 ? vof->m[t2] : NULL,
-                        .alpha = vof->alpha,
                         .bc_low = &vof->def.bc[2 * d],
                         .bc_high = &vof->def.bc[2 * d + 1],
                         .out_low = vof->out[2 * d],
@@ -345,15 +341,27 @@ static sweep_layout layout_of(sf_vof *vof, int d) {
 
 /* Fraction of grains in the donor's strip (slab in 3D) of width |a| next to the face it
  * crosses: the strip is [1 - a, 1] along d for a > 0 (flow towards +d), [0, -a] for a < 0.
- * In the strip's own unit coordinate xi (X_d = start + |a| xi) the line or plane reads
+ * The donor (f at ghosted index kf, an interior cell or, on a halo side, a ghost) is
+ * reconstructed here from f: its MYC normal and the exact alpha of its fraction. In the strip's
+ * own unit coordinate xi (X_d = start + |a| xi) the line or plane reads
  * (m_d |a|) xi + m_t . X_t <= alpha - m_d start, so its fraction is again the exact area or
- * volume. Uniform donors give f itself. cd: the donor's index in the interior arrays. */
-static sf_real strip_fraction(const sweep_layout *L, ptrdiff_t cd, sf_real fd, sf_real a) {
+ * volume. Uniform donors give f itself. */
+static sf_real donor_fraction(const sf_vof *vof, const sweep_layout *L, const sf_real *f, size_t kf,
+                              sf_real a) {
+  const sf_real fd = f[kf];
   if (sf_vof_uniform(fd)) return fd;
-  const sf_real w = fabs(a), start = a > 0 ? 1.0 - w : 0.0, m_d = L->m_d[cd];
-  if (L->m_t2 == NULL) return sf_vof_plic_area(m_d * w, L->m_t1[cd], L->alpha[cd] - m_d * start);
-  const sf_real m[3] = {m_d * w, L->m_t1[cd], L->m_t2[cd]};
-  return sf_vof_plane_volume(m, L->alpha[cd] - m_d * start);
+  const sf_real w = fabs(a), start = a > 0 ? 1.0 - w : 0.0;
+  if (vof->dim == 2) {
+    sf_real m[2];
+    sf_vof_mycs_2d(f, kf, (size_t)vof->fs[1], &m[0], &m[1]);
+    const sf_real alpha = sf_vof_plic_alpha(m[0], m[1], fd), m_d = m[L->d];
+    return sf_vof_plic_area(m_d * w, m[L->t1], alpha - m_d * start);
+  }
+  sf_real m[3];
+  sf_vof_mycs_3d(f, kf, vof->fs, m);
+  const sf_real alpha = sf_vof_plane_alpha(m, fd), m_d = m[L->d];
+  const sf_real strip[3] = {m_d * w, m[L->t1], m[L->t2]};
+  return sf_vof_plane_volume(strip, alpha - m_d * start);
 }
 
 /* Fraction carried by inflow through a boundary face: the side's value, or the ghost's f. */
@@ -362,12 +370,16 @@ static sf_real inflow_fraction(const sf_vof_bc *bc, sf_real f_ghost) {
   return f_ghost;
 }
 
-/* One sweep along direction d with CFL numbers a = vel dt / h on its faces. f has its ghosts
- * filled and the PLIC planes of its interior in vof->m, vof->alpha. */
+/* One sweep along direction d with CFL numbers a = vel dt / h on its faces; f has its ghosts
+ * filled. Two passes: the fluxes of every face from the unchanged f (each donor reconstructed
+ * from its own block), then the update of every cell; so a line's update never changes what
+ * another line's donors see. */
 static void sweep_direction(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real dt, int d) {
   const sweep_layout L = layout_of(vof, d);
   const sf_real k = dt / vof->def.h, cell_volume = vof->cell_volume;
   const bool periodic = L.bc_low->kind == SF_VOF_BC_PERIODIC;
+  const bool halo_low = L.bc_low->kind == SF_VOF_BC_HALO;
+  const bool halo_high = L.bc_high->kind == SF_VOF_BC_HALO;
   sf_real *flux = vof->flux[d];
   const unsigned char *c = vof->c;
   const bool parallel = (long)L.n_d * L.n_lines >= SF_VOF_PARALLEL_CELLS;
@@ -377,30 +389,37 @@ static void sweep_direction(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real
     const ptrdiff_t face0 = q1 * L.face_st1 + q2 * L.face_st2;
     const sf_real *vrow = vel + face0;
     sf_real *G = flux + face0;
-    sf_real *frow = f + vof->f0 + q1 * L.f_st1 + q2 * L.f_st2;
-    const ptrdiff_t crow = q1 * L.c_st1 + q2 * L.c_st2;
+    const size_t frow = vof->f0 + (size_t)(q1 * L.f_st1 + q2 * L.f_st2);
     /* Fluxes G (volume / h^dim, positive towards +d) on faces p = 0..n_d. */
     for (int p = 0; p <= L.n_d; p++) {
       sf_real a = vrow[p * L.face_sd] * k;
       int donor = a > 0 ? p - 1 : p;
       sf_real frac;
+      bool low = donor < 0;
       if (a == 0) {
         frac = 0.0;
-      } else if (donor < 0 || donor >= L.n_d) {
+      } else if ((low || donor >= L.n_d) && !(low ? halo_low : halo_high)) {
         if (periodic) {
-          donor = donor < 0 ? L.n_d - 1 : 0;
-          frac = strip_fraction(&L, crow + donor * L.c_sd, frow[donor * L.f_sd], a);
+          donor = low ? L.n_d - 1 : 0;
+          frac = donor_fraction(vof, &L, f, frow + (size_t)(donor * L.f_sd), a);
         } else {
-          bool low = donor < 0;
-          frac = inflow_fraction(low ? L.bc_low : L.bc_high, frow[donor * L.f_sd]);
+          frac = inflow_fraction(low ? L.bc_low : L.bc_high, f[frow + donor * L.f_sd]);
         }
-      } else {
-        frac = strip_fraction(&L, crow + donor * L.c_sd, frow[donor * L.f_sd], a);
+      } else { /* an interior donor, or the ghost of a halo side */
+        frac = donor_fraction(vof, &L, f, (size_t)((ptrdiff_t)frow + donor * L.f_sd), a);
       }
       G[p * L.face_sd] = a * frac;
     }
     /* Periodic: the first face is the last one; its flux is the same number. */
     if (periodic) G[0] = G[L.n_d * L.face_sd];
+  }
+#pragma omp parallel for schedule(static) if (parallel) num_threads(vof->threads)
+  for (int q = 0; q < L.n_lines; q++) {
+    const int q1 = q % L.n_t1, q2 = q / L.n_t1;
+    const ptrdiff_t face0 = q1 * L.face_st1 + q2 * L.face_st2;
+    const sf_real *vrow = vel + face0, *G = flux + face0;
+    sf_real *frow = f + vof->f0 + q1 * L.f_st1 + q2 * L.f_st2;
+    const ptrdiff_t crow = q1 * L.c_st1 + q2 * L.c_st2;
     sf_real dil = 0.0;
     for (int p = 0; p < L.n_d; p++) {
       sf_real a_in = vrow[p * L.face_sd] * k, a_out = vrow[(p + 1) * L.face_sd] * k;
@@ -414,14 +433,22 @@ static void sweep_direction(sf_vof *vof, sf_real *f, const sf_real *vel, sf_real
   }
 }
 
-/* Largest |vel| over n values, NaN if any is not finite. */
-static sf_real max_abs(const sf_real *vel, size_t n) {
+/* Largest |vel| over n values, NaN if any is not finite. (A maximum is exact in any order, so
+ * the threaded reduction is deterministic.) */
+static sf_real max_abs(const sf_real *vel, size_t n, int threads) {
   sf_real m = 0.0;
+  int bad = 0;
+  const bool parallel = n >= SF_VOF_PARALLEL_CELLS;
+#pragma omp parallel for schedule(static) reduction(max                                 \
+                                                    : m) reduction(|                    \
+                                                                   : bad) if (parallel) \
+    num_threads(threads)
   for (size_t i = 0; i < n; i++) {
-    if (!isfinite(vel[i])) return NAN;
-    m = fmax(m, fabs(vel[i]));
+    sf_real a = fabs(vel[i]);
+    bad |= !isfinite(a);
+    if (a > m) m = a;
   }
-  return m;
+  return bad ? NAN : m;
 }
 
 sf_real sf_vof_max_dt_nd(const sf_vof *vof, const sf_real *const vel[]) {
@@ -457,7 +484,7 @@ sf_status sf_vof_step_begin(sf_vof *vof, const sf_real *f, const sf_real *const 
   bool finite = isfinite(dt) && dt >= 0;
   for (int d = 0; d < vof->dim; d++) {
     SF_ASSERT(vel[d] != NULL);
-    sf_real m = max_abs(vel[d], sf_vof_face_count(vof, d));
+    sf_real m = max_abs(vel[d], sf_vof_face_count(vof, d), vof->threads);
     if (isnan(m)) finite = false;
     if (m > umax) umax = m;
   }
@@ -473,10 +500,13 @@ sf_status sf_vof_step_begin(sf_vof *vof, const sf_real *f, const sf_real *const 
 
   /* Weymouth & Yue's indicator, frozen over all sweeps. */
   const int nx = vof->n[0], nrows = vof->n[1] * vof->n[2];
-  for (int row = 0; row < nrows; row++)
-    for (int i = 0; i < nx; i++)
-      vof->c[(size_t)row * (size_t)nx + (size_t)i] =
-          f[sf_vof_cell(vof, i, row % vof->n[1], row / vof->n[1])] > 0.5;
+  const bool parallel = (long)vof->cells >= SF_VOF_PARALLEL_CELLS;
+#pragma omp parallel for schedule(static) if (parallel) num_threads(vof->threads)
+  for (int row = 0; row < nrows; row++) {
+    const sf_real *fr = f + sf_vof_cell(vof, 0, row % vof->n[1], row / vof->n[1]);
+    unsigned char *cr = vof->c + (size_t)row * (size_t)nx;
+    for (int i = 0; i < nx; i++) cr[i] = fr[i] > 0.5;
+  }
   for (int d = 0; d < SF_VOF_MAX_DIM; d++) vof->vel[d] = d < vof->dim ? vel[d] : NULL;
   vof->dt = dt;
   vof->step_index = step_index;
@@ -488,7 +518,6 @@ sf_status sf_vof_step_begin(sf_vof *vof, const sf_real *f, const sf_real *const 
 void sf_vof_sweep(sf_vof *vof, sf_real *f, int s) {
   SF_ASSERT(vof->sweeps_done == s && s < vof->dim);
   const int d = sf_vof_sweep_direction(vof, vof->step_index, s);
-  reconstruct_all(vof, f, vof->m, vof->alpha);
   sweep_direction(vof, f, vof->vel[d], vof->dt, d);
   const int n_lines = (int)lines_of(vof, d);
   sf_real sum = 0.0;

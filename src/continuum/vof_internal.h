@@ -19,9 +19,6 @@ struct sf_vof {
   sf_real cell_volume;          /* h^dim */
   bool owns_memory;             /* true: one malloc block starting at `block` */
   void *block;
-  sf_real *m[SF_VOF_MAX_DIM];    /* [cells] PLIC normal of each cell in the current sweep (m[2]
-                                  * only in 3D) */
-  sf_real *alpha;                /* [cells] and its constant */
   unsigned char *c;              /* [cells] indicator frozen over the step */
   sf_real *flux[SF_VOF_MAX_DIM]; /* G on the faces normal to d, indexed like the velocity */
   sf_real *out[SF_VOF_SIDES];    /* boundary outflow of the last step per side and face */
