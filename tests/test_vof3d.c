@@ -694,6 +694,133 @@ static void z_independent_field_matches_2d(sf_test *t) {
   sf_vof_destroy(&v3);
 }
 
+/* Four boxes of a periodic 16^3 field (2 x 2 in x and z, each 8 x 16 x 8 cells; halo sides in x
+ * and z, periodic in y), stepped with the call sequence of vof.h and a halo exchange before
+ * every sweep (here: the boxes' interiors gathered into the whole field, its ghosts filled,
+ * every box's ghost layers copied back), must reproduce the undivided periodic field bit for
+ * bit: the faces between boxes and the periodic faces get the same flux from both sides. */
+typedef struct box {
+  int ox, oz; /* offset of the box in the whole field, cells */
+  sf_vof *v;
+  sf_real *f, *vel[3];
+} box;
+
+static void gather_boxes(const sf_vof *whole, sf_real *fw, box *b, int nb) {
+  const sf_vof_def *d = sf_vof_get_def(b[0].v);
+  for (int n = 0; n < nb; n++)
+    for (int k = 0; k < d->nz; k++)
+      for (int j = 0; j < d->ny; j++)
+        for (int i = 0; i < d->nx; i++)
+          F3(whole, fw, b[n].ox + i, j, b[n].oz + k) = F3(b[n].v, b[n].f, i, j, k);
+}
+
+/* The halo exchange: every box's ghosts (and interior) from the whole field with its ghosts. */
+static void exchange(const sf_vof *whole, sf_real *fw, box *b, int nb) {
+  gather_boxes(whole, fw, b, nb);
+  sf_vof_fill_ghosts(whole, fw);
+  const sf_vof_def *d = sf_vof_get_def(b[0].v);
+  for (int n = 0; n < nb; n++) {
+    for (int k = -2; k < d->nz + 2; k++)
+      for (int j = -2; j < d->ny + 2; j++)
+        for (int i = -2; i < d->nx + 2; i++)
+          F3(b[n].v, b[n].f, i, j, k) = F3(whole, fw, b[n].ox + i, j, b[n].oz + k);
+    sf_vof_fill_ghosts(b[n].v, b[n].f); /* the box's own (y) sides */
+  }
+}
+
+static void halo_boxes_reproduce_the_whole_field(sf_test *t) {
+  const int n = 16, bxs = 8;
+  const double h = 1.0 / n, dt = 0.2 * h; /* max |u| <= 2: CFL 0.4 */
+  sf_vof *whole = make_vof3(n, n, n, h, SF_VOF_BC_PERIODIC);
+  sf_real *ref = new_field(whole), *fw = new_field(whole), *vel[3];
+  new_velocity(whole, vel);
+  /* A non-uniform, solenoidal field: the deformation (periodic in the unit box). */
+  deform df = {.period = 1.0};
+  deform_setup(&df, whole);
+  for (int d = 0; d < 3; d++)
+    memcpy(vel[d], df.base[d], sf_vof_face_count(whole, d) * sizeof(sf_real));
+  /* The periodic contract: the last faces carry the first faces' velocities (sin(pi) is not 0
+   * in floating point, so the field alone leaves ~1e-32 there). */
+  for (int a = 0; a < n; a++)
+    for (int q = 0; q < n; q++) {
+      vel[0][((size_t)a * n + q) * (n + 1) + n] = vel[0][((size_t)a * n + q) * (n + 1)];
+      vel[1][((size_t)a * (n + 1) + n) * n + q] = vel[1][((size_t)a * (n + 1)) * n + q];
+      vel[2][((size_t)n * n + a) * n + q] = vel[2][(size_t)a * n + q];
+    }
+  const double c[3] = {0.4, 0.45, 0.5};
+  ball_init(whole, ref, c, 0.27, 1.0);
+  memcpy(fw, ref, sf_vof_field_size(whole) * sizeof *fw);
+  box b[4];
+  for (int q = 0; q < 4; q++) {
+    sf_vof_def def = sf_vof_default_def_3d(bxs, n, bxs, h);
+    def.bc[SF_VOF_LEFT].kind = def.bc[SF_VOF_RIGHT].kind = SF_VOF_BC_HALO;
+    def.bc[SF_VOF_FRONT].kind = def.bc[SF_VOF_BACK].kind = SF_VOF_BC_HALO;
+    def.bc[SF_VOF_BOTTOM].kind = def.bc[SF_VOF_TOP].kind = SF_VOF_BC_PERIODIC;
+    b[q].ox = bxs * (q % 2);
+    b[q].oz = bxs * (q / 2);
+    b[q].v = NULL;
+    SF_CHECK_INT(t, sf_vof_create(&def, NULL, &b[q].v, NULL), SF_OK);
+    b[q].f = new_field(b[q].v);
+    new_velocity(b[q].v, b[q].vel);
+    /* The box's faces are the whole field's faces from its offset. */
+    for (int k = 0; k < bxs; k++)
+      for (int j = 0; j < n; j++)
+        for (int i = 0; i <= bxs; i++) {
+          b[q].vel[0][((size_t)k * n + j) * (bxs + 1) + i] =
+              vel[0][((size_t)(b[q].oz + k) * n + j) * (n + 1) + b[q].ox + i];
+          if (i < bxs)
+            b[q].vel[2][((size_t)k * n + j) * bxs + i] =
+                vel[2][((size_t)(b[q].oz + k) * n + j) * n + b[q].ox + i];
+        }
+    for (int k = 0; k < bxs; k++)
+      for (int j = 0; j <= n; j++)
+        for (int i = 0; i < bxs; i++)
+          b[q].vel[1][((size_t)k * (n + 1) + j) * bxs + i] =
+              vel[1][((size_t)(b[q].oz + k) * (n + 1) + j) * n + b[q].ox + i];
+    for (int i = 0; i < bxs; i++) /* the top z-faces of the box */
+      for (int j = 0; j < n; j++)
+        b[q].vel[2][((size_t)bxs * n + j) * bxs + i] =
+            vel[2][((size_t)(b[q].oz + bxs) * n + j) * n + b[q].ox + i];
+    for (int k = 0; k < bxs; k++)
+      for (int j = 0; j < n; j++)
+        for (int i = 0; i < bxs; i++)
+          F3(b[q].v, b[q].f, i, j, k) = F3(whole, ref, b[q].ox + i, j, b[q].oz + k);
+  }
+  const sf_real *const cv[3] = {vel[0], vel[1], vel[2]};
+  for (long step = 0; step < 9; step++) {
+    SF_CHECK_INT(t, sf_vof_advect_nd(whole, ref, cv, dt, step, NULL, NULL), SF_OK);
+    for (int q = 0; q < 4; q++) {
+      const sf_real *const bv[3] = {b[q].vel[0], b[q].vel[1], b[q].vel[2]};
+      SF_CHECK_INT(t, sf_vof_step_begin(b[q].v, b[q].f, bv, dt, step, NULL), SF_OK);
+    }
+    for (int s = 0; s < 3; s++) {
+      exchange(whole, fw, b, 4);
+      for (int q = 0; q < 4; q++) sf_vof_sweep(b[q].v, b[q].f, s);
+    }
+    double vol = 0.0;
+    for (int q = 0; q < 4; q++) {
+      sf_vof_step_end(b[q].v, NULL);
+      vol += sf_vof_volume(b[q].v, b[q].f);
+    }
+    SF_CHECK_REL(t, vol, sf_vof_volume(whole, ref), 1e-14);
+  }
+  gather_boxes(whole, fw, b, 4);
+  SF_CHECK(t, same_interior(whole, fw, ref));
+  double lo, hi;
+  sf_vof_range(whole, ref, &lo, &hi);
+  SF_CHECK(t, lo < 0.5 && hi > 0.5); /* the interface is still there */
+  for (int q = 0; q < 4; q++) {
+    free_velocity(b[q].vel);
+    free(b[q].f);
+    sf_vof_destroy(&b[q].v);
+  }
+  free_velocity(df.base);
+  free_velocity(vel);
+  free(ref);
+  free(fw);
+  sf_vof_destroy(&whole);
+}
+
 /* Bad 3D definitions are input errors that name what to change. */
 static void rejects_bad_3d_definitions(sf_test *t) {
   sf_error err;
@@ -740,6 +867,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(deformation_is_deterministic_across_threads),
       SF_TEST_ENTRY(outflow_budget_closes_in_3d),
       SF_TEST_ENTRY(z_independent_field_matches_2d),
+      SF_TEST_ENTRY(halo_boxes_reproduce_the_whole_field),
       SF_TEST_ENTRY(rejects_bad_3d_definitions),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
