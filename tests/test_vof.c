@@ -14,6 +14,7 @@
 #include "sf_test.h"
 #include "siloflow/vof.h"
 #include "vof_exact.h"
+#include "vof_run.h"
 
 #define PI 3.14159265358979323846
 
@@ -59,62 +60,34 @@ static double shape_error(const sf_vof *v, const sf_real *f, const shape *s) {
 /* Face velocities at time t (the middle of a step) for a grid; NULL for a steady field. */
 typedef void (*field_fn)(const sf_vof_def *d, double t, sf_real *uf, sf_real *vf, void *user);
 
-typedef struct run_stats {
-  double volume0, volume1;
-  double max_budget_error; /* max over steps |V_after - (V_before - outflow + dilation)| */
-  double total_outflow, total_dilation;
-  double f_min, f_max; /* over all steps */
-  sf_status status;
-} run_stats;
+typedef vof_run_stats run_stats;
 
 static sf_vof *make_vof(int nx, int ny, double h, sf_vof_bc_kind kind) {
-  sf_vof_def def = sf_vof_default_def(nx, ny, h);
-  for (int s = 0; s < SF_VOF_SIDES; s++) def.bc[s].kind = kind;
-  sf_vof *v = NULL;
-  sf_error err;
-  if (sf_vof_create(&def, NULL, &v, &err) != SF_OK) {
-    fprintf(stderr, "sf_vof_create: %s\n", err.message);
-    abort();
-  }
-  return v;
+  return vof_make(sf_vof_default_def(nx, ny, h), kind);
 }
 
 static sf_real *new_field(const sf_vof *v) {
-  sf_real *f = calloc(sf_vof_field_size(v), sizeof *f);
-  if (f == NULL) abort();
-  return f;
+  return vof_new_field(v);
+}
+
+/* The 2D field function behind vof_run_checked's. */
+typedef struct field_2d {
+  field_fn fn;
+  void *user;
+} field_2d;
+
+static void field_2d_call(const sf_vof *v, double t, sf_real *const vel[], void *user) {
+  const field_2d *a = user;
+  a->fn(sf_vof_get_def(v), t, vel[0], vel[1], a->user);
 }
 
 /* Advances f by nsteps steps of dt, from t = 0, with the velocity of `field` (sampled at the
  * middle of each step) or the fixed uf, vf when field is NULL. */
 static run_stats run(sf_vof *v, sf_real *f, sf_real *uf, sf_real *vf, field_fn field, void *user,
                      double dt, long nsteps) {
-  const sf_vof_def *d = sf_vof_get_def(v);
-  run_stats st = {0};
-  st.volume0 = sf_vof_volume(v, f);
-  sf_vof_range(v, f, &st.f_min, &st.f_max);
-  double vol = st.volume0;
-  for (long n = 0; n < nsteps; n++) {
-    if (field) field(d, (n + 0.5) * dt, uf, vf, user);
-    sf_vof_fluxes fx;
-    sf_error err;
-    st.status = sf_vof_advect(v, f, uf, vf, dt, n, &fx, &err);
-    if (st.status != SF_OK) {
-      fprintf(stderr, "sf_vof_advect: %s\n", err.message);
-      return st;
-    }
-    double after = sf_vof_volume(v, f);
-    st.max_budget_error = fmax(st.max_budget_error, fabs(after - (vol - fx.outflow + fx.dilation)));
-    st.total_outflow += fx.outflow;
-    st.total_dilation += fx.dilation;
-    vol = after;
-    double lo, hi;
-    sf_vof_range(v, f, &lo, &hi);
-    st.f_min = fmin(st.f_min, lo);
-    st.f_max = fmax(st.f_max, hi);
-  }
-  st.volume1 = vol;
-  return st;
+  sf_real *const vel[2] = {uf, vf};
+  field_2d a = {.fn = field, .user = user};
+  return vof_run_checked(v, f, vel, field ? field_2d_call : NULL, &a, dt, nsteps);
 }
 
 static void uniform_field(const sf_vof_def *d, sf_real *uf, sf_real *vf, double u, double w) {
@@ -137,9 +110,8 @@ static void field_from_stream(const sf_vof_def *d, double (*psi)(double x, doubl
       vf[j * nx + i] = -scale * (psi((i + 1) * h, j * h, user) - psi(i * h, j * h, user)) / h;
 }
 
-/* Observed order of convergence between two errors at resolutions differing by `ratio`. */
 static double order(double e_coarse, double e_fine, double ratio) {
-  return log(e_coarse / e_fine) / log(ratio);
+  return vof_order(e_coarse, e_fine, ratio);
 }
 
 /* ------------------------------------------------------------------ geometry tests */

@@ -15,27 +15,18 @@
 #include "sf_test.h"
 #include "siloflow/vof.h"
 #include "vof_exact.h"
+#include "vof_run.h"
 
 #define PI 3.14159265358979323846
 
 /* ------------------------------------------------------------------ helpers */
 
 static sf_vof *make_vof3(int nx, int ny, int nz, double h, sf_vof_bc_kind kind) {
-  sf_vof_def def = sf_vof_default_def_3d(nx, ny, nz, h);
-  for (int s = 0; s < SF_VOF_SIDES; s++) def.bc[s].kind = kind;
-  sf_vof *v = NULL;
-  sf_error err;
-  if (sf_vof_create(&def, NULL, &v, &err) != SF_OK) {
-    fprintf(stderr, "sf_vof_create: %s\n", err.message);
-    abort();
-  }
-  return v;
+  return vof_make(sf_vof_default_def_3d(nx, ny, nz, h), kind);
 }
 
 static sf_real *new_field(const sf_vof *v) {
-  sf_real *f = calloc(sf_vof_field_size(v), sizeof *f);
-  if (f == NULL) abort();
-  return f;
+  return vof_new_field(v);
 }
 
 /* Face velocity arrays vel[3], zeroed. */
@@ -93,46 +84,15 @@ static double l1_difference(const sf_vof *v, const sf_real *f, const sf_real *g)
   return e * d->h * d->h * d->h;
 }
 
-typedef void (*field_fn)(const sf_vof *v, double t, sf_real *vel[3], void *user);
+typedef vof_run_stats run_stats;
 
-typedef struct run_stats {
-  double volume0, volume1, max_budget_error, total_outflow, f_min, f_max;
-  sf_status status;
-} run_stats;
-
-/* nsteps steps of dt from t = 0 with the velocity of `field` at the middle of each step (or the
- * fixed vel when field is NULL); checks the budget every step. */
-static run_stats run3(sf_vof *v, sf_real *f, sf_real *vel[3], field_fn field, void *user, double dt,
-                      long nsteps) {
-  run_stats st = {0};
-  st.volume0 = sf_vof_volume(v, f);
-  sf_vof_range(v, f, &st.f_min, &st.f_max);
-  double vol = st.volume0;
-  for (long n = 0; n < nsteps; n++) {
-    if (field) field(v, (n + 0.5) * dt, vel, user);
-    sf_vof_fluxes fx;
-    sf_error err;
-    const sf_real *const cv[3] = {vel[0], vel[1], vel[2]};
-    st.status = sf_vof_advect_nd(v, f, cv, dt, n, &fx, &err);
-    if (st.status != SF_OK) {
-      fprintf(stderr, "sf_vof_advect_nd: %s\n", err.message);
-      return st;
-    }
-    double after = sf_vof_volume(v, f);
-    st.max_budget_error = fmax(st.max_budget_error, fabs(after - (vol - fx.outflow + fx.dilation)));
-    st.total_outflow += fx.outflow;
-    vol = after;
-    double lo, hi;
-    sf_vof_range(v, f, &lo, &hi);
-    st.f_min = fmin(st.f_min, lo);
-    st.f_max = fmax(st.f_max, hi);
-  }
-  st.volume1 = vol;
-  return st;
+static run_stats run3(sf_vof *v, sf_real *f, sf_real *vel[3], vof_field_fn field, void *user,
+                      double dt, long nsteps) {
+  return vof_run_checked(v, f, vel, field, user, dt, nsteps);
 }
 
 static double order(double e_coarse, double e_fine, double ratio) {
-  return log(e_coarse / e_fine) / log(ratio);
+  return vof_order(e_coarse, e_fine, ratio);
 }
 
 /* Deterministic pseudo-random numbers in [0, 1) for the geometry tests (a 64-bit LCG). */
@@ -501,7 +461,7 @@ static void deform_setup(deform *df, const sf_vof *v) {
     }
 }
 
-static void deform_field(const sf_vof *v, double t, sf_real *vel[3], void *user) {
+static void deform_field(const sf_vof *v, double t, sf_real *const vel[], void *user) {
   const deform *df = user;
   double g = cos(PI * t / df->period);
   for (int d = 0; d < 3; d++)
@@ -586,6 +546,24 @@ static void deformation_is_deterministic_across_threads(sf_test *t) {
   free(a);
   free(b);
 }
+
+#ifdef SF_VOF_SLOW
+/* Slow tier: the sphere translation and the deformation one level finer (N = 32 -> 64): the
+ * translation must keep its second order (> 1.8), the deformation's order must stay > 1. */
+static void slow_translation_fine(sf_test *t) {
+  double e32 = translation_error(t, 32), e64 = translation_error(t, 64);
+  double o = order(e32, e64, 2.0);
+  printf("  sphere translation observed order (32 -> 64): %.2f\n", o);
+  SF_CHECK(t, o > 1.8);
+}
+
+static void slow_deformation_fine(sf_test *t) {
+  double e32 = deformation_error(t, 32, 1, 0, NULL), e64 = deformation_error(t, 64, 1, 0, NULL);
+  double o = order(e32, e64, 2.0);
+  printf("  deformation observed order (32 -> 64): %.2f\n", o);
+  SF_CHECK(t, o > 1.0);
+}
+#endif
 
 /* A sphere carried by (1, 0.5, 0.7) out of a 2 x 1 x 1 box through the right, top and back
  * sides (all sides open, light fluid entering): every step the volume lost equals the boundary
@@ -869,6 +847,10 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(z_independent_field_matches_2d),
       SF_TEST_ENTRY(halo_boxes_reproduce_the_whole_field),
       SF_TEST_ENTRY(rejects_bad_3d_definitions),
+#ifdef SF_VOF_SLOW /* the slow tier runs the fast list too */
+      SF_TEST_ENTRY(slow_translation_fine),
+      SF_TEST_ENTRY(slow_deformation_fine),
+#endif
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }
