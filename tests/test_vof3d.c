@@ -617,6 +617,41 @@ static void outflow_budget_closes_in_3d(sf_test *t) {
   sf_vof_destroy(&v);
 }
 
+/* Grains entering through the front side (value 1) at w = 1 into an empty box whose back side is
+ * open: the ghost is uniform, so the inflow is exactly w dt h^2 per face and the volume after
+ * time t is exactly L_x L_y w t (to round-off), reported as negative outflow on the front. */
+static void inflow_through_a_value_side(sf_test *t) {
+  const int nx = 6, ny = 5, nz = 24;
+  const double h = 1.0 / nz, dt = 0.3 * h;
+  sf_vof_def def = sf_vof_default_def_3d(nx, ny, nz, h);
+  def.bc[SF_VOF_FRONT] = (sf_vof_bc){SF_VOF_BC_VALUE, 1.0};
+  def.bc[SF_VOF_BACK] = (sf_vof_bc){SF_VOF_BC_OUTFLOW, 0.0};
+  sf_vof *v = NULL;
+  SF_CHECK_INT(t, sf_vof_create(&def, NULL, &v, NULL), SF_OK);
+  sf_real *f = new_field(v), *vel[3];
+  new_velocity(v, vel);
+  const double u[3] = {0.0, 0.0, 1.0};
+  uniform_velocity(v, vel, u);
+  sf_vof_fill_ghosts(v, f);
+  const sf_real *const cv[3] = {vel[0], vel[1], vel[2]};
+  double inflow = 0.0;
+  const long steps = 40;
+  for (long n = 0; n < steps; n++) {
+    sf_vof_fluxes fx;
+    SF_CHECK_INT(t, sf_vof_advect_nd(v, f, cv, dt, n, &fx, NULL), SF_OK);
+    for (int q = 0; q < nx * ny; q++) inflow -= fx.front[q];
+  }
+  double exact = nx * ny * h * h * steps * dt;
+  SF_CHECK_REL(t, sf_vof_volume(v, f), exact, 1e-13);
+  SF_CHECK_REL(t, inflow, exact, 1e-13);
+  double lo, hi;
+  sf_vof_range(v, f, &lo, &hi);
+  SF_CHECK(t, lo >= 0.0 && hi <= 1.0 + 1e-15);
+  free_velocity(vel);
+  free(f);
+  sf_vof_destroy(&v);
+}
+
 /* A z-independent 3D field (a cylinder along z, periodic in z, w = 0) against the 2D code on
  * the same (x, y) grid: a disk r = 0.2 translated by (1, 1/2) for 40 steps in the periodic unit
  * square. The 3D planes of a z-independent field are the 2D lines (m_z = 0 by symmetry of the
@@ -844,6 +879,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(deformation_returns_and_converges),
       SF_TEST_ENTRY(deformation_is_deterministic_across_threads),
       SF_TEST_ENTRY(outflow_budget_closes_in_3d),
+      SF_TEST_ENTRY(inflow_through_a_value_side),
       SF_TEST_ENTRY(z_independent_field_matches_2d),
       SF_TEST_ENTRY(halo_boxes_reproduce_the_whole_field),
       SF_TEST_ENTRY(rejects_bad_3d_definitions),
