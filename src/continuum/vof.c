@@ -445,7 +445,10 @@ static sf_real max_abs(const sf_real *vel, size_t n, int threads) {
     num_threads(threads)
   for (size_t i = 0; i < n; i++) {
     sf_real a = fabs(vel[i]);
-    bad |= !isfinite(a);
+    if (!isfinite(a)) { /* (no comparison with a NaN: it would trap in Debug builds) */
+      bad = 1;
+      continue;
+    }
     if (a > m) m = a;
   }
   return bad ? NAN : m;
@@ -485,8 +488,10 @@ sf_status sf_vof_step_begin(sf_vof *vof, const sf_real *f, const sf_real *const 
   for (int d = 0; d < vof->dim; d++) {
     SF_ASSERT(vel[d] != NULL);
     sf_real m = max_abs(vel[d], sf_vof_face_count(vof, d), vof->threads);
-    if (isnan(m)) finite = false;
-    if (m > umax) umax = m;
+    if (isnan(m))
+      finite = false;
+    else if (m > umax)
+      umax = m;
   }
   if (!finite)
     return sf_error_set(err, SF_ERR_NUMERIC,
