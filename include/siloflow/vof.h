@@ -184,8 +184,9 @@ size_t sf_vof_face_count(const sf_vof *vof, int d);
 
 /* Fills the two ghost layers (edges and corners included) of f from its interior by the
  * boundary conditions: the x ghosts of the interior lines, then the y ghosts of whole rows,
- * then (3D) the z ghosts of whole planes. sf_vof_advect does this itself, before each sweep and
- * at the end. */
+ * then (3D) the z ghosts of whole planes. The ghosts of SF_VOF_BC_HALO sides are left as they
+ * are (the caller's), and the other sides' lines extend over them. sf_vof_advect does this
+ * itself, before each sweep and at the end. */
 void sf_vof_fill_ghosts(const sf_vof *vof, sf_real *f);
 
 /* The largest dt that keeps |u| dt / h <= max_cfl on every face (time unit); +inf for u = 0.
