@@ -154,6 +154,23 @@ static void errors_name_file_line_and_key(sf_test *t) {
   SF_CHECK(t, strstr(err.message, "table1-continuum-2d") != NULL); /* lists the built-in ones */
 }
 
+/* A matrix over SF_SWEEP_MAX_RUNS is refused before it is expanded (fuzz_sweep_load found a
+ * 1e6-run product that took over 2 GB to expand); one of exactly the limit loads. */
+static void sweep_size_is_bounded(sf_test *t) {
+  SF_CHECK_INT(t, SF_SWEEP_MAX_RUNS, 10000);
+  sf_sweep *s = load(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:100\ngeometry.W = 1:2:100\n");
+  if (s) SF_CHECK(t, s->nruns == 10000);
+  sf_sweep_destroy(&s);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:100\ngeometry.W = 1:2:101\n",
+               "bad.ini:5", "geometry.W", "over 10000 runs");
+  expect_error(t,
+               "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:100\ngeometry.W = 1:2:100\n"
+               "geometry.L = 1, 2\n",
+               "bad.ini:6", "geometry.L", "over 10000 runs");
+  expect_error(t, "[sweep]\nbase = x\nmode = zip\n[vary]\norifice.D = 1:2:10001\n", "bad.ini:5",
+               "10001 runs", "limit of 10000");
+}
+
 /* Runs `printf '[%s]' WORDS` through /bin/sh and returns what it printed. */
 static void through_shell(const char *words, char *out, size_t n) {
   char cmd[4096];
@@ -798,6 +815,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(ranges_are_linear_and_keep_units),
       SF_TEST_ENTRY(zip_pairs_values_and_name_keys_choose_names),
       SF_TEST_ENTRY(errors_name_file_line_and_key),
+      SF_TEST_ENTRY(sweep_size_is_bounded),
       SF_TEST_ENTRY(shell_quoting_round_trips),
       SF_TEST_ENTRY(command_lines_reproduce_the_overrides),
       SF_TEST_ENTRY(results_csv_has_one_row_per_run),

@@ -56,6 +56,11 @@
 
 typedef enum { SF_SWEEP_PRODUCT, SF_SWEEP_ZIP } sf_sweep_mode;
 
+/* The most runs a sweep expands to (product, zip or combined): an expanded run holds about
+ * 2.5 kB before its overrides, so the bound keeps a sweep's expansion under about 40 MB; a
+ * larger matrix is refused with SF_ERR_INPUT naming the key that crosses it. */
+#define SF_SWEEP_MAX_RUNS 10000
+
 /* One varied key. */
 typedef struct sf_sweep_axis {
   char key[96];   /* "orifice.D" */

@@ -411,6 +411,9 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
   size_t nruns = 1;
   if (s->mode == SF_SWEEP_ZIP && s->naxes > 0) {
     nruns = s->axes[0].nvalues;
+    if (nruns > SF_SWEEP_MAX_RUNS)
+      return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [vary] %s: %zu runs, over the limit of %d",
+                          s->origin, s->axes[0].line, s->axes[0].key, nruns, SF_SWEEP_MAX_RUNS);
     for (size_t k = 1; k < s->naxes; k++)
       if (s->axes[k].nvalues != nruns)
         return sf_error_set(
@@ -421,9 +424,10 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
             s->axes[0].line, nruns);
   } else {
     for (size_t k = 0; k < s->naxes; k++) {
-      if (nruns > 1000000 / s->axes[k].nvalues)
-        return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [vary] %s: the product has over 1e6 runs",
-                            s->origin, s->axes[k].line, s->axes[k].key);
+      if (nruns > SF_SWEEP_MAX_RUNS / s->axes[k].nvalues)
+        return sf_error_set(err, SF_ERR_INPUT,
+                            "%s:%d: [vary] %s: the product has over %d runs (the limit)", s->origin,
+                            s->axes[k].line, s->axes[k].key, SF_SWEEP_MAX_RUNS);
       nruns *= s->axes[k].nvalues;
     }
   }
@@ -665,6 +669,9 @@ static sf_status combine(sf_sweep *s, const parse_state *ps, const load_chain *c
   if (st != SF_OK) return st;
   size_t total = 0;
   for (size_t q = 0; q < s->nparts; q++) total += s->parts[q]->nruns;
+  if (total > SF_SWEEP_MAX_RUNS)
+    return sf_error_set(err, SF_ERR_INPUT, "%s:%d: [sweep] parts: %zu runs, over the limit of %d",
+                        s->origin, line, total, SF_SWEEP_MAX_RUNS);
   s->runs = calloc(total ? total : 1, sizeof *s->runs);
   if (!s->runs) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   /* Axes first (a run's value_index needs the final count), remembering where each part's
