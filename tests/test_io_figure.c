@@ -174,18 +174,147 @@ static void heatmap_with_streamlines_renders_png(sf_test *t) {
   uint32_t w = 0, h = 0;
   long bytes = 0;
   SF_CHECK(t, png_size(png, &w, &h, &bytes));
-  SF_CHECK_INT(t, w, 800); /* default size */
-  SF_CHECK_INT(t, h, 600);
+  /* a field map's canvas from its aspect 0.9 / 0.6 = 1.5: 1000 px tall, 700 / 1.5 + 300 = 767
+   * wide (figure.h, sf_figure_field_canvas) */
+  SF_CHECK_INT(t, w, 767);
+  SF_CHECK_INT(t, h, 1000);
   SF_CHECK(t, bytes > 5000);
   SF_CHECK(t, unlink(png) == 0);
   SF_CHECK_INT(t, run_gnuplot(scratch, "speed.gp"), 0);
-  SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 800);
+  SF_CHECK(t, png_size(png, &w, &h, &bytes) && w == 767);
   /* equal axes, x in [0, 0.6]: at most 4 tic intervals of 1, 2 or 5 times a power of ten */
   char gp[2048];
   tio_path(gp, sizeof gp, scratch, "speed.gp");
   char *script = tio_read(gp, NULL);
   SF_CHECK(t, script && strstr(script, "\nset xtics 0.2\n") != NULL);
   free(script);
+  sf_plotter_destroy(&p);
+}
+
+/* The colour of each plotted series in a script: the words after " lc " up to " title" or
+ * " notitle" (the plot command's clauses, in order). Returns their number. */
+static int plot_colours(const char *script, char colours[][40], int max) {
+  const char *plot = script ? strstr(script, "\nplot ") : NULL;
+  int n = 0;
+  for (const char *c = plot; c && n < max && (c = strstr(c, " lc ")) != NULL; n++) {
+    c += 4;
+    const char *end = strstr(c, "title");
+    size_t len = end ? (size_t)(end - c) : strlen(c);
+    if (len > 0 && c[len - 1] == ' ') len--;
+    if (len > 3 && strncmp(c + len - 3, " no", 3) == 0) len -= 3;
+    snprintf(colours[n], 40, "%.*s", (int)len, c);
+  }
+  return n;
+}
+
+static char *render_script(sf_test *t, sf_plotter *p, const sf_figure *fig, const char *name) {
+  char png[2048], gp[2048], stem[64];
+  sf_error err;
+  snprintf(stem, sizeof stem, "%s.png", name);
+  tio_path(png, sizeof png, scratch, stem);
+  snprintf(stem, sizeof stem, "%s.gp", name);
+  tio_path(gp, sizeof gp, scratch, stem);
+  SF_CHECK_INT(t, sf_figure_write(p, fig, png, &err), SF_OK);
+  return tio_read(gp, NULL);
+}
+
+/* The figure conventions of figure.h, read from the scripts: viridis and no rainbow, the key
+ * outside the plot, a colour of its own for every series, field canvases from their aspect. */
+static void figure_conventions_hold(sf_test *t) {
+  sf_plotter *p = sf_plotter_create(NULL);
+  enum { NC = 10 };
+  double x[2] = {0, 1}, y[NC][2];
+  sf_series many[NC];
+  char titles[NC][16];
+  for (int k = 0; k < NC; k++) {
+    y[k][0] = k;
+    y[k][1] = k + 0.5;
+    snprintf(titles[k], sizeof titles[k], "t = %d s", k);
+    many[k] = (sf_series){titles[k], x, y[k], NULL, 2, SF_SERIES_LINES};
+  }
+  /* up to 7 series: gnuplot's colours 1, 2, 3, 4, 6, 7, 8 (no yellow 5), distinct */
+  sf_figure fig = {.title = "curves", .series = many, .nseries = 7};
+  char *script = render_script(t, p, &fig, "seven");
+  char colours[NC][40];
+  SF_CHECK_INT(t, plot_colours(script, colours, NC), 7);
+  const char *want7[] = {"1", "2", "3", "4", "6", "7", "8"};
+  for (int k = 0; k < 7; k++) SF_CHECK(t, strcmp(colours[k], want7[k]) == 0);
+  /* the key above the plot by default, and outside wherever it is asked */
+  SF_CHECK(t, script && strstr(script, "\nset key above box\n") != NULL);
+  SF_CHECK(t, script && !strstr(script, "opaque"));
+  free(script);
+  fig.key_position = "top left";
+  script = render_script(t, p, &fig, "seven");
+  SF_CHECK(t, script && strstr(script, "\nset key outside top left box\n") != NULL);
+  free(script);
+  fig.key_position = NULL;
+  /* 10 series: evenly spaced viridis colours, all distinct, first the dark end */
+  fig.nseries = NC;
+  script = render_script(t, p, &fig, "ten");
+  SF_CHECK_INT(t, plot_colours(script, colours, NC), NC);
+  SF_CHECK(t, strcmp(colours[0], "rgb '#440154'") == 0);
+  for (int a = 0; a < NC; a++)
+    for (int b = 0; b < a; b++) SF_CHECK(t, strcmp(colours[a], colours[b]) != 0);
+  free(script);
+  /* an asked colour is kept and no other series gets it; an untitled series continues the one
+   * before it and shares its colour */
+  const int asked[4] = {0, 1, 0, 0};
+  sf_series four[4] = {many[0], many[1], many[2], many[3]};
+  four[3].title = NULL;
+  fig.series = four;
+  fig.nseries = 4;
+  fig.series_colour = asked;
+  script = render_script(t, p, &fig, "asked");
+  SF_CHECK_INT(t, plot_colours(script, colours, NC), 4);
+  SF_CHECK(t, strcmp(colours[0], "2") == 0 && strcmp(colours[1], "1") == 0);
+  SF_CHECK(t, strcmp(colours[2], "3") == 0 && strcmp(colours[3], "3") == 0);
+  free(script);
+  /* maps (heatmap, disks): the viridis palette, never a rainbow, and a tall map's canvas */
+  double cells[6] = {0, 1, 2, 3, 4, 5}, dx[3] = {0.1, 0.5, 0.9}, dy[3] = {0.2, 1.0, 2.4};
+  double dr[3] = {0.05, 0.05, 0.05}, dv[3] = {0.0, 1.0, 2.0};
+  const sf_heatmap heat = {cells, 2, 3, 0.0, 0.0, 0.5, 0.5, "speed", false};
+  const sf_disks disks = {dx, dy, dr, dv, 3, 0.0, "speed (m/s)"};
+  const sf_rect wall = {-0.1, 0.0, 0.0, 2.5};
+  const sf_figure maps[2] = {{.equal_axes = true, .heatmap = &heat},
+                             {.equal_axes = true,
+                              .xmin = -0.1,
+                              .xmax = 1.0,
+                              .ymin = 0.0,
+                              .ymax = 2.5,
+                              .disks = &disks,
+                              .rects = &wall,
+                              .nrects = 1}};
+  for (int m = 0; m < 2; m++) {
+    script = render_script(t, p, &maps[m], m ? "disks" : "heat");
+    SF_CHECK(t, script && strstr(script, "set palette defined (0 '#440154',") != NULL);
+    SF_CHECK(t, script && strstr(script, "1 '#fde725')") != NULL);
+    SF_CHECK(t, script && !strstr(script, "rainbow") && !strstr(script, "palette rgb"));
+    free(script);
+  }
+  script = render_script(t, p, &maps[1], "disks");
+  SF_CHECK(t, script && strstr(script, "with circles lc palette") != NULL);
+  SF_CHECK(t, script && strstr(script, "\nunset key\n") != NULL);     /* nothing titled: no key */
+  SF_CHECK(t, script && strstr(script, "set cbrange [0:2]") != NULL); /* the largest value */
+  SF_CHECK(t, script && strstr(script, "set object 1 rect from -0.1,0 to 0,2.5") != NULL);
+  free(script);
+  if (sf_plotter_can_render(p)) {
+    /* aspect 2.5 / 1.1: 1000 px tall, 700 / 2.273 + 300 = 608 px wide */
+    uint32_t w = 0, h = 0;
+    long bytes = 0;
+    char png[2048];
+    tio_path(png, sizeof png, scratch, "disks.png");
+    SF_CHECK(t, png_size(png, &w, &h, &bytes));
+    SF_CHECK_INT(t, w, 608);
+    SF_CHECK_INT(t, h, 1000);
+  }
+  /* canvases: tall maps 1000 px high and at least 560 wide, wide maps 1000 px wide */
+  int cw = 0, ch = 0;
+  sf_figure_field_canvas(2.5, &cw, &ch);
+  SF_CHECK(t, cw == 580 && ch == 1000);
+  sf_figure_field_canvas(0.5, &cw, &ch);
+  SF_CHECK(t, cw == 1000 && ch == 650);
+  sf_figure_field_canvas(10.0, &cw, &ch);
+  SF_CHECK(t, cw == 560 && ch == 1000);
   sf_plotter_destroy(&p);
 }
 
@@ -272,6 +401,7 @@ int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(figure_with_two_series_renders_png),
       SF_TEST_ENTRY(heatmap_with_streamlines_renders_png),
+      SF_TEST_ENTRY(figure_conventions_hold),
       SF_TEST_ENTRY(figure_errors_are_reported),
       SF_TEST_ENTRY(figures_without_gnuplot_keep_data_and_script),
   };

@@ -272,19 +272,28 @@ static void flow_field_writes_the_stagnant_floor(sf_test *t) {
   SF_CHECK(t, stat(path, &sb) == 0 && sb.st_size > 0);
   snprintf(path, sizeof path, "%s/figures/speed_streamlines.png", dir);
   if (sf_plotter_can_render(plotter)) SF_CHECK(t, stat(path, &sb) == 0 && sb.st_size > 0);
-  /* a field up to 4 widths tall is drawn whole, with at most 4 x tic intervals */
+  /* a field up to 2.5 widths tall (SF_FIGURE_MAX_ASPECT) is drawn whole, with at most 4 x tic
+   * intervals */
   snprintf(path, sizeof path, "%s/figures/speed_streamlines.gp", dir);
   SF_CHECK(t, file_has_line(path, "set yrange [0:2]"));
   SF_CHECK(t, file_has_line(path, "set xtics 0.5"));
-  /* the same field 0.2 wide (10 widths tall): the bottom 4 widths, said in the title */
+  /* the same field 0.2 wide (10 widths tall): the bottom 2.5 widths, said in the title */
   ff.dx = 0.02;
   ff.seed_x = 0.17;
   SF_CHECK_INT(t, sf_flow_field_write(&ff, dir, plotter, &err), SF_OK);
-  SF_CHECK(t, file_has_line(path, "set yrange [0:0.8]"));
+  SF_CHECK(t, file_has_line(path, "set yrange [0:0.5]"));
   SF_CHECK(t, file_has_line(path, "set xrange [0:0.2]"));
   SF_CHECK(t, file_has_line(path, "set xtics 0.05"));
   SF_CHECK(t, file_has_line(path,
-                            "set title 'mean speed over the steady window (bottom 0.8 m of 2 m)'"));
+                            "set title 'mean speed over the steady window (bottom 0.5 m of 2 m)'"));
+  /* the shown part of any field is at most 2.5 times as tall as wide, and all of a field up to
+   * that aspect */
+  const double heights[] = {0.5, 1.0, 2.5, 2.6, 4.0, 15.0};
+  for (int k = 0; k < 6; k++) {
+    double shown = sf_flow_field_view_height(1.0, heights[k]);
+    SF_CHECK(t, shown <= 2.5);
+    SF_CHECK(t, shown == (heights[k] <= 2.5 ? heights[k] : 2.5));
+  }
   sf_plotter_destroy(&plotter);
   /* bad input is refused */
   ff.stagnant_threshold = 0.0;

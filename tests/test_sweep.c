@@ -615,6 +615,8 @@ static void analysis_recovers_known_constants(sf_test *t) {
           t, strstr(html, "<img alt=\"QA_vs_A\" src=\"data:image/png;base64,iVBORw0KGgo") != NULL);
       SF_CHECK(t, strstr(md, "siloflow ") && strstr(md, "cores online") && strstr(md, "12.5 s"));
       SF_CHECK(t, strstr(md, "orifice.D = 0.4375, 0.625, 0.75") != NULL); /* the sweep file */
+      /* figures side by side (the field maps) are drawn at least 360 px wide */
+      SF_CHECK(t, strstr(html, "figure.side{flex:1 1 360px;min-width:360px;") != NULL);
     }
     free(md);
     free(html);

@@ -487,11 +487,9 @@ static size_t series_used(series_set *ss) {
 }
 
 /* Titles and labels are gnuplot enhanced text: x_{ab} is a subscript of two letters (x_ab is x_a
- * then b). The key goes where `key` says (gnuplot position; NULL: bottom right on log-log axes,
- * where rising data leaves room, else top right). */
-static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const char *title,
-                     const char *xl, const char *yl, bool logx, bool logy, const char *key,
-                     const char *caption) {
+ * then b). The key goes outside the plot, right of it (figure.h). */
+static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *title,
+                 const char *xl, const char *yl, bool logx, bool logy, const char *caption) {
   size_t n = series_used(ss);
   if (n == 0) return;
   sf_figure fig = {0};
@@ -500,17 +498,11 @@ static void draw_key(figure_ctx *fc, series_set *ss, const char *name, const cha
   fig.ylabel = yl;
   fig.logx = logx;
   fig.logy = logy;
-  fig.key_position = key ? key : logx && logy ? "bottom right" : NULL;
   fig.series = ss->s;
   fig.series_colour = ss->colour;
   fig.series_point = ss->point;
   fig.nseries = n;
   add_figure(fc, &fig, name, caption);
-}
-
-static void draw(figure_ctx *fc, series_set *ss, const char *name, const char *title,
-                 const char *xl, const char *yl, bool logx, bool logy, const char *caption) {
-  draw_key(fc, ss, name, title, xl, yl, logx, logy, NULL, caption);
 }
 
 static void range_of(const sf_sweep_analysis *a, sf_sweep_group g, bool use_A, double *lo,
@@ -656,11 +648,11 @@ static void figures_flow_laws(figure_ctx *fc) {
     snprintf(title, sizeof title, "eq. 3.5 for A -> 0: %.3f sqrt(D/d)", kk.c_D);
     series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_35_thick, &kk);
     /* rising data: the top left is free */
-    draw_key(fc, &ss, "uD_vs_Dd", "Mean outlet velocity u_D = Q/(rho_p phi_b W D)", "D/d",
-             "u_D / sqrt(g d)", false, false, "top left",
-             "Mean outlet velocity of every run (per unit thickness in 2D) versus the orifice size "
-             "in grains, with "
-             "the thick-silo limit of eq. 3.5.");
+    draw(fc, &ss, "uD_vs_Dd", "Mean outlet velocity u_D = Q/(rho_p phi_b W D)", "D/d",
+         "u_D / sqrt(g d)", false, false,
+         "Mean outlet velocity of every run (per unit thickness in 2D) versus the orifice size "
+         "in grains, with "
+         "the thick-silo limit of eq. 3.5.");
     series_free(&ss);
   }
   /* theta versus A. */
@@ -706,10 +698,9 @@ static void figures_flow_laws(figure_ctx *fc) {
                kk.c_U);
       series_curve(&ss, title, lo * 0.9, hi * 1.1, false, curve_38, &kk);
     }
-    draw_key(
-        fc, &ss, "U0_vs_Dd", "Speed on the central streamline at the orifice", "D/d",
-        "U_0 / sqrt(g d)", false, false, "top left",
-        "Speed at the orifice centre of the continuum runs versus D/d, with the fit of eq. 3.8.");
+    draw(fc, &ss, "U0_vs_Dd", "Speed on the central streamline at the orifice", "D/d",
+         "U_0 / sqrt(g d)", false, false,
+         "Speed at the orifice centre of the continuum runs versus D/d, with the fit of eq. 3.8.");
     series_free(&ss);
   }
 }
@@ -763,10 +754,10 @@ static void figures_discrete(figure_ctx *fc) {
       if (ss.n > before) ss.colour[before] = q + 1;
     }
     /* the band between the packing (about 0.7) and v (below 0) is free for the key */
-    draw_key(fc, &ss, "means_vs_Dd", "Outlet means of the discrete runs", "D/d",
-             "normalised outlet mean", false, false, "right center",
-             "Outlet packing fraction and velocities of the discrete runs versus D/d, with the "
-             "fits of A5-A7.");
+    draw(fc, &ss, "means_vs_Dd", "Outlet means of the discrete runs", "D/d",
+         "normalised outlet mean", false, false,
+         "Outlet packing fraction and velocities of the discrete runs versus D/d, with the "
+         "fits of A5-A7.");
     series_free(&ss);
   }
   /* Q/sqrt(g d^3) versus D/d for the 2D runs (volume rate per thickness of the packing). */
@@ -956,8 +947,8 @@ static void figures_profiles_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
                    : "Outlet packing profiles phi(y)/phi_{mean} (A3)",
              g == SF_GROUP_DISCRETE ? ", discrete runs" : "");
     /* the key in the empty space under the arch of the profiles (top right hid half of them) */
-    draw_key(fc, &ss, name, ftitle, "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false,
-             false, "bottom center", caption[which]);
+    draw(fc, &ss, name, ftitle, "y / R", which ? "u / u_{mean}" : "phi / phi_{mean}", false, false,
+         caption[which]);
     series_free(&ss);
   }
 }
@@ -1182,10 +1173,7 @@ static void figures_fields_of(figure_ctx *fc, sf_sweep_group g, int ngroups) {
                                .ymax = field.y0 + shown_h,
                                .heatmap = &hm,
                                .series = ss.s,
-                               .nseries = series_used(&ss),
-                               .width_px = 500,
-                               .height_px = 900,
-                               .key_position = "below"};
+                               .nseries = series_used(&ss)};
         add_figure(fc, &fig, name, caption);
         series_free(&ss);
       }

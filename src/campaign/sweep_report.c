@@ -203,6 +203,11 @@ static void base64_file(FILE *out, const char *path) {
   fclose(f);
 }
 
+/* The narrowest a figure shown side by side (the field maps) is drawn in the HTML report, in
+ * CSS pixels: a field map's tick labels and colour bar stay readable (docs/outputs.md, "Figure
+ * conventions"); three fit in a row of the report's 1100 px. */
+#define SF_REPORT_THUMB_PX "360"
+
 /* A figure: linked in Markdown (relative to the report), embedded in HTML. */
 static void doc_figure(doc *d, const sf_sweep_figure *fig, const char *root, bool inline_block) {
   const char *rel = fig->path;
@@ -515,7 +520,8 @@ sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r,
       "6px;text-align:left}"
       "th{background:#eee}img{max-width:100%}figure{margin:1em "
       "0}.row{display:flex;flex-wrap:wrap;gap:8px}"
-      "figure.side{flex:1 1 200px;max-width:260px}pre{background:#f6f6f6;padding:8px;overflow:auto}"
+      "figure.side{flex:1 1 " SF_REPORT_THUMB_PX "px;min-width:" SF_REPORT_THUMB_PX
+      "px;max-width:540px}pre{background:#f6f6f6;padding:8px;overflow:auto}"
       "</style></head><body>\n",
       d.html);
   char title[200];

@@ -181,6 +181,21 @@ static sf_status write_data(const sf_figure *fig, const char *dat_path, const ch
     }
     fputs("\n", f);
   }
+  if (fig->disks) {
+    const sf_disks *d = fig->disks;
+    fprintf(f, "# index %d: disks %s: x y r value\n", index++, d->label ? d->label : "");
+    for (size_t i = 0; i < d->n; i++) {
+      put_value(f, d->x[i]);
+      fputc(' ', f);
+      put_value(f, d->y[i]);
+      fputc(' ', f);
+      put_value(f, d->r[i]);
+      fputc(' ', f);
+      put_value(f, d->value[i]);
+      fputc('\n', f);
+    }
+    fputs("\n\n", f);
+  }
   for (size_t k = 0; k < fig->nseries; k++) {
     const sf_series *sr = &fig->series[k];
     if (sr->n == 0) continue;
@@ -225,6 +240,74 @@ static double tic_step(double w, int n) {
   return 10.0 * mag;
 }
 
+/* Viridis (matplotlib's), sampled at t = 0, 1/8, ..., 1: perceptually uniform, readable in
+ * grey and by colour-blind readers. */
+static const unsigned viridis[9] = {0x440154, 0x472d7b, 0x3b528b, 0x2c728e, 0x21918c,
+                                    0x28ae80, 0x5ec962, 0xaddc30, 0xfde725};
+
+static void put_palette(FILE *f) {
+  fputs("set palette defined (", f);
+  for (int k = 0; k < 9; k++) fprintf(f, "%s%g '#%06x'", k ? ", " : "", k / 8.0, viridis[k]);
+  fputs(")\n", f);
+}
+
+/* The viridis colour at t in [0, 1] (linear between the samples). */
+static unsigned viridis_at(double t) {
+  double u = fmin(1.0, fmax(0.0, t)) * 8.0;
+  int k = (int)fmin(7.0, floor(u));
+  double w = u - k;
+  unsigned c = 0;
+  for (int shift = 16; shift >= 0; shift -= 8) {
+    double a = (viridis[k] >> shift) & 0xff, b = (viridis[k + 1] >> shift) & 0xff;
+    c |= (unsigned)lround(a + w * (b - a)) << shift;
+  }
+  return c;
+}
+
+/* gnuplot's colours (its default cycle of 8) given to series without a colour of their own,
+ * in order; 5, a yellow that does not show on white, is left out. */
+static const int qualitative[SF_FIGURE_QUALITATIVE] = {1, 2, 3, 4, 6, 7, 8};
+
+/* Whether series k gets a colour of its own: drawn, no colour asked, and titled or the first
+ * such series (an untitled one continues the one before it, e.g. the other streamlines, and
+ * shares its colour); *have says whether an own colour was given before. */
+static bool own_colour(const sf_figure *fig, size_t k, bool *have) {
+  const sf_series *sr = &fig->series[k];
+  if (sr->n == 0 || (fig->series_colour && fig->series_colour[k] > 0)) return false;
+  bool fresh = sr->title || !*have;
+  *have = true;
+  return fresh;
+}
+
+/* The key's position: always outside the plot area (by default above it, where long entries
+ * take the width of the figure and not that of the plot). */
+static void put_key(FILE *f, const sf_figure *fig) {
+  bool titled = false;
+  for (size_t k = 0; k < fig->nseries; k++)
+    titled = titled || (fig->series[k].n > 0 && fig->series[k].title);
+  if (!titled) { /* nothing to name: no empty key box */
+    fputs("unset key\n", f);
+    return;
+  }
+  const char *pos = fig->key_position;
+  if (!pos) pos = "above";
+  bool outside = strstr(pos, "outside") || strstr(pos, "below") || strstr(pos, "above") ||
+                 strstr(pos, "bmargin") || strstr(pos, "tmargin") || strstr(pos, "lmargin") ||
+                 strstr(pos, "rmargin");
+  fprintf(f, "set key %s%s box\n", outside ? "" : "outside ", pos);
+}
+
+void sf_figure_field_canvas(double aspect, int *width_px, int *height_px) {
+  if (!(aspect > 0) || !isfinite(aspect)) aspect = 1.0;
+  if (aspect >= 1.0) {
+    *height_px = 1000;
+    *width_px = (int)fmax(560.0, lround(700.0 / aspect) + 300.0);
+  } else {
+    *width_px = 1000;
+    *height_px = (int)fmax(460.0, lround(700.0 * aspect) + 300.0);
+  }
+}
+
 static sf_status write_script(const sf_figure *fig, const char *gp_path, const char *name,
                               int width, int height, sf_error *err) {
   sf_atomic_file af;
@@ -240,8 +323,8 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
   char png_name[SF_PATH_MAX + 8];
   snprintf(png_name, sizeof png_name, "%s.png", name);
   put_quoted(f, png_name);
-  fprintf(f, "\nset encoding utf8\nset grid back lw 0.5 lc rgb '#c8c8c8'\nset key %s opaque box\n",
-          fig->key_position ? fig->key_position : "top right");
+  fputs("\nset encoding utf8\nset grid back lw 0.5 lc rgb '#c8c8c8'\n", f);
+  put_key(f, fig);
   fputs("set border lw 1.0\nset tics out nomirror\nset mxtics\nset mytics\n", f);
   if (fig->title) {
     fputs("set title ", f);
@@ -262,12 +345,35 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
   if (fig->logy) fputs("set logscale y 10\nset format y '10^{%L}'\n", f);
   if (fig->equal_axes) fputs("set size ratio -1\n", f);
   const sf_heatmap *h = fig->heatmap;
+  const sf_disks *dk = fig->disks;
+  for (size_t k = 0; k < fig->nrects; k++) {
+    const sf_rect *rc = &fig->rects[k];
+    fprintf(f, "set object %zu rect from ", k + 1);
+    put_value(f, rc->x0);
+    fputc(',', f);
+    put_value(f, rc->y0);
+    fputs(" to ", f);
+    put_value(f, rc->x1);
+    fputc(',', f);
+    put_value(f, rc->y1);
+    fputs(" back fc rgb '#9a9a9a' fs solid noborder\n", f);
+  }
+  if (dk) {
+    double vmax = dk->vmax;
+    for (size_t i = 0; !(dk->vmax > 0) && i < dk->n; i++) /* the largest value, when not given */
+      if (isfinite(dk->value[i])) vmax = fmax(vmax, dk->value[i]);
+    put_palette(f);
+    fputs("set colorbox\nset format cb '%g'\nset cbrange [0:", f);
+    put_value(f, vmax > 0 ? vmax : 1.0);
+    fputs("]\nset style fill solid noborder\n", f);
+    if (dk->label) {
+      fputs("set cblabel ", f);
+      put_quoted(f, dk->label);
+      fputc('\n', f);
+    }
+  }
   if (h) {
-    /* Viridis (perceptually uniform, readable in grey and by colour-blind readers). */
-    fputs(
-        "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 "
-        "'#fde725')\n",
-        f);
+    put_palette(f);
     fputs("set colorbox\n", f);
     if (h->label) {
       fputs("set cblabel ", f);
@@ -304,9 +410,32 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
     fprintf(f, " index %d using 1:2:3 with image notitle", index++);
     first = false;
   }
+  if (dk && dk->n > 0) {
+    if (!first) fputs(", \\\n     ", f);
+    put_quoted(f, dat_name);
+    fprintf(f, " index %d using 1:2:3:4 with circles lc palette notitle", index++);
+    first = false;
+  } else if (dk) {
+    index++;
+  }
+  /* Colours of their own: the qualitative colours not asked for by another series, then (more
+   * series than those) evenly spaced viridis colours, up to its green-yellow (t <= 0.85). */
+  bool taken[9] = {false}, have = false;
+  size_t nauto = 0;
+  for (size_t k = 0; k < fig->nseries; k++) {
+    if (fig->series_colour && fig->series_colour[k] > 0 && fig->series[k].n > 0)
+      taken[(fig->series_colour[k] - 1) % 8 + 1] = true;
+    if (own_colour(fig, k, &have)) nauto++;
+  }
+  have = false;
+  int free_colours[SF_FIGURE_QUALITATIVE];
+  size_t nfree = 0;
+  for (int q = 0; q < SF_FIGURE_QUALITATIVE; q++)
+    if (!taken[qualitative[q]]) free_colours[nfree++] = qualitative[q];
+  size_t nth = 0;
+  char colour[32] = "";
   /* Visible on every viridis colour and on the white key box (white lines would vanish there). */
   static const char *const over_heatmap[] = {"#e41a1c", "black", "#ff7f00", "#f781bf", "#999999"};
-  int drawn = 0;
   for (size_t k = 0; k < fig->nseries; k++) {
     const sf_series *sr = &fig->series[k];
     if (sr->n == 0) continue;
@@ -330,12 +459,22 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
         fprintf(f, "using 1:2:3 with yerrorbars pt %d ps 0.8", pt);
         break;
     }
-    const int colour = fig->series_colour ? fig->series_colour[k] : 0;
-    if (colour > 0)
-      fprintf(f, " lc %d", colour);
-    else if (h)
-      fprintf(f, " lc rgb '%s'", over_heatmap[drawn % 5]);
-    drawn++;
+    const int asked = fig->series_colour ? fig->series_colour[k] : 0;
+    if (asked > 0) {
+      fprintf(f, " lc %d", asked);
+    } else {
+      if (own_colour(fig, k, &have)) {
+        if (h || dk)
+          snprintf(colour, sizeof colour, "rgb '%s'", over_heatmap[nth % 5]);
+        else if (nauto <= nfree)
+          snprintf(colour, sizeof colour, "%d", free_colours[nth]);
+        else
+          snprintf(colour, sizeof colour, "rgb '#%06x'",
+                   viridis_at(nauto > 1 ? 0.85 * (double)nth / (double)(nauto - 1) : 0.0));
+        nth++;
+      }
+      fprintf(f, " lc %s", colour);
+    }
     if (sr->title) {
       fputs(" title ", f);
       put_quoted(f, sr->title);
@@ -349,6 +488,9 @@ static sf_status write_script(const sf_figure *fig, const char *gp_path, const c
 
 bool sf_figure_has_data(const sf_figure *fig) {
   if (fig->heatmap) return true;
+  if (fig->disks)
+    for (size_t i = 0; i < fig->disks->n; i++)
+      if (isfinite(fig->disks->x[i]) && isfinite(fig->disks->y[i])) return true;
   for (size_t k = 0; k < fig->nseries; k++) {
     const sf_series *sr = &fig->series[k];
     if (!sr->x || !sr->y) continue;
@@ -371,6 +513,9 @@ static sf_status check_figure(const sf_figure *fig, const char *png_path, sf_err
   const sf_heatmap *h = fig->heatmap;
   if (h && (h->nx < 1 || h->ny < 1 || !h->values || !(h->dx > 0) || !(h->dy > 0)))
     return sf_error_set(err, SF_ERR_INPUT, "figure '%s': invalid heatmap grid", png_path);
+  const sf_disks *d = fig->disks;
+  if (d && d->n > 0 && (!d->x || !d->y || !d->r || !d->value))
+    return sf_error_set(err, SF_ERR_INPUT, "figure '%s': disks without data", png_path);
   return SF_OK;
 }
 
@@ -401,8 +546,15 @@ sf_status sf_figure_write(sf_plotter *p, const sf_figure *fig, const char *png_p
       (s = sf_io_check_own_file(gp, strlen(stem) <= 40 ? sig_gp : "# ", "figure script", err)) !=
           SF_OK)
     return s;
-  int width = fig->width_px > 0 ? fig->width_px : 800;
-  int height = fig->height_px > 0 ? fig->height_px : 600;
+  int width = 800, height = 600;
+  if (fig->equal_axes && fig->xmin < fig->xmax && fig->ymin < fig->ymax)
+    sf_figure_field_canvas((fig->ymax - fig->ymin) / (fig->xmax - fig->xmin), &width, &height);
+  else if (fig->equal_axes && fig->heatmap)
+    sf_figure_field_canvas(
+        fig->heatmap->ny * fig->heatmap->dy / (fig->heatmap->nx * fig->heatmap->dx), &width,
+        &height);
+  if (fig->width_px > 0) width = fig->width_px;
+  if (fig->height_px > 0) height = fig->height_px;
   s = write_data(fig, dat, stem, err);
   if (s == SF_OK) s = write_script(fig, gp, stem, width, height, err);
   if (s != SF_OK) return s;

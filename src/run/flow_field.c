@@ -85,14 +85,11 @@ static sf_status write_figure(const sf_flow_field *ff, const double *u, const do
     sf_series series[2] = {
         {"streamlines", sx, sy, NULL, ns, SF_SERIES_LINES},
         {"stagnant limit (1% of outlet speed)", cx, cy, NULL, nc, SF_SERIES_LINES}};
-    const double L = nx * ff->dx, H = ny * ff->dy, shown_h = sf_flow_field_view_height(L, H);
+    const double L = nx * ff->dx, H = ny * ff->dy;
     char title[128];
-    if (shown_h < H)
-      snprintf(title, sizeof title, "mean speed over the steady window (bottom %.3g m of %.3g m)",
-               shown_h, H);
-    else
-      snprintf(title, sizeof title, "mean speed over the steady window");
-    /* the key below the plot: inside, its long entries overflow a narrow silo */
+    const double shown_h =
+        sf_flow_field_view_title(title, sizeof title, "mean speed over the steady window", L, H);
+    /* the key below the map (figure.h), the canvas sized from the shown aspect */
     const sf_figure fig = {.title = title,
                            .xlabel = "x (m)",
                            .ylabel = "y (m)",
@@ -103,10 +100,7 @@ static sf_status write_figure(const sf_flow_field *ff, const double *u, const do
                            .ymax = shown_h,
                            .series = series,
                            .nseries = nc > 0 ? 2 : 1,
-                           .heatmap = &map,
-                           .width_px = 600,
-                           .height_px = 1000,
-                           .key_position = "below"};
+                           .heatmap = &map};
     char fdir[SF_PATH_MAX], path[SF_PATH_MAX];
     st = sf_rundir_subdir(dir, "figures", fdir, sizeof fdir, err);
     if (st == SF_OK) st = sf_path_join(path, sizeof path, fdir, "speed_streamlines.png", err);
@@ -121,6 +115,15 @@ static sf_status write_figure(const sf_flow_field *ff, const double *u, const do
   free(cx);
   free(cy);
   return st;
+}
+
+double sf_flow_field_view_title(char *title, size_t n, const char *what, double L, double H) {
+  const double shown = sf_flow_field_view_height(L, H);
+  if (shown < H)
+    snprintf(title, n, "%s (bottom %.3g m of %.3g m)", what, shown, H);
+  else
+    snprintf(title, n, "%s", what);
+  return shown;
 }
 
 sf_status sf_flow_field_write(const sf_flow_field *ff, const char *dir, sf_plotter *plotter,

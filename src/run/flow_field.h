@@ -46,14 +46,19 @@ static inline double sf_flow_field_fraction_min(bool discrete, double phi_b) {
   return discrete ? 0.5 * phi_b : 0.5;
 }
 
-/* The height of the part of a field of width L and height H that the speed-field figures show
- * (this run's and a sweep's): all of it up to H = 4 L, else the bottom 4 L. That is where the
- * grains turn towards the orifice and where the stagnant zone lies; higher up the column
- * descends as a plug, and the whole of a tall discrete column (about 10 L) would be drawn as a
+/* The height of the part of a field of width L and height H that the field figures show (this
+ * run's speed fields and snapshots, and a sweep's): all of it up to H = SF_FIGURE_MAX_ASPECT L
+ * (2.5 L), else the bottom 2.5 L. That is where the grains turn towards the orifice and where
+ * the stagnant zone lies; higher up the column descends as a plug, and the whole of a tall
+ * column (4 L in the continuum reference, about 15 L for a discrete one) would be drawn as a
  * strip too narrow to read. */
 static inline double sf_flow_field_view_height(double L, double H) {
-  return H <= 4.0 * L ? H : 4.0 * L;
+  return H <= SF_FIGURE_MAX_ASPECT * L ? H : SF_FIGURE_MAX_ASPECT * L;
 }
+
+/* The height shown of a field of width L and height H (sf_flow_field_view_height), and its
+ * figure title: `what`, followed by " (bottom SHOWN m of H m)" when the field is cropped. */
+double sf_flow_field_view_title(char *title, size_t n, const char *what, double L, double H);
 
 sf_status sf_flow_field_write(const sf_flow_field *ff, const char *dir, sf_plotter *plotter,
                               sf_error *err);

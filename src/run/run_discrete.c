@@ -304,59 +304,45 @@ static sf_status write_particles(run_state *r, double t, sf_error *err) {
   return SF_OK;
 }
 
-/* A PNG of the silo with disks coloured by speed (gnuplot `with circles`). */
+/* A PNG of the silo with disks coloured by speed (figure.h disks, the walls as grey
+ * rectangles), the bottom of a tall column only (flow_field.h, sf_flow_field_view_height). */
 static void write_png_snapshot(run_state *r, double t) {
   if (!r->c->output.figures || !r->plotter || !sf_plotter_can_render(r->plotter)) return;
-  char dat[SF_PATH_MAX], gp[SF_PATH_MAX], png[SF_PATH_MAX], name[64];
+  char png[SF_PATH_MAX], name[64];
   sf_error e;
   int idx = r->png_index++;
-  snprintf(name, sizeof name, "figures/snapshot_%02d.dat", idx);
-  if (join(dat, r, name, &e) != SF_OK) return;
-  snprintf(name, sizeof name, "figures/snapshot_%02d.gp", idx);
-  if (join(gp, r, name, &e) != SF_OK) return;
   snprintf(name, sizeof name, "figures/snapshot_%02d.png", idx);
   if (join(png, r, name, &e) != SF_OK) return;
-  FILE *f = fopen(dat, "w");
-  if (!f) return;
   sf_dem_bodies b = sf_dem_get_bodies(r->world);
   const sf_silo_layout *g = sf_silo_get_layout(r->silo);
-  fprintf(f, "# x y r speed (m, m, m, m/s) at t = %.6g s\n", t);
-  double vmax = 0.0;
-  for (int k = 0; k < b.n; k++) {
-    double sp = hypot(b.vx[k], b.vy[k]);
-    vmax = fmax(vmax, sp);
-    fprintf(f, "%.6g %.6g %.6g %.6g\n", b.x[k], b.y[k], b.r[k], sp);
-  }
-  fclose(f);
-  f = fopen(gp, "w");
-  if (!f) return;
-  double top = fmin(g->wall_top, r->column_top * 1.1);
-  double h_px = 900, w_px = fmax(300, h_px * (g->silo->L + 6 * g->d_M) / top);
-  fprintf(f, "set terminal pngcairo size %d,%d\nset output '%s'\n", (int)w_px + 120, (int)h_px,
-          png);
-  fprintf(f, "set size ratio -1\nset xrange [%g:%g]\nset yrange [%g:%g]\n", -g->d_M,
-          g->silo->L + 6 * g->d_M, -g->d_M, top);
-  fprintf(
-      f,
-      "set title 'disks coloured by speed, t = %.3f s'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n",
-      t);
-  fprintf(f, "set palette rgb 33,13,10\nset cbrange [0:%g]\nset cblabel 'speed (m/s)'\n",
-          vmax > 0 ? vmax : 1.0);
-  fprintf(f, "set style fill solid noborder\n");
-  fprintf(f, "set object 1 rect from %g,%g to 0,%g fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M,
-          g->wall_top);
-  fprintf(f, "set object 2 rect from %g,%g to %g,0 fc rgb 'gray' fs solid\n", -g->d_M, -g->d_M,
-          g->silo->L + g->d_M);
-  fprintf(f, "set object 3 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L, -g->d_M,
-          g->silo->L + g->d_M, g->silo->orifice.y0 - 0.5 * g->d_M);
-  fprintf(f, "set object 4 rect from %g,%g to %g,%g fc rgb 'gray' fs solid\n", g->silo->L,
-          g->silo->orifice.y0 + g->silo->orifice.D + 0.5 * g->d_M, g->silo->L + g->d_M,
-          g->wall_top);
-  fprintf(f, "plot '%s' using 1:2:3:4 with circles lc palette notitle\n", dat);
-  fclose(f);
-  char cmd[3 * SF_PATH_MAX];
-  snprintf(cmd, sizeof cmd, "gnuplot '%s' > /dev/null 2>&1", gp);
-  if (system(cmd) != 0) sf_log_warn(r->env->log, "gnuplot failed on %s", gp);
+  double *speed = malloc((size_t)(b.n > 0 ? b.n : 1) * sizeof *speed);
+  if (!speed) return;
+  for (int k = 0; k < b.n; k++) speed[k] = hypot(b.vx[k], b.vy[k]);
+  const double L = g->silo->L, dm = g->d_M, o0 = g->silo->orifice.y0;
+  const double o1 = o0 + g->silo->orifice.D;
+  const double x0 = -dm, x1 = L + 6 * dm, top = fmin(g->wall_top, r->column_top * 1.1);
+  char title[128], what[64];
+  snprintf(what, sizeof what, "disks coloured by speed, t = %.3f s", t);
+  const double shown = sf_flow_field_view_title(title, sizeof title, what, x1 - x0, top + dm);
+  const sf_rect walls[] = {{-dm, -dm, 0.0, g->wall_top},
+                           {-dm, -dm, L + dm, 0.0},
+                           {L, -dm, L + dm, o0 - 0.5 * dm},
+                           {L, o1 + 0.5 * dm, L + dm, g->wall_top}};
+  const sf_disks disks = {b.x, b.y, b.r, speed, (size_t)(b.n > 0 ? b.n : 0), 0.0, "speed (m/s)"};
+  const sf_figure fig = {.title = title,
+                         .xlabel = "x (m)",
+                         .ylabel = "y (m)",
+                         .equal_axes = true,
+                         .xmin = x0,
+                         .xmax = x1,
+                         .ymin = -dm,
+                         .ymax = -dm + shown,
+                         .disks = &disks,
+                         .rects = walls,
+                         .nrects = sizeof walls / sizeof walls[0]};
+  if (sf_figure_write(r->plotter, &fig, png, &e) != SF_OK)
+    sf_log_warn(r->env->log, "snapshot figure: %s", e.message);
+  free(speed);
 }
 
 /* ---- results ------------------------------------------------------------------------- */
@@ -442,13 +428,19 @@ static sf_status write_fields(run_state *r, double t0, double t1, double tmid,
   sf_pvd_destroy(&pvd);
   if (s == SF_OK && r->c->output.figures && r->plotter) {
     sf_heatmap hm = {speed, nx, ny, 0.0, 0.0, dx, dy, "speed (m/s)", false};
-    sf_figure fig = {.title = "Coarse-grained speed, steady window",
+    char title[128];
+    const double L = nx * dx,
+                 shown = sf_flow_field_view_title(
+                     title, sizeof title, "Coarse-grained speed, steady window", L, ny * dy);
+    sf_figure fig = {.title = title,
                      .xlabel = "x (m)",
                      .ylabel = "y (m)",
                      .equal_axes = true,
-                     .heatmap = &hm,
-                     .width_px = 500,
-                     .height_px = 1000};
+                     .xmin = 0.0,
+                     .xmax = L,
+                     .ymin = 0.0,
+                     .ymax = shown,
+                     .heatmap = &hm};
     if ((s = join(path, r, "figures/fields_speed.png", err)) == SF_OK)
       s = sf_figure_write(r->plotter, &fig, path, err);
   }
