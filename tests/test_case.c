@@ -14,6 +14,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/case_internal.h"
 #include "sf_test.h"
 #include "siloflow/case.h"
 #include "siloflow/status.h"
@@ -347,6 +348,46 @@ static void file_errors_name_file_and_line(sf_test *t) {
   SF_CHECK_MSG(t, err, "discrete-2d-quick");
 }
 
+/* A quantity with a power-of-ten suffix is the double nearest the decimal quantity, so it is
+ * written back as the decimal a person would write: "36mm" is 0.036, not 36 * 1e-3 =
+ * 0.036000000000000004 (1e-3 is not exact in binary). The expected doubles are strtod's of the
+ * SI decimal (correctly rounded, C17 7.22.1.3), independent of the code under test. */
+static void unit_values_write_back_without_round_off(sf_test *t) {
+  static const struct {
+    const char *text, *si;
+    sf_unit unit;
+  } cases[] = {{"36mm", "0.036", SF_UNIT_LENGTH},       {"0.1 m", "0.1", SF_UNIT_LENGTH},
+               {"2.5cm", "0.025", SF_UNIT_LENGTH},      {"190um", "0.00019", SF_UNIT_LENGTH},
+               {"7.7mm", "0.0077", SF_UNIT_LENGTH},     {"12mm", "0.012", SF_UNIT_LENGTH},
+               {"108mm", "0.108", SF_UNIT_LENGTH},      {"3.3e1 mm", "0.033", SF_UNIT_LENGTH},
+               {"1.9E+2um", "0.00019", SF_UNIT_LENGTH}, {"30nm", "3e-08", SF_UNIT_LENGTH},
+               {"250ms", "0.25", SF_UNIT_TIME},         {"100us", "0.0001", SF_UNIT_TIME},
+               {"0.7ms", "0.0007", SF_UNIT_TIME},       {"2.6 g/cm^3", "2600", SF_UNIT_DENSITY},
+               {"1.5km", "1500", SF_UNIT_LENGTH},       {"-36.mm", "-0.036", SF_UNIT_LENGTH},
+               {"1e-320mm", "1e-323", SF_UNIT_LENGTH},  {"1e310mm", "1e+307", SF_UNIT_LENGTH}};
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    double x = 0;
+    sf_error err;
+    sf_error_clear(&err);
+    SF_CHECK_INT(t, sf_parse_quantity(cases[i].text, cases[i].unit, &x, &err), SF_OK);
+    char written[64];
+    sf_format_real(x, written, sizeof written);
+    bool same = x == strtod(cases[i].si, NULL) && strcmp(written, cases[i].si) == 0;
+    if (!same) fprintf(stderr, "  %s -> %.17g, written %s\n", cases[i].text, x, written);
+    SF_CHECK(t, same);
+  }
+  /* and in the resolved case (the run's case.ini) */
+  sf_case c;
+  sf_error err;
+  sf_error_clear(&err);
+  SF_CHECK_INT(
+      t, sf_case_load_string(&c, "[geometry]\nL = 36mm\n[material]\nd = 190um\n", "u.ini", &err),
+      SF_OK);
+  char *text = sf_case_to_string(&c);
+  SF_CHECK(t, text && strstr(text, "\nL = 0.036\n") && strstr(text, "\nd = 0.00019\n"));
+  free(text);
+}
+
 static void loads_a_file_with_units(sf_test *t) {
   sf_case c;
   sf_error err;
@@ -555,6 +596,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(parse_errors_name_file_line_key_and_range),
       SF_TEST_ENTRY(failed_load_leaves_case_unchanged),
       SF_TEST_ENTRY(file_errors_name_file_and_line),
+      SF_TEST_ENTRY(unit_values_write_back_without_round_off),
       SF_TEST_ENTRY(loads_a_file_with_units),
       SF_TEST_ENTRY(overrides_apply_and_explain),
       SF_TEST_ENTRY(validation_names_the_keys),
