@@ -142,6 +142,9 @@ static void errors_name_file_line_and_key(sf_test *t) {
   expect_error(t, "[sweep]\nname = q\n", "bad.ini", "base", NULL);
   expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1, 1\n", "both get the name", "D=1",
                NULL);
+  /* the first run whose name an earlier one has, and that earlier run */
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1, 2, 3, 2, 1\n", "runs 2 and 4", "'D=2'",
+               NULL);
   expect_error(t, "[sweep]\nbase = x\nname_keys = W\n[vary]\norifice.D = 1\n", "bad.ini:3",
                "name_keys", "'W'");
   expect_error(t, "[sweep]\nbase = x\nbase = y\n", "bad.ini:3", "duplicate", NULL);
@@ -167,8 +170,20 @@ static void sweep_size_is_bounded(sf_test *t) {
                "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:100\ngeometry.W = 1:2:100\n"
                "geometry.L = 1, 2\n",
                "bad.ini:6", "geometry.L", "over 10000 runs");
+  /* a range longer than the limit is refused where it is written (fuzz_sweep_load: a
+   * 100000-value range took over 10 s to expand, one realloc per value) */
   expect_error(t, "[sweep]\nbase = x\nmode = zip\n[vary]\norifice.D = 1:2:10001\n", "bad.ini:5",
-               "10001 runs", "limit of 10000");
+               "count '10001'", "[1, 10000]");
+  /* a zipped list of 10001 values, on continuation lines of 10 values each */
+  size_t cap = 200000, len = 0;
+  char *text = malloc(cap);
+  if (!text) return;
+  len += (size_t)snprintf(text, cap, "[sweep]\nbase = x\nmode = zip\n[vary]\norifice.D = 0");
+  for (int k = 1; k <= 10000; k++)
+    len += (size_t)snprintf(text + len, cap - len, "%s%d", k % 10 == 0 ? ",\n  " : ", ", k);
+  snprintf(text + len, cap - len, "\n");
+  expect_error(t, text, "bad.ini:5", "10001 runs", "limit of 10000");
+  free(text);
 }
 
 /* Runs `printf '[%s]' WORDS` through /bin/sh and returns what it printed. */

@@ -37,9 +37,15 @@ static char *dup_text(const char *s) {
   return d;
 }
 
+/* Appends a copy of text to a list of n texts. The list grows by doubling (to 1, 2, 4, ...
+ * entries, when n is 0 or a power of two), so a list of n values costs O(n), not the O(n^2) of
+ * one realloc per value (a 100000-value range took over 10 s under AddressSanitizer). */
 static bool push_text(char ***list, size_t *n, const char *text) {
-  char **grown = realloc(*list, (*n + 1) * sizeof **list);
-  if (!grown) return false;
+  char **grown = *list;
+  if ((*n & (*n - 1)) == 0) {
+    grown = realloc(*list, (*n ? 2 * *n : 1) * sizeof **list);
+    if (!grown) return false;
+  }
   *list = grown;
   grown[*n] = dup_text(text);
   if (!grown[*n]) return false;
@@ -183,8 +189,9 @@ static bool expand_range(parse_state *ps, const char *section, const char *key, 
   sf_trim_copy(t, sizeof t, parts[2]);
   char *end;
   long n = strtol(t, &end, 10);
-  if (end == t || *end || n < 1 || n > 100000) {
-    fail(ps, section, key, "range '%s': count '%s' must be an integer in [1, 100000]", text, t);
+  if (end == t || *end || n < 1 || n > SF_SWEEP_MAX_RUNS) {
+    fail(ps, section, key, "range '%s': count '%s' must be an integer in [1, %d] (the most runs)",
+         text, t, SF_SWEEP_MAX_RUNS);
     return false;
   }
   for (long i = 0; i < n; i++) {
@@ -407,6 +414,35 @@ static sf_status make_dirs(sf_sweep *s, sf_error *err) {
   return SF_OK;
 }
 
+static int by_name_then_index(const void *a, const void *b) {
+  const sf_sweep_run *ra = *(const sf_sweep_run *const *)a, *rb = *(const sf_sweep_run *const *)b;
+  int c = strcmp(ra->name, rb->name);
+  return c ? c : (ra > rb) - (ra < rb);
+}
+
+/* The first run r whose name an earlier run q already has (the smallest such r, and the first
+ * q), found by sorting (O(n log n): a sweep may have SF_SWEEP_MAX_RUNS runs); r = 0 when the
+ * names are distinct. false when out of memory. */
+static bool first_repeated_name(const sf_sweep *s, size_t *q, size_t *r) {
+  *q = *r = 0;
+  if (s->nruns < 2) return true;
+  sf_sweep_run **sorted = malloc(s->nruns * sizeof *sorted);
+  if (!sorted) return false;
+  for (size_t i = 0; i < s->nruns; i++) sorted[i] = &s->runs[i];
+  qsort(sorted, s->nruns, sizeof *sorted, by_name_then_index);
+  for (size_t i = 1; i < s->nruns; i++) /* a group of equal names: its first two, by index */
+    if (strcmp(sorted[i]->name, sorted[i - 1]->name) == 0 &&
+        (i < 2 || strcmp(sorted[i - 1]->name, sorted[i - 2]->name) != 0)) {
+      size_t second = (size_t)(sorted[i] - s->runs);
+      if (*r == 0 || second < *r) {
+        *r = second;
+        *q = (size_t)(sorted[i - 1] - s->runs);
+      }
+    }
+  free(sorted);
+  return true;
+}
+
 static sf_status expand(sf_sweep *s, sf_error *err) {
   size_t nruns = 1;
   if (s->mode == SF_SWEEP_ZIP && s->naxes > 0) {
@@ -472,14 +508,13 @@ static sf_status expand(sf_sweep *s, sf_error *err) {
     }
     if (len == 0) snprintf(run->name, sizeof run->name, "run-%zu", r);
   }
-  for (size_t r = 0; r < nruns; r++)
-    for (size_t q = 0; q < r; q++)
-      if (strcmp(s->runs[r].name, s->runs[q].name) == 0)
-        return sf_error_set(
-            err, SF_ERR_INPUT,
-            "%s: runs %zu and %zu both get the name '%s': add the distinguishing keys "
-            "to name_keys, or remove repeated values",
-            s->origin, q + 1, r + 1, s->runs[r].name);
+  size_t q = 0, r = 0;
+  if (!first_repeated_name(s, &q, &r)) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
+  if (r > 0)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "%s: runs %zu and %zu both get the name '%s': add the distinguishing keys "
+                        "to name_keys, or remove repeated values",
+                        s->origin, q + 1, r + 1, s->runs[r].name);
   return make_dirs(s, err);
 }
 
