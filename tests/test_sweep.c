@@ -142,6 +142,9 @@ static void errors_name_file_line_and_key(sf_test *t) {
   expect_error(t, "[sweep]\nname = q\n", "bad.ini", "base", NULL);
   expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1, 1\n", "both get the name", "D=1",
                NULL);
+  /* the first run whose name an earlier one has, and that earlier run */
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1, 2, 3, 2, 1\n", "runs 2 and 4", "'D=2'",
+               NULL);
   expect_error(t, "[sweep]\nbase = x\nname_keys = W\n[vary]\norifice.D = 1\n", "bad.ini:3",
                "name_keys", "'W'");
   expect_error(t, "[sweep]\nbase = x\nbase = y\n", "bad.ini:3", "duplicate", NULL);
@@ -152,6 +155,35 @@ static void errors_name_file_line_and_key(sf_test *t) {
   sf_error err;
   SF_CHECK_INT(t, sf_sweep_load(&s, "no-such-sweep", &err), SF_ERR_INPUT);
   SF_CHECK(t, strstr(err.message, "table1-continuum-2d") != NULL); /* lists the built-in ones */
+}
+
+/* A matrix over SF_SWEEP_MAX_RUNS is refused before it is expanded (fuzz_sweep_load found a
+ * 1e6-run product that took over 2 GB to expand); one of exactly the limit loads. */
+static void sweep_size_is_bounded(sf_test *t) {
+  SF_CHECK_INT(t, SF_SWEEP_MAX_RUNS, 10000);
+  sf_sweep *s = load(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:100\ngeometry.W = 1:2:100\n");
+  if (s) SF_CHECK(t, s->nruns == 10000);
+  sf_sweep_destroy(&s);
+  expect_error(t, "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:100\ngeometry.W = 1:2:101\n",
+               "bad.ini:5", "geometry.W", "over 10000 runs");
+  expect_error(t,
+               "[sweep]\nbase = x\n[vary]\norifice.D = 1:2:100\ngeometry.W = 1:2:100\n"
+               "geometry.L = 1, 2\n",
+               "bad.ini:6", "geometry.L", "over 10000 runs");
+  /* a range longer than the limit is refused where it is written (fuzz_sweep_load: a
+   * 100000-value range took over 10 s to expand, one realloc per value) */
+  expect_error(t, "[sweep]\nbase = x\nmode = zip\n[vary]\norifice.D = 1:2:10001\n", "bad.ini:5",
+               "count '10001'", "[1, 10000]");
+  /* a zipped list of 10001 values, on continuation lines of 10 values each */
+  size_t cap = 200000, len = 0;
+  char *text = malloc(cap);
+  if (!text) return;
+  len += (size_t)snprintf(text, cap, "[sweep]\nbase = x\nmode = zip\n[vary]\norifice.D = 0");
+  for (int k = 1; k <= 10000; k++)
+    len += (size_t)snprintf(text + len, cap - len, "%s%d", k % 10 == 0 ? ",\n  " : ", ", k);
+  snprintf(text + len, cap - len, "\n");
+  expect_error(t, text, "bad.ini:5", "10001 runs", "limit of 10000");
+  free(text);
 }
 
 /* Runs `printf '[%s]' WORDS` through /bin/sh and returns what it printed. */
@@ -598,6 +630,8 @@ static void analysis_recovers_known_constants(sf_test *t) {
           t, strstr(html, "<img alt=\"QA_vs_A\" src=\"data:image/png;base64,iVBORw0KGgo") != NULL);
       SF_CHECK(t, strstr(md, "siloflow ") && strstr(md, "cores online") && strstr(md, "12.5 s"));
       SF_CHECK(t, strstr(md, "orifice.D = 0.4375, 0.625, 0.75") != NULL); /* the sweep file */
+      /* figures side by side (the field maps) are drawn at least 360 px wide */
+      SF_CHECK(t, strstr(html, "figure.side{flex:1 1 360px;min-width:360px;") != NULL);
     }
     free(md);
     free(html);
@@ -798,6 +832,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(ranges_are_linear_and_keep_units),
       SF_TEST_ENTRY(zip_pairs_values_and_name_keys_choose_names),
       SF_TEST_ENTRY(errors_name_file_line_and_key),
+      SF_TEST_ENTRY(sweep_size_is_bounded),
       SF_TEST_ENTRY(shell_quoting_round_trips),
       SF_TEST_ENTRY(command_lines_reproduce_the_overrides),
       SF_TEST_ENTRY(results_csv_has_one_row_per_run),
