@@ -673,6 +673,9 @@ static void analysis_recovers_known_constants(sf_test *t) {
     snprintf(text, sizeof text, "x,h_stagnant\n0.001,%.17g\n0.002,%.17g\n0.003,%.17g\n",
              stagnant_h(i, 0), stagnant_h(i, 1), stagnant_h(i, 2));
     write_text(path, text);
+    /* a free surface (the discrete run writes surface.csv too): at mid-run (t = 1) h = 0.04 */
+    snprintf(path, sizeof path, "%s/surface.csv", s->runs[i].dir);
+    write_text(path, "t,x,h\n0,0.001,0.05\n1,0.001,0.04\n2,0.001,0.03\n");
   }
   SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
   st = res ? sf_sweep_analyse(s, res, NULL, &a, &err) : SF_ERR_IO;
@@ -713,6 +716,22 @@ static void analysis_recovers_known_constants(sf_test *t) {
     if (f) fclose(f);
     SF_CHECK_INT(t, found, 3 * (int)s->nruns);
     SF_CHECK_INT(t, other, 0);
+    /* surfaces.dat: the mid-run profile of the selected discrete runs, no other time */
+    snprintf(path, sizeof path, "%s/analysis/figures/surfaces.dat", s->output);
+    f = fopen(path, "r");
+    SF_CHECK(t, f != NULL);
+    int mid = 0, wrong = 0;
+    while (f && fgets(line, sizeof line, f)) {
+      double x, h;
+      if (line[0] == '#' || sscanf(line, "%lf %lf", &x, &h) != 2) continue;
+      if (fabs(x - 0.001) < 1e-15 && fabs(h - 0.04) < 1e-15)
+        mid++;
+      else
+        wrong++;
+    }
+    if (f) fclose(f);
+    SF_CHECK(t, mid >= 1);
+    SF_CHECK_INT(t, wrong, 0);
   }
   sf_sweep_analysis_destroy(&a);
   sf_sweep_results_destroy(&res);

@@ -1210,8 +1210,8 @@ static void figures_surfaces(figure_ctx *fc) {
   series_set ss = {.cap = 4096};
   selection sel;
   sf_sweep_group g[2];
-  /* the discrete runs have no free-surface profiles (their column height is in flow.csv) */
-  if (figure_groups(a, g) == 0 || g[0] == SF_GROUP_DISCRETE) return;
+  /* both models write surface.csv (t, x, h): the discrete h is the top of the contacting disks */
+  if (figure_groups(a, g) == 0) return;
   select_runs(a, g[0], true, 56.25, 0, 8, &sel);
   for (size_t q = 0; q < sel.n; q++) {
     const sf_sweep_point *p = &a->points[sel.idx[q]];
