@@ -24,9 +24,9 @@ set(SF_PUBLIC_HEADERS
     "core:arena,assert,case,hash,init,log,rng,status,table,types"
     "io:checkpoint,csv,figure,vtk"
     "grid:multigrid"
-    "geometry:geometry"
+    "geometry:geometry,shapes3d"
     "continuum:continuum,vof"
-    "discrete:contact,discrete,silo_discrete"
+    "discrete:contact,contact3d,discrete,silo_discrete,spheres"
     "analysis:diagnostics,fit,predict,steady,streamline"
     "umbrella:siloflow")
 set(SF_STD_HEADERS assert complex ctype errno fenv float inttypes limits locale math setjmp signal

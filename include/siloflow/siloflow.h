@@ -2,15 +2,15 @@
  *
  * siloflow simulates and analyses the discharge of granular material from a silo through a
  * lateral orifice (docs/model.md): a continuum mu(I) solver with a VOF free surface, a contact
- * dynamics solver of rigid disks, and the analysis of their results. The headers, by layer
- * (each uses only the ones above it; docs/architecture.md):
+ * dynamics solver of rigid disks (and of spheres in 3D), and the analysis of their results. The
+ * headers, by layer (each uses only the ones above it; docs/architecture.md):
  *
  *   core       status, assert, log, arena, rng, hash, types, table, case, init
  *   io         csv (and the CSV table reader), vtk, checkpoint, figure
  *   grid       multigrid (the generic driver and the variable-coefficient diffusion operator)
- *   geometry   geometry (the silo, its orifice, the flow-rate scalings)
+ *   geometry   geometry (the silo, its orifice, the flow-rate scalings), shapes3d (3D walls)
  *   continuum  continuum, vof
- *   discrete   contact, discrete, silo_discrete
+ *   discrete   contact, discrete, silo_discrete (disks); contact3d, spheres (spheres)
  *   analysis   steady, diagnostics, streamline, fit, predict
  *
  * Ownership: an object made by sf_X_create is destroyed by sf_X_destroy(&p), which sets p to
@@ -27,6 +27,7 @@
 #include "siloflow/case.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/contact.h"
+#include "siloflow/contact3d.h"
 #include "siloflow/continuum.h"
 #include "siloflow/csv.h"
 #include "siloflow/diagnostics.h"
@@ -40,7 +41,9 @@
 #include "siloflow/multigrid.h"
 #include "siloflow/predict.h"
 #include "siloflow/rng.h"
+#include "siloflow/shapes3d.h"
 #include "siloflow/silo_discrete.h"
+#include "siloflow/spheres.h"
 #include "siloflow/status.h"
 #include "siloflow/steady.h"
 #include "siloflow/streamline.h"
