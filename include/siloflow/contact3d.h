@@ -31,11 +31,13 @@
  * onto the section of the friction cone, exact in the metric of W. No regularisation.
  *
  * Solved by non-linear Gauss–Seidel over the contacts in the group / phase layout of
- * contact.h, with the stopping rule of a true residual: after each sweep every contact is
+ * contact.h, with the stopping rule of a true residual: after a sweep every contact is
  * solved again (without applying it) and the largest change of its relative velocity,
  * |W (r^loc - r)|, is compared with the velocity scale V of the problem:
  *     e = max_c |W_c (r_c^loc - r_c)| / V <= tolerance,
- * or the cap of sweeps is reached (converged = false; the caller counts it). */
+ * or the cap of sweeps is reached (converged = false; the caller counts it). This check
+ * costs about one sweep; it is made after the first sweep, every residual_interval-th sweep
+ * and at the cap. */
 #ifndef SILOFLOW_CONTACT3D_H
 #define SILOFLOW_CONTACT3D_H
 
@@ -74,6 +76,8 @@ typedef struct sf_contact3_options {
   int threads;               /* OpenMP threads for the phases (default 1) */
   int parallel_min_contacts; /* serial sweeps below this many contacts (default 4000) */
   bool frictionless;         /* Signorini only, mu ignored (default false) */
+  int residual_interval;     /* the residual is evaluated after sweep 1, every residual_interval-th
+                              * sweep and at the cap (default 8; 1: after every sweep) */
 } sf_contact3_options;
 
 typedef struct sf_contact3_stats {

@@ -31,16 +31,17 @@
 #include "siloflow/types.h"
 
 typedef struct sf_spheres_params {
-  double dt;                 /* time step, s (default 5e-4) */
-  double theta;              /* Moreau–Jean theta in [0.5, 1] (default 0.5) */
-  double g[3];               /* gravity, m/s^2 (default 0, -9.81, 0) */
-  double rho;                /* grain density, kg/m^3 (default 2500) */
-  double inertia_factor;     /* I = inertia_factor m r^2, in (0, 1] (default 2/5, solid sphere) */
-  double friction;           /* sphere–sphere Coulomb coefficient (default 0.4) */
-  double restitution;        /* Newton normal restitution in [0, 1] (default 0) */
-  double tolerance;          /* on the true residual of contact3d.h (default 1e-4) */
-  int max_iterations;        /* sweeps cap (default 1000) */
-  int threads;               /* OpenMP threads for detection and sweeps (default 1) */
+  double dt;             /* time step, s (default 5e-4) */
+  double theta;          /* Moreau–Jean theta in [0.5, 1] (default 0.5) */
+  double g[3];           /* gravity, m/s^2 (default 0, -9.81, 0) */
+  double rho;            /* grain density, kg/m^3 (default 2500) */
+  double inertia_factor; /* I = inertia_factor m r^2, in (0, 1] (default 2/5, solid sphere) */
+  double friction;       /* sphere–sphere Coulomb coefficient (default 0.4) */
+  double restitution;    /* Newton normal restitution in [0, 1] (default 0) */
+  double tolerance;      /* on the true residual of contact3d.h (default 1e-4) */
+  int max_iterations;    /* sweeps cap (default 1000) */
+  int residual_interval; /* sweeps between evaluations of the residual (default 8, contact3d.h) */
+  int threads;           /* OpenMP threads for detection and sweeps (default 1) */
   int parallel_min_contacts; /* serial sweeps below this many contacts (default 4000) */
   double alert;              /* minimum alert distance, m (0: 0.1 of the largest diameter) */
   double max_radius;         /* largest radius that will ever be added, m (sizes the cells) */
@@ -96,6 +97,10 @@ int sf_spheres_add_wall(sf_spheres *world, const sf_shape3 *shape, double mu);
 void sf_spheres_wall_set_active(sf_spheres *world, int wall, bool active);
 /* Changes theta, the tolerance and the cap between steps. */
 void sf_spheres_set_numerics(sf_spheres *world, double theta, double tolerance, int max_iterations);
+
+/* Threads for the next steps, 1 .. the `threads` of creation (its buffers); the results do
+ * not depend on it. */
+void sf_spheres_set_threads(sf_spheres *world, int threads);
 
 sf_spheres_bodies sf_spheres_get_bodies(sf_spheres *world);
 sf_spheres_contacts sf_spheres_get_contacts(const sf_spheres *world);

@@ -12,7 +12,7 @@ void sf_gs_run(const sf_gs_layout *L, const sf_gs_kernel *K, const sf_gs_control
   out->residual = 0.0;
   out->converged = true;
   if (L->ngroups == 0 || L->group_start[L->ngroups] == 0) return;
-  SF_ASSERT(c->max_iterations >= 1 && c->velocity_scale > 0.0);
+  SF_ASSERT(c->max_iterations >= 1 && c->velocity_scale > 0.0 && c->check_interval >= 1);
   const int threads = c->threads > 1 ? c->threads : 1;
   const int ngroups = L->ngroups;
   const double inv_v = 1.0 / c->velocity_scale;
@@ -21,22 +21,29 @@ void sf_gs_run(const sf_gs_layout *L, const sf_gs_kernel *K, const sf_gs_control
   bool done = false;
 #pragma omp parallel num_threads(threads) if (threads > 1 && c->parallel)
   {
+    int k = 0; /* sweeps, counted by every thread itself (the same count for all) */
     while (!done) {
       for (int ph = 0; ph < L->nphases; ph++) {
 #pragma omp for schedule(static)
         for (int g = L->phase_start[ph]; g < L->phase_start[ph + 1]; g++)
           K->sweep(K->problem, L->group_start[g], L->group_start[g + 1]);
       }
+      k++;
+      const bool check = k == 1 || k % c->check_interval == 0 || k >= c->max_iterations;
+      if (check) {
 #pragma omp for schedule(static)
-      for (int g = 0; g < ngroups; g++)
-        partial[g] = K->residual(K->problem, L->group_start[g], L->group_start[g + 1]);
+        for (int g = 0; g < ngroups; g++)
+          partial[g] = K->residual(K->problem, L->group_start[g], L->group_start[g + 1]);
+      }
 #pragma omp single
       {
-        double m = 0.0;
-        for (int g = 0; g < ngroups; g++) m = partial[g] > m ? partial[g] : m;
-        iterations++;
-        residual = m * inv_v;
-        if (residual <= c->tolerance || iterations >= c->max_iterations) done = true;
+        iterations = k;
+        if (check) {
+          double m = 0.0;
+          for (int g = 0; g < ngroups; g++) m = partial[g] > m ? partial[g] : m;
+          residual = m * inv_v;
+          if (residual <= c->tolerance || k >= c->max_iterations) done = true;
+        }
       }
     }
   }

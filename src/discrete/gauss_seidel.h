@@ -9,8 +9,10 @@
  * anything, the largest change of a contact's local relative velocity (m/s) that solving it
  * again exactly with the current velocities would make, over [k0, k1).
  *
- * Stopping rule (a true residual): after every sweep the residual pass runs over all
- * contacts; the loop stops when
+ * Stopping rule (a true residual): after sweep 1, every `check_interval`-th sweep and the
+ * last one allowed, the residual pass runs over all contacts (it costs about one sweep, so
+ * checking after every sweep would nearly double the cost; an interval of 8 adds about an
+ * eighth and at most 7 sweeps more than needed); the loop stops when
  *     e = max_c |W_c (r_c^loc - r_c)| / V <= tolerance
  * (r_c^loc the re-solved impulse, W_c the Delassus block, V the problem's velocity scale) or
  * after max_iterations sweeps (the cap, a safety net the caller counts). A maximum does not
@@ -38,6 +40,7 @@ typedef struct sf_gs_control {
   int threads;           /* OpenMP threads (1: serial) */
   bool parallel;         /* false: serial sweeps whatever `threads` (small problems) */
   double velocity_scale; /* V, m/s (> 0) */
+  int check_interval;    /* sweeps between residual passes (after the first sweep), >= 1 */
 } sf_gs_control;
 
 typedef struct sf_gs_result {

@@ -12,7 +12,8 @@ sf_contact3_options sf_contact3_default_options(void) {
                            .max_iterations = 1000,
                            .threads = 1,
                            .parallel_min_contacts = 4000,
-                           .frictionless = false};
+                           .frictionless = false,
+                           .residual_interval = 8};
   return o;
 }
 
@@ -169,11 +170,13 @@ void sf_contact3_solve(sf_contact3_problem *p, const sf_contact3_options *opt,
   kernel_ctx ctx = {.p = p, .frictionless = opt->frictionless};
   const sf_gs_layout layout = {p->nphases, p->ngroups, p->phase_start, p->group_start};
   const sf_gs_kernel kernel = {&ctx, sweep_kernel, residual_kernel};
-  const sf_gs_control control = {.tolerance = opt->tolerance,
-                                 .max_iterations = opt->max_iterations,
-                                 .threads = opt->threads,
-                                 .parallel = nc >= opt->parallel_min_contacts,
-                                 .velocity_scale = V};
+  const sf_gs_control control = {
+      .tolerance = opt->tolerance,
+      .max_iterations = opt->max_iterations,
+      .threads = opt->threads,
+      .parallel = nc >= opt->parallel_min_contacts,
+      .velocity_scale = V,
+      .check_interval = opt->residual_interval >= 1 ? opt->residual_interval : 8};
   sf_gs_result res;
   sf_gs_run(&layout, &kernel, &control, p->partial, &res);
   stats->iterations = res.iterations;

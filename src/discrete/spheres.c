@@ -35,6 +35,7 @@ sf_spheres_params sf_spheres_default_params(void) {
                          .restitution = 0.0,
                          .tolerance = 1e-4,
                          .max_iterations = 1000,
+                         .residual_interval = 8,
                          .threads = 1,
                          .parallel_min_contacts = 4000,
                          .alert = 0.0,
@@ -69,12 +70,13 @@ sf_status sf_spheres_create(const sf_spheres_params *p, sf_spheres **out, sf_err
       !(p->inertia_factor > 0.0 && p->inertia_factor <= 1.0) || !(p->max_radius > 0.0) ||
       p->capacity < 1 || !domain || !(p->friction >= 0.0) ||
       !(p->restitution >= 0.0 && p->restitution <= 1.0) || !(p->tolerance > 0.0) ||
-      p->max_iterations < 1 || p->wall_capacity < 1 || p->threads < 0)
-    return sf_error_set(err, SF_ERR_INPUT,
-                        "sphere world: invalid parameters (dt > 0, theta in [0.5, 1], rho > 0, "
-                        "inertia factor in (0, 1], max_radius > 0, capacity >= 1, a non-empty "
-                        "domain, friction >= 0, restitution in [0, 1], tolerance > 0, "
-                        "max_iterations >= 1, wall_capacity >= 1, threads >= 0)");
+      p->max_iterations < 1 || p->residual_interval < 1 || p->wall_capacity < 1 || p->threads < 0)
+    return sf_error_set(
+        err, SF_ERR_INPUT,
+        "sphere world: invalid parameters (dt > 0, theta in [0.5, 1], rho > 0, "
+        "inertia factor in (0, 1], max_radius > 0, capacity >= 1, a non-empty "
+        "domain, friction >= 0, restitution in [0, 1], tolerance > 0, "
+        "max_iterations >= 1, residual_interval >= 1, wall_capacity >= 1, threads >= 0)");
   const double hmin = 2.0 * p->max_radius + (p->alert > 0.0 ? p->alert : 0.2 * p->max_radius);
   double cells = 1.0;
   for (int a = 0; a < 3; a++) cells *= floor((p->hi[a] - p->lo[a]) / hmin) + 1.0;
@@ -219,6 +221,12 @@ void sf_spheres_set_numerics(sf_spheres *w, double theta, double tolerance, int 
   w->p.max_iterations = max_iterations;
 }
 
+void sf_spheres_set_threads(sf_spheres *w, int threads) {
+  const int created = w->p.threads > 1 ? w->p.threads : 1;
+  SF_ASSERT(threads >= 1 && threads <= created);
+  w->threads = threads;
+}
+
 /* The state check that begins a step; *alert: the step's alert distance. */
 static sf_status check_state(const sf_spheres *w, double *alert_out, sf_error *err) {
   double v2max = 0.0;
@@ -359,6 +367,7 @@ sf_status sf_spheres_step(sf_spheres *w, sf_spheres_step_stats *stats, sf_error 
   sf_contact3_options opt = sf_contact3_default_options();
   opt.tolerance = p->tolerance;
   opt.max_iterations = p->max_iterations;
+  opt.residual_interval = p->residual_interval;
   opt.threads = w->threads;
   opt.parallel_min_contacts = p->parallel_min_contacts;
   sf_contact3_solve(&cp, &opt, &stats->solve);

@@ -1,0 +1,3 @@
+# Discrete solver in 3D: a random deposit of spheres in the thin silo box.
+sf_add_bench(spheres_thin_box ${CMAKE_CURRENT_SOURCE_DIR}/spheres_thin_box.c
+             ${CMAKE_CURRENT_SOURCE_DIR}/bench_csv.c)
