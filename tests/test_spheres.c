@@ -418,6 +418,83 @@ static void wall_distances_are_exact(sf_test *t) {
   SF_CHECK_CLOSE(t, sf_shape3_distance(&cyl, under, nrm), 1e-3, tol);
 }
 
+/* The windows are open, the walls around them are not (no gravity, one sphere at a time,
+ * thrown at 0.5 m/s at a wall, theta = 1 so that it stops with zero gap): thin silo (right
+ * wall with the orifice y0 = 3 mm, D = 8 mm, rho = 0.6 mm): thrown at mid-window height it
+ * passes beyond the wall's outer face x = L + 2 rho; thrown below the window (its top at
+ * y0 - 0.5 mm) it stops touching the face, x = L - r; thrown at y0 + r + 0.1 mm it passes the
+ * rounded lower edge (the aperture is D at x = L + rho); thrown at y0 + r - 0.1 mm it touches
+ * the edge, loses the normal part of its speed (e = 0) and slides over it, upwards. Cylinder (R =
+ * 20 mm, window of arc 10.1 mm and heights [5, 15] mm at phi_c = 0): thrown outwards along phi_c it
+ * leaves; along phi_c + pi it stops at radius R - r. */
+static sf_spheres *thrower(void) {
+  sf_spheres_params p = box_params(2);
+  p.g[1] = 0.0;
+  p.theta = 1.0;
+  return make_world(&p);
+}
+
+static void throw_sphere(sf_test *t, sf_spheres *w, const double x0[3], const double v0[3],
+                         int steps) {
+  const double r = 0.5e-3;
+  SF_CHECK(t, sf_spheres_add(w, x0, r, NULL, NULL) == SF_OK);
+  sf_spheres_bodies b = sf_spheres_get_bodies(w);
+  for (int a = 0; a < 3; a++) b.v[a] = v0[a];
+  sf_spheres_step_stats st;
+  for (int s = 0; s < steps; s++) step_or_die(t, w, &st);
+}
+
+static void windows_let_spheres_through(sf_test *t) {
+  sf_geometry g = {.shape = SF_SILO_RECT,
+                   .dimension = SF_DIM_3D,
+                   .L = 0.02,
+                   .W = 3.5e-3,
+                   .H = 0.05,
+                   .g = 9.81,
+                   .orifice = {SF_WALL_RIGHT, 3e-3, 8e-3}};
+  const double rho = 0.6e-3, r = 0.5e-3, L = g.L, y0 = 3e-3, D = 8e-3, zc = 1.75e-3;
+  sf_shape3 walls[5];
+  SF_CHECK(t, sf_shape3_thin_silo(&g, rho, walls, 5, NULL) == SF_OK);
+  const double heights[4] = {y0 + 0.5 * D, y0 - 0.5e-3 - r, y0 + r + 0.1e-3, y0 + r - 0.1e-3};
+  const double out[3] = {0.5, 0.0, 0.0};
+  for (int q = 0; q < 4; q++) {
+    sf_spheres *w = thrower();
+    for (int k = 0; k < 5; k++) sf_spheres_add_wall(w, &walls[k], 0.0);
+    const double x0[3] = {L - 5e-3, heights[q], zc};
+    throw_sphere(t, w, x0, out, 40); /* 20 ms: 10 mm */
+    sf_spheres_bodies b = sf_spheres_get_bodies(w);
+    if (q == 0 || q == 2) {
+      SF_CHECK(t, b.x[0] > L + 2.0 * rho + r);
+      SF_CHECK_CLOSE(t, b.v[0], 0.5, 1e-12);
+      SF_CHECK_CLOSE(t, b.x[1], heights[q], 1e-12);
+    } else if (q == 1) {
+      SF_CHECK_CLOSE(t, b.x[0], L - r, 1e-12);
+      SF_CHECK_CLOSE(t, b.v[0], 0.0, 1e-12);
+    } else {
+      SF_CHECK(t, b.x[1] > heights[q] + 1e-5); /* turned up by the rounded edge, */
+      SF_CHECK(t, b.v[0] < 0.5 - 1e-3);        /* losing the normal part of its speed */
+    }
+    sf_spheres_destroy(&w);
+  }
+  const double R = 0.02;
+  sf_shape3 cyl;
+  SF_CHECK(t, sf_shape3_cylinder(0.0, 0.0, R, 0.0, 0.1, 0.7e-3, 0.0, 10.1e-3, 5e-3, 15e-3, &cyl,
+                                 NULL) == SF_OK);
+  for (int q = 0; q < 2; q++) {
+    sf_spheres *w = thrower();
+    sf_spheres_add_wall(w, &cyl, 0.0);
+    const double sgn = q == 0 ? 1.0 : -1.0;
+    const double x0[3] = {sgn * (R - 5e-3), 10e-3, 0.0}, v0[3] = {0.5 * sgn, 0.0, 0.0};
+    throw_sphere(t, w, x0, v0, 40);
+    sf_spheres_bodies b = sf_spheres_get_bodies(w);
+    if (q == 0)
+      SF_CHECK(t, b.x[0] > R + 1.4e-3 + r);
+    else
+      SF_CHECK_CLOSE(t, b.x[0], -(R - r), 1e-12);
+    sf_spheres_destroy(&w);
+  }
+}
+
 /* Random configurations (overlaps allowed): the 3D cell list finds exactly the pairs of the
  * O(N^2) loop, for several alert distances, with spheres on the domain's corners, at 1 and
  * 3 threads. */
@@ -648,6 +725,7 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(local_solve_is_exact_on_the_cone),
                                         SF_TEST_ENTRY(one_contact_conserves_momenta),
                                         SF_TEST_ENTRY(wall_distances_are_exact),
+                                        SF_TEST_ENTRY(windows_let_spheres_through),
                                         SF_TEST_ENTRY(cell_list_equals_brute_force),
                                         SF_TEST_ENTRY(same_result_for_any_thread_count),
                                         SF_TEST_ENTRY(capped_solves_are_counted),
