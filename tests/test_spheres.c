@@ -612,6 +612,88 @@ static void capped_solves_are_counted(sf_test *t) {
   sf_spheres_destroy(&w);
 }
 
+/* A static column's wall load (Janssen): spheres (d = 2 mm, dispersion 0.2) deposited into a
+ * thin box L = 6 d by W = 3 d (floor friction 0.5) to a column about 20 d high. The vertical
+ * impulses the walls and the floor give over the last 100 steps, per step, against the weight
+ * N m g dt of the column. Frictionless side walls carry no weight: the floor carries it all
+ * (within the residual change of the column's momentum: 1 %). With mu_w = 0.5 the walls carry
+ * a large part, as in Janssen's model: floor load / weight = (Lambda/h)(1 - exp(-h/Lambda)),
+ * Lambda = A / (K mu_w P), A/P = L W / (2 (L + W)) = d. Measured: 0.456 of the weight on the
+ * floor at h = 25.8 d, i.e. h/Lambda = 1.75 and K mu_w = 0.068 (K = 0.14 if the wall friction
+ * were fully mobilised; the usual K = 0.3 - 1 would give 0.32 - 0.10: after the deposition the
+ * wall friction is only partly mobilised). Checked: floor + walls = weight within 1 % in both
+ * cases, the floor's share below 0.6 with wall friction (the walls carry more than 40 %). */
+static void static_column_wall_load(sf_test *t) {
+  const double d = 2e-3, L = 6 * d, W = 3 * d;
+  const int n = 420;
+  double ratio[2] = {0, 0};
+  for (int q = 0; q < 2; q++) {
+    const double mu_w = q == 0 ? 0.0 : 0.5;
+    sf_spheres_params p = sf_spheres_default_params();
+    p.capacity = n;
+    p.max_radius = 0.55 * d;
+    p.lo[0] = p.lo[1] = p.lo[2] = -0.01;
+    p.hi[0] = L + 0.01;
+    p.hi[1] = 0.15;
+    p.hi[2] = W + 0.01;
+    p.max_iterations = 300;
+    sf_spheres *w = make_world(&p);
+    sf_geometry g = {.shape = SF_SILO_RECT,
+                     .dimension = SF_DIM_3D,
+                     .L = L,
+                     .W = W,
+                     .H = 0.14,
+                     .g = 9.81,
+                     .orifice = {SF_WALL_RIGHT, 0.0, 0.0}};
+    sf_shape3 walls[5];
+    SF_CHECK(t, sf_shape3_thin_silo(&g, 0.5 * d, walls, 5, NULL) == SF_OK);
+    for (int k = 0; k < 5; k++) sf_spheres_add_wall(w, &walls[k], k == 0 ? 0.5 : mu_w);
+    sf_rng *rng = sf_rng_create(21);
+    const int nx = 5, nz = 2;
+    for (int k = 0; k < n; k++) {
+      const int layer = k / (nx * nz), c = k % (nx * nz);
+      const double x[3] = {(c % nx + 0.5) * L / nx + sf_rng_uniform_range(rng, -0.05, 0.05) * d,
+                           (layer + 0.6) * 1.2 * d,
+                           (c / nx + 0.5) * W / nz + sf_rng_uniform_range(rng, -0.05, 0.05) * d};
+      sf_spheres_add(w, x, sf_spheres_draw_radius(rng, d, 0.2), NULL, NULL);
+    }
+    sf_rng_destroy(&rng);
+    sf_spheres_bodies b = sf_spheres_get_bodies(w);
+    double weight = 0.0;
+    for (int k = 0; k < n; k++) weight += b.m[k] * 9.81 * p.dt;
+    sf_spheres_step_stats st;
+    double floor_load = 0.0, wall_load = 0.0, top = 0.0;
+    const int settle = 1400, measure = 100;
+    for (int s = 0; s < settle + measure; s++) {
+      step_or_die(t, w, &st);
+      if (s < settle) continue;
+      sf_spheres_contacts c = sf_spheres_get_contacts(w);
+      for (int k = 0; k < c.n; k++) {
+        if (c.body_j[k] >= 0) continue;
+        const sf_real *F = c.frame + 9 * k, *r = c.imp + 3 * k;
+        const double py = r[0] * F[1] + r[1] * F[4] + r[2] * F[7];
+        if (c.body_j[k] == -1)
+          floor_load += py;
+        else
+          wall_load += py;
+      }
+    }
+    for (int k = 0; k < n; k++) top = fmax(top, b.x[3 * k + 1]);
+    floor_load /= measure * weight;
+    wall_load /= measure * weight;
+    ratio[q] = floor_load;
+    printf(
+        "mu_w = %.1f: column %.1f d, floor %.4f and walls %.4f of the weight, KE %.3g J, %d "
+        "sweeps, residual %.2g\n",
+        mu_w, top / d, floor_load, wall_load, sf_spheres_kinetic_energy(w), st.solve.iterations,
+        st.solve.residual);
+    SF_CHECK_CLOSE(t, floor_load + wall_load, 1.0, 0.01);
+    sf_spheres_destroy(&w);
+  }
+  SF_CHECK_CLOSE(t, ratio[0], 1.0, 0.01);
+  SF_CHECK(t, ratio[1] > 0.05 && ratio[1] < 0.6);
+}
+
 /* A one-sphere-thick layer between frictionless front and back walls (z = 0 and z = 2r: the
  * spheres touch both) against the 2D disks on the same configuration: equal radii (so that
  * the mass ratios agree: rho pi r^2 per metre against rho 4/3 pi r^3) and I = m r^2 / 2 for
@@ -729,6 +811,7 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(cell_list_equals_brute_force),
                                         SF_TEST_ENTRY(same_result_for_any_thread_count),
                                         SF_TEST_ENTRY(capped_solves_are_counted),
+                                        SF_TEST_ENTRY(static_column_wall_load),
                                         SF_TEST_ENTRY(layer_reproduces_disks)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }
