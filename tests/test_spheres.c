@@ -413,6 +413,21 @@ static void wall_distances_are_exact(sf_test *t) {
    * angle beta, mid-height: distance r (the edge's innermost point is on the inner face) */
   const double side[3] = {(R - r) * cos(beta), 10e-3, (R - r) * sin(beta)};
   SF_CHECK_CLOSE(t, sf_shape3_distance(&cyl, side, nrm), r, 1e-14);
+  /* the cylindrical silo of a geometry: tube about (L/2, L/2), window towards +x, floor */
+  sf_geometry gc = {.shape = SF_SILO_CYL,
+                    .dimension = SF_DIM_3D,
+                    .L = 0.04,
+                    .W = 10.1e-3,
+                    .H = 0.1,
+                    .g = 9.81,
+                    .orifice = {SF_WALL_RIGHT, 5e-3, 10e-3}};
+  sf_shape3 cw[2];
+  SF_CHECK(t, sf_shape3_cylinder_silo(&gc, rc, cw, 2, NULL) == SF_OK);
+  const double inside[3] = {0.02, 3e-3, 0.025}, in_window[3] = {0.04 + rc, 5e-3 + r, 0.02};
+  SF_CHECK_CLOSE(t, sf_shape3_distance(&cw[0], inside, nrm), 0.015, tol);
+  SF_CHECK_CLOSE(t, sf_shape3_distance(&cw[1], inside, nrm), 3e-3, tol);
+  SF_CHECK_CLOSE(t, sf_shape3_distance(&cw[0], in_window, nrm), r, tol); /* the lower edge */
+  SF_CHECK_CLOSE(t, nrm[1], 1.0, tol);
   /* outside the window's heights at phi_c: the plain cylinder */
   const double under[3] = {R - 1e-3, 2e-3, 0.0};
   SF_CHECK_CLOSE(t, sf_shape3_distance(&cyl, under, nrm), 1e-3, tol);
@@ -590,6 +605,38 @@ static void same_result_for_any_thread_count(sf_test *t) {
   SF_CHECK(t, h[0] == h[1]);
   SF_CHECK(t, h[0] == h[2]);
   SF_CHECK(t, h[0] != h[3]);
+}
+
+/* Restarting from the state arrays (what a checkpoint stores) continues bit for bit. */
+static void restart_from_state_is_bit_identical(sf_test *t) {
+  sf_spheres *a = make_box(300, 1, 3, 200), *b = make_box(300, 1, 3, 200);
+  sf_spheres_step_stats st;
+  for (int s = 0; s < 160; s++) step_or_die(t, a, &st);
+  for (int s = 0; s < 100; s++) step_or_die(t, b, &st);
+  sf_spheres *c = make_box(300, 1, 99, 200); /* another initial state, overwritten */
+  sf_spheres_state_view vb = sf_spheres_state(b), vc = sf_spheres_state(c);
+  SF_CHECK(t, vb.ncontacts > 300);
+  const size_t vec = 3 * (size_t)vb.n * sizeof(sf_real), nc = (size_t)vb.ncontacts;
+  memcpy(vc.x, vb.x, vec);
+  memcpy(vc.v, vb.v, vec);
+  memcpy(vc.w, vb.w, vec);
+  memcpy(vc.r, vb.r, (size_t)vb.n * sizeof(sf_real));
+  memcpy(vc.body_i, vb.body_i, nc * sizeof(int));
+  memcpy(vc.body_j, vb.body_j, nc * sizeof(int));
+  memcpy(vc.rn, vb.rn, nc * sizeof(sf_real));
+  memcpy(vc.rt, vb.rt, 3 * nc * sizeof(sf_real));
+  SF_CHECK(t, sf_spheres_restore(c, vb.n, vb.ncontacts, vb.t, vb.step, vb.capped, NULL) == SF_OK);
+  for (int s = 0; s < 60; s++) step_or_die(t, c, &st);
+  SF_CHECK(t, sf_spheres_state_hash(a) == sf_spheres_state_hash(c));
+  SF_CHECK_INT(t, sf_spheres_step_count(c), 160);
+  SF_CHECK_INT(t, sf_spheres_capped_steps(c), sf_spheres_capped_steps(a));
+  /* a contact naming a wall that does not exist is refused */
+  vc.body_j[0] = -99;
+  sf_error err;
+  SF_CHECK(t, sf_spheres_restore(c, vb.n, 1, vb.t, vb.step, 0, &err) == SF_ERR_INPUT);
+  sf_spheres_destroy(&a);
+  sf_spheres_destroy(&b);
+  sf_spheres_destroy(&c);
 }
 
 /* The cap is a safety net that is counted: with 2 sweeps per step a collapsing box stops
@@ -810,6 +857,7 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(windows_let_spheres_through),
                                         SF_TEST_ENTRY(cell_list_equals_brute_force),
                                         SF_TEST_ENTRY(same_result_for_any_thread_count),
+                                        SF_TEST_ENTRY(restart_from_state_is_bit_identical),
                                         SF_TEST_ENTRY(capped_solves_are_counted),
                                         SF_TEST_ENTRY(static_column_wall_load),
                                         SF_TEST_ENTRY(layer_reproduces_disks)};

@@ -102,4 +102,15 @@ void sf_shape3_bounds(const sf_shape3 *s, double lo[3], double hi[3]);
 sf_status sf_shape3_thin_silo(const sf_geometry *g, double rho, sf_shape3 *walls, int max,
                               sf_error *err);
 
+/* The walls of the cylindrical silo of g (SF_SILO_CYL, dimension 3D): the inside of the tube
+ * of diameter L about the vertical axis (x, z) = (L/2, L/2), up to the height H of g, with the
+ * orifice of g as a window of heights [y0, y0 + D] and arc length W on the inner face around
+ * the direction +x (phi_c = 0: the window faces x = L), and a square floor plate y = 0 over
+ * [0, L] x [0, L] (its sides touch the tube at the window's centre line, so grains that leave
+ * through the window fall beside it). Writes them in that order (tube, floor) and returns
+ * SF_OK, or SF_ERR_INPUT when g is not a 3D cylindrical silo, the window does not fit or
+ * max < 2. */
+sf_status sf_shape3_cylinder_silo(const sf_geometry *g, double rho, sf_shape3 *walls, int max,
+                                  sf_error *err);
+
 #endif

@@ -125,6 +125,31 @@ double sf_spheres_kinetic_energy(const sf_spheres *world);
 /* FNV-1a hash of the bytes of positions, velocities and spins (determinism tests). */
 uint64_t sf_spheres_state_hash(const sf_spheres *world);
 
+/* ---- State for checkpoints: everything a bit-identical restart needs ---------------------- */
+
+typedef struct sf_spheres_state_view {
+  int n;                /* spheres */
+  sf_real *x, *v, *w;   /* 3 per sphere */
+  sf_real *r;           /* 1 per sphere */
+  int ncontacts;        /* warm-start list of the last step */
+  int *body_i, *body_j; /* its pairs (body_j < 0: wall -1 - body_j) */
+  sf_real *rn;          /* normal impulses, kg m/s */
+  sf_real *rt;          /* tangential impulses as 3-vectors, kg m/s */
+  double t;             /* s */
+  int64_t step, capped; /* steps done, steps stopped at the cap */
+} sf_spheres_state_view;
+
+/* The live arrays (write through them to restore, then call sf_spheres_restore). */
+sf_spheres_state_view sf_spheres_state(sf_spheres *world);
+/* The capacity of the warm-start list. */
+int sf_spheres_contact_capacity(const sf_spheres *world);
+/* After writing x .. r of n spheres and the warm-start list into the arrays of
+ * sf_spheres_state, makes them the world's state (masses recomputed from r). SF_ERR_INPUT when
+ * a count exceeds its capacity, a radius is out of (0, max_radius] or a contact names a body
+ * or wall that does not exist. */
+sf_status sf_spheres_restore(sf_spheres *world, int n, int ncontacts, double t, int64_t step,
+                             int64_t capped, sf_error *err);
+
 /* A radius drawn uniform in d/2 (1 +- dispersion/2) (dispersion in [0, 2)), m. */
 double sf_spheres_draw_radius(sf_rng *rng, double d, double dispersion);
 

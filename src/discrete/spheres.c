@@ -463,3 +463,39 @@ double sf_spheres_draw_radius(sf_rng *rng, double d, double dispersion) {
   SF_ASSERT(d > 0.0 && dispersion >= 0.0 && dispersion < 2.0);
   return 0.5 * d * sf_rng_uniform_range(rng, 1.0 - 0.5 * dispersion, 1.0 + 0.5 * dispersion);
 }
+
+sf_spheres_state_view sf_spheres_state(sf_spheres *w) {
+  sf_spheres_state_view v = {w->n,  w->x,   w->v,   w->w, w->r,    w->nprev, w->pi,
+                             w->pj, w->prn, w->prt, w->t, w->step, w->capped};
+  return v;
+}
+
+int sf_spheres_contact_capacity(const sf_spheres *w) {
+  return w->ccap;
+}
+
+sf_status sf_spheres_restore(sf_spheres *w, int n, int ncontacts, double t, int64_t step,
+                             int64_t capped, sf_error *err) {
+  if (n < 0 || n > w->cap || ncontacts < 0 || ncontacts > w->ccap)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "restore: %d spheres / %d contacts exceed the capacity (%d / %d)", n,
+                        ncontacts, w->cap, w->ccap);
+  for (int k = 0; k < n; k++)
+    if (!(w->r[k] > 0.0 && w->r[k] <= w->p.max_radius * (1.0 + 1e-12)))
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "restore: sphere %d has radius %g m, not in (0, max_radius = %g m]", k,
+                          w->r[k], w->p.max_radius);
+  for (int k = 0; k < ncontacts; k++)
+    if (w->pi[k] < 0 || w->pi[k] >= n || w->pj[k] >= n || w->pj[k] < -w->nwalls)
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "restore: contact %d joins %d and %d (spheres 0 .. %d, walls -1 .. %d)",
+                          k, w->pi[k], w->pj[k], n - 1, -w->nwalls);
+  w->n = n;
+  for (int k = 0; k < n; k++) set_mass(w, k);
+  w->nprev = ncontacts;
+  w->nc = 0;
+  w->t = t;
+  w->step = step;
+  w->capped = capped;
+  return SF_OK;
+}

@@ -245,3 +245,19 @@ sf_status sf_shape3_thin_silo(const sf_geometry *g, double rho, sf_shape3 *walls
   if ((s = sf_shape3_plate(oW, mZ, Y, -t, H, -t, L + t, rho, &walls[4], err)) != SF_OK) return s;
   return SF_OK;
 }
+
+sf_status sf_shape3_cylinder_silo(const sf_geometry *g, double rho, sf_shape3 *walls, int max,
+                                  sf_error *err) {
+  if (g->shape != SF_SILO_CYL || g->dimension != SF_DIM_3D || !(g->L > 0.0) || max < 2)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "cylindrical silo walls: a 3D cylindrical silo of diameter L > 0 is "
+                        "needed (L = %g m) and room for 2 walls (%d)",
+                        g->L, max);
+  const double R = 0.5 * g->L, y0 = g->orifice.y0, D = g->orifice.D;
+  sf_status s = sf_shape3_cylinder(R, R, R, -2.0 * rho, g->H, rho, 0.0, D > 0.0 ? g->W : 0.0, y0,
+                                   y0 + D, &walls[0], err);
+  if (s != SF_OK) return s;
+  const double o[3] = {0, 0, 0}, Y[3] = {0, 1, 0}, Z[3] = {0, 0, 1};
+  /* floor y = 0, normal +y, e1 = z, e2 = y x z = x */
+  return sf_shape3_plate(o, Y, Z, 0.0, g->L, 0.0, g->L, rho, &walls[1], err);
+}
