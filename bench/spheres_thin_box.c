@@ -7,7 +7,9 @@
  * 0.05 d) on the floor, are settled for `--settle` steps (default 300; untimed, progress on
  * stderr), then `--steps` steps (default 20) are timed at 1 thread and the same number at 2
  * threads, alternately, `--repeat` times (default 1; on a shared machine read the min and the
- * median). Prints, per thread count: wall time, sphere x steps per second and per core, sweeps
+ * median). Prints, per thread count: wall and CPU time, sphere x steps per second (per core,
+ * also of the best repeat, and per CPU second: on a loaded machine the CPU time is the
+ * steadier measure), sweeps
  * per step, the residual reached (true residual of contact3d.h, mean over the steps), capped
  * steps, contacts per step and the cost of one contact update (ns); with --csv PATH the same
  * figures as rows of bench_csv.h.
@@ -32,15 +34,22 @@ static double wall_time(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* Process CPU time, s (all threads): the better measure on a shared machine. */
+static double cpu_time(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 typedef struct tally {
-  double wall, sweeps, residual, contacts, updates;
+  double wall, cpu, sweeps, residual, contacts, updates;
   int steps, capped;
 } tally;
 
 static int run_steps(sf_spheres *w, int steps, tally *t) {
   sf_spheres_step_stats st;
   sf_error err;
-  const double t0 = wall_time();
+  const double t0 = wall_time(), c0 = cpu_time();
   for (int s = 0; s < steps; s++) {
     if (sf_spheres_step(w, &st, &err) != SF_OK) {
       fprintf(stderr, "step failed: %s\n", err.message);
@@ -53,6 +62,7 @@ static int run_steps(sf_spheres *w, int steps, tally *t) {
     t->capped += !st.solve.converged;
   }
   t->wall += wall_time() - t0;
+  t->cpu += cpu_time() - c0;
   t->steps += steps;
   return 0;
 }
@@ -153,6 +163,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "settle: %d / %d steps, %.1f s, %.0f sweeps/step, KE %.3g J\n", done + k,
             settle, s0.wall, s0.sweeps / s0.steps, sf_spheres_kinetic_energy(w));
   }
+  double wmin[2] = {INFINITY, INFINITY};
   tally t[2];
   memset(t, 0, sizeof t);
   for (int r = 0; r < repeat; r++)
@@ -161,9 +172,11 @@ int main(int argc, char **argv) {
       tally one;
       memset(&one, 0, sizeof one);
       if (run_steps(w, steps, &one)) return 3;
-      printf("  repeat %d, %d thread(s): %.2f s, %.0f sphere-steps/s\n", r, q + 1, one.wall,
-             (double)n * steps / one.wall);
+      printf("  repeat %d, %d thread(s): %.2f s wall, %.2f s CPU, %.0f sphere-steps/s\n", r, q + 1,
+             one.wall, one.cpu, (double)n * steps / one.wall);
+      wmin[q] = fmin(wmin[q], one.wall);
       t[q].wall += one.wall;
+      t[q].cpu += one.cpu;
       t[q].sweeps += one.sweeps;
       t[q].residual += one.residual;
       t[q].contacts += one.contacts;
@@ -173,15 +186,19 @@ int main(int argc, char **argv) {
     }
   for (int q = 0; q < 2; q++) {
     const double rate = (double)n * t[q].steps / t[q].wall;
+    const double rate_min = (double)n * steps / wmin[q],
+                 rate_cpu = (double)n * t[q].steps / t[q].cpu;
     printf(
-        "%d thread(s): %d steps in %.2f s: %.0f sphere-steps/s (%.0f per core), %.1f sweeps per "
-        "step, residual %.3g, capped %d of %d, %.0f contacts per step, %.1f ns per contact "
-        "update\n",
-        q + 1, t[q].steps, t[q].wall, rate, rate / (q + 1), t[q].sweeps / t[q].steps,
-        t[q].residual / t[q].steps, t[q].capped, t[q].steps, t[q].contacts / t[q].steps,
-        1e9 * t[q].wall / t[q].updates);
+        "%d thread(s): %d steps in %.2f s wall (%.2f s CPU): %.0f sphere-steps/s (%.0f per core; "
+        "best repeat %.0f per core), %.0f per CPU second; %.1f sweeps per step, residual %.3g, "
+        "capped %d of %d, %.0f contacts per step, %.1f ns (wall) per contact update\n",
+        q + 1, t[q].steps, t[q].wall, t[q].cpu, rate, rate / (q + 1), rate_min / (q + 1), rate_cpu,
+        t[q].sweeps / t[q].steps, t[q].residual / t[q].steps, t[q].capped, t[q].steps,
+        t[q].contacts / t[q].steps, 1e9 * t[q].wall / t[q].updates);
     const int th = q + 1;
     bench_csv_row(&csv, "thin_box", "wall", th, n, t[q].wall, "s");
+    bench_csv_row(&csv, "thin_box", "cpu", th, n, t[q].cpu, "s");
+    bench_csv_row(&csv, "thin_box", "sphere_steps_per_cpu_s", th, n, rate_cpu, "1/s");
     bench_csv_row(&csv, "thin_box", "steps", th, n, t[q].steps, "1");
     bench_csv_row(&csv, "thin_box", "sphere_steps_per_s_per_core", th, n, rate / th, "1/s");
     bench_csv_row(&csv, "thin_box", "sweeps_per_step", th, n, t[q].sweeps / t[q].steps, "1");
