@@ -3,7 +3,8 @@ sf_add_test_exe(test_spheres ${CMAKE_CURRENT_SOURCE_DIR}/test_spheres.c)
 foreach(t sphere_dropped_on_floor_stops sphere_on_incline_slides_or_rolls
           local_solve_is_exact_on_the_cone one_contact_conserves_momenta wall_distances_are_exact
           windows_let_spheres_through cell_list_equals_brute_force same_result_for_any_thread_count
-          restart_from_state_is_bit_identical capped_solves_are_counted static_column_wall_load layer_reproduces_disks)
+          restart_from_state_is_bit_identical capped_solves_are_counted static_column_wall_load layer_reproduces_disks
+          leaving_the_domain_is_a_numerical_failure)
   add_test(NAME spheres.${t} COMMAND test_spheres ${t})
   set_tests_properties(spheres.${t} PROPERTIES LABELS "fast" ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endforeach()
@@ -13,6 +14,7 @@ foreach(t sphere_dropped_on_floor_stops sphere_on_incline_slides_or_rolls
   set_property(TEST spheres.${t} APPEND PROPERTY LABELS validation)
 endforeach()
 foreach(t cell_list_equals_brute_force same_result_for_any_thread_count
-          restart_from_state_is_bit_identical capped_solves_are_counted)
+          restart_from_state_is_bit_identical capped_solves_are_counted
+          leaving_the_domain_is_a_numerical_failure)
   set_property(TEST spheres.${t} APPEND PROPERTY LABELS unit)
 endforeach()

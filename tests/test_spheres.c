@@ -848,6 +848,37 @@ static void layer_reproduces_disks(sf_test *t) {
   layer_case(t, 0.4, 0.3);
 }
 
+/* A sphere thrown out of the domain and a non-finite velocity stop the step with
+ * SF_ERR_NUMERIC (exit status 3) and a message naming the sphere; invalid parameters are
+ * SF_ERR_INPUT with the accepted ranges. */
+static void leaving_the_domain_is_a_numerical_failure(sf_test *t) {
+  for (int q = 0; q < 2; q++) {
+    sf_spheres_params p = box_params(4);
+    sf_spheres *w = make_world(&p);
+    const double x0[3] = {0.0995, 0.05, 0.0}, x1[3] = {0.0, 0.05, 0.0};
+    sf_spheres_add(w, x0, 1e-3, NULL, NULL);
+    sf_spheres_add(w, x1, 1e-3, NULL, NULL);
+    sf_spheres_bodies b = sf_spheres_get_bodies(w);
+    if (q == 0)
+      b.v[0] = 1.5;
+    else
+      b.v[4] = NAN;
+    sf_spheres_step_stats st;
+    sf_error err;
+    sf_status s = SF_OK;
+    for (int k = 0; k < 10 && s == SF_OK; k++) s = sf_spheres_step(w, &st, &err);
+    SF_CHECK(t, s == SF_ERR_NUMERIC);
+    SF_CHECK(t, strstr(err.message, q == 0 ? "sphere 0" : "sphere 1") != NULL);
+    sf_spheres_destroy(&w);
+  }
+  sf_spheres_params p = box_params(4);
+  p.theta = 0.3;
+  sf_spheres *w = NULL;
+  sf_error err;
+  SF_CHECK(t, sf_spheres_create(&p, &w, &err) == SF_ERR_INPUT);
+  SF_CHECK(t, w == NULL && strstr(err.message, "theta in [0.5, 1]") != NULL);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {SF_TEST_ENTRY(sphere_dropped_on_floor_stops),
                                         SF_TEST_ENTRY(sphere_on_incline_slides_or_rolls),
@@ -860,6 +891,7 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(restart_from_state_is_bit_identical),
                                         SF_TEST_ENTRY(capped_solves_are_counted),
                                         SF_TEST_ENTRY(static_column_wall_load),
+                                        SF_TEST_ENTRY(leaving_the_domain_is_a_numerical_failure),
                                         SF_TEST_ENTRY(layer_reproduces_disks)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }
