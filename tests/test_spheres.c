@@ -751,7 +751,7 @@ static void static_column_wall_load(sf_test *t) {
  * collapse: measured 1e-15 – 1e-13 d after 100 steps, 1e-10 – 3e-7 d after 150 (the impacts of the
  * collapse amplify differences of 1e-13 by about 10 per 10 steps, the dynamics being chaotic;
  * over longer runs the two piles become different piles); checked: 1e-7 d and 1e-6 of the
- * largest speed after 120 steps (measured 4e-9 d and 1.3e-7 frictionless, 2e-12 d and 1.2e-10
+ * largest speed after 120 steps (measured 1.7e-9 d and 5.6e-8 frictionless, 2.6e-12 d and 1.7e-10
  * frictional),
  * with the grains in contact (more active contacts than grains). The spheres stay in the
  * mid-plane and spin about z only (1e-15). */
