@@ -741,6 +741,99 @@ static void static_column_wall_load(sf_test *t) {
   SF_CHECK(t, ratio[1] > 0.05 && ratio[1] < 0.6);
 }
 
+/* The repose angle of a pile between walls, in degrees: n spheres (d = 2 mm) stand as a
+ * column behind a gate in a box of thickness W (front and back walls of friction mu_w, floor
+ * 0.5, rough: a row of rods), the gate opens and the column collapses into a pile against the
+ * left wall; the angle is
+ * the slope of a line fitted to the top of the pile (tops of the spheres per bin of 2 d) between
+ * 15 % and 85 % of its height. */
+static double pile_angle(sf_test *t, double W, double mu_w) {
+  const double d = 2e-3;
+  const int n = 400, nx = 8, nz = (int)(W / (1.15 * d)) > 0 ? (int)(W / (1.15 * d)) : 1;
+  sf_spheres_params p = sf_spheres_default_params();
+  p.capacity = n;
+  p.max_radius = 0.55 * d;
+  p.lo[0] = p.lo[1] = p.lo[2] = -0.01;
+  p.hi[0] = 0.25;
+  p.hi[1] = 0.25;
+  p.hi[2] = W + 0.01;
+  p.tolerance = 1e-3;
+  p.max_iterations = 200;
+  p.wall_capacity = 140;
+  sf_spheres *w = make_world(&p);
+  const double O[3] = {0, 0, 0}, X[3] = {1, 0, 0}, Y[3] = {0, 1, 0}, Z[3] = {0, 0, 1},
+               mZ[3] = {0, 0, -1}, OW[3] = {0, 0, W}, gx = nx * 1.15 * d, OG[3] = {gx, 0, 0};
+  sf_shape3 s[5];
+  const double rho = 0.5 * d;
+  SF_CHECK(t, sf_shape3_plate(O, Y, Z, -1, 1, -1, 1, rho, &s[0], NULL) == SF_OK);   /* floor */
+  SF_CHECK(t, sf_shape3_plate(O, X, Y, -1, 1, -1, 1, rho, &s[1], NULL) == SF_OK);   /* left */
+  SF_CHECK(t, sf_shape3_plate(O, Z, X, -1, 1, -1, 1, rho, &s[2], NULL) == SF_OK);   /* front */
+  SF_CHECK(t, sf_shape3_plate(OW, mZ, Y, -1, 1, -1, 1, rho, &s[3], NULL) == SF_OK); /* back */
+  SF_CHECK(t, sf_shape3_plate(OG, X, Y, -1, 1, -1, 1, 0.0, &s[4], NULL) == SF_OK);  /* gate */
+  for (int k = 0; k < 5; k++) sf_spheres_add_wall(w, &s[k], k == 0 || k == 1 ? 0.5 : mu_w);
+  /* a rough floor: rods of radius d/2 along z, axes on y = 0, one per d (as the 2D pile's arcs:
+   * spheres without rolling resistance roll away on a flat floor) */
+  for (int k = 0; k < 120; k++) {
+    const double o[3] = {(k + 0.5) * d, 0.5 * d, 0.0};
+    sf_shape3 rod;
+    SF_CHECK(t, sf_shape3_plate(o, Y, Z, -1, 1, 0.0, 1e-12, 0.5 * d, &rod, NULL) == SF_OK);
+    sf_spheres_add_wall(w, &rod, 0.5);
+  }
+  sf_rng *rng = sf_rng_create(21);
+  for (int k = 0; k < n; k++) {
+    const int layer = k / (nx * nz), c = k % (nx * nz);
+    const double x[3] = {(c % nx + 0.5) * gx / nx + sf_rng_uniform_range(rng, -0.02, 0.02) * d,
+                         d + (layer + 0.6) * 1.15 * d, (c / nx + 0.5) * W / nz};
+    sf_spheres_add(w, x, sf_spheres_draw_radius(rng, d, 0.2), NULL, NULL);
+  }
+  sf_rng_destroy(&rng);
+  sf_spheres_step_stats st;
+  for (int k = 0; k < 600; k++) step_or_die(t, w, &st);
+  sf_spheres_wall_set_active(w, 4, false);
+  for (int k = 0; k < 3000; k++) step_or_die(t, w, &st);
+  sf_spheres_bodies b = sf_spheres_get_bodies(w);
+  enum { NB = 60 };
+  double h[NB] = {0};
+  for (int k = 0; k < n; k++) {
+    const int i = (int)(b.x[3 * k] / (2.0 * d));
+    if (i >= 0 && i < NB) h[i] = fmax(h[i], b.x[3 * k + 1] + b.r[k]);
+  }
+  double hmax = 0.0;
+  for (int i = 0; i < NB; i++) hmax = fmax(hmax, h[i]);
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int m = 0;
+  for (int i = 0; i < NB; i++) {
+    if (h[i] < 0.15 * hmax || h[i] > 0.85 * hmax) continue;
+    const double x = (i + 0.5) * 2.0 * d;
+    sx += x;
+    sy += h[i];
+    sxx += x * x;
+    sxy += x * h[i];
+    m++;
+  }
+  const double slope = m >= 3 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : 0.0;
+  const double angle = atan(-slope) * 180.0 / pi;
+  printf(
+      "  pile between walls W = %.2g d, mu_w = %.1f: %.1f degrees, %d bins, height %.1f d, KE "
+      "%.2g J\n",
+      W / d, mu_w, angle, m, hmax / d, sf_spheres_kinetic_energy(w));
+  SF_CHECK(t, m >= 3);
+  sf_spheres_destroy(&w);
+  return angle;
+}
+
+/* In a cell 1.2 d thick: with frictionless walls the pile is the disks' (measured 9.6 degrees,
+ * the 2D pile of test_discrete 9.9: spheres without rolling resistance make low piles); wall
+ * friction 0.5 steepens it (measured 21.7 degrees: the walls hold the grains, the heap between
+ * close walls is steeper). Checked: 5 - 15 degrees without, at least 5 degrees more with wall
+ * friction. */
+static void pile_between_walls_has_a_repose_angle(sf_test *t) {
+  const double d = 2e-3;
+  const double smooth = pile_angle(t, 1.2 * d, 0.0), rough = pile_angle(t, 1.2 * d, 0.5);
+  SF_CHECK(t, smooth > 5.0 && smooth < 15.0);
+  SF_CHECK(t, rough > smooth + 5.0);
+}
+
 /* A one-sphere-thick layer between frictionless front and back walls (z = 0 and z = 2r: the
  * spheres touch both) against the 2D disks on the same configuration: equal radii (so that
  * the mass ratios agree: rho pi r^2 per metre against rho 4/3 pi r^3) and I = m r^2 / 2 for
@@ -891,6 +984,7 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(restart_from_state_is_bit_identical),
                                         SF_TEST_ENTRY(capped_solves_are_counted),
                                         SF_TEST_ENTRY(static_column_wall_load),
+                                        SF_TEST_ENTRY(pile_between_walls_has_a_repose_angle),
                                         SF_TEST_ENTRY(leaving_the_domain_is_a_numerical_failure),
                                         SF_TEST_ENTRY(layer_reproduces_disks)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
