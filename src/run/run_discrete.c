@@ -618,8 +618,10 @@ static sf_status write_figure(run_state *r, const char *name, const char *title,
 /* The coarse-grained fields over [t0, t1] (fields/fields_steady.vti, figures/fields_speed.png)
  * and, when stagnant_threshold > 0, the streamlines and the stagnant zone (flow_field.h:
  * figures/speed_streamlines.png, stagnant.csv), with the continuum's analysis. */
-static sf_status write_fields(run_state *r, double t0, double t1, double stagnant_threshold,
-                              sf_error *err) {
+/* The mean fields over [t0, t1]: the steady window, or the whole run when it has none
+ * (`steady` false, said in the figure's title). */
+static sf_status write_fields(run_state *r, double t0, double t1, bool steady,
+                              double stagnant_threshold, sf_error *err) {
   const sf_cg_grid g = field_grid(r);
   const size_t nc = (size_t)g.nx * g.ny;
   double *mean = malloc(nc * SF_CG_WIDTH * sizeof(double));
@@ -638,9 +640,11 @@ static sf_status write_fields(run_state *r, double t0, double t1, double stagnan
   if (s == SF_OK && r->c->output.figures && r->plotter) {
     sf_heatmap hm = {a.f.speed, g.nx, g.ny, 0.0, 0.0, g.dx, g.dy, "speed (m/s)", false};
     char title[128];
-    const double L = g.nx * g.dx,
-                 shown = sf_flow_field_view_title(
-                     title, sizeof title, "Coarse-grained speed, steady window", L, g.ny * g.dy);
+    const double L = g.nx * g.dx, shown = sf_flow_field_view_title(
+                                      title, sizeof title,
+                                      steady ? "Coarse-grained speed, steady window"
+                                             : "Coarse-grained speed, whole run (no steady window)",
+                                      L, g.ny * g.dy);
     sf_figure fig = {.title = title,
                      .xlabel = "x (m)",
                      .ylabel = "y (m)",
@@ -766,7 +770,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   if (s != SF_OK) goto done;
 
   /* fields */
-  if ((s = write_fields(r, w0, w1, stagnant_threshold, err)) != SF_OK) goto done;
+  if ((s = write_fields(r, w0, w1, sr.found, stagnant_threshold, err)) != SF_OK) goto done;
 
   /* figures */
   if (c->output.figures && r->plotter) {
