@@ -31,7 +31,16 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
-find_package(HDF5 REQUIRED COMPONENTS C)
+# PETSc (Debian petsc-dev) gives the distributed staggered grid (DMStag) and the linear solvers
+# (KSP/PC, hypre); it is built on OpenMPI and links OpenMPI's parallel HDF5, so the project's
+# HDF5 is that same variant: one HDF5 library in the process (docs/architecture.md,
+# "Dependencies").
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc>=3.18)
+# Debian's PETSc.pc carries its own build's flags (-D_FORTIFY_SOURCE=2, -Wdate-time): the
+# project's flags stay its own; only PETSc's include directories and libraries are taken.
+set_property(TARGET PkgConfig::PETSC PROPERTY INTERFACE_COMPILE_OPTIONS "")
+pkg_check_modules(MPI REQUIRED IMPORTED_TARGET ompi-c)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
 find_package(OpenMP REQUIRED COMPONENTS C)
 
 set(SF_WARNINGS -Wall -Wextra -pedantic -Wmissing-prototypes -Wshadow -Wstrict-prototypes
@@ -78,7 +87,7 @@ endforeach()
 add_library(siloflow ${SF_LIB_SOURCES} ${SF_GEN_DIR}/builtin_cases.c ${SF_GEN_DIR}/builtin_sweeps.c)
 target_include_directories(siloflow
   PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_C_INCLUDE_DIRS})
+  PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(siloflow PRIVATE ${SF_WARNINGS})
 target_compile_definitions(siloflow PRIVATE SF_VERSION_STRING="${PROJECT_VERSION}"
                            $<$<CONFIG:Debug>:SF_TRAP_FPE>)
@@ -86,7 +95,7 @@ if(SF_ARENA_POISON)
   target_compile_definitions(siloflow PRIVATE SF_ARENA_POISON)
 endif()
 target_link_libraries(siloflow PUBLIC PkgConfig::GSL PkgConfig::INIH PkgConfig::CJSON
-                      ${HDF5_C_LIBRARIES} OpenMP::OpenMP_C m)
+                      PkgConfig::HDF5 PkgConfig::PETSC PkgConfig::MPI OpenMP::OpenMP_C m)
 set_target_properties(siloflow PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 # The executable.

@@ -9,7 +9,9 @@ packages=(
   libgsl-dev                         # fitting, special functions, RNG
   libinih-dev                        # case files
   libcjson-dev                       # summary.json
-  libhdf5-dev                        # checkpoints
+  libhdf5-openmpi-dev                # checkpoints (the OpenMPI HDF5 that PETSc links: one HDF5 per process)
+  petsc-dev                          # staggered grid (DMStag), linear solvers (KSP/PC, hypre, MUMPS)
+  libopenmpi-dev openmpi-bin         # MPI for PETSc; mpirun for the 2-rank tests and runs
   libomp-dev                         # OpenMP runtime for clang builds (gcc brings libgomp)
   gnuplot-nox                        # figures (pngcairo terminal)
 )

@@ -13,9 +13,8 @@ endforeach()
 # The driver (src/run/run_discrete.c) on a small silo: outputs, packing cache, resume.
 # Each test has its own working directory and packing cache under the build tree.
 sf_add_test_exe(test_discrete_run ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete_run.c)
-# corrupt_rng_state_is_refused rewrites a dataset of a checkpoint with HDF5 itself
-target_include_directories(test_discrete_run PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(test_discrete_run PRIVATE ${HDF5_C_LIBRARIES})
+# corrupt_rng_state_is_refused rewrites a dataset of a checkpoint with HDF5 itself (the
+# library's HDF5, linked through it)
 foreach(t silo_run_writes_outputs cached_packing_gives_the_same_run resume_is_bit_identical
           corrupt_rng_state_is_refused
           narrow_outlet_clogs run_without_outflow_writes_its_summary reinserted_disks_land_on_the_column
