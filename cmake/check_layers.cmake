@@ -23,7 +23,7 @@ set(SF_LAYER_DEPS
 set(SF_PUBLIC_HEADERS
     "core:arena,assert,case,hash,init,log,rng,status,table,types"
     "io:checkpoint,csv,figure,vtk"
-    "grid:multigrid"
+    "grid:multigrid,stag"
     "geometry:geometry"
     "continuum:continuum,vof"
     "discrete:contact,discrete,silo_discrete"

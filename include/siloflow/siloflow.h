@@ -7,7 +7,8 @@
  *
  *   core       status, assert, log, arena, rng, hash, types, table, case, init
  *   io         csv (and the CSV table reader), vtk, checkpoint, figure
- *   grid       multigrid (the generic driver and the variable-coefficient diffusion operator)
+ *   grid       multigrid (the generic driver and the variable-coefficient diffusion operator),
+ *              stag (the staggered grid on PETSc's DMStag, its Poisson and viscous solves)
  *   geometry   geometry (the silo, its orifice, the flow-rate scalings)
  *   continuum  continuum, vof
  *   discrete   contact, discrete, silo_discrete
@@ -41,6 +42,7 @@
 #include "siloflow/predict.h"
 #include "siloflow/rng.h"
 #include "siloflow/silo_discrete.h"
+#include "siloflow/stag.h"
 #include "siloflow/status.h"
 #include "siloflow/steady.h"
 #include "siloflow/streamline.h"

@@ -18,6 +18,7 @@
 #include "io/rundir.h"
 #include "run/run_env.h"
 #include "siloflow/case.h"
+#include "siloflow/stag.h"
 
 enum { MAX_OVERRIDES = 256 };
 
@@ -125,7 +126,7 @@ static sf_status check_progress_file(const char *path, const char *run_dir, bool
   return sf_io_check_own_file(path, "fraction ", "--progress-file", err);
 }
 
-static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
+static int run_main(const sf_cli_command *self, int argc, char **argv) {
   const char *case_arg = NULL, *dir_arg = NULL, *threads_arg = NULL, *progress_file = NULL;
   const char *overrides[MAX_OVERRIDES];
   int n_overrides = 0;
@@ -303,6 +304,50 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   return code;
 }
 
+enum { PETSC_OPTIONS_MAX = 4096 };
+
+/* PETSc and MPI are started once for the process here, the layer that owns it (a singleton
+ * MPI process without mpirun). PETSc's options (-ksp_*, -pc_*, -sf_poisson_*, ...; stag.h) are
+ * taken out of argv, each with its value when the next argument does not start with '-', and
+ * given to PETSc; the rest is the command's own. */
+static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
+  char **own = malloc(sizeof *own * (size_t)(argc + 1));
+  char petsc[PETSC_OPTIONS_MAX] = "";
+  if (!own) {
+    fprintf(stderr, "siloflow run: out of memory\n");
+    return 4;
+  }
+  int n = 0;
+  size_t used = 0;
+  for (int i = 0; i < argc; i++) {
+    if (i == 0 || !sf_parallel_is_option(argv[i])) {
+      own[n++] = argv[i];
+      continue;
+    }
+    const bool has_value = i + 1 < argc && argv[i + 1][0] != '-';
+    const int w = snprintf(petsc + used, sizeof petsc - used, "%s%s%s%s", used ? " " : "", argv[i],
+                           has_value ? " " : "", has_value ? argv[i + 1] : "");
+    if (w < 0 || (size_t)w >= sizeof petsc - used) {
+      fprintf(stderr, "siloflow run: the PETSc options exceed %d characters\n",
+              PETSC_OPTIONS_MAX - 1);
+      free(own);
+      return 2;
+    }
+    used += (size_t)w;
+    i += has_value;
+  }
+  own[n] = NULL;
+  sf_error err = {0};
+  if (sf_parallel_init(petsc, &err) != SF_OK) {
+    free(own);
+    return fail("PETSc", &err);
+  }
+  const int code = run_main(self, n, own);
+  sf_parallel_finalize();
+  free(own);
+  return code;
+}
+
 const sf_cli_command sf_cmd_run = {
     "run",
     "[CASE] [-o DIR] [--set SECTION.KEY=VALUE ...] [--force|--resume] [--quiet] [--progress-file "
@@ -321,7 +366,9 @@ const sf_cli_command sf_cmd_run = {
     "Exit status: 0 done, 2 bad command line or case, 3 no result: a numerical\n"
     "failure (the last good state is kept) or no steady discharge by the end (the\n"
     "outputs are kept; summary.json status says why), 4 input/output error,\n"
-    "130 interrupted (resumable).",
+    "130 interrupted (resumable).\n"
+    "PETSc options (-ksp_*, -pc_*, -mg_*, -sf_poisson_*, -sf_viscous_*, -log_view),\n"
+    "after CASE, each followed by its value, go to the linear solvers.",
     options,
     cmd_main,
 };

@@ -1,0 +1,60 @@
+/* stag_env.c — the process-wide set-up of MPI and PETSc (stag.h): once per process, with the
+ * floating-point traps of debug builds held while the libraries start (they probe the FPU and
+ * the network with operations that may raise), and without PETSc's signal handlers. */
+#include <fenv.h>
+#include <string.h>
+
+#include "grid/stag_internal.h"
+
+sf_status sf_parallel_init(const char *options, sf_error *err) {
+  PetscBool up = PETSC_FALSE;
+  if (PetscInitialized(&up) == 0 && up) return SF_OK;
+  fenv_t env;
+  feholdexcept(&env);
+  PetscErrorCode ierr = PetscOptionsSetValue(NULL, "-no_signal_handler", NULL);
+  if (!ierr) ierr = PetscInitializeNoArguments();
+  fesetenv(&env);
+  if (ierr) return sf_error_set(err, SF_ERR_NUMERIC, "cannot start MPI and PETSc (error %d)", ierr);
+  if (options && options[0]) {
+    ierr = PetscOptionsInsertString(NULL, options);
+    if (ierr)
+      return sf_error_set(err, SF_ERR_INPUT,
+                          "cannot read the PETSc options '%s' (accepted: -name [value] ...)",
+                          options);
+  }
+  return SF_OK;
+}
+
+void sf_parallel_finalize(void) {
+  PetscBool up = PETSC_FALSE, down = PETSC_FALSE;
+  if (PetscInitialized(&up) || !up) return;
+  if (PetscFinalized(&down) || down) return;
+  fenv_t env;
+  feholdexcept(&env);
+  PetscFinalize();
+  fesetenv(&env);
+}
+
+int sf_parallel_rank(void) {
+  PetscBool up = PETSC_FALSE;
+  if (PetscInitialized(&up) || !up) return 0;
+  PetscMPIInt r = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &r);
+  return r;
+}
+
+int sf_parallel_size(void) {
+  PetscBool up = PETSC_FALSE;
+  if (PetscInitialized(&up) || !up) return 1;
+  PetscMPIInt s = 1;
+  MPI_Comm_size(PETSC_COMM_WORLD, &s);
+  return s;
+}
+
+bool sf_parallel_is_option(const char *arg) {
+  static const char *const prefixes[] = {
+      "-ksp_", "-pc_", "-mg_", "-sf_poisson_", "-sf_viscous_", "-log_view", "-options_left"};
+  for (size_t i = 0; i < sizeof prefixes / sizeof prefixes[0]; i++)
+    if (strncmp(arg, prefixes[i], strlen(prefixes[i])) == 0) return true;
+  return false;
+}

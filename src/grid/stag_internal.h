@@ -1,0 +1,111 @@
+/* stag_internal.h — what the staggered grid's files share: the grid and field structures over
+ * PETSc's DMStag, the flat index of a point in a local (ghosted) vector, the boundary kind of a
+ * face, and PETSc error handling. Dimension-generic: indices are int[3] (k = 0 in 2D). */
+#ifndef SF_GRID_STAG_INTERNAL_H
+#define SF_GRID_STAG_INTERNAL_H
+
+#include <petscdmstag.h>
+#include <petscksp.h>
+
+#include "siloflow/stag.h"
+
+struct sf_stag {
+  int dim;
+  int n[3]; /* cells per direction (1 in unused directions) */
+  double lo[3], h[3];
+  bool periodic[3];
+  bool slip[3][2];
+  sf_stag_open_fn is_open;
+  void *open_ctx;
+  DM cell_dm;    /* one dof per element */
+  DM face_dm;    /* one dof per face */
+  int start[3];  /* first owned element */
+  int count[3];  /* owned elements */
+  int extra[3];  /* 1 on the rank owning the high boundary faces of a non-periodic direction */
+  int gstart[3]; /* ghosted region of the local vectors (same for both DMs) */
+  int gcount[3];
+  int face_slot[3];        /* slot of the low face normal to d in an element of face_dm */
+  int face_epe;            /* entries per element of face_dm */
+  unsigned char *bc[3][2]; /* per boundary face: SF_FACE_WALL or SF_FACE_OPEN, [d][side][t] */
+  int bc_stride[3][2];     /* t = a + stride * b over the two other directions a < b */
+};
+
+struct sf_stag_field {
+  sf_stag *g;
+  sf_stag_location loc;
+  Vec global;
+  Vec local; /* scratch for ghosted reads */
+};
+
+enum { SF_FACE_INTERIOR = 0, SF_FACE_WALL = 1, SF_FACE_OPEN = 2 };
+
+/* Local (ghosted) index of the point at element e = (i, j, k) and slot. */
+static inline PetscInt sf_stag_lidx(const sf_stag *g, const int e[3], int epe, int slot) {
+  return ((PetscInt)(e[2] - g->gstart[2]) * g->gcount[1] + (e[1] - g->gstart[1])) * g->gcount[0] *
+             epe +
+         (PetscInt)(e[0] - g->gstart[0]) * epe + slot;
+}
+static inline PetscInt sf_stag_cell_lidx(const sf_stag *g, const int e[3]) {
+  return sf_stag_lidx(g, e, 1, 0);
+}
+static inline PetscInt sf_stag_face_lidx(const sf_stag *g, int d, const int e[3]) {
+  return sf_stag_lidx(g, e, g->face_epe, g->face_slot[d]);
+}
+
+/* Kind of the face normal to d at the low side of element e: interior, wall or open. */
+int sf_stag_face_kind(const sf_stag *g, int d, const int e[3]);
+/* Whether element e is a cell (inside the box) and, for faces normal to d, whether the low
+ * face of e exists (e[d] may equal n[d] for the high boundary face). */
+static inline bool sf_stag_is_face(const sf_stag *g, int d, const int e[3]) {
+  for (int a = 0; a < g->dim; a++) {
+    const int top = (a == d && !g->periodic[a]) ? g->n[a] : g->n[a] - 1;
+    if (e[a] < 0 || e[a] > top) return false;
+  }
+  return true;
+}
+/* Loops: for every owned element (with the extra high faces when faces is true). */
+#define SF_STAG_FOR_OWNED(g, e, with_extra)                                       \
+  for (int e[3] = {(g)->start[0], (g)->start[1], (g)->start[2]};                  \
+       e[2] < (g)->start[2] + (g)->count[2] + ((with_extra) ? (g)->extra[2] : 0); \
+       sf_stag_next(g, e, with_extra))
+/* Advances e to the next owned element (i fastest); e[2] passes the end when done. */
+static inline void sf_stag_next(const sf_stag *g, int e[3], bool with_extra) {
+  for (int a = 0; a < 3; a++) {
+    e[a]++;
+    if (a == 2 || e[a] < g->start[a] + g->count[a] + (with_extra ? g->extra[a] : 0)) return;
+    e[a] = g->start[a];
+  }
+}
+/* Centre of the cell e (dir < 0) or of its low face normal to dir. */
+void sf_stag_point(const sf_stag *g, int dir, const int e[3], double x[3]);
+
+/* Ghosted copy of f (DMGlobalToLocal into its scratch vector), read-only until read_end. */
+const PetscScalar *sf_stag_field_read(const sf_stag_field *f);
+void sf_stag_field_read_end(const sf_stag_field *f, const PetscScalar **a);
+/* Writable ghosted array of f; write_end copies its owned points to the global vector. */
+PetscScalar *sf_stag_field_write(sf_stag_field *f);
+void sf_stag_field_write_end(sf_stag_field *f, PetscScalar **a);
+
+/* Turns a PETSc error code into SF_ERR_NUMERIC with the call's name. */
+sf_status sf_stag_petsc_fail(sf_error *err, PetscErrorCode ierr, const char *what);
+#define SF_PETSC(err, call)                                          \
+  do {                                                               \
+    PetscErrorCode sf_ierr_ = (call);                                \
+    if (sf_ierr_) return sf_stag_petsc_fail((err), sf_ierr_, #call); \
+  } while (0)
+
+/* A KSP with the given prefix, operator A, BoomerAMG (strong threshold threshold, NULL:
+ * hypre's default, unless the options database has one), tolerances of def and options from the
+ * database; dm is attached (inactive) so that -PREFIXpc_type mg can build its hierarchy. */
+sf_status sf_stag_ksp_create(sf_stag *g, DM dm, Mat A, const char *prefix, KSPType type,
+                             const char *threshold, const sf_stag_solver_def *def, KSP *out,
+                             sf_error *err);
+/* Runs ksp on b -> x and fills info; SF_ERR_NOT_CONVERGED names what. */
+sf_status sf_stag_ksp_solve(KSP ksp, Vec b, Vec x, const char *what, sf_stag_solve_info *info,
+                            sf_error *err);
+/* Mean of a cell field at element e's centre, over the cells of the box that touch the point at
+ * integer index in directions a and b and half index in the third (vertex in 2D, edge in 3D):
+ * the 2 or 4 cells around it. arr is the field's local array. */
+double sf_stag_edge_mean(const sf_stag *g, const PetscScalar *arr, int a, int b, const int e[3]);
+
+#endif

@@ -1,0 +1,32 @@
+# Grid: the staggered grid on PETSc (stag.h) against exact and manufactured solutions, on one
+# rank and on two (mpirun), and 1 rank against 2 to the solver tolerance.
+sf_add_test_exe(test_stag ${CMAKE_CURRENT_SOURCE_DIR}/test_stag.c)
+find_program(SF_MPIRUN NAMES mpirun mpiexec REQUIRED)
+set(SF_MPIRUN2 ${SF_MPIRUN} --allow-run-as-root --oversubscribe -np 2)
+foreach(t poisson_2d_second_order poisson_3d_second_order viscous_2d_second_order
+          viscous_3d_second_order plane_poiseuille_2d_is_exact plane_poiseuille_3d_is_exact
+          duct_poiseuille_series projection_2d_is_exact_at_the_orifice
+          projection_3d_is_exact_at_the_orifice poisson_density_contrast_1e4 viscous_contrast_1e7
+          bad_definitions_are_refused same_ranks_same_bits)
+  add_test(NAME stag.${t} COMMAND test_stag ${t})
+  set_tests_properties(stag.${t} PROPERTIES LABELS "fast;unit;validation"
+                       ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED")
+endforeach()
+# on two ranks: the decomposition and PETSc's halo exchange
+foreach(t poisson_3d_second_order viscous_2d_second_order duct_poiseuille_series
+          projection_2d_is_exact_at_the_orifice projection_3d_is_exact_at_the_orifice
+          same_ranks_same_bits)
+  add_test(NAME stag.mpi2.${t} COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag> ${t})
+  set_tests_properties(stag.mpi2.${t} PROPERTIES LABELS "fast;unit;validation;mpi"
+                       ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED"
+                       PROCESSORS 2)
+endforeach()
+# 1 rank writes its result, 2 ranks compare with it
+set(SF_STAG_RESULT ${CMAKE_CURRENT_BINARY_DIR}/stag_ranks1.txt)
+add_test(NAME stag.ranks1 COMMAND test_stag ranks_agree)
+set_tests_properties(stag.ranks1 PROPERTIES LABELS "fast;unit" FIXTURES_SETUP stag_ranks
+                     ENVIRONMENT "OMP_NUM_THREADS=1;SF_STAG_RESULT=${SF_STAG_RESULT};SF_STAG_MODE=write")
+add_test(NAME stag.ranks2_agree_with_1 COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag> ranks_agree)
+set_tests_properties(stag.ranks2_agree_with_1 PROPERTIES LABELS "fast;unit;mpi"
+                     FIXTURES_REQUIRED stag_ranks PROCESSORS 2 FAIL_REGULAR_EXPRESSION "FAILED"
+                     ENVIRONMENT "OMP_NUM_THREADS=1;SF_STAG_RESULT=${SF_STAG_RESULT};SF_STAG_MODE=compare")

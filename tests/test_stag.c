@@ -1,0 +1,559 @@
+/* test_stag.c — the staggered grid on PETSc (stag.h) against exact answers: manufactured
+ * solutions of the variable-coefficient Poisson and viscous operators in 2D and 3D (second
+ * order), plane Poiseuille (exact), duct Poiseuille against its series solution, the exact
+ * projection's divergence next to an orifice, iteration counts that do not grow with the grid
+ * and at density and viscosity contrasts of 1e4 and 1e7, and reproducibility. Runs on any
+ * number of ranks (tests/grid.cmake runs it on 1 and on 2).
+ *
+ * Observed orders are checked in [1.8, 2.2] (a second-order method whose error constant
+ * settles within a few percent between the grids used; the open and wall closures are first
+ * order on one layer of cells, which costs no global order). */
+#include <math.h>
+#include <stdlib.h>
+
+#include "sf_test.h"
+#include "siloflow/stag.h"
+
+static const double PI = 3.14159265358979323846;
+
+/* a precise solve, so that solver error is far below discretisation error */
+static const sf_stag_solver_def TIGHT = {.rtol = 1e-12, .atol = 1e-50, .max_iterations = 500};
+
+typedef struct {
+  int dim;
+} mms;
+
+/* ---- Poisson: p = cos(pi x/2) prod_{a>0} cos(pi x_a), rho = exp(x + y), p = 0 open at x = 1 */
+
+static double mms_p(void *ctx, int dir, const double x[3]) {
+  const mms *m = ctx;
+  double p = cos(0.5 * PI * x[0]);
+  for (int a = 1; a < m->dim; a++) p *= cos(PI * x[a]);
+  return p;
+}
+static double mms_rho(void *ctx, int dir, const double x[3]) {
+  return exp(x[0] + x[1]);
+}
+static double mms_poisson_rhs(void *ctx, int dir, const double x[3]) {
+  const mms *m = ctx;
+  double rest = 1.0, rest1 = 1.0; /* prod over a >= 1 and over a >= 2 */
+  for (int a = 1; a < m->dim; a++) rest *= cos(PI * x[a]);
+  for (int a = 2; a < m->dim; a++) rest1 *= cos(PI * x[a]);
+  const double p = cos(0.5 * PI * x[0]) * rest;
+  const double px = -0.5 * PI * sin(0.5 * PI * x[0]) * rest;
+  const double py = -PI * cos(0.5 * PI * x[0]) * sin(PI * x[1]) * rest1;
+  const double lap = -(0.25 + (m->dim - 1)) * PI * PI * p;
+  return exp(-(x[0] + x[1])) * (lap - px - py);
+}
+static bool open_x_high(void *ctx, int dir, int side, const double x[3]) {
+  return dir == 0 && side == 1;
+}
+
+static sf_stag_def unit_box(int dim, int n) {
+  sf_stag_def def = {.dim = dim};
+  for (int d = 0; d < 3; d++) {
+    def.n[d] = n;
+    def.lo[d] = 0.0;
+    def.hi[d] = 1.0;
+  }
+  return def;
+}
+
+/* A Poisson problem: its grid, solver and fields (cells: rho, rhs, p, div; faces: u). */
+typedef struct {
+  sf_stag *g;
+  sf_stag_poisson *P;
+  sf_stag_field *rho, *rhs, *p, *div, *u;
+} poisson_case;
+
+static void poisson_open(sf_test *t, poisson_case *c, const sf_stag_def *def,
+                         const sf_stag_solver_def *sd) {
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_create(def, &c->g, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_CELL, &c->rho, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_CELL, &c->rhs, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_CELL, &c->p, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_CELL, &c->div, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_FACE, &c->u, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_poisson_create(c->g, sd, &c->P, &err) == SF_OK);
+}
+static void poisson_close(poisson_case *c) {
+  sf_stag_poisson_destroy(&c->P);
+  sf_stag_field_destroy(&c->rho);
+  sf_stag_field_destroy(&c->rhs);
+  sf_stag_field_destroy(&c->p);
+  sf_stag_field_destroy(&c->div);
+  sf_stag_field_destroy(&c->u);
+  sf_stag_destroy(&c->g);
+}
+
+/* Max error of the Poisson solve on n^dim cells; *its the iterations. */
+static double poisson_error(sf_test *t, int dim, int n, int *its) {
+  mms m = {dim};
+  sf_stag_def def = unit_box(dim, n);
+  def.is_open = open_x_high;
+  poisson_case c = {0};
+  poisson_open(t, &c, &def, &TIGHT);
+  sf_stag_field_set(c.rho, mms_rho, &m);
+  sf_stag_field_set(c.rhs, mms_poisson_rhs, &m);
+  sf_error err = {0};
+  sf_stag_solve_info info = {0};
+  SF_CHECK(t, sf_stag_poisson_set_density(c.P, c.rho, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_poisson_solve(c.P, c.rhs, 0.0, c.p, &info, &err) == SF_OK);
+  *its = info.iterations;
+  const double e = sf_stag_field_max_error(c.p, -1, mms_p, &m);
+  poisson_close(&c);
+  return e;
+}
+
+static void check_order(sf_test *t, const char *what, const int *n, const double *e, int k) {
+  for (int i = 1; i < k; i++) {
+    const double order = log(e[i - 1] / e[i]) / log((double)n[i] / n[i - 1]);
+    printf("  %s: n = %d -> %d, error %.3e -> %.3e, order %.3f\n", what, n[i - 1], n[i], e[i - 1],
+           e[i], order);
+    SF_CHECK(t, order >= 1.8 && order <= 2.2);
+  }
+}
+
+/* iterations may not grow with the grid: at most 1.5 times the coarsest count, plus 2 */
+static void check_iterations(sf_test *t, const char *what, const int *its, int k) {
+  for (int i = 0; i < k; i++) printf("  %s: %d iterations on grid %d\n", what, its[i], i);
+  for (int i = 1; i < k; i++) SF_CHECK(t, its[i] <= 1.5 * its[0] + 2);
+}
+
+/* errors and iterations of solve on three grids n[i]^dim: second order, iterations bounded */
+typedef double (*error_fn)(sf_test *t, int dim, int n, int *its);
+static void order_study(sf_test *t, const char *what, error_fn solve, int dim, const int n[3]) {
+  double e[3];
+  int its[3];
+  for (int i = 0; i < 3; i++) e[i] = solve(t, dim, n[i], &its[i]);
+  check_order(t, what, n, e, 3);
+  check_iterations(t, what, its, 3);
+}
+
+static const int GRIDS_2D[3] = {16, 32, 64}, GRIDS_3D[3] = {8, 16, 32};
+
+static void poisson_2d_second_order(sf_test *t) {
+  order_study(t, "Poisson 2D", poisson_error, 2, GRIDS_2D);
+}
+static void poisson_3d_second_order(sf_test *t) {
+  order_study(t, "Poisson 3D", poisson_error, 3, GRIDS_3D);
+}
+
+/* ---- viscous: u_d = prod_a sin(pi m_da x_a), eta = exp(x + y (+ z)), rho = 1 + y/2, k = 1 */
+
+static int mode(int d, int a) {
+  return d == a ? 2 : 1;
+}
+
+/* d_i d_j of prod_{b < dim} sin(k_b x_b) (i, j = -1: no derivative) */
+static double prod_sin(int dim, const double k[3], const double x[3], int i, int j) {
+  double v = 1.0;
+  for (int b = 0; b < dim; b++) {
+    const int order = (b == i) + (b == j);
+    const double s = sin(k[b] * x[b]), c = cos(k[b] * x[b]);
+    v *= order == 0 ? s : order == 1 ? k[b] * c : -k[b] * k[b] * s;
+  }
+  return v;
+}
+static void wave(int dim, int d, double k[3]) {
+  for (int a = 0; a < 3; a++) k[a] = a < dim ? PI * mode(d, a) : 0.0;
+}
+static double mms_u(void *ctx, int dir, const double x[3]) {
+  const mms *m = ctx;
+  double k[3];
+  wave(m->dim, dir, k);
+  return prod_sin(m->dim, k, x, -1, -1);
+}
+static double mms_eta(void *ctx, int dir, const double x[3]) {
+  const mms *m = ctx;
+  double s = 0.0;
+  for (int a = 0; a < m->dim; a++) s += x[a];
+  return exp(s);
+}
+static double mms_rho_v(void *ctx, int dir, const double x[3]) {
+  return 1.0 + 0.5 * x[1];
+}
+static double one(void *ctx, int dir, const double x[3]) {
+  return 1.0;
+}
+static double mms_viscous_rhs(void *ctx, int d, const double x[3]) {
+  const mms *m = ctx;
+  const double eta = mms_eta(ctx, -1, x); /* d_a eta = eta */
+  double kd[3];
+  wave(m->dim, d, kd);
+  double f = (mms_rho_v(ctx, d, x) + 1.0) * prod_sin(m->dim, kd, x, -1, -1); /* dt = 1, k = 1 */
+  for (int a = 0; a < m->dim; a++) {
+    double ka[3];
+    wave(m->dim, a, ka);
+    const double s = prod_sin(m->dim, kd, x, a, -1) + prod_sin(m->dim, ka, x, d, -1);
+    const double ds = prod_sin(m->dim, kd, x, a, a) + prod_sin(m->dim, ka, x, d, a);
+    f -= eta * s + eta * ds;
+  }
+  return f;
+}
+
+typedef struct {
+  sf_stag *g;
+  sf_stag_viscous *V;
+  sf_stag_field *eta, *rho, *drag, *rhs, *u;
+} viscous_case;
+
+static void viscous_open(sf_test *t, viscous_case *c, const sf_stag_def *def,
+                         const sf_stag_solver_def *sd) {
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_create(def, &c->g, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_CELL, &c->eta, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_CELL, &c->rho, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_FACE, &c->drag, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_FACE, &c->rhs, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(c->g, SF_STAG_FACE, &c->u, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_viscous_create(c->g, sd, &c->V, &err) == SF_OK);
+}
+static void viscous_close(viscous_case *c) {
+  sf_stag_viscous_destroy(&c->V);
+  sf_stag_field_destroy(&c->eta);
+  sf_stag_field_destroy(&c->rho);
+  sf_stag_field_destroy(&c->drag);
+  sf_stag_field_destroy(&c->rhs);
+  sf_stag_field_destroy(&c->u);
+  sf_stag_destroy(&c->g);
+}
+
+static double viscous_error(sf_test *t, int dim, int n, int *its) {
+  mms m = {dim};
+  const sf_stag_def def = unit_box(dim, n);
+  viscous_case c = {0};
+  viscous_open(t, &c, &def, &TIGHT);
+  sf_stag_field_set(c.eta, mms_eta, &m);
+  sf_stag_field_set(c.rho, mms_rho_v, &m);
+  sf_stag_field_set(c.drag, one, &m);
+  sf_stag_field_set(c.rhs, mms_viscous_rhs, &m);
+  sf_error err = {0};
+  sf_stag_solve_info info = {0};
+  SF_CHECK(t, sf_stag_viscous_set(c.V, c.eta, c.rho, c.drag, 1.0, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_viscous_solve(c.V, c.rhs, c.u, &info, &err) == SF_OK);
+  *its = info.iterations;
+  const double e = sf_stag_field_max_error(c.u, -1, mms_u, &m);
+  viscous_close(&c);
+  return e;
+}
+
+static void viscous_2d_second_order(sf_test *t) {
+  order_study(t, "viscous 2D", viscous_error, 2, GRIDS_2D);
+}
+static void viscous_3d_second_order(sf_test *t) {
+  order_study(t, "viscous 3D", viscous_error, 3, GRIDS_3D);
+}
+
+/* ---- Poiseuille: steady Stokes, eta = 1, force G along x (plane) or z (duct) -------------- */
+
+static const double G = 3.0;
+
+static double plane_exact(void *ctx, int dir, const double x[3]) {
+  return dir == 0 ? 0.5 * G * x[1] * (1.0 - x[1]) : 0.0;
+}
+static double plane_force(void *ctx, int dir, const double x[3]) {
+  return dir == 0 ? G : 0.0;
+}
+
+static void plane_poiseuille(sf_test *t, int dim) {
+  sf_stag_def def = unit_box(dim, 12);
+  def.periodic[0] = def.periodic[2] = true;
+  const sf_stag_solver_def sd = {.rtol = 1e-14, .atol = 1e-50, .max_iterations = 500};
+  viscous_case c = {0};
+  viscous_open(t, &c, &def, &sd);
+  sf_stag_field_set(c.eta, one, NULL);
+  sf_stag_field_set(c.rhs, plane_force, NULL);
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_viscous_set(c.V, c.eta, c.rho, NULL, INFINITY, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_viscous_solve(c.V, c.rhs, c.u, NULL, &err) == SF_OK);
+  const double e = sf_stag_field_max_error(c.u, -1, plane_exact, NULL);
+  printf("  plane Poiseuille %dD: max error %.3e (u_max %.3f)\n", dim, e, G / 8);
+  SF_CHECK(t, e <= 1e-12 * G / 8); /* the closure is exact for a parabola */
+  viscous_close(&c);
+}
+static void plane_poiseuille_2d_is_exact(sf_test *t) {
+  plane_poiseuille(t, 2);
+}
+static void plane_poiseuille_3d_is_exact(sf_test *t) {
+  plane_poiseuille(t, 3);
+}
+
+/* Duct [0,1]^2, force G along the periodic z: w = G [x(1-x)/2 - (4/pi^3) sum_{n odd}
+ * sin(n pi x) cosh(n pi (y - 1/2)) / (n^3 cosh(n pi / 2))] (eta = 1). */
+static double duct_exact(void *ctx, int dir, const double x[3]) {
+  if (dir != 2) return 0.0;
+  double s = 0.0;
+  const double yc = fabs(x[1] - 0.5);
+  for (int n = 1; n < 400; n += 2) {
+    const double ratio =
+        exp(n * PI * (yc - 0.5)) * (1.0 + exp(-2.0 * n * PI * yc)) / (1.0 + exp(-n * PI));
+    s += sin(n * PI * x[0]) * ratio / ((double)n * n * n);
+  }
+  return G * (0.5 * x[0] * (1.0 - x[0]) - 4.0 / (PI * PI * PI) * s);
+}
+static double duct_force(void *ctx, int dir, const double x[3]) {
+  return dir == 2 ? G : 0.0;
+}
+
+static void duct_poiseuille_series(sf_test *t) {
+  const int n[3] = {16, 32, 64};
+  double e[3];
+  for (int i = 0; i < 3; i++) {
+    sf_stag_def def = unit_box(3, n[i]);
+    def.n[2] = 4;
+    def.periodic[2] = true;
+    viscous_case c = {0};
+    viscous_open(t, &c, &def, &TIGHT);
+    sf_stag_field_set(c.eta, one, NULL);
+    sf_stag_field_set(c.rhs, duct_force, NULL);
+    sf_error err = {0};
+    SF_CHECK(t, sf_stag_viscous_set(c.V, c.eta, c.rho, NULL, INFINITY, &err) == SF_OK);
+    SF_CHECK(t, sf_stag_viscous_solve(c.V, c.rhs, c.u, NULL, &err) == SF_OK);
+    e[i] = sf_stag_field_max_error(c.u, 2, duct_exact, NULL);
+    SF_CHECK(t, sf_stag_field_max_error(c.u, 0, NULL, NULL) <= 1e-12);
+    viscous_close(&c);
+  }
+  check_order(t, "duct Poiseuille", n, e, 3);
+  /* the centre-line velocity is 0.0736713 G (series): within 0.1 % of it on 64 x 64 */
+  SF_CHECK(t, e[2] <= 1e-3 * 0.0737 * G);
+}
+
+/* ---- projection ------------------------------------------------------------------------ */
+
+/* an orifice on the right wall, 0.25 < y < 0.5 (and the whole depth in z) */
+static bool orifice(void *ctx, int dir, int side, const double x[3]) {
+  return dir == 0 && side == 1 && x[1] > 0.25 && x[1] < 0.5;
+}
+/* a smooth field with an outflow: u_d = cos(d + x + 2y + 3z) inside, 0 on the walls */
+static double swirl(void *ctx, int dir, const double x[3]) {
+  return cos(dir + x[0] + 2.0 * x[1] + 3.0 * x[2]);
+}
+/* two layers: dense grains (1) below y = 0.6, air (*ctx, e.g. 1e-4) above */
+static double layers(void *ctx, int dir, const double x[3]) {
+  return x[1] < 0.6 ? 1.0 : *(const double *)ctx;
+}
+
+/* The projection with a tight tolerance. The corrected divergence is a sum of 2 dim face
+ * values over h, each the difference u* - dt beta (grad p): it is zero to the rounding of those
+ * terms, R = eps (dt beta_max max|p| / h + max|u|) 2 dim / h (with beta_max = 1e4 the pressure's
+ * own rounding, eps |p|, is amplified 1e4 times); checked at 10 R. */
+static void projection(sf_test *t, int dim, int n, double rho_air, bool open) {
+  sf_stag_def def = unit_box(dim, n);
+  def.is_open = open ? orifice : NULL;
+  const sf_stag_solver_def sd = {.rtol = 1e-15, .atol = 1e-50, .max_iterations = 200};
+  poisson_case c = {0};
+  poisson_open(t, &c, &def, &sd);
+  sf_stag_field_set(c.rho, layers, &rho_air);
+  sf_stag_field_set(c.u, swirl, NULL);
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_poisson_set_density(c.P, c.rho, &err) == SF_OK);
+  sf_stag_solve_info info = {0};
+  const double dt = 1e-3, h = 1.0 / n;
+  sf_stag_divergence(c.u, c.div);
+  const double d0 = sf_stag_field_max_error(c.div, -1, NULL, NULL);
+  SF_CHECK(t, sf_stag_project(c.P, c.u, dt, 0.0, c.p, &info, &err) == SF_OK);
+  sf_stag_divergence(c.u, c.div);
+  const double dmax = sf_stag_field_max_error(c.div, -1, NULL, NULL);
+  const double pmax = sf_stag_field_max_error(c.p, -1, NULL, NULL);
+  const double umax = sf_stag_field_max_error(c.u, -1, NULL, NULL);
+  const double R = 2.22e-16 * (dt / rho_air * pmax / h + umax) * 2 * dim / h;
+  const double x_out[3] = {1.0, 0.375, 0.5};
+  const double q = sf_stag_field_probe(c.u, 0, x_out);
+  printf(
+      "  projection %dD n = %d, density ratio %g, %s: max |div u| %.3e -> %.3e (rounding "
+      "scale R = %.2e) in %d iterations; u at the orifice %.3f\n",
+      dim, n, 1.0 / rho_air, open ? "orifice" : "closed", d0, dmax, R, info.iterations, q);
+  SF_CHECK(t, dmax <= 10.0 * R);
+  SF_CHECK(t, d0 > 1.0);               /* there was something to project */
+  SF_CHECK(t, open ? q != 0.0 : true); /* the orifice faces are unknowns, not walls */
+  poisson_close(&c);
+}
+static void projection_2d_is_exact_at_the_orifice(sf_test *t) {
+  projection(t, 2, 48, 1.0, true);
+  projection(t, 2, 48, 1e-4, true);
+  projection(t, 2, 48, 1.0, false);
+}
+static void projection_3d_is_exact_at_the_orifice(sf_test *t) {
+  projection(t, 3, 16, 1.0, true);
+  projection(t, 3, 16, 1e-4, true);
+  projection(t, 3, 16, 1.0, false);
+}
+
+/* ---- robustness at the contrasts ------------------------------------------------------- */
+
+static double inclusion(void *ctx, int dir, const double x[3]) {
+  const double c = *(const double *)ctx; /* contrast */
+  const double r2 = (x[0] - 0.4) * (x[0] - 0.4) + (x[1] - 0.55) * (x[1] - 0.55);
+  return r2 < 0.04 || x[1] > 0.8 ? c : 1.0;
+}
+
+static void poisson_density_contrast_1e4(sf_test *t) {
+  int its[2];
+  const int n[2] = {32, 64};
+  for (int i = 0; i < 2; i++) {
+    sf_stag_def def = unit_box(2, n[i]);
+    def.is_open = orifice;
+    const sf_stag_solver_def sd = {.rtol = 1e-10, .atol = 1e-50, .max_iterations = 200};
+    poisson_case c = {0};
+    poisson_open(t, &c, &def, &sd);
+    double contrast = 1e-4;
+    sf_stag_field_set(c.rho, inclusion, &contrast);
+    sf_stag_field_set(c.rhs, one, NULL);
+    sf_error err = {0};
+    sf_stag_solve_info info = {0};
+    SF_CHECK(t, sf_stag_poisson_set_density(c.P, c.rho, &err) == SF_OK);
+    SF_CHECK(t, sf_stag_poisson_solve(c.P, c.rhs, 0.0, c.p, &info, &err) == SF_OK);
+    its[i] = info.iterations;
+    poisson_close(&c);
+  }
+  check_iterations(t, "Poisson, density contrast 1e4", its, 2);
+  SF_CHECK(t, its[1] <= 40);
+}
+
+/* eta 1 and 1e7 (an inclusion and a top layer), rho / dt = 1e3: the iterative solve of the
+ * default cannot finish (docs/continuum-staggered.md, "Solvers") and the LU fallback gives the
+ * answer, whose residual is checked here; with a mass term that dominates where eta = 1
+ * (rho / dt = 1e6, the CFL-limited steps of a silo) the iterative solve converges alone. */
+static void viscous_contrast_1e7(sf_test *t) {
+  const int n[2] = {32, 64};
+  const double dts[2] = {1e-3, 1e-6};
+  for (int k = 0; k < 2; k++) {
+    int its[2];
+    for (int i = 0; i < 2; i++) {
+      const sf_stag_def def = unit_box(2, n[i]);
+      const sf_stag_solver_def sd = {.rtol = 1e-10, .atol = 1e-50, .max_iterations = 300};
+      viscous_case c = {0};
+      viscous_open(t, &c, &def, &sd);
+      double contrast = 1e7;
+      sf_stag_field_set(c.eta, inclusion, &contrast);
+      sf_stag_field_set(c.rho, one, NULL);
+      sf_stag_field_set(c.rhs, swirl, NULL);
+      sf_error err = {0};
+      sf_stag_solve_info info = {0};
+      SF_CHECK(t, sf_stag_viscous_set(c.V, c.eta, c.rho, NULL, dts[k], &err) == SF_OK);
+      SF_CHECK(t, sf_stag_viscous_solve(c.V, c.rhs, c.u, &info, &err) == SF_OK);
+      sf_stag_viscous_residual(c.V, c.rhs, c.u, c.drag);
+      /* the size of the terms of a row: rhs, and the largest coefficient times |u| (the LU
+       * of a matrix of condition ~1e11 is backward stable, not exact) */
+      const double r = sf_stag_field_max_error(c.drag, -1, NULL, NULL);
+      const double scale =
+          sf_stag_field_max_error(c.rhs, -1, NULL, NULL) +
+          8.0 * contrast * n[i] * n[i] * sf_stag_field_max_error(c.u, -1, NULL, NULL);
+      printf(
+          "  contrast 1e7, rho/dt %g, n = %d: %d iterations%s, max residual / row scale "
+          "%.2e\n",
+          1.0 / dts[k], n[i], info.iterations, info.direct ? " then LU" : "", r / scale);
+      SF_CHECK(t, r <= 1e-10 * scale);
+      SF_CHECK(t, k == 0 || !info.direct);
+      its[i] = info.iterations;
+      viscous_close(&c);
+    }
+    if (k == 1) check_iterations(t, "viscous, contrast 1e7, rho/dt = 1e6", its, 2);
+  }
+}
+
+/* ---- bad input and reproducibility ------------------------------------------------------ */
+
+static void bad_definitions_are_refused(sf_test *t) {
+  sf_stag *g = NULL;
+  sf_error err = {0};
+  sf_stag_def def = unit_box(4, 8);
+  SF_CHECK(t, sf_stag_create(&def, &g, &err) == SF_ERR_INPUT && g == NULL);
+  SF_CHECK(t, strstr(err.message, "accepted: 2 or 3") != NULL);
+  def = unit_box(2, 3);
+  SF_CHECK(t, sf_stag_create(&def, &g, &err) == SF_ERR_INPUT);
+  SF_CHECK(t, strstr(err.message, "n[0] = 3; accepted: 4") != NULL);
+  def = unit_box(3, 8);
+  def.hi[2] = 0.0;
+  SF_CHECK(t, sf_stag_create(&def, &g, &err) == SF_ERR_INPUT);
+  SF_CHECK(t, strstr(err.message, "hi[2]") != NULL);
+}
+
+/* the 2D projection, from scratch twice: the same bits */
+static unsigned long long projection_hash(sf_test *t, double *pmax) {
+  sf_stag_def def = unit_box(2, 40);
+  def.is_open = orifice;
+  const sf_stag_solver_def sd = {.rtol = 1e-12, .atol = 1e-50, .max_iterations = 500};
+  poisson_case c = {0};
+  poisson_open(t, &c, &def, &sd);
+  double air = 1e-4;
+  sf_stag_field_set(c.rho, layers, &air);
+  sf_stag_field_set(c.u, swirl, NULL);
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_poisson_set_density(c.P, c.rho, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_project(c.P, c.u, 1e-3, 0.0, c.p, NULL, &err) == SF_OK);
+  const unsigned long long h = sf_stag_field_hash(c.u) ^ (sf_stag_field_hash(c.p) << 1);
+  *pmax = sf_stag_field_max_error(c.p, -1, NULL, NULL);
+  poisson_close(&c);
+  return h;
+}
+
+static void same_ranks_same_bits(sf_test *t) {
+  double p1, p2;
+  const unsigned long long a = projection_hash(t, &p1), b = projection_hash(t, &p2);
+  SF_CHECK(t, a == b);
+  SF_CHECK(t, p1 > 0.0);
+}
+
+/* With SF_STAG_RESULT=FILE: "write" stores max |p| of the projection and its hash for this
+ * rank count, "compare" checks a run on another rank count against it (to the solver
+ * tolerance; the bits may differ). */
+static void ranks_agree(sf_test *t) {
+  const char *path = getenv("SF_STAG_RESULT"), *mode_s = getenv("SF_STAG_MODE");
+  if (!path || !mode_s) {
+    printf("  (SF_STAG_RESULT and SF_STAG_MODE not set: nothing to compare)\n");
+    return;
+  }
+  double pmax;
+  projection_hash(t, &pmax);
+  if (strcmp(mode_s, "write") == 0) {
+    if (sf_parallel_rank() == 0) {
+      FILE *f = fopen(path, "w");
+      SF_CHECK(t, f != NULL);
+      if (f) {
+        fprintf(f, "%.17g %d\n", pmax, sf_parallel_size());
+        fclose(f);
+      }
+    }
+    return;
+  }
+  FILE *f = fopen(path, "r");
+  SF_CHECK(t, f != NULL);
+  if (!f) return;
+  double ref = 0.0;
+  int ranks = 0;
+  SF_CHECK(t, fscanf(f, "%lf %d", &ref, &ranks) == 2);
+  fclose(f);
+  printf("  max |p|: %.17g on %d rank(s), %.17g on %d\n", ref, ranks, pmax, sf_parallel_size());
+  SF_CHECK(t, ranks != sf_parallel_size());
+  SF_CHECK_REL(t, pmax, ref, 1e-9); /* solver tolerance 1e-12 times the conditioning */
+}
+
+int main(int argc, char **argv) {
+  sf_error err = {0};
+  if (sf_parallel_init(NULL, &err) != SF_OK) {
+    fprintf(stderr, "%s\n", err.message);
+    return 1;
+  }
+  static const sf_test_entry tests[] = {
+      SF_TEST_ENTRY(poisson_2d_second_order),
+      SF_TEST_ENTRY(poisson_3d_second_order),
+      SF_TEST_ENTRY(viscous_2d_second_order),
+      SF_TEST_ENTRY(viscous_3d_second_order),
+      SF_TEST_ENTRY(plane_poiseuille_2d_is_exact),
+      SF_TEST_ENTRY(plane_poiseuille_3d_is_exact),
+      SF_TEST_ENTRY(duct_poiseuille_series),
+      SF_TEST_ENTRY(projection_2d_is_exact_at_the_orifice),
+      SF_TEST_ENTRY(projection_3d_is_exact_at_the_orifice),
+      SF_TEST_ENTRY(poisson_density_contrast_1e4),
+      SF_TEST_ENTRY(viscous_contrast_1e7),
+      SF_TEST_ENTRY(bad_definitions_are_refused),
+      SF_TEST_ENTRY(same_ranks_same_bits),
+      SF_TEST_ENTRY(ranks_agree),
+  };
+  const int code = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
+  sf_parallel_finalize();
+  return code;
+}
