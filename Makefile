@@ -33,11 +33,14 @@ test test-asan validate: export OMP_WAIT_POLICY = passive
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The fast tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer.
+# The fast tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer; OpenMPI's
+# and PETSc's own process-lifetime allocations are suppressed (scripts/lsan-mpi.supp).
 test-asan: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSF_WERROR=ON -DSF_SANITIZE=ON -DSF_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
-	cd build-asan && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j $(JOBS) -L fast
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan-mpi.supp:print_suppressions=0 \
+	  ctest --output-on-failure -j $(JOBS) -L fast
 
 # The slow validation tier (Ghia Re = 1000, the 256-cell convergence run, ...).
 validate: deps

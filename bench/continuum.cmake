@@ -1,2 +1,5 @@
 # Continuum solver benchmark: the reference case, cost per step 32..256 cells, OpenMP speed-up.
 sf_add_bench(continuum_reference ${CMAKE_CURRENT_SOURCE_DIR}/continuum_reference.c ${CMAKE_CURRENT_SOURCE_DIR}/bench_csv.c)
+# The staggered grid's solves on PETSc (projection, viscous), 2D and a 3D box; mpirun -np 2 for
+# the strong scaling.
+sf_add_bench(stag_solvers ${CMAKE_CURRENT_SOURCE_DIR}/stag_solvers.c ${CMAKE_CURRENT_SOURCE_DIR}/bench_csv.c)

@@ -166,10 +166,11 @@ sf_status sf_stag_project(sf_stag_poisson *P, sf_stag_field *u, double dt, doubl
  * with all cross terms, eta on cells (normal stresses) and its mean over the 4 cells around a
  * vertex (2D) or edge (3D) for the shear stresses, rho_f the mean of the two cells' densities
  * and k_f >= 0 an optional linear drag per face (the pseudo-3D side-wall friction enters as
- * such a term, docs/model.md). Default solver: GMRES preconditioned by BoomerAMG (strong
- * threshold 0.8); when it does not converge (viscosity contrasts of 1e7 with a weak mass term),
- * the solve is repeated with an LU factorisation by MUMPS (prefix "sf_viscous_direct_") and
- * info.direct says so. */
+ * such a term, docs/model.md). Default solver: GMRES preconditioned by geometric multigrid
+ * (PCMG on the grid's coarsenings, Galerkin coarse operators; BoomerAMG when the decomposition
+ * allows fewer than 3 levels); when it does not converge (viscosity contrasts of 1e7 with a weak
+ * mass term), the solve is repeated with an LU factorisation by MUMPS (prefix "sf_viscous_direct_")
+ * and info.direct says so. */
 typedef struct sf_stag_viscous sf_stag_viscous;
 
 sf_status sf_stag_viscous_create(sf_stag *g, const sf_stag_solver_def *def, sf_stag_viscous **out,

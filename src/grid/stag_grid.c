@@ -415,8 +415,37 @@ double sf_stag_edge_mean(const sf_stag *g, const PetscScalar *arr, int a, int b,
   return s / k;
 }
 
+sf_status sf_stag_matrix_create(DM dm, int per_row, Mat *out, sf_error *err) {
+  PetscInt n = 0;
+  ISLocalToGlobalMapping ltog;
+  Mat A;
+  SF_PETSC(err, DMStagGetEntries(dm, &n));
+  SF_PETSC(err, DMGetLocalToGlobalMapping(dm, &ltog));
+  SF_PETSC(err, MatCreate(PETSC_COMM_WORLD, &A));
+  *out = A;
+  SF_PETSC(err, MatSetSizes(A, n, n, PETSC_DETERMINE, PETSC_DETERMINE));
+  SF_PETSC(err, MatSetType(A, MATAIJ));
+  SF_PETSC(err, MatSeqAIJSetPreallocation(A, per_row, NULL));
+  SF_PETSC(err, MatMPIAIJSetPreallocation(A, per_row, NULL, per_row, NULL));
+  SF_PETSC(err, MatSetLocalToGlobalMapping(A, ltog, ltog));
+  SF_PETSC(err, MatSetOption(A, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE));
+  return SF_OK;
+}
+
+int sf_stag_mg_levels(const sf_stag *g) {
+  int twos = 30; /* halvings every rank's owned cells allow in every direction, >= 2 left */
+  for (int d = 0; d < g->dim; d++) {
+    int k = 0;
+    for (int c = g->count[d]; c % 2 == 0 && c / 2 >= 2; c /= 2) k++;
+    twos = k < twos ? k : twos;
+  }
+  int all = 0;
+  MPIU_Allreduce(&twos, &all, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+  return all + 1 < 6 ? all + 1 : 6;
+}
+
 sf_status sf_stag_ksp_create(sf_stag *g, DM dm, Mat A, const char *prefix, KSPType type,
-                             const char *threshold, const sf_stag_solver_def *def, KSP *out,
+                             bool geometric, const sf_stag_solver_def *def, KSP *out,
                              sf_error *err) {
   KSP ksp;
   PC pc;
@@ -428,13 +457,13 @@ sf_status sf_stag_ksp_create(sf_stag *g, DM dm, Mat A, const char *prefix, KSPTy
   SF_PETSC(err, KSPSetOperators(ksp, A, A));
   SF_PETSC(err, KSPSetType(ksp, type));
   SF_PETSC(err, KSPGetPC(ksp, &pc));
-  SF_PETSC(err, PCSetType(pc, PCHYPRE));
-  PetscBool given = PETSC_FALSE;
-  SF_PETSC(err, PetscOptionsHasName(NULL, prefix, "-pc_hypre_boomeramg_strong_threshold", &given));
-  if (threshold && !given) { /* the measured default, unless the user chose one */
-    char name[128];
-    snprintf(name, sizeof name, "-%spc_hypre_boomeramg_strong_threshold", prefix);
-    SF_PETSC(err, PetscOptionsSetValue(NULL, name, threshold));
+  const int levels = geometric ? sf_stag_mg_levels(g) : 0;
+  if (levels >= 3) { /* geometric multigrid, Galerkin coarse operators A_c = R A P */
+    SF_PETSC(err, PCSetType(pc, PCMG));
+    SF_PETSC(err, PCMGSetLevels(pc, levels, NULL));
+    SF_PETSC(err, PCMGSetGalerkin(pc, PC_MG_GALERKIN_PMAT));
+  } else {
+    SF_PETSC(err, PCSetType(pc, PCHYPRE));
   }
   SF_PETSC(err, KSPSetPCSide(ksp, PC_RIGHT));
   if (strcmp(type, KSPCG) == 0) SF_PETSC(err, KSPSetPCSide(ksp, PC_LEFT));
@@ -447,7 +476,6 @@ sf_status sf_stag_ksp_create(sf_stag *g, DM dm, Mat A, const char *prefix, KSPTy
   PetscErrorCode ierr = KSPSetFromOptions(ksp);
   fesetenv(&env);
   if (ierr) return sf_stag_petsc_fail(err, ierr, "KSPSetFromOptions");
-  (void)g;
   return SF_OK;
 }
 

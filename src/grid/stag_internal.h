@@ -94,11 +94,19 @@ sf_status sf_stag_petsc_fail(sf_error *err, PetscErrorCode ierr, const char *wha
     if (sf_ierr_) return sf_stag_petsc_fail((err), sf_ierr_, #call); \
   } while (0)
 
-/* A KSP with the given prefix, operator A, BoomerAMG (strong threshold threshold, NULL:
- * hypre's default, unless the options database has one), tolerances of def and options from the
- * database; dm is attached (inactive) so that -PREFIXpc_type mg can build its hierarchy. */
+/* An AIJ matrix on dm's points with room for per_row entries a row and only the entries set
+ * (DMCreateMatrix would store the whole box stencil, explicit zeros included, which more than
+ * doubles the work of a 3D viscous solve and misleads BoomerAMG). */
+sf_status sf_stag_matrix_create(DM dm, int per_row, Mat *out, sf_error *err);
+/* Levels of geometric multigrid the decomposition allows: 1 + the halvings of every rank's
+ * owned cells in every direction that leave at least 2, at most 6 (the same on every rank). */
+int sf_stag_mg_levels(const sf_stag *g);
+/* A KSP with the given prefix, operator A, tolerances of def and options from the database;
+ * dm is attached (inactive) for PCMG's hierarchy. Preconditioner: with geometric and at least 3
+ * levels, PCMG on dm's coarsenings with Galerkin coarse operators (DMStag interpolates face
+ * fields only, not cell fields, in PETSc 3.18); else hypre's BoomerAMG. */
 sf_status sf_stag_ksp_create(sf_stag *g, DM dm, Mat A, const char *prefix, KSPType type,
-                             const char *threshold, const sf_stag_solver_def *def, KSP *out,
+                             bool geometric, const sf_stag_solver_def *def, KSP *out,
                              sf_error *err);
 /* Runs ksp on b -> x and fills info; SF_ERR_NOT_CONVERGED names what. */
 sf_status sf_stag_ksp_solve(KSP ksp, Vec b, Vec x, const char *what, sf_stag_solve_info *info,

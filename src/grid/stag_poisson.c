@@ -45,9 +45,10 @@ sf_status sf_stag_poisson_create(sf_stag *g, const sf_stag_solver_def *def, sf_s
   if (st == SF_OK) st = sf_stag_field_create(g, SF_STAG_CELL, &P->rhs, err);
   if (st == SF_OK) st = sf_stag_field_create(g, SF_STAG_CELL, &P->div, err);
   if (st != SF_OK) return st;
-  SF_PETSC(err, DMCreateMatrix(g->cell_dm, &P->A));
+  st = sf_stag_matrix_create(g->cell_dm, 7, &P->A, err);
+  if (st != SF_OK) return st;
   P->pinned = !any_open(g);
-  return sf_stag_ksp_create(g, g->cell_dm, P->A, "sf_poisson_", KSPCG, NULL, def, &P->ksp, err);
+  return sf_stag_ksp_create(g, g->cell_dm, P->A, "sf_poisson_", KSPCG, false, def, &P->ksp, err);
 }
 
 void sf_stag_poisson_destroy(sf_stag_poisson **pp) {

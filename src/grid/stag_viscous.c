@@ -12,6 +12,11 @@
 #include <stdlib.h>
 
 #include "grid/stag_internal.h"
+#include "siloflow/assert.h"
+
+/* Entries of a row at most: 2 dim + 1 of u_d, 4 of each other component, 2 dim - 2 more of a
+ * wall's closure: 19 in 3D. */
+enum { ROW_MAX = 24 };
 
 struct sf_stag_viscous {
   sf_stag *g;
@@ -41,8 +46,9 @@ sf_status sf_stag_viscous_create(sf_stag *g, const sf_stag_solver_def *def, sf_s
         m[sf_stag_face_lidx(g, d, e)] = sf_stag_face_kind(g, d, e) == SF_FACE_INTERIOR ? 1.0 : 0.0;
   }
   sf_stag_field_write_end(V->mask, &m);
-  SF_PETSC(err, DMCreateMatrix(g->face_dm, &V->A));
-  return sf_stag_ksp_create(g, g->face_dm, V->A, "sf_viscous_", KSPGMRES, "0.8", def, &V->ksp, err);
+  st = sf_stag_matrix_create(g->face_dm, ROW_MAX, &V->A, err);
+  if (st != SF_OK) return st;
+  return sf_stag_ksp_create(g, g->face_dm, V->A, "sf_viscous_", KSPGMRES, true, def, &V->ksp, err);
 }
 
 void sf_stag_viscous_destroy(sf_stag_viscous **pv) {
@@ -59,7 +65,6 @@ void sf_stag_viscous_destroy(sf_stag_viscous **pv) {
 }
 
 /* One matrix row being built: columns (local indices) and values, duplicates merged. */
-enum { ROW_MAX = 64 };
 typedef struct {
   PetscInt col[ROW_MAX];
   PetscScalar val[ROW_MAX];
@@ -67,6 +72,7 @@ typedef struct {
 } row_t;
 
 static void row_add(row_t *r, PetscInt col, double v) {
+  SF_ASSERT(r->n < ROW_MAX);
   for (int i = 0; i < r->n; i++)
     if (r->col[i] == col) {
       r->val[i] += v;
