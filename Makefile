@@ -38,8 +38,8 @@ test: build
 test-asan: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSF_WERROR=ON -DSF_SANITIZE=ON -DSF_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
-	cd build-asan && ASAN_OPTIONS=detect_leaks=1 \
-	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan-mpi.supp:print_suppressions=0 \
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1 OMPI_MCA_mca_base_component_disable_dlclose=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan-mpi.supp:print_suppressions=0:fast_unwind_on_malloc=0 \
 	  ctest --output-on-failure -j $(JOBS) -L fast
 
 # The slow validation tier (Ghia Re = 1000, the 256-cell convergence run, ...).
