@@ -311,7 +311,7 @@ double sf_stag_field_max_error(const sf_stag_field *f, int dir, sf_stag_fn fn, v
   for_each_point(f, dir, max_point, &j);
   sf_stag_field_read_end(f, &j.ra);
   double all = 0.0;
-  MPIU_Allreduce(&j.acc, &all, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(&j.acc, &all, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
   return isnan(j.acc) ? NAN : all;
 }
 
@@ -321,7 +321,7 @@ double sf_stag_field_rms_error(const sf_stag_field *f, sf_stag_fn fn, void *ctx)
   for_each_point(f, -1, sq_point, &j);
   sf_stag_field_read_end(f, &j.ra);
   double mine[2] = {j.acc, j.count}, all[2] = {0.0, 0.0};
-  MPIU_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   return sqrt(all[0] / all[1]);
 }
 
@@ -331,7 +331,7 @@ double sf_stag_field_integral(const sf_stag_field *f) {
   for_each_point(f, -1, sum_point, &j);
   sf_stag_field_read_end(f, &j.ra);
   double all = 0.0;
-  MPIU_Allreduce(&j.acc, &all, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(&j.acc, &all, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   double vol = 1.0;
   for (int d = 0; d < f->g->dim; d++) vol *= f->g->h[d];
   return all * vol;
@@ -357,7 +357,7 @@ double sf_stag_field_probe(const sf_stag_field *f, int dir, const double x[3]) {
   } else {
     DMGlobalToLocal(field_dm(f), f->global, INSERT_VALUES, ((sf_stag_field *)f)->local);
   }
-  MPIU_Allreduce(&v, &all, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(&v, &all, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   return all;
 }
 
@@ -440,7 +440,7 @@ int sf_stag_mg_levels(const sf_stag *g) {
     twos = k < twos ? k : twos;
   }
   int all = 0;
-  MPIU_Allreduce(&twos, &all, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+  MPI_Allreduce(&twos, &all, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
   return all + 1 < 6 ? all + 1 : 6;
 }
 

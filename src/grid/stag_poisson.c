@@ -101,7 +101,7 @@ sf_status sf_stag_poisson_set_density(sf_stag_poisson *P, const sf_stag_field *r
   sf_stag_field_write_end(P->beta, &b);
   sf_stag_field_read_end(rho, &r);
   int badi = bad, anybad = 0;
-  MPIU_Allreduce(&badi, &anybad, 1, MPI_INT, MPI_LOR, PETSC_COMM_WORLD);
+  MPI_Allreduce(&badi, &anybad, 1, MPI_INT, MPI_LOR, PETSC_COMM_WORLD);
   if (anybad)
     return sf_error_set(err, SF_ERR_INPUT, "stag Poisson: density must be finite and > 0");
   /* rows: -sum over faces of beta_f (p_nb - p_c) / (h dist) */
