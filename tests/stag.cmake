@@ -30,3 +30,10 @@ add_test(NAME stag.ranks2_agree_with_1 COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_
 set_tests_properties(stag.ranks2_agree_with_1 PROPERTIES LABELS "fast;unit;mpi"
                      FIXTURES_REQUIRED stag_ranks PROCESSORS 2 FAIL_REGULAR_EXPRESSION "FAILED"
                      ENVIRONMENT "OMP_NUM_THREADS=1;SF_STAG_RESULT=${SF_STAG_RESULT};SF_STAG_MODE=compare")
+# `siloflow run` passes PETSc options through (without it, -sf_viscous_ksp_type would be an
+# unknown option, exit status 2); -options_left shows that PETSc received them.
+add_test(NAME stag.run_takes_petsc_options
+         COMMAND ${SF_CLI} run continuum-2d-quick -o ${CMAKE_CURRENT_BINARY_DIR}/stag_petsc_run --force
+                 --quiet -sf_viscous_ksp_type gmres -options_left)
+set_tests_properties(stag.run_takes_petsc_options PROPERTIES LABELS "fast;e2e"
+                     PASS_REGULAR_EXPRESSION "Option left: name:-sf_viscous_ksp_type value: gmres")
