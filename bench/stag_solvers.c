@@ -7,7 +7,9 @@
  *   stag_solvers [--n3 N] [--solves K] [--only 2d|3d] [--csv PATH]
  *
  * Each solve starts from the same state (u, p reset), so every repeat does the same work;
- * times are the slowest rank's (barrier before and after), min and median over the repeats. */
+ * times are the slowest rank's (barrier before and after), min and median over the repeats,
+ * and the CPU time a solve of the busiest rank (the measure that survives a loaded machine;
+ * it includes the resets of u and p between the solves). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <mpi.h>
@@ -26,6 +28,18 @@ static double now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU seconds of this process (all its threads), the largest over the ranks */
+static double cpu_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+static double max_over_ranks(double v) {
+  double all = v;
+  MPI_Allreduce(&v, &all, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  return all;
 }
 
 static int cmp(const void *a, const void *b) {
@@ -59,7 +73,7 @@ typedef struct {
 } problem;
 
 static void report(bench_csv *csv, const problem *pb, const char *what, double *t, int k,
-                   double setup, double its) {
+                   double setup, double its, double cpu) {
   qsort(t, (size_t)k, sizeof *t, cmp);
   const int ranks = sf_parallel_size();
   const double med = t[k / 2];
@@ -75,6 +89,7 @@ static void report(bench_csv *csv, const problem *pb, const char *what, double *
     bench_csv_row(csv, section, "solve_seconds_min", ranks, pb->cells, t[0], "s");
     bench_csv_row(csv, section, "solve_seconds_median", ranks, pb->cells, med, "s");
     bench_csv_row(csv, section, "iterations_per_solve", ranks, pb->cells, its, "1");
+    bench_csv_row(csv, section, "cpu_seconds_per_solve", ranks, pb->cells, cpu, "s");
     bench_csv_row(csv, section, "cells_solves_per_second_per_rank", ranks, pb->cells, rate, "1/s");
   }
 }
@@ -113,6 +128,7 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
   sf_stag_field_set(p, zero, NULL);
   if (s == SF_OK) s = sf_stag_project(P, u, 1e-3, 0.0, p, &info, &err);
   const double setup_p = now() - t0;
+  double c0 = cpu_now();
   for (int k = 0; k < solves && s == SF_OK; k++) {
     sf_stag_field_set(u, swirl, NULL);
     sf_stag_field_set(p, zero, NULL);
@@ -125,7 +141,8 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
     fprintf(stderr, "stag_solvers: %s\n", err.message);
     return 3;
   }
-  report(csv, pb, "projection", t, solves, setup_p, its / solves);
+  const double cpu_p = max_over_ranks(cpu_now() - c0) / solves;
+  report(csv, pb, "projection", t, solves, setup_p, its / solves, cpu_p);
   /* viscous: dt = 0.1 h (a CFL step at speed ~10), rho = 1 */
   const double dt = 0.1 * sf_stag_h(g, 0);
   sf_stag_field_set(rho, one, NULL);
@@ -136,6 +153,7 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
   sf_stag_field_set(u, zero, NULL);
   if (s == SF_OK) s = sf_stag_viscous_solve(V, rhs, u, &info, &err);
   const double setup_v = now() - t0;
+  c0 = cpu_now();
   for (int k = 0; k < solves && s == SF_OK; k++) {
     sf_stag_field_set(u, zero, NULL);
     t0 = now();
@@ -148,7 +166,8 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
     fprintf(stderr, "stag_solvers: %s\n", err.message);
     return 3;
   }
-  report(csv, pb, "viscous", t, solves, setup_v, its / solves);
+  const double cpu_v = max_over_ranks(cpu_now() - c0) / solves;
+  report(csv, pb, "viscous", t, solves, setup_v, its / solves, cpu_v);
   sf_stag_poisson_destroy(&P);
   sf_stag_viscous_destroy(&V);
   sf_stag_field_destroy(&rho);
