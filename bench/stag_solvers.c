@@ -80,9 +80,10 @@ static void report(bench_csv *csv, const problem *pb, const char *what, double *
   const double rate = (double)pb->cells / t[0] / ranks;
   if (sf_parallel_rank() == 0) {
     printf(
-        "%-4s %-9s %9ld cells  %d rank(s): set-up %.3f s, solve min %.4f s median %.4f s, "
-        "%.1f iterations, %.3g cells x solves / s / rank\n",
-        pb->name, what, pb->cells, ranks, setup, t[0], med, its, rate);
+        "%-4s %-9s %9ld cells  %d rank(s): set-up %.3f s, solve min %.4f s median %.4f s "
+        "(CPU %.4f s a solve on the busiest rank), %.1f iterations, %.3g cells x solves / s / "
+        "rank\n",
+        pb->name, what, pb->cells, ranks, setup, t[0], med, cpu, its, rate);
     char section[64];
     snprintf(section, sizeof section, "%s-%s", pb->name, what);
     bench_csv_row(csv, section, "setup_seconds", ranks, pb->cells, setup, "s");
