@@ -21,8 +21,9 @@ foreach(t poisson_3d_second_order viscous_2d_second_order duct_poiseuille_series
                        ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED"
                        PROCESSORS 2)
 endforeach()
-# 1 rank writes its result, 2 ranks compare with it
+# 1 rank writes its result, 2 ranks compare with it; a second 2-rank process gives the same bits
 set(SF_STAG_RESULT ${CMAKE_CURRENT_BINARY_DIR}/stag_ranks1.txt)
+set(SF_STAG_RESULT2 ${CMAKE_CURRENT_BINARY_DIR}/stag_ranks2.txt)
 add_test(NAME stag.ranks1 COMMAND test_stag ranks_agree)
 set_tests_properties(stag.ranks1 PROPERTIES LABELS "fast;unit" FIXTURES_SETUP stag_ranks
                      ENVIRONMENT "OMP_NUM_THREADS=1;SF_STAG_RESULT=${SF_STAG_RESULT};SF_STAG_MODE=write")
@@ -30,6 +31,14 @@ add_test(NAME stag.ranks2_agree_with_1 COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_
 set_tests_properties(stag.ranks2_agree_with_1 PROPERTIES LABELS "fast;unit;mpi"
                      FIXTURES_REQUIRED stag_ranks PROCESSORS 2 FAIL_REGULAR_EXPRESSION "FAILED"
                      ENVIRONMENT "OMP_NUM_THREADS=1;SF_STAG_RESULT=${SF_STAG_RESULT};SF_STAG_MODE=compare")
+add_test(NAME stag.ranks2_write COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag> ranks_agree)
+set_tests_properties(stag.ranks2_write PROPERTIES LABELS "fast;unit;mpi" FIXTURES_SETUP stag_ranks2
+                     PROCESSORS 2 FAIL_REGULAR_EXPRESSION "FAILED"
+                     ENVIRONMENT "OMP_NUM_THREADS=1;SF_STAG_RESULT=${SF_STAG_RESULT2};SF_STAG_MODE=write")
+add_test(NAME stag.ranks2_same_bits_in_another_process COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag> ranks_agree)
+set_tests_properties(stag.ranks2_same_bits_in_another_process PROPERTIES LABELS "fast;unit;mpi"
+                     FIXTURES_REQUIRED stag_ranks2 PROCESSORS 2 FAIL_REGULAR_EXPRESSION "FAILED"
+                     ENVIRONMENT "OMP_NUM_THREADS=1;SF_STAG_RESULT=${SF_STAG_RESULT2};SF_STAG_MODE=compare")
 # `siloflow run` passes PETSc options through (without it, -sf_viscous_ksp_type would be an
 # unknown option, exit status 2); -options_left shows that PETSc received them.
 add_test(NAME stag.run_takes_petsc_options

@@ -497,9 +497,9 @@ static void same_ranks_same_bits(sf_test *t) {
   SF_CHECK(t, p1 > 0.0);
 }
 
-/* With SF_STAG_RESULT=FILE: "write" stores max |p| of the projection and its hash for this
- * rank count, "compare" checks a run on another rank count against it (to the solver
- * tolerance; the bits may differ). */
+/* With SF_STAG_RESULT=FILE: mode "write" stores max |p| of the projection, the rank count and
+ * the hash of u and p; "compare" checks a run against it: on the same rank count the same bits
+ * (another process), on another rank count max |p| to the solver tolerance. */
 static void ranks_agree(sf_test *t) {
   const char *path = getenv("SF_STAG_RESULT"), *mode_s = getenv("SF_STAG_MODE");
   if (!path || !mode_s) {
@@ -507,13 +507,13 @@ static void ranks_agree(sf_test *t) {
     return;
   }
   double pmax;
-  projection_hash(t, &pmax);
+  const unsigned long long h = projection_hash(t, &pmax);
   if (strcmp(mode_s, "write") == 0) {
     if (sf_parallel_rank() == 0) {
       FILE *f = fopen(path, "w");
       SF_CHECK(t, f != NULL);
       if (f) {
-        fprintf(f, "%.17g %d\n", pmax, sf_parallel_size());
+        fprintf(f, "%.17g %d %llu\n", pmax, sf_parallel_size(), h);
         fclose(f);
       }
     }
@@ -524,11 +524,14 @@ static void ranks_agree(sf_test *t) {
   if (!f) return;
   double ref = 0.0;
   int ranks = 0;
-  SF_CHECK(t, fscanf(f, "%lf %d", &ref, &ranks) == 2);
+  unsigned long long ref_h = 0;
+  SF_CHECK(t, fscanf(f, "%lf %d %llu", &ref, &ranks, &ref_h) == 3);
   fclose(f);
   printf("  max |p|: %.17g on %d rank(s), %.17g on %d\n", ref, ranks, pmax, sf_parallel_size());
-  SF_CHECK(t, ranks != sf_parallel_size());
-  SF_CHECK_REL(t, pmax, ref, 1e-9); /* solver tolerance 1e-12 times the conditioning */
+  if (ranks == sf_parallel_size())
+    SF_CHECK(t, h == ref_h); /* a given rank count: bit for bit */
+  else
+    SF_CHECK_REL(t, pmax, ref, 1e-9); /* solver tolerance 1e-12 times the conditioning */
 }
 
 int main(int argc, char **argv) {
