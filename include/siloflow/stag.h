@@ -114,8 +114,8 @@ double sf_stag_field_rms_error(const sf_stag_field *f, sf_stag_fn fn, void *ctx)
 double sf_stag_field_integral(const sf_stag_field *f);
 /* The field's value at the cell or face nearest to x, on every rank (a probe for tests). */
 double sf_stag_field_probe(const sf_stag_field *f, int dir, const double x[3]);
-/* FNV-1a hash of the field's values in the grid's natural order (for bit-for-bit checks at a
- * given rank count; a value's bits do not depend on the decomposition's layout). */
+/* FNV-1a hash of the field's values in PETSc's global order (fixed for a given number of
+ * ranks): for bit-for-bit checks at a given rank count. */
 unsigned long long sf_stag_field_hash(const sf_stag_field *f);
 
 /* div[c] = sum_d (u_d(high face) - u_d(low face)) / h_d for every cell: the discrete
