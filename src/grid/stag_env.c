@@ -1,7 +1,15 @@
 /* stag_env.c — the process-wide set-up of MPI and PETSc (stag.h): once per process, with the
  * floating-point traps of debug builds held while the libraries start (they probe the FPU and
- * the network with operations that may raise), and without PETSc's signal handlers. */
+ * the network with operations that may raise), and without PETSc's signal handlers.
+ *
+ * A process that no launcher started (no OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_RANK) is an
+ * MPI singleton: OpenMPI is then told, unless the user's environment says otherwise, not to
+ * start its daemon (ess_singleton_isolated) and to load only the transport a lone process
+ * needs (pml ob1, btl self). MPI_Init took 0.9 – 1.2 s without that and 0.2 – 0.3 s with it on
+ * the loaded development machine, a second for every `siloflow run` of a sweep. */
+#define _POSIX_C_SOURCE 200809L
 #include <fenv.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "grid/stag_internal.h"
@@ -9,6 +17,11 @@
 sf_status sf_parallel_init(const char *options, sf_error *err) {
   PetscBool up = PETSC_FALSE;
   if (PetscInitialized(&up) == 0 && up) return SF_OK;
+  if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !getenv("PMI_RANK")) {
+    setenv("OMPI_MCA_ess_singleton_isolated", "1", 0); /* 0: a user's setting stays */
+    setenv("OMPI_MCA_pml", "ob1", 0);
+    setenv("OMPI_MCA_btl", "self", 0);
+  }
   fenv_t env;
   feholdexcept(&env);
   PetscErrorCode ierr = PetscOptionsSetValue(NULL, "-no_signal_handler", NULL);
