@@ -338,7 +338,8 @@ static double layers(void *ctx, int dir, const double x[3]) {
 /* The projection with a tight tolerance. The corrected divergence is a sum of 2 dim face
  * values over h, each the difference u* - dt beta (grad p): it is zero to the rounding of those
  * terms, R = eps (dt beta_max max|p| / h + max|u|) 2 dim / h (with beta_max = 1e4 the pressure's
- * own rounding, eps |p|, is amplified 1e4 times); checked at 10 R. */
+ * own rounding, eps |p|, is amplified 1e4 times); checked at 10 R (10 R sqrt(cells) in a closed
+ * box, see below). */
 static void projection(sf_test *t, int dim, int n, double rho_air, bool open) {
   sf_stag_def def = unit_box(dim, n);
   def.is_open = open ? orifice : NULL;
@@ -359,13 +360,17 @@ static void projection(sf_test *t, int dim, int n, double rho_air, bool open) {
   const double pmax = sf_stag_field_max_error(c.p, -1, NULL, NULL);
   const double umax = sf_stag_field_max_error(c.u, -1, NULL, NULL);
   const double R = 2.22e-16 * (dt / rho_air * pmax / h + umax) * 2 * dim / h;
-  const double x_out[3] = {1.0, 0.375, 0.5};
+  const double x_out[3] = {1.0, 0.375, 0.5}, x_first[3] = {0.5 * h, 0.5 * h, 0.5 * h};
   const double q = sf_stag_field_probe(c.u, 0, x_out);
+  const double d_first = sf_stag_field_probe(c.div, -1, x_first);
   printf(
       "  projection %dD n = %d, density ratio %g, %s: max |div u| %.3e -> %.3e (rounding "
-      "scale R = %.2e) in %d iterations; u at the orifice %.3f\n",
-      dim, n, 1.0 / rho_air, open ? "orifice" : "closed", d0, dmax, R, info.iterations, q);
-  SF_CHECK(t, dmax <= 10.0 * R);
+      "scale R = %.2e; cell 0: %.3e) in %d iterations; u at the orifice %.3f\n",
+      dim, n, 1.0 / rho_air, open ? "orifice" : "closed", d0, dmax, R, d_first, info.iterations, q);
+  /* a closed box: cell 0's pressure is fixed and its row dropped; its divergence is minus the
+   * sum of the other rows' residuals, which grows like sqrt(cells) */
+  const double cells = pow((double)n, (double)dim);
+  SF_CHECK(t, dmax <= 10.0 * R * (open ? 1.0 : sqrt(cells)));
   SF_CHECK(t, d0 > 1.0);               /* there was something to project */
   SF_CHECK(t, open ? q != 0.0 : true); /* the orifice faces are unknowns, not walls */
   poisson_close(&c);
