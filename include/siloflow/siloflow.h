@@ -7,7 +7,8 @@
  *
  *   core       status, assert, log, arena, rng, hash, types, table, case, init
  *   io         csv (and the CSV table reader), vtk, checkpoint, figure
- *   grid       multigrid (the generic driver and the variable-coefficient diffusion operator)
+ *   grid       multigrid (the generic driver and the variable-coefficient diffusion operator),
+ *              stag (the staggered grid on PETSc's DMStag, its Poisson and viscous solves)
  *   geometry   geometry (the silo, its orifice, the flow-rate scalings), shapes3d (3D walls)
  *   continuum  continuum, vof
  *   discrete   contact, discrete, silo_discrete (disks); contact3d, spheres (spheres)
@@ -45,6 +46,7 @@
 #include "siloflow/shapes3d.h"
 #include "siloflow/silo_discrete.h"
 #include "siloflow/spheres.h"
+#include "siloflow/stag.h"
 #include "siloflow/status.h"
 #include "siloflow/steady.h"
 #include "siloflow/streamline.h"
