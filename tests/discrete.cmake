@@ -3,7 +3,8 @@ sf_add_test_exe(test_discrete ${CMAKE_CURRENT_SOURCE_DIR}/test_discrete.c)
 foreach(t disk_dropped_on_floor_stops disk_on_incline_slides_or_rolls
           head_on_impact_is_perfectly_inelastic local_solver_is_exact
           cell_list_equals_brute_force same_seed_same_hash restart_from_state_is_bit_identical
-          contact_problem_replays relaxation_keeps_the_solution settled_column_stays_at_rest pile_has_a_repose_angle
+          contact_problem_replays relaxation_keeps_the_solution true_residual_is_the_distance_to_a_solution
+          settled_column_stays_at_rest pile_has_a_repose_angle
           leaving_the_domain_is_a_numerical_failure)
   add_test(NAME discrete.${t} COMMAND test_discrete ${t})
   # passive waiting: spinning OpenMP threads crawl on a loaded 2-core machine (same results)
@@ -28,7 +29,8 @@ endforeach()
 # Tiers beside fast/slow: exact answers of simple contact problems (validation) and unit
 # tests of the contact machinery.
 foreach(t disk_dropped_on_floor_stops disk_on_incline_slides_or_rolls
-          head_on_impact_is_perfectly_inelastic local_solver_is_exact)
+          head_on_impact_is_perfectly_inelastic local_solver_is_exact
+          true_residual_is_the_distance_to_a_solution)
   set_property(TEST discrete.${t} APPEND PROPERTY LABELS validation)
 endforeach()
 foreach(t cell_list_equals_brute_force same_seed_same_hash restart_from_state_is_bit_identical

@@ -354,6 +354,57 @@ static double fixed_point_defect(const sf_contact_problem *p, sf_contact_law law
   return worst;
 }
 
+/* One disk (inv_m = 1, inv_I = 2, r = 1: W_nn = 1, W_tt = 3) on a wall below it (n = (0, 1),
+ * mu = 0.5, no bias) with velocities (vx, vy, 0) and impulses (rn, rt): a hand-made problem. */
+typedef struct one_disk {
+  sf_real vx[1], vy[1], w[1], inv_m[1], inv_I[1], r[1], nx[1], ny[1], bias[1], mu[1];
+  sf_real rn[1], rt[1], iwn[1], iwt[1], part[2];
+  int ps[2], gs[2], bi[1], bj[1];
+  sf_contact_problem p;
+} one_disk;
+
+static void one_disk_on_wall(one_disk *d, double vx, double vy, double rn, double rt) {
+  *d = (one_disk){.vx = {vx},
+                  .vy = {vy},
+                  .w = {0.0},
+                  .inv_m = {1.0},
+                  .inv_I = {2.0},
+                  .r = {1.0},
+                  .nx = {0.0},
+                  .ny = {1.0},
+                  .bias = {0.0},
+                  .mu = {0.5},
+                  .rn = {rn},
+                  .rt = {rt},
+                  .ps = {0, 1},
+                  .gs = {0, 1},
+                  .bi = {0},
+                  .bj = {-1}};
+  d->p = (sf_contact_problem){.nbodies = 1,
+                              .vx = d->vx,
+                              .vy = d->vy,
+                              .w = d->w,
+                              .inv_m = d->inv_m,
+                              .inv_I = d->inv_I,
+                              .r = d->r,
+                              .ncontacts = 1,
+                              .nphases = 1,
+                              .ngroups = 1,
+                              .phase_start = d->ps,
+                              .group_start = d->gs,
+                              .body_i = d->bi,
+                              .body_j = d->bj,
+                              .nx = d->nx,
+                              .ny = d->ny,
+                              .bias = d->bias,
+                              .mu = d->mu,
+                              .rn = d->rn,
+                              .rt = d->rt,
+                              .inv_wnn = d->iwn,
+                              .inv_wtt = d->iwt,
+                              .partial = d->part};
+}
+
 /* Solves a hand-made problem (one group) with relaxation omega to a change of 1e-15. */
 static void solve_small(sf_contact_problem *p, double omega) {
   sf_nlgs_options opt = sf_nlgs_default_options();
@@ -384,35 +435,11 @@ static void solve_small(sf_contact_problem *p, double omega) {
 static void relaxation_keeps_the_solution(sf_test *t) {
   /* (a) */
   for (int c = 0; c < 2; c++) {
-    sf_real vx[1] = {c == 0 ? 3.0 : 0.3}, vy[1] = {-1.0}, w[1] = {0.0};
-    const sf_real inv_m[1] = {1.0}, inv_I[1] = {2.0}, r[1] = {1.0};
-    const int ps[2] = {0, 1}, gs[2] = {0, 1}, bi[1] = {0}, bj[1] = {-1};
-    const sf_real nx[1] = {0.0}, ny[1] = {1.0}, bias[1] = {0.0}, mu[1] = {0.5};
-    sf_real rn[1] = {0.0}, rt[1] = {0.0}, iwn[1], iwt[1], part[2];
-    sf_contact_problem p = {.nbodies = 1,
-                            .vx = vx,
-                            .vy = vy,
-                            .w = w,
-                            .inv_m = inv_m,
-                            .inv_I = inv_I,
-                            .r = r,
-                            .ncontacts = 1,
-                            .nphases = 1,
-                            .ngroups = 1,
-                            .phase_start = ps,
-                            .group_start = gs,
-                            .body_i = bi,
-                            .body_j = bj,
-                            .nx = nx,
-                            .ny = ny,
-                            .bias = bias,
-                            .mu = mu,
-                            .rn = rn,
-                            .rt = rt,
-                            .inv_wnn = iwn,
-                            .inv_wtt = iwt,
-                            .partial = part};
-    solve_small(&p, 1.5);
+    one_disk d;
+    one_disk_on_wall(&d, c == 0 ? 3.0 : 0.3, -1.0, 0.0, 0.0);
+    sf_real *rn = d.rn, *rt = d.rt, *vx = d.vx, *vy = d.vy, *w = d.w;
+    const sf_real *r = d.r;
+    solve_small(&d.p, 1.5);
     SF_CHECK_CLOSE(t, rn[0], 1.0, 1e-12);
     SF_CHECK_CLOSE(t, rt[0], c == 0 ? 0.5 : 0.1, 1e-12);
     SF_CHECK_CLOSE(t, vy[0], 0.0, 1e-12);
@@ -502,6 +529,95 @@ static void relaxation_keeps_the_solution(sf_test *t) {
           "%.2e of the largest change\n",
           sweeps[0], sweeps[1], diff / dmax);
   for (int q = 0; q < 3; q++) sf_contact_problem_file_destroy(&f[q]);
+  remove(path);
+}
+
+/* The true residual (contact.h) against hand-computed values, and as a stopping rule.
+ * (a) One disk on a wall (inv_m = 1, inv_I = 2, r = 1: W_nn = 1, W_tt = 3, mu = 0.5) approaching
+ * at 1 m/s with a tangential free velocity 0.3 m/s (it sticks): the solution is r_n = 1, r_t =
+ * 0.1. At the solution quad = max = 0 (to round-off). At the iterate r = (0.5, 0) the disk
+ * moves at vy = -0.5, vx = 0.3 (tangent t = (-1, 0) for n = (0, 1): u_n = -0.5, u_t = -0.3);
+ * the local solution is r' = (1, 0.1), so dv = (W_nn 0.5, W_tt 0.1) = (0.5, 0.3) and s =
+ * max(|(0.5, 0)|, |(1, 0.3)|) = sqrt(1.09): quad = max = sqrt(0.34 / 1.09) (1e-15: a few
+ * roundings). With zero impulses and a separating disk, quad = 0 (nothing to do, no scale).
+ * (b) A recorded step of a settled box (300 disks): solved with the residual rule at 1e-5
+ * (checked every 5 sweeps) it stops converged with quad <= 1e-5 (5725 sweeps; 1e-6 is not reached
+ * in 1e5: friction), on a multiple of 5 sweeps, and sf_contact_problem_residual of the final
+ * iterate gives the same value bit for bit at 1 and 2 threads; with a cap of 3 sweeps it stops at
+ * the cap, not converged, with the residual of that iterate reported; solved with the
+ * impulse-change rule, the reported residual is that of the final iterate too, and the impulses are
+ * those of the solve without the residual evaluation (it changes nothing: same sweeps, same bits as
+ * in contact_problem_replays). */
+static void true_residual_is_the_distance_to_a_solution(sf_test *t) {
+  /* (a) */
+  for (int c = 0; c < 3; c++) {
+    one_disk d;
+    const double rn = c == 0 ? 1.0 : c == 1 ? 0.5 : 0.0, rt = c == 0 ? 0.1 : 0.0;
+    /* the velocities of the iterate: free velocity plus inv_m r along n and t = (-1, 0) */
+    one_disk_on_wall(&d, (c == 2 ? 0.0 : 0.3) - rt, (c == 2 ? 1.0 : -1.0) + rn, rn, rt);
+    d.w[0] = -d.r[0] * d.inv_I[0] * rt;
+    sf_contact_residual res;
+    sf_contact_problem_residual(&d.p, SF_LOCAL_COULOMB, 1, &res);
+    const double want = c == 1 ? sqrt(0.34 / 1.09) : 0.0;
+    SF_CHECK_CLOSE(t, res.quad, want, 1e-15);
+    SF_CHECK_CLOSE(t, res.max, want, 1e-15);
+  }
+  /* (b) */
+  sf_dem *wd = make_box(300, 20, 1, 5, 1e-4);
+  sf_dem_step_stats st;
+  for (int s = 0; s < 200; s++) step_or_die(t, wd, &st);
+  const char *path = "test_discrete_true_residual.txt";
+  sf_contact_problem_recorder recorder = {.path = path};
+  sf_dem_set_problem_observer(wd, sf_contact_problem_record_once, &recorder);
+  step_or_die(t, wd, &st);
+  SF_CHECK(t, recorder.written);
+  sf_dem_contacts dc = sf_dem_get_contacts(wd);
+  const sf_nlgs_stats by_change = st.nlgs;
+  double quad[2] = {0.0, 0.0};
+  for (int q = 0; q < 5; q++) {
+    sf_contact_problem_file *f = NULL;
+    sf_error err;
+    SF_CHECK(t, sf_contact_problem_read(path, &f, &err) == SF_OK);
+    if (!f) break;
+    sf_contact_problem *p = sf_contact_problem_file_problem(f);
+    sf_nlgs_options opt = sf_nlgs_default_options();
+    opt.threads = q < 2 ? q + 1 : 1;
+    opt.parallel_min_contacts = 0;
+    opt.residual_tolerance = q < 3 ? 1e-5 : 0.0;
+    opt.residual_interval = 5;
+    opt.max_iterations = q == 2 ? 3 : 100000;
+    if (q >= 3) {
+      opt.tolerance = sf_dem_get_params(wd)->nlgs_tolerance;
+      opt.max_iterations = sf_dem_get_params(wd)->nlgs_max_iterations;
+    }
+    sf_nlgs_stats ns;
+    sf_contact_solve(p, &opt, &ns);
+    sf_contact_residual again;
+    sf_contact_problem_residual(p, SF_LOCAL_COULOMB, opt.threads, &again);
+    SF_CHECK(t, again.quad == ns.true_residual.quad && again.max == ns.true_residual.max);
+    if (q < 2) {
+      SF_CHECK(t, ns.converged && ns.true_residual.quad <= 1e-5 && ns.true_residual.quad > 0.0);
+      SF_CHECK_INT(t, ns.iterations % 5, 0);
+      SF_CHECK_INT(t, ns.residual_checks, ns.iterations / 5);
+      quad[q] = ns.true_residual.quad;
+    } else if (q == 2) {
+      SF_CHECK(t, !ns.converged && ns.iterations == 3 && ns.true_residual.quad > 1e-5);
+    } else {
+      SF_CHECK_INT(t, ns.iterations, by_change.iterations);
+      SF_CHECK_INT(t, ns.residual_checks, 1);
+      SF_CHECK(t, ns.true_residual.quad == by_change.true_residual.quad);
+      int differ = 0;
+      for (int k = 0; k < dc.n && k < p->ncontacts; k++)
+        differ += p->rn[k] != dc.rn[k] || p->rt[k] != dc.rt[k];
+      SF_CHECK_INT(t, differ, 0);
+    }
+    sf_contact_problem_file_destroy(&f);
+  }
+  SF_CHECK(t, quad[0] == quad[1]);
+  fprintf(stderr, "box step: impulse change %.2e after %d sweeps, true residual %.2e\n",
+          by_change.residual, by_change.iterations, by_change.true_residual.quad);
+  sf_dem_set_problem_observer(wd, NULL, NULL);
+  sf_dem_destroy(&wd);
   remove(path);
 }
 
@@ -649,6 +765,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(restart_from_state_is_bit_identical),
       SF_TEST_ENTRY(contact_problem_replays),
       SF_TEST_ENTRY(relaxation_keeps_the_solution),
+      SF_TEST_ENTRY(true_residual_is_the_distance_to_a_solution),
       SF_TEST_ENTRY(settled_column_stays_at_rest),
       SF_TEST_ENTRY(pile_has_a_repose_angle),
       SF_TEST_ENTRY(leaving_the_domain_is_a_numerical_failure),

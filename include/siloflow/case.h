@@ -75,7 +75,9 @@ typedef struct sf_numerics_params {
   int steps;             /* number of time steps after the outlet opens (0: from t_end) */
   double nlgs_tolerance; /* relative tolerance of the Gauss-Seidel on impulses */
   int nlgs_max_iterations;
-  double theta; /* Moreau-Jean theta */
+  double nlgs_residual;       /* true-residual stopping rule of the contact solver (0: off) */
+  int nlgs_residual_interval; /* sweeps between its checks */
+  double theta;               /* Moreau-Jean theta */
   /* both */
   int threads;       /* OpenMP threads; 0 = OMP_NUM_THREADS or all cores */
   uint64_t seed;     /* random seed */

@@ -29,7 +29,25 @@
  * Convergence is measured on the impulses: after sweep k,
  *     e_k = sum_c (|r_n^k - r_n^{k-1}| + |r_t^k - r_t^{k-1}|) / sum_c (|r_n^k| + |r_t^k|)
  * (0 when every impulse is zero); the solver stops when e_k <= tolerance or after
- * max_iterations sweeps (then converged = false; the caller counts it).
+ * max_iterations sweeps (then converged = false; the caller counts it), unless the true residual
+ * below is the stopping rule.
+ *
+ * The true residual (sf_contact_residual), the distance from a solution rather than the speed of
+ * the iterate: every contact is re-solved locally at the current iterate *without* updating
+ * anything (a Jacobi pass: all contacts see the same velocities), giving r'_c; its velocity change
+ * is dv_c = W_c (r'_c - r_c) (W_c the 2x2 diagonal Delassus block) and its velocity scale s_c =
+ * max(|W_c r_c|, |W_c r'_c|). Then
+ *     quad = sqrt(sum_c |dv_c|^2 / sum_c s_c^2)          (LMGC90's 'Quad' idea)
+ *     max  = max_c |dv_c| / sqrt(sum_c s_c^2 / ncontacts)
+ * both 0 when every impulse is and stays 0, quad <= 2, and quad = 0 exactly at a
+ * Signorini–Coulomb solution (r' = r is the fixed point of the exact local solver, i.e. the
+ * natural-map residual with the diagonal scaling rho_c = 1/W_c). Being a ratio of root mean
+ * squares per contact, it reads the same for any packing size. The 'QM/16' test asks quad <= tol
+ * and max <= 16 tol. It costs about one sweep (read only, parallel over groups, deterministic).
+ * With sf_nlgs_options.residual_tolerance > 0 it is the stopping rule, checked every
+ * residual_interval sweeps (and at the cap); the impulse change e_k then only is reported.
+ * Without, it is evaluated once after the last sweep and reported (sf_nlgs_stats.true_residual),
+ * which leaves the impulses untouched.
  *
  * Relaxation (sf_nlgs_options.relaxation = omega, LMGC90's RELAX; projected SOR): the local
  * solver is called with omega / W_nn and omega / W_tt instead of 1 / W, i.e.
@@ -89,6 +107,20 @@ typedef enum {
 
 sf_contact_local_fn sf_contact_local_solver(sf_contact_law law);
 
+/* The true residual of an iterate (top of this file). */
+typedef struct sf_contact_residual {
+  double quad; /* RMS local velocity change / RMS velocity scale */
+  double max;  /* largest local velocity change / RMS velocity scale */
+} sf_contact_residual;
+
+typedef enum {
+  SF_RESIDUAL_QUAD, /* quad <= tolerance */
+  SF_RESIDUAL_QM16  /* quad <= tolerance and max <= 16 tolerance */
+} sf_residual_norm;
+
+/* Whether the residual meets the tolerance in the given norm. */
+bool sf_contact_residual_met(const sf_contact_residual *r, double tolerance, sf_residual_norm norm);
+
 typedef struct sf_nlgs_options {
   double tolerance;   /* relative change of the impulses (norm above), default 1e-4 */
   int max_iterations; /* sweeps cap, default 1000 */
@@ -97,18 +129,30 @@ typedef struct sf_nlgs_options {
   int parallel_min_contacts; /* fewer contacts: serial sweeps (barriers cost more), default 4000 */
   double relaxation;         /* omega in (0, 2) of the projected over-relaxation below, default 1
                               * (plain non-linear Gauss–Seidel, bit-identical to the unrelaxed code) */
+  double residual_tolerance; /* > 0: stop when the true residual meets it (the impulse change is
+                              * then not a stopping test); 0: stop on `tolerance` (default 0) */
+  int residual_interval;     /* sweeps between true-residual checks (default 10) */
+  sf_residual_norm residual_norm; /* default SF_RESIDUAL_QUAD */
 } sf_nlgs_options;
 
 typedef struct sf_nlgs_stats {
-  int iterations;  /* sweeps done */
-  double residual; /* e_k of the last sweep */
-  bool converged;  /* residual <= tolerance */
+  int iterations;                    /* sweeps done */
+  double residual;                   /* e_k of the last sweep */
+  bool converged;                    /* the stopping test was met before the cap */
+  sf_contact_residual true_residual; /* of the final iterate */
+  int residual_checks;               /* true-residual evaluations (each costs about one sweep) */
 } sf_nlgs_stats;
 
 sf_nlgs_options sf_nlgs_default_options(void);
 /* Solves the problem in place: applies the warm-start impulses to the velocities, then
  * sweeps. Deterministic, and identical for every thread count. */
 void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats);
+
+/* The true residual of the impulses p->rn, p->rt with the velocities p->vx.. (which must be the
+ * free velocities plus the effect of those impulses, as after sf_contact_solve); fills the
+ * Delassus scratch, uses p->partial; changes nothing else. */
+void sf_contact_problem_residual(sf_contact_problem *p, sf_contact_law law, int threads,
+                                 sf_contact_residual *out);
 
 /* Greedy colouring of contacts in their given order: each contact takes the smallest
  * colour not yet used by a contact on its disk(s) (walls do not conflict). Writes

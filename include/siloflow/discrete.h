@@ -51,6 +51,9 @@ typedef struct sf_dem_params {
   int nlgs_max_iterations;       /* default 1000 */
   double nlgs_relaxation;        /* omega of the projected over-relaxation, in (0, 2); 0 or 1: plain
                                   * NLGS (default 1; see contact.h) */
+  double nlgs_residual;          /* > 0: stop on the true residual (contact.h) instead of the
+                                  * impulse change; 0: off (default) */
+  int nlgs_residual_interval;    /* sweeps between its checks (default 10) */
   int threads;                   /* OpenMP threads (default 1) */
   int parallel_min_contacts;     /* serial sweeps below this many contacts (default 4000) */
   double alert;                  /* minimum alert distance, m (0: 0.1 of the largest diameter) */
@@ -113,6 +116,9 @@ double sf_dem_wall_distance(const sf_dem *world, int wall, double px, double py,
 /* Changes theta and the NLGS tolerance and cap between steps (deposition uses its own). */
 void sf_dem_set_numerics(sf_dem *world, double theta, double nlgs_tolerance,
                          int nlgs_max_iterations);
+/* Sets the true-residual stopping rule (contact.h) for the next steps: tolerance > 0 (0: the
+ * impulse-change rule), checked every `interval` >= 1 sweeps. */
+void sf_dem_set_residual_rule(sf_dem *world, double tolerance, int interval);
 /* Sets the NLGS relaxation omega in (0, 2) for the next steps (1: plain NLGS; contact.h). */
 void sf_dem_set_relaxation(sf_dem *world, double omega);
 

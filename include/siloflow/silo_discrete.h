@@ -48,8 +48,10 @@ typedef struct sf_silo_params {
   double g; /* m/s^2 */
   double dt, theta, nlgs_tolerance;
   int nlgs_max_iterations, threads;
-  double nlgs_relaxation; /* projected over-relaxation omega in (0, 2) (contact.h); default 1:
-                           * plain NLGS; 0 is read as 1 */
+  double nlgs_relaxation;     /* projected over-relaxation omega in (0, 2) (contact.h); default 1:
+                               * plain NLGS; 0 is read as 1 */
+  double nlgs_residual;       /* true-residual stopping rule (contact.h), 0: the impulse change */
+  int nlgs_residual_interval; /* sweeps between its checks */
   int particles;
   uint64_t seed;
   double settle_energy; /* settled when KE per disk < settle_energy * m g d (default 1e-4) */

@@ -144,6 +144,13 @@ static const sf_key keys[] = {
      K(numerics, nlgs_tolerance)},
     {"numerics", "nlgs_max_iterations", SF_KEY_INT, SF_UNIT_NONE, "500", 1, 1000000, NULL,
      "Gauss-Seidel iteration cap per time step (discrete)", K(numerics, nlgs_max_iterations)},
+    {"numerics", "nlgs_residual", SF_KEY_REAL, SF_UNIT_NONE, "0", 0, 1, NULL,
+     "true-residual stopping rule of the Gauss-Seidel (quad norm, docs/discrete.md); 0 = stop on "
+     "nlgs_tolerance (discrete)",
+     K(numerics, nlgs_residual)},
+    {"numerics", "nlgs_residual_interval", SF_KEY_INT, SF_UNIT_NONE, "10", 1, 1000000, NULL,
+     "Gauss-Seidel sweeps between true-residual checks (discrete)",
+     K(numerics, nlgs_residual_interval)},
     {"numerics", "theta", SF_KEY_REAL, SF_UNIT_NONE, "0.5", 0.5, 1, NULL,
      "theta of the Moreau-Jean time integrator (discrete)", K(numerics, theta)},
     {"numerics", "threads", SF_KEY_INT, SF_UNIT_NONE, "0", 0, 4096, NULL,

@@ -104,6 +104,8 @@ sf_dem_params sf_dem_default_params(void) {
                      .nlgs_tolerance = 1e-4,
                      .nlgs_max_iterations = 1000,
                      .nlgs_relaxation = 1.0,
+                     .nlgs_residual = 0.0,
+                     .nlgs_residual_interval = 10,
                      .threads = 1,
                      .parallel_min_contacts = 4000,
                      .alert = 0.0,
@@ -131,13 +133,14 @@ sf_status sf_dem_create(const sf_dem_params *p, sf_dem **out, sf_error *err) {
       !(p->max_radius > 0.0) || p->capacity < 1 || !(p->xmax > p->xmin) || !(p->ymax > p->ymin) ||
       !(p->friction >= 0.0) || !(p->restitution >= 0.0 && p->restitution <= 1.0) ||
       !(p->nlgs_tolerance > 0.0) || p->nlgs_max_iterations < 1 || p->wall_capacity < 1 ||
-      !(p->nlgs_relaxation >= 0.0 && p->nlgs_relaxation < 2.0))
+      !(p->nlgs_relaxation >= 0.0 && p->nlgs_relaxation < 2.0) || !(p->nlgs_residual >= 0.0) ||
+      p->nlgs_residual_interval < 1)
     return sf_error_set(
         err, SF_ERR_INPUT,
         "disk world: invalid parameters (dt > 0, theta in [0.5, 1], rho > 0, "
         "max_radius > 0, capacity >= 1, a non-empty domain, friction >= 0, "
-        "restitution in [0, 1], tolerance > 0, max_iterations >= 1 and a relaxation in "
-        "[0, 2))");
+        "restitution in [0, 1], tolerance > 0, max_iterations >= 1, a relaxation in "
+        "[0, 2), a residual tolerance >= 0 and a residual interval >= 1)");
   sf_dem *w = calloc(1, sizeof *w);
   if (!w) return sf_error_set(err, SF_ERR_NOMEM, "disk world: out of memory");
   w->p = *p;
@@ -262,6 +265,12 @@ sf_status sf_dem_add_disk(sf_dem *w, double x, double y, double r, int *index, s
 void sf_dem_set_relaxation(sf_dem *w, double omega) {
   SF_ASSERT(omega > 0.0 && omega < 2.0);
   w->p.nlgs_relaxation = omega;
+}
+
+void sf_dem_set_residual_rule(sf_dem *w, double tolerance, int interval) {
+  SF_ASSERT(tolerance >= 0.0 && interval >= 1);
+  w->p.nlgs_residual = tolerance;
+  w->p.nlgs_residual_interval = interval;
 }
 
 void sf_dem_set_numerics(sf_dem *w, double theta, double nlgs_tolerance, int nlgs_max_iterations) {
@@ -790,6 +799,8 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
   opt.threads = p->threads;
   opt.parallel_min_contacts = p->parallel_min_contacts;
   opt.relaxation = p->nlgs_relaxation > 0.0 ? p->nlgs_relaxation : 1.0;
+  opt.residual_tolerance = p->nlgs_residual;
+  opt.residual_interval = p->nlgs_residual_interval;
   sf_contact_solve(&cp, &opt, &stats->nlgs);
 
   /* 6. positions */

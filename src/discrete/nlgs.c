@@ -65,7 +65,10 @@ sf_nlgs_options sf_nlgs_default_options(void) {
                        .threads = 1,
                        .law = SF_LOCAL_COULOMB,
                        .parallel_min_contacts = 4000,
-                       .relaxation = 1.0};
+                       .relaxation = 1.0,
+                       .residual_tolerance = 0.0,
+                       .residual_interval = 10,
+                       .residual_norm = SF_RESIDUAL_QUAD};
   return o;
 }
 
@@ -103,12 +106,9 @@ static inline void apply_impulse(sf_contact_problem *p, int k, sf_real dn, sf_re
   }
 }
 
-/* One contact's Gauss–Seidel update; returns |dr| and adds |r| to *rsum. Always inlined, so
- * that a constant `local` (the sweep below passes the Coulomb solver directly) is inlined too
- * instead of being called through a pointer for every contact. */
-static inline __attribute__((always_inline)) sf_real update_contact(sf_contact_problem *p, int k,
-                                                                    sf_contact_local_fn local,
-                                                                    sf_real omega, sf_real *rsum) {
+/* The local relative velocity (u_n, u_t) of contact k at the current body velocities. */
+static inline __attribute__((always_inline)) void local_velocity(const sf_contact_problem *p, int k,
+                                                                 sf_real *un, sf_real *ut) {
   const int i = p->body_i[k], j = p->body_j[k];
   const sf_real nx = p->nx[k], ny = p->ny[k];
   sf_real dvx = p->vx[i], dvy = p->vy[i], spin = p->r[i] * p->w[i];
@@ -117,8 +117,18 @@ static inline __attribute__((always_inline)) sf_real update_contact(sf_contact_p
     dvy -= p->vy[j];
     spin += p->r[j] * p->w[j];
   }
-  const sf_real un = dvx * nx + dvy * ny;
-  const sf_real ut = -dvx * ny + dvy * nx - spin;
+  *un = dvx * nx + dvy * ny;
+  *ut = -dvx * ny + dvy * nx - spin;
+}
+
+/* One contact's Gauss–Seidel update; returns |dr| and adds |r| to *rsum. Always inlined, so
+ * that a constant `local` (the sweep below passes the Coulomb solver directly) is inlined too
+ * instead of being called through a pointer for every contact. */
+static inline __attribute__((always_inline)) sf_real update_contact(sf_contact_problem *p, int k,
+                                                                    sf_contact_local_fn local,
+                                                                    sf_real omega, sf_real *rsum) {
+  sf_real un, ut;
+  local_velocity(p, k, &un, &ut);
   const sf_real rn0 = p->rn[k], rt0 = p->rt[k];
   sf_real rn1, rt1;
   /* omega = 1: omega * x == x exactly, so plain NLGS keeps its bits */
@@ -132,19 +142,29 @@ static inline __attribute__((always_inline)) sf_real update_contact(sf_contact_p
   return fabs(dn) + fabs(dt);
 }
 
-void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats) {
-  const sf_contact_local_fn local = sf_contact_local_solver(opt->law);
-  const bool coulomb = local == local_coulomb;
-  const int nc = p->ncontacts;
-  const sf_real omega = opt->relaxation > 0.0 ? opt->relaxation : 1.0;
-  SF_ASSERT(omega < 2.0);
-  stats->iterations = 0;
-  stats->residual = 0.0;
-  stats->converged = true;
-  if (nc == 0) return;
+/* The local residual of contact k at the current iterate, nothing updated (contact.h): the
+ * velocity change |W_kk (r' - r)|^2 that the exact local solution r' would make, returned, and
+ * the contact's velocity scale max(|W_kk r|^2, |W_kk r'|^2) in *scale2. */
+static inline __attribute__((always_inline)) sf_real contact_residual(const sf_contact_problem *p,
+                                                                      int k,
+                                                                      sf_contact_local_fn local,
+                                                                      sf_real *scale2) {
+  sf_real un, ut;
+  local_velocity(p, k, &un, &ut);
+  const sf_real rn0 = p->rn[k], rt0 = p->rt[k];
+  const sf_real wnn = 1.0 / p->inv_wnn[k], wtt = 1.0 / p->inv_wtt[k];
+  sf_real rn1, rt1;
+  local(un, ut, rn0, rt0, p->bias[k], p->mu[k], p->inv_wnn[k], p->inv_wtt[k], &rn1, &rt1);
+  const sf_real vn = wnn * (rn1 - rn0), vt = wtt * (rt1 - rt0);
+  const sf_real s0 = wnn * wnn * rn0 * rn0 + wtt * wtt * rt0 * rt0;
+  const sf_real s1 = wnn * wnn * rn1 * rn1 + wtt * wtt * rt1 * rt1;
+  *scale2 = s0 > s1 ? s0 : s1;
+  return vn * vn + vt * vt;
+}
 
-  /* Delassus diagonal, then the warm start (serial, in contact order). */
-  for (int k = 0; k < nc; k++) {
+/* Delassus diagonal 1/W_nn, 1/W_tt of every contact (serial, in contact order). */
+static void delassus_diagonal(sf_contact_problem *p) {
+  for (int k = 0; k < p->ncontacts; k++) {
     const int i = p->body_i[k], j = p->body_j[k];
     sf_real wnn = p->inv_m[i], wtt = p->inv_m[i] + p->r[i] * p->r[i] * p->inv_I[i];
     if (j >= 0) {
@@ -155,15 +175,90 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
     p->inv_wnn[k] = 1.0 / wnn;
     p->inv_wtt[k] = 1.0 / wtt;
   }
+}
+
+/* The true residual (contact.h) of the current iterate, inside a parallel region (every thread
+ * calls it): per-group sums in dsum/rsum, added in group order by one thread, so the value is
+ * the same for every thread count (the maximum is exact in any order). */
+static void residual_in_region(sf_contact_problem *p, sf_contact_local_fn local, sf_real *dsum,
+                               sf_real *rsum, sf_real *max2, sf_contact_residual *out) {
+#pragma omp single
+  *max2 = 0.0;
+  sf_real m = 0.0;
+#pragma omp for schedule(static)
+  for (int g = 0; g < p->ngroups; g++) {
+    sf_real d = 0.0, s = 0.0;
+    for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++) {
+      sf_real s2;
+      const sf_real d2 = contact_residual(p, k, local, &s2);
+      d += d2;
+      s += s2;
+      if (d2 > m) m = d2;
+    }
+    dsum[g] = d;
+    rsum[g] = s;
+  }
+#pragma omp critical(sf_nlgs_residual_max)
+  if (m > *max2) *max2 = m;
+#pragma omp barrier
+#pragma omp single
+  {
+    sf_real d = 0.0, s = 0.0;
+    for (int g = 0; g < p->ngroups; g++) {
+      d += dsum[g];
+      s += rsum[g];
+    }
+    out->quad = s > 0.0 ? sqrt(d / s) : 0.0;
+    out->max = s > 0.0 ? sqrt(*max2 / (s / p->ncontacts)) : 0.0;
+  }
+}
+
+bool sf_contact_residual_met(const sf_contact_residual *r, double tolerance,
+                             sf_residual_norm norm) {
+  if (norm == SF_RESIDUAL_QM16) return r->quad <= tolerance && r->max <= 16.0 * tolerance;
+  return r->quad <= tolerance;
+}
+
+void sf_contact_problem_residual(sf_contact_problem *p, sf_contact_law law, int threads,
+                                 sf_contact_residual *out) {
+  const sf_contact_local_fn local = sf_contact_local_solver(law);
+  out->quad = out->max = 0.0;
+  if (p->ncontacts == 0) return;
+  delassus_diagonal(p);
+  sf_real max2 = 0.0;
+  threads = threads > 1 ? threads : 1;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  residual_in_region(p, local, p->partial, p->partial + p->ngroups, &max2, out);
+}
+
+void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats) {
+  const sf_contact_local_fn local = sf_contact_local_solver(opt->law);
+  const bool coulomb = local == local_coulomb;
+  const int nc = p->ncontacts;
+  const sf_real omega = opt->relaxation > 0.0 ? opt->relaxation : 1.0;
+  SF_ASSERT(omega < 2.0);
+  /* the true residual as the stopping rule (every `every` sweeps), or the impulse change */
+  const bool by_residual = opt->residual_tolerance > 0.0;
+  const int every = opt->residual_interval > 0 ? opt->residual_interval : 1;
+  stats->iterations = 0;
+  stats->residual = 0.0;
+  stats->converged = true;
+  stats->true_residual = (sf_contact_residual){0.0, 0.0};
+  stats->residual_checks = 0;
+  if (nc == 0) return;
+
+  /* Delassus diagonal, then the warm start (serial, in contact order). */
+  delassus_diagonal(p);
   for (int k = 0; k < nc; k++)
     if (p->rn[k] != 0.0 || p->rt[k] != 0.0) apply_impulse(p, k, p->rn[k], p->rt[k]);
 
   const int ngroups = p->ngroups;
   sf_real *dsum = p->partial, *rsum = p->partial + ngroups;
   const int threads = opt->threads > 1 ? opt->threads : 1;
-  int iterations = 0;
-  sf_real residual = 0.0;
-  bool done = false;
+  int iterations = 0, checks = 0;
+  sf_real residual = 0.0, max2 = 0.0;
+  sf_contact_residual truth = {0.0, 0.0};
+  bool done = false, met = false, check = false;
 
 #pragma omp parallel num_threads(threads) if (threads > 1 && nc >= opt->parallel_min_contacts)
   {
@@ -191,11 +286,30 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
         }
         iterations++;
         residual = r > 0.0 ? d / r : 0.0;
-        if (residual <= opt->tolerance || iterations >= opt->max_iterations) done = true;
+        const bool capped = iterations >= opt->max_iterations;
+        if (by_residual)
+          check = iterations % every == 0 || capped;
+        else if (residual <= opt->tolerance || capped)
+          done = true;
+      }
+      /* by_residual: every `every` sweeps; otherwise once, after the last sweep */
+      if (check || done) {
+        residual_in_region(p, local, dsum, rsum, &max2, &truth);
+#pragma omp single
+        {
+          checks++;
+          if (by_residual) {
+            met = sf_contact_residual_met(&truth, opt->residual_tolerance, opt->residual_norm);
+            if (met || iterations >= opt->max_iterations) done = true;
+            check = false;
+          }
+        }
       }
     }
   }
   stats->iterations = iterations;
   stats->residual = residual;
-  stats->converged = residual <= opt->tolerance;
+  stats->converged = by_residual ? met : residual <= opt->tolerance;
+  stats->true_residual = truth;
+  stats->residual_checks = checks;
 }

@@ -49,7 +49,9 @@
 #include "siloflow/steady.h"
 #include "siloflow/vtk.h"
 
-enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 11 };
+enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 12 };
+/* flow rows of a checkpoint written before the max_true_residual column */
+enum { SF_NCOLS_OLD = 11 };
 
 /* The time step in the model's own time unit sqrt(d/g) (summary.json `dt_star`), and the value
  * up to which the discharge was measured to be converged in dt (docs/discrete.md, "Froude
@@ -60,9 +62,17 @@ static double dt_star(const sf_case *c, double dt) {
   return dt / sqrt(c->material.d / c->geometry.g);
 }
 
+/* The contact solver's stopping rule, for the log. */
+static const char *stop_rule_name(const sf_silo_params *sp) {
+  return sp->nlgs_residual > 0.0 ? "true residual" : "impulse change";
+}
+static double stop_rule_value(const sf_silo_params *sp) {
+  return sp->nlgs_residual > 0.0 ? sp->nlgs_residual : sp->nlgs_tolerance;
+}
+
 static const char *const flow_header =
     "t,inside,outflow,Q_i,column_height,disks_inside,mean_iterations,max_residual,mean_contacts,"
-    "unconverged,reinserted";
+    "unconverged,reinserted,max_true_residual";
 
 typedef struct run_state {
   const sf_case *c;
@@ -88,6 +98,10 @@ typedef struct run_state {
   double res_sum; /* final e_k summed over res_steps steps (all of them, unless resumed from an
                    * older checkpoint without it) */
   int64_t res_steps;
+  /* the true residual (contact.h) of the final iterates: the row's maximum, the sum and the
+   * maximum over true_steps steps, and the residual checks */
+  double row_true, true_sum, true_max, checks_sum;
+  int64_t true_steps;
   int64_t capped;
   double t_last_flux;
   /* flow rows */
@@ -154,6 +168,12 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
       (s = sf_checkpoint_set_int64(cw, "capped", r->capped, err)) ||
       (s = sf_checkpoint_set_double(cw, "res_sum", r->res_sum, err)) ||
       (s = sf_checkpoint_set_int64(cw, "res_steps", r->res_steps, err)) ||
+      (s = sf_checkpoint_set_double(cw, "row_true", r->row_true, err)) ||
+      (s = sf_checkpoint_set_double(cw, "true_sum", r->true_sum, err)) ||
+      (s = sf_checkpoint_set_double(cw, "true_max", r->true_max, err)) ||
+      (s = sf_checkpoint_set_double(cw, "checks_sum", r->checks_sum, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "true_steps", r->true_steps, err)) ||
+      (s = sf_checkpoint_set_int64(cw, "flow_cols", SF_NCOLS, err)) ||
       (s = sf_checkpoint_set_double(cw, "t_last_flux", r->t_last_flux, err)) ||
       (s = sf_checkpoint_set_int64(cw, "snap_index", r->snap_index, err)) ||
       (s = sf_checkpoint_set_double(cw, "next_snap", r->next_snap, err)) ||
@@ -228,6 +248,21 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
                 "will cover the steps from this resume only",
                 path);
   }
+  /* likewise the true residuals */
+  if (sf_checkpoint_get_double(cr, "true_sum", &r->true_sum, NULL) != SF_OK ||
+      sf_checkpoint_get_double(cr, "true_max", &r->true_max, NULL) != SF_OK ||
+      sf_checkpoint_get_double(cr, "row_true", &r->row_true, NULL) != SF_OK ||
+      sf_checkpoint_get_double(cr, "checks_sum", &r->checks_sum, NULL) != SF_OK ||
+      sf_checkpoint_get_int64(cr, "true_steps", &r->true_steps, NULL) != SF_OK) {
+    r->true_sum = r->true_max = r->row_true = r->checks_sum = 0.0;
+    r->true_steps = 0;
+    sf_log_warn(r->env->log,
+                "%s has no true residuals (an older siloflow wrote it): mean_true_residual "
+                "will cover the steps from this resume only",
+                path);
+  }
+  int64_t flow_cols = SF_NCOLS_OLD;
+  if (sf_checkpoint_get_int64(cr, "flow_cols", &flow_cols, NULL) != SF_OK) flow_cols = SF_NCOLS_OLD;
   /* steps since the last flow row; an older checkpoint has none: from the rows' times */
   bool have_row_steps = sf_checkpoint_get_int64(cr, "row_steps", &r->row_steps, NULL) == SF_OK;
   r->deposit_steps = (int)dep;
@@ -261,11 +296,13 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
                         "%s: %s out of range (corrupt checkpoint, or one of another case)", path,
                         bad);
   }
-  if (nrows_len % SF_NCOLS != 0 || nrows_len / SF_NCOLS > (size_t)r->rows_cap) {
+  const size_t ncols = (size_t)flow_cols;
+  if ((flow_cols != SF_NCOLS && flow_cols != SF_NCOLS_OLD) || nrows_len % ncols != 0 ||
+      nrows_len / ncols > (size_t)r->rows_cap) {
     sf_checkpoint_close(&cr);
     return sf_error_set(err, SF_ERR_IO, "%s: flow rows do not fit this case", path);
   }
-  r->nrows = (int64_t)(nrows_len / SF_NCOLS);
+  r->nrows = (int64_t)(nrows_len / ncols);
   if (!have_row_steps) r->row_steps = -1; /* set below, from the last row */
   if ((s = sf_checkpoint_read_double(cr, "flow_rows", r->rows, nrows_len, err)) ||
       (s = sf_checkpoint_read_double(cr, "outlet/sums", r->outlet_acc->sums,
@@ -278,6 +315,12 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
     return s;
   }
   sf_checkpoint_close(&cr);
+  if (ncols == SF_NCOLS_OLD) /* spread the old rows out, the new column unknown */
+    for (int64_t row = r->nrows - 1; row >= 0; row--) {
+      memmove(r->rows + row * SF_NCOLS, r->rows + row * SF_NCOLS_OLD,
+              SF_NCOLS_OLD * sizeof(double));
+      r->rows[row * SF_NCOLS + SF_NCOLS_OLD] = NAN;
+    }
   if (r->row_steps < 0)
     r->row_steps =
         r->step - (r->nrows > 0 ? llround(r->rows[(r->nrows - 1) * SF_NCOLS] / r->dt) : 0);
@@ -603,6 +646,8 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   }
   double steps_done = (double)(r->step > 0 ? r->step : 1);
   const double mean_res = r->res_steps > 0 ? r->res_sum / (double)r->res_steps : NAN;
+  const double mean_true = r->true_steps > 0 ? r->true_sum / (double)r->true_steps : NAN;
+  const double max_true = r->true_steps > 0 ? r->true_max : NAN;
   if (sf_summary_add_case(j, c) || sf_json_set_number(j, "phi_b", r->phi_b) ||
       sf_summary_add_flow(j, c, r->phi_b, sr.found, sr.rate, sr.rate_stderr, sr.t_start,
                           sr.t_end) ||
@@ -621,6 +666,12 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
       sf_json_set_number(j, "mean_iterations", r->it_sum / steps_done) ||
       sf_json_set_int(j, "max_iterations_hit", r->capped) ||
       sf_json_set_number(j, "mean_final_residual", mean_res) ||
+      sf_json_set_number(j, "solver_residual_tolerance", c->numerics.nlgs_residual) ||
+      sf_json_set_int(j, "solver_residual_interval", c->numerics.nlgs_residual_interval) ||
+      sf_json_set_number(j, "mean_true_residual", mean_true) ||
+      sf_json_set_number(j, "max_true_residual", max_true) ||
+      sf_json_set_number(j, "mean_residual_checks",
+                         r->true_steps > 0 ? r->checks_sum / (double)r->true_steps : NAN) ||
       sf_json_set_number(j, "mean_contacts", r->contacts_sum / steps_done) ||
       sf_json_set_number(j, "theta", c->numerics.theta) || sf_json_set_number(j, "dt", r->dt) ||
       sf_json_set_number(j, "dt_star", dt_star(c, r->dt)) ||
@@ -639,21 +690,21 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   if (s == SF_OK && !sr.found)
     sf_log_info(r->env->log,
                 "no flow rate, phi_b = %.4f, %.1f NLGS sweeps per step, %lld capped steps, "
-                "mean final e_k %.2g (tolerance %.2g): %s",
+                "mean final e_k %.2g (tolerance %.2g), true residual mean %.2g max %.2g: %s",
                 r->phi_b, r->it_sum / steps_done, (long long)r->capped, mean_res,
-                c->numerics.nlgs_tolerance, status);
+                c->numerics.nlgs_tolerance, mean_true, max_true, status);
   else if (s == SF_OK)
     sf_log_info(
         r->env->log,
         "Q = %.5g +- %.2g kg/(m s), Q_hb = %.4g, phi_b = %.4f, phi_mean = %.3f, "
         "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps, "
-        "mean final e_k %.2g (tolerance %.2g): %s",
+        "mean final e_k %.2g (tolerance %.2g), true residual mean %.2g max %.2g: %s",
         sr.found ? sr.rate : NAN, sr.found ? sr.rate_stderr : NAN,
         sr.found ? sr.rate /
                        (c->material.rho_p * r->phi_b * sqrt(c->geometry.g) * pow(c->orifice.D, 1.5))
                  : NAN,
         r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, mean_res,
-        c->numerics.nlgs_tolerance, status);
+        c->numerics.nlgs_tolerance, mean_true, max_true, status);
   /* No success without a result (docs/outputs.md): a run that neither found a steady
    * window nor clogged keeps its outputs and ends with SF_ERR_NO_RESULT (exit status 3). */
   if (s == SF_OK && !status_text && !sr.found)
@@ -859,13 +910,13 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   const double ck_interval = c->output.checkpoint_interval;
   double last_ck = sf_wall_time();
   if (!env->resume) {
-    sf_log_info(
-        env->log,
-        "discrete silo: %d disks, L = %g m, D = %g m, y0 = %g m, d_M = %g m, outlet line "
-        "x = %g m, %lld steps of %g s, theta = %g, NLGS tolerance %g (cap %d), %d thread(s)",
-        sp.particles, geo->silo->L, geo->silo->orifice.D, geo->silo->orifice.y0, geo->d_M,
-        geo->x_out, (long long)r.steps, r.dt, sp.theta, sp.nlgs_tolerance, sp.nlgs_max_iterations,
-        sp.threads);
+    sf_log_info(env->log,
+                "discrete silo: %d disks, L = %g m, D = %g m, y0 = %g m, d_M = %g m, outlet line "
+                "x = %g m, %lld steps of %g s, theta = %g, NLGS stopping rule: %s %g (cap %d), %d "
+                "thread(s)",
+                sp.particles, geo->silo->L, geo->silo->orifice.D, geo->silo->orifice.y0, geo->d_M,
+                geo->x_out, (long long)r.steps, r.dt, sp.theta, stop_rule_name(&sp),
+                stop_rule_value(&sp), sp.nlgs_max_iterations, sp.threads);
     if (field_interval > 0.0 && (s = write_particles(&r, 0.0, err)) != SF_OK) {
       run_free(&r);
       return s;
@@ -919,6 +970,12 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     r.row_res = fmax(r.row_res, si.dem.nlgs.residual);
     r.res_sum += si.dem.nlgs.residual;
     r.res_steps++;
+    const double truth = si.dem.nlgs.true_residual.quad;
+    r.row_true = fmax(r.row_true, truth);
+    r.true_max = fmax(r.true_max, truth);
+    r.true_sum += truth;
+    r.checks_sum += si.dem.nlgs.residual_checks;
+    r.true_steps++;
     r.row_reinserted += si.reinserted;
     if (!si.dem.nlgs.converged) {
       r.capped++;
@@ -952,12 +1009,13 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       row[8] = nstep > 0 ? r.row_contacts / nstep : 0.0;
       row[9] = (double)r.row_unconverged;
       row[10] = (double)r.row_reinserted;
+      row[11] = r.row_true;
       if ((s = sf_csv_write_row(r.flow_csv, row, SF_NCOLS, err)) != SF_OK) {
         run_free(&r);
         return s;
       }
       r.nrows++;
-      r.row_it = r.row_contacts = r.row_res = 0.0;
+      r.row_it = r.row_contacts = r.row_res = r.row_true = 0.0;
       r.row_unconverged = r.row_reinserted = r.row_steps = 0;
       char extra[96];
       snprintf(extra, sizeof extra, "Q_i = %.3g kg/(m s), %.0f sweeps/step", row[3], row[6]);
@@ -991,9 +1049,10 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
     sf_log_warn(
         env->log,
         "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
-        "tolerance %g: the flow rate depends on the cap (docs/discrete.md, \"Convergence of the "
+        "%s %g: the flow rate can depend on the cap (docs/discrete.md, \"Convergence of the "
         "Gauss–Seidel in the silo\")",
-        (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations, sp.nlgs_tolerance);
+        (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations, stop_rule_name(&sp),
+        stop_rule_value(&sp));
   if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK) {
     run_free(&r);
     return s;
