@@ -45,7 +45,12 @@ validate: deps
 	cmake --build build-validate -j $(JOBS)
 	cd build-validate && ctest --output-on-failure -L slow
 
+# The benchmarks also compare the contact solver with Siconos numerics (bench/siconos_peer, built
+# only where libsiconos-numerics-dev is installed): installed here, reconfigured to find it.
 bench: build
+	@SF_WITH_SICONOS=1 ./scripts/install-deps.sh
+	cmake $(BUILD) >/dev/null
+	cmake --build $(BUILD) -j $(JOBS)
 	./scripts/run-bench.sh $(BUILD)
 
 # Research programs (experiments/), not part of the product: built into BUILD/experiments.

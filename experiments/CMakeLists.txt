@@ -12,3 +12,6 @@ endfunction()
 sf_add_experiment(nlgs_error_scales ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_error_scales.c)
 # A semismooth Newton solver with GMRES on the same recorded problem, against the NLGS.
 sf_add_experiment(nlgs_newton ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_newton.c)
+# Recorded contact problems of a case, the true residual against the sweeps, and the solver leads
+# (skipping zero impulses, residual-driven sweeping) measured on them.
+sf_add_experiment(contact_leads ${CMAKE_CURRENT_SOURCE_DIR}/contact_leads.c)

@@ -148,6 +148,12 @@ sf_nlgs_options sf_nlgs_default_options(void);
  * sweeps. Deterministic, and identical for every thread count. */
 void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats);
 
+/* The local relative velocity (u_n, u_t) of contact k at the current body velocities, and the
+ * change of the body velocities by an impulse (dn, dt) of contact k: the two operations H and
+ * M^-1 H^T the solver is built of, for programs that write their own iterations. */
+void sf_contact_local_velocity(const sf_contact_problem *p, int k, sf_real *un, sf_real *ut);
+void sf_contact_apply_impulse(sf_contact_problem *p, int k, sf_real dn, sf_real dt);
+
 /* The true residual of the impulses p->rn, p->rt with the velocities p->vx.. (which must be the
  * free velocities plus the effect of those impulses, as after sf_contact_solve); fills the
  * Delassus scratch, uses p->partial; changes nothing else. */

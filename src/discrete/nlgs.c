@@ -162,6 +162,14 @@ static inline __attribute__((always_inline)) sf_real contact_residual(const sf_c
   return vn * vn + vt * vt;
 }
 
+void sf_contact_local_velocity(const sf_contact_problem *p, int k, sf_real *un, sf_real *ut) {
+  local_velocity(p, k, un, ut);
+}
+
+void sf_contact_apply_impulse(sf_contact_problem *p, int k, sf_real dn, sf_real dt) {
+  apply_impulse(p, k, dn, dt);
+}
+
 /* Delassus diagonal 1/W_nn, 1/W_tt of every contact (serial, in contact order). */
 static void delassus_diagonal(sf_contact_problem *p) {
   for (int k = 0; k < p->ncontacts; k++) {
