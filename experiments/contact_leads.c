@@ -129,8 +129,9 @@ static void more_sweeps(replay *r, int sweeps, sf_nlgs_stats *st) {
 
 static int curve(const char *path, int total) {
   replay r = replay_open(path);
-  const int marks[] = {1,    3,    10,   30,    60,    100,   200,   300,   500,   1000,  2000,
-                       3000, 5000, 7500, 10000, 15000, 20000, 30000, 40000, 60000, 80000, 100000};
+  const int marks[] = {1,     3,     10,    30,    40,    60,    100,   125,  200,
+                       250,   300,   500,   1000,  2000,  3000,  5000,  7500, 10000,
+                       15000, 20000, 30000, 40000, 60000, 80000, 100000};
   printf("%s: %d contacts\nsweeps,quad,max,e_k,seconds\n", path, r.p->ncontacts);
   int done = 0;
   double t = 0.0;

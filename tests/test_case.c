@@ -530,6 +530,20 @@ static void builtin_cases_load_and_validate(sf_test *t) {
   SF_CHECK(t, c.numerics.particles == 5000 && c.numerics.steps == 3000);
 }
 
+/* numerics.dt_star: the discrete time step in grain units. Off (0) the step is numerics.dt; set,
+ * dt = dt_star sqrt(d/g): 0.020 for d = 2 mm, g = 9.81 is 0.020 * 0.0142784... s = 2.8557e-4 s
+ * (docs/discrete.md: dt* <= 0.020 is converged in dt to 1 - 2 %), to 2 ulp (one square root, one
+ * division, one product). */
+static void dt_star_sets_the_discrete_time_step(sf_test *t) {
+  sf_case c;
+  SF_CHECK_INT(t, sf_case_load(&c, "discrete-2d", NULL), SF_OK);
+  SF_CHECK(t, c.numerics.dt_star == 0.0 && sf_case_discrete_dt(&c) == 5e-4);
+  SF_CHECK_INT(t, sf_case_set(&c, "numerics.dt_star=0.02", NULL), SF_OK);
+  SF_CHECK_REL(t, sf_case_discrete_dt(&c), 0.02 * sqrt(0.002 / 9.81), ULP2);
+  SF_CHECK_CLOSE(t, sf_case_discrete_dt(&c), 2.8557e-4, 1e-8);
+  SF_CHECK(t, sf_case_set(&c, "numerics.dt_star=-1", NULL) == SF_ERR_INPUT);
+}
+
 static void docs_list_every_key(sf_test *t) {
   FILE *f = fopen(SF_SOURCE_DIR "/docs/cases.md", "rb");
   SF_CHECK(t, f != NULL);
@@ -549,6 +563,7 @@ static void docs_list_every_key(sf_test *t) {
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(parses_unit_suffixes),
+      SF_TEST_ENTRY(dt_star_sets_the_discrete_time_step),
       SF_TEST_ENTRY(defaults_are_the_continuum_reference),
       SF_TEST_ENTRY(defaults_round_trip_exactly),
       SF_TEST_ENTRY(every_key_changed_round_trips),

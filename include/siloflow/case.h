@@ -71,6 +71,7 @@ typedef struct sf_numerics_params {
   int mg_max_cycles;   /* cycle cap per solve */
   /* discrete */
   double dt;             /* contact-dynamics time step, s */
+  double dt_star;        /* > 0: the time step in grain units dt / sqrt(d/g), replacing dt */
   int particles;         /* number of disks */
   int steps;             /* number of time steps after the outlet opens (0: from t_end) */
   double nlgs_tolerance; /* relative tolerance of the Gauss-Seidel on impulses */
@@ -171,6 +172,9 @@ sf_status sf_case_set(sf_case *c, const char *assignment, sf_error *err);
 /* Checks cross-key consistency (orifice fits in the wall, fill below the top, ...).
  * origin names the case in messages; NULL means c->source.origin. */
 sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err);
+/* The discrete model's time step, s: numerics.dt_star sqrt(material.d / geometry.g) when
+ * numerics.dt_star > 0, else numerics.dt. */
+double sf_case_discrete_dt(const sf_case *c);
 /* True when every key has the same value in a and b (sources are not compared). */
 bool sf_case_equal(const sf_case *a, const sf_case *b);
 /* Writes every key with its effective value (a complete, re-readable case file). */

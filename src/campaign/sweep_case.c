@@ -49,8 +49,8 @@ sf_run_resources sf_sweep_estimate(const sf_case *c) {
     r.seconds = 2e-6 * n * steps;
     r.memory_mb = 50.0 + n * 80.0 * 8.0 / 1e6;
   } else {
-    double steps =
-        c->numerics.steps > 0 ? c->numerics.steps : ceil(c->numerics.t_end / c->numerics.dt);
+    double steps = c->numerics.steps > 0 ? c->numerics.steps
+                                         : ceil(c->numerics.t_end / sf_case_discrete_dt(c));
     double np = c->numerics.particles;
     r.size = np;
     r.seconds = 2e-6 * np * steps * 1.5;

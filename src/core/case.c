@@ -882,6 +882,11 @@ static sf_status cross_error(const validate_ctx *v, sf_error *err, const sf_key 
                       accepted);
 }
 
+double sf_case_discrete_dt(const sf_case *c) {
+  if (c->numerics.dt_star > 0.0) return c->numerics.dt_star * sqrt(c->material.d / c->geometry.g);
+  return c->numerics.dt;
+}
+
 sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) {
   SF_ASSERT(c);
   validate_ctx v = {c, origin ? origin : (c->source.origin[0] ? c->source.origin : "case")};

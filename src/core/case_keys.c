@@ -134,6 +134,11 @@ static const sf_key keys[] = {
      "multigrid cycle cap per solve (continuum)", K(numerics, mg_max_cycles)},
     {"numerics", "dt", SF_KEY_REAL, SF_UNIT_TIME, "0.0005", 1e-9, 1, NULL,
      "contact-dynamics time step (discrete)", K(numerics, dt)},
+    {"numerics", "dt_star", SF_KEY_REAL, SF_UNIT_NONE, "0", 0, 1, NULL,
+     "time step in grain units dt / sqrt(d/g); > 0 replaces numerics.dt (discrete; "
+     "docs/discrete.md, "
+     "Froude scaling)",
+     K(numerics, dt_star)},
     {"numerics", "particles", SF_KEY_INT, SF_UNIT_NONE, "10000", 1, 10000000, NULL,
      "number of disks, kept constant by re-inserting those that leave on top (discrete)",
      K(numerics, particles)},

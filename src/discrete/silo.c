@@ -52,7 +52,7 @@ sf_silo_params sf_silo_params_from_case(const sf_case *c) {
   p.friction_wall = c->material.friction_wall;
   p.restitution = c->material.restitution;
   p.g = c->geometry.g;
-  p.dt = c->numerics.dt;
+  p.dt = sf_case_discrete_dt(c);
   p.theta = c->numerics.theta;
   p.nlgs_tolerance = c->numerics.nlgs_tolerance;
   p.nlgs_max_iterations = c->numerics.nlgs_max_iterations;

@@ -760,7 +760,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
   if (s != SF_OK) return s;
   sf_silo_params sp = sf_silo_params_from_case(c);
   sp.threads = omp_get_max_threads();
-  r.dt = c->numerics.dt;
+  r.dt = sf_case_discrete_dt(c);
   s = sf_silo_create(&sp, &r.silo, err);
   if (s != SF_OK) return s;
   r.world = sf_silo_world(r.silo);
