@@ -7,7 +7,10 @@
  *    second, mean NLGS sweeps and contacts per step, capped steps, and the projected time of
  *    the full 20000 steps (wall / steps x 20000). `--steps 20000` times the real thing.
  *    `--relaxation W` sets the NLGS over-relaxation omega and `--cap N` the sweep cap of the
- *    discharge (both after the deposition: the cached packing is the same).
+ *    discharge (both after the deposition: the cached packing is the same); `--residual TOL` the
+ *    true-residual stopping rule of the discharge (contact.h, checked every 10 sweeps) and
+ *    `--skip-zero` the skipping of contacts whose impulse stays 0. The mean true residual per
+ *    step is printed with the sweeps.
  * 2. Scaling: N = 2500 ... 40000 disks on the deposition lattice of the same silo, 100 steps
  *    with exactly 30 sweeps each (tolerance 0), so that the cost per step isolates the cost
  *    of detection + sweeps, which must grow linearly with N (cost per disk-step constant).
@@ -39,6 +42,8 @@ static int cmp(const void *a, const void *b) {
 
 int main(int argc, char **argv) {
   int steps = 200, repeat = 1, cap = 0;
+  double residual = 0.0; /* --residual TOL: the true-residual stopping rule (contact.h) */
+  bool skip_zero = false;
   const char *csv_path = NULL;
   double omega = 1.0;
   bool skip_reference = false, skip_scaling = false;
@@ -51,6 +56,10 @@ int main(int argc, char **argv) {
       omega = atof(argv[++i]);
     else if (!strcmp(argv[i], "--cap") && i + 1 < argc)
       cap = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--residual") && i + 1 < argc)
+      residual = atof(argv[++i]);
+    else if (!strcmp(argv[i], "--skip-zero"))
+      skip_zero = true;
     else if (!strcmp(argv[i], "--no-reference"))
       skip_reference = true;
     else if (!strcmp(argv[i], "--no-scaling"))
@@ -60,7 +69,7 @@ int main(int argc, char **argv) {
     else {
       fprintf(stderr,
               "usage: discrete_reference [--steps N] [--repeat R] [--relaxation W] [--cap N] "
-              "[--no-reference] [--no-scaling] [--csv PATH]\n");
+              "[--residual TOL] [--skip-zero] [--no-reference] [--no-scaling] [--csv PATH]\n");
       return 2;
     }
   }
@@ -78,7 +87,7 @@ int main(int argc, char **argv) {
     for (int threads = 1; threads <= 2; threads++) {
       double *walls = malloc((size_t)repeat * sizeof(double)),
              *cpus = malloc((size_t)repeat * sizeof(double));
-      double it = 0, contacts = 0;
+      double it = 0, contacts = 0, truth = 0;
       long capped = 0;
       for (int rep = 0; rep < repeat; rep++) {
         sf_silo_params p = bench_reference_params(10000);
@@ -87,13 +96,16 @@ int main(int argc, char **argv) {
         /* after the deposition, so that the cached (plain NLGS, cap 500) packing is used */
         sf_dem_set_relaxation(sf_silo_world(s), omega);
         if (cap > 0) sf_dem_set_numerics(sf_silo_world(s), p.theta, p.nlgs_tolerance, cap);
-        it = contacts = 0;
+        if (residual > 0) sf_dem_set_residual_rule(sf_silo_world(s), residual, 10);
+        sf_dem_set_skip_zero(sf_silo_world(s), skip_zero);
+        it = contacts = truth = 0;
         capped = 0;
         double t0 = sf_wall_time(), c0 = cpu_time();
         for (int k = 0; k < steps; k++) {
           sf_silo_step_info si;
           bench_step(s, &si);
           it += si.dem.nlgs.iterations;
+          truth += si.dem.nlgs.true_residual.quad;
           contacts += si.dem.contacts;
           capped += !si.dem.nlgs.converged;
         }
@@ -107,10 +119,10 @@ int main(int argc, char **argv) {
       printf(
           "  %d thread(s): wall min %.2f s median %.2f s (CPU min %.2f s) for %d steps; %.3g "
           "disk-steps/s; "
-          "%.1f sweeps and %.0f contacts per step; %ld capped steps; projected 20000 steps: %.0f s "
-          "wall\n",
+          "%.1f sweeps and %.0f contacts per step; mean true residual %.2e; %ld capped steps; "
+          "%.1f ms per step; projected 20000 steps: %.0f s wall\n",
           threads, wmin, wmed, cpus[0], steps, 10000.0 * steps / wmin, it / steps, contacts / steps,
-          capped, wmin / steps * 20000);
+          truth / steps, capped, 1e3 * wmin / steps, wmin / steps * 20000);
       bench_csv_row(&csv, "reference", "wall_min", threads, 10000, wmin, "s");
       bench_csv_row(&csv, "reference", "wall_median", threads, 10000, wmed, "s");
       bench_csv_row(&csv, "reference", "cpu_min", threads, 10000, cpus[0], "s");
@@ -120,6 +132,7 @@ int main(int argc, char **argv) {
       bench_csv_row(&csv, "reference", "sweeps_per_step", threads, 10000, it / steps, "1");
       bench_csv_row(&csv, "reference", "contacts_per_step", threads, 10000, contacts / steps, "1");
       bench_csv_row(&csv, "reference", "capped_steps", threads, 10000, (double)capped, "1");
+      bench_csv_row(&csv, "reference", "mean_true_residual", threads, 10000, truth / steps, "1");
       free(walls);
       free(cpus);
     }

@@ -547,7 +547,8 @@ static void relaxation_keeps_the_solution(sf_test *t) {
  * the cap, not converged, with the residual of that iterate reported; solved with the
  * impulse-change rule, the reported residual is that of the final iterate too, and the impulses are
  * those of the solve without the residual evaluation (it changes nothing: same sweeps, same bits as
- * in contact_problem_replays). */
+ * in contact_problem_replays); with skip_zero (contacts whose impulse stays 0 visited every 8th
+ * sweep) it stops converged too, the true residual over every contact <= 1e-5, on another path. */
 static void true_residual_is_the_distance_to_a_solution(sf_test *t) {
   /* (a) */
   for (int c = 0; c < 3; c++) {
@@ -574,7 +575,8 @@ static void true_residual_is_the_distance_to_a_solution(sf_test *t) {
   sf_dem_contacts dc = sf_dem_get_contacts(wd);
   const sf_nlgs_stats by_change = st.nlgs;
   double quad[2] = {0.0, 0.0};
-  for (int q = 0; q < 5; q++) {
+  int sweeps0 = 0;
+  for (int q = 0; q < 6; q++) {
     sf_contact_problem_file *f = NULL;
     sf_error err;
     SF_CHECK(t, sf_contact_problem_read(path, &f, &err) == SF_OK);
@@ -583,10 +585,11 @@ static void true_residual_is_the_distance_to_a_solution(sf_test *t) {
     sf_nlgs_options opt = sf_nlgs_default_options();
     opt.threads = q < 2 ? q + 1 : 1;
     opt.parallel_min_contacts = 0;
-    opt.residual_tolerance = q < 3 ? 1e-5 : 0.0;
+    opt.residual_tolerance = q < 3 || q == 5 ? 1e-5 : 0.0;
+    opt.skip_zero = q == 5;
     opt.residual_interval = 5;
     opt.max_iterations = q == 2 ? 3 : 100000;
-    if (q >= 3) {
+    if (q == 3 || q == 4) {
       opt.tolerance = sf_dem_get_params(wd)->nlgs_tolerance;
       opt.max_iterations = sf_dem_get_params(wd)->nlgs_max_iterations;
     }
@@ -600,6 +603,12 @@ static void true_residual_is_the_distance_to_a_solution(sf_test *t) {
       SF_CHECK_INT(t, ns.iterations % 5, 0);
       SF_CHECK_INT(t, ns.residual_checks, ns.iterations / 5);
       quad[q] = ns.true_residual.quad;
+      sweeps0 = ns.iterations;
+    } else if (q == 5) { /* skipping: the same test on every contact, another path */
+      SF_CHECK(t, ns.converged && ns.true_residual.quad <= 1e-5);
+      SF_CHECK(t, ns.iterations != sweeps0 || ns.true_residual.quad != quad[0]);
+      fprintf(stderr, "box step to 1e-5: %d sweeps, %d skipping zero impulses\n", sweeps0,
+              ns.iterations);
     } else if (q == 2) {
       SF_CHECK(t, !ns.converged && ns.iterations == 3 && ns.true_residual.quad > 1e-5);
     } else {

@@ -78,6 +78,7 @@ typedef struct sf_numerics_params {
   int nlgs_max_iterations;
   double nlgs_residual;       /* true-residual stopping rule of the contact solver (0: off) */
   int nlgs_residual_interval; /* sweeps between its checks */
+  bool nlgs_skip_zero;        /* skip contacts whose impulse stays 0 (with nlgs_residual > 0) */
   double theta;               /* Moreau-Jean theta */
   /* both */
   int threads;       /* OpenMP threads; 0 = OMP_NUM_THREADS or all cores */

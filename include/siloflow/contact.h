@@ -88,6 +88,7 @@ typedef struct sf_contact_problem {
   sf_real *rn, *rt;           /* in: initial guess (warm start); out: impulses, kg m/s per m */
   sf_real *inv_wnn, *inv_wtt; /* scratch: 1/W_nn, 1/W_tt per contact (filled by the solver) */
   sf_real *partial;           /* scratch: 2 * ngroups reals */
+  unsigned char *zero_run;    /* scratch for sf_nlgs_options.skip_zero: ncontacts bytes, or NULL */
 } sf_contact_problem;
 
 /* The local solver: given the contact's current local velocity (u_n, u_t) (its own
@@ -133,6 +134,10 @@ typedef struct sf_nlgs_options {
                               * then not a stopping test); 0: stop on `tolerance` (default 0) */
   int residual_interval;     /* sweeps between true-residual checks (default 10) */
   sf_residual_norm residual_norm; /* default SF_RESIDUAL_QUAD */
+  bool skip_zero; /* with the residual rule only (and p->zero_run): a contact whose impulse came
+                   * out 0 in its last 4 updates is updated only every 8th sweep (default false;
+                   * the true residual still visits every contact, so the answer's test is
+                   * unchanged) */
 } sf_nlgs_options;
 
 typedef struct sf_nlgs_stats {

@@ -54,6 +54,8 @@ typedef struct sf_dem_params {
   double nlgs_residual;          /* > 0: stop on the true residual (contact.h) instead of the
                                   * impulse change; 0: off (default) */
   int nlgs_residual_interval;    /* sweeps between its checks (default 10) */
+  bool nlgs_skip_zero;           /* with nlgs_residual > 0: skip contacts whose impulse stays 0
+                                  * (sf_nlgs_options.skip_zero; default false) */
   int threads;                   /* OpenMP threads (default 1) */
   int parallel_min_contacts;     /* serial sweeps below this many contacts (default 4000) */
   double alert;                  /* minimum alert distance, m (0: 0.1 of the largest diameter) */
@@ -119,6 +121,8 @@ void sf_dem_set_numerics(sf_dem *world, double theta, double nlgs_tolerance,
 /* Sets the true-residual stopping rule (contact.h) for the next steps: tolerance > 0 (0: the
  * impulse-change rule), checked every `interval` >= 1 sweeps. */
 void sf_dem_set_residual_rule(sf_dem *world, double tolerance, int interval);
+/* Switches the skipping of contacts whose impulse stays 0 (sf_nlgs_options.skip_zero). */
+void sf_dem_set_skip_zero(sf_dem *world, bool skip);
 /* Sets the NLGS relaxation omega in (0, 2) for the next steps (1: plain NLGS; contact.h). */
 void sf_dem_set_relaxation(sf_dem *world, double omega);
 

@@ -52,6 +52,7 @@ typedef struct sf_silo_params {
                                * plain NLGS; 0 is read as 1 */
   double nlgs_residual;       /* true-residual stopping rule (contact.h), 0: the impulse change */
   int nlgs_residual_interval; /* sweeps between its checks */
+  bool nlgs_skip_zero;        /* skip contacts whose impulse stays 0 (residual rule only) */
   int particles;
   uint64_t seed;
   double settle_energy; /* settled when KE per disk < settle_energy * m g d (default 1e-4) */

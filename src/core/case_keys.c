@@ -156,6 +156,10 @@ static const sf_key keys[] = {
     {"numerics", "nlgs_residual_interval", SF_KEY_INT, SF_UNIT_NONE, "10", 1, 1000000, NULL,
      "Gauss-Seidel sweeps between true-residual checks (discrete)",
      K(numerics, nlgs_residual_interval)},
+    {"numerics", "nlgs_skip_zero", SF_KEY_BOOL, SF_UNIT_NONE, "false", 0, 0, NULL,
+     "with nlgs_residual > 0: update a contact whose impulse stayed 0 in its last 4 updates only "
+     "every 8th sweep (discrete)",
+     K(numerics, nlgs_skip_zero)},
     {"numerics", "theta", SF_KEY_REAL, SF_UNIT_NONE, "0.5", 0.5, 1, NULL,
      "theta of the Moreau-Jean time integrator (discrete)", K(numerics, theta)},
     {"numerics", "threads", SF_KEY_INT, SF_UNIT_NONE, "0", 0, 4096, NULL,

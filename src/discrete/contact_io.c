@@ -98,6 +98,7 @@ void sf_contact_problem_file_destroy(sf_contact_problem_file **fp) {
   free(q->p.rt);
   free(q->p.inv_wnn);
   free(q->p.inv_wtt);
+  free(q->p.zero_run);
   free(q->p.partial);
   free(q->phase_start);
   free(q->group_start);
@@ -148,8 +149,10 @@ sf_status sf_contact_problem_read(const char *path, sf_contact_problem_file **ou
   q->p.rt = malloc(cn * sizeof(sf_real));
   q->p.inv_wnn = malloc(cn * sizeof(sf_real));
   q->p.inv_wtt = malloc(cn * sizeof(sf_real));
+  q->p.zero_run = malloc(cn + 1);
   if (!q->phase_start || !q->group_start || !q->body_i || !q->body_j || !q->nx || !q->ny ||
-      !q->bias || !q->mu || !q->p.rn || !q->p.rt || !q->p.inv_wnn || !q->p.inv_wtt)
+      !q->bias || !q->mu || !q->p.rn || !q->p.rt || !q->p.inv_wnn || !q->p.inv_wtt ||
+      !q->p.zero_run)
     goto bad;
   for (int c = 0; c <= nph; c++)
     if (!read_int(f, &q->phase_start[c]) || q->phase_start[c] < 0 || q->phase_start[c] > ng ||

@@ -82,6 +82,7 @@ struct sf_dem {
   int *group_start;
   int *ci, *cj;
   sf_real *cnx, *cny, *cgap, *bias, *cmu, *rn, *rt, *inv_wnn, *inv_wtt, *partial;
+  unsigned char *zero_run;
   unsigned long long *used;
   /* warm-start list (last step's contacts) */
   int nprev;
@@ -106,6 +107,7 @@ sf_dem_params sf_dem_default_params(void) {
                      .nlgs_relaxation = 1.0,
                      .nlgs_residual = 0.0,
                      .nlgs_residual_interval = 10,
+                     .nlgs_skip_zero = false,
                      .threads = 1,
                      .parallel_min_contacts = 4000,
                      .alert = 0.0,
@@ -208,6 +210,7 @@ sf_status sf_dem_create(const sf_dem_params *p, sf_dem **out, sf_error *err) {
   ALLOC(w->rt, nc);
   ALLOC(w->inv_wnn, nc);
   ALLOC(w->inv_wtt, nc);
+  ALLOC(w->zero_run, nc);
   ALLOC(w->partial, 2 * (size_t)w->group_cap + 2);
   ALLOC(w->used, nb);
   ALLOC(w->pi, nc);
@@ -271,6 +274,10 @@ void sf_dem_set_residual_rule(sf_dem *w, double tolerance, int interval) {
   SF_ASSERT(tolerance >= 0.0 && interval >= 1);
   w->p.nlgs_residual = tolerance;
   w->p.nlgs_residual_interval = interval;
+}
+
+void sf_dem_set_skip_zero(sf_dem *w, bool skip) {
+  w->p.nlgs_skip_zero = skip;
 }
 
 void sf_dem_set_numerics(sf_dem *w, double theta, double nlgs_tolerance, int nlgs_max_iterations) {
@@ -788,6 +795,7 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
                            .rt = w->rt,
                            .inv_wnn = w->inv_wnn,
                            .inv_wtt = w->inv_wtt,
+                           .zero_run = w->zero_run,
                            .partial = w->partial};
   if (w->observer) {
     sf_status s = w->observer(&cp, w->observer_user, err);
@@ -801,6 +809,7 @@ sf_status sf_dem_step(sf_dem *w, sf_dem_step_stats *stats, sf_error *err) {
   opt.relaxation = p->nlgs_relaxation > 0.0 ? p->nlgs_relaxation : 1.0;
   opt.residual_tolerance = p->nlgs_residual;
   opt.residual_interval = p->nlgs_residual_interval;
+  opt.skip_zero = p->nlgs_skip_zero;
   sf_contact_solve(&cp, &opt, &stats->nlgs);
 
   /* 6. positions */

@@ -68,7 +68,8 @@ sf_nlgs_options sf_nlgs_default_options(void) {
                        .relaxation = 1.0,
                        .residual_tolerance = 0.0,
                        .residual_interval = 10,
-                       .residual_norm = SF_RESIDUAL_QUAD};
+                       .residual_norm = SF_RESIDUAL_QUAD,
+                       .skip_zero = false};
   return o;
 }
 
@@ -267,6 +268,9 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
   sf_real residual = 0.0, max2 = 0.0;
   sf_contact_residual truth = {0.0, 0.0};
   bool done = false, met = false, check = false;
+  /* skipping contacts whose impulse stays 0: only under the residual rule, which looks at all */
+  unsigned char *zero_run = by_residual && opt->skip_zero ? p->zero_run : NULL;
+  if (zero_run) memset(zero_run, 0, (size_t)nc);
 
 #pragma omp parallel num_threads(threads) if (threads > 1 && nc >= opt->parallel_min_contacts)
   {
@@ -275,7 +279,14 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
 #pragma omp for schedule(static)
         for (int g = p->phase_start[ph]; g < p->phase_start[ph + 1]; g++) {
           sf_real d = 0.0, r = 0.0;
-          if (coulomb)
+          if (zero_run) {
+            const bool all = iterations % 8 == 0;
+            for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++) {
+              if (zero_run[k] >= 4 && !all) continue;
+              d += update_contact(p, k, local, omega, &r);
+              zero_run[k] = p->rn[k] != 0.0 ? 0 : zero_run[k] < 255 ? zero_run[k] + 1 : 255;
+            }
+          } else if (coulomb)
             for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++)
               d += update_contact(p, k, local_coulomb, omega, &r);
           else

@@ -59,6 +59,7 @@ sf_silo_params sf_silo_params_from_case(const sf_case *c) {
   p.nlgs_relaxation = 1.0;
   p.nlgs_residual = c->numerics.nlgs_residual;
   p.nlgs_residual_interval = c->numerics.nlgs_residual_interval;
+  p.nlgs_skip_zero = c->numerics.nlgs_skip_zero;
   p.threads = c->numerics.threads > 0 ? c->numerics.threads : omp_get_max_threads();
   p.particles = c->numerics.particles;
   p.seed = c->numerics.seed;
@@ -138,6 +139,7 @@ sf_status sf_silo_create(const sf_silo_params *p, sf_silo **out, sf_error *err) 
   dp.nlgs_relaxation = p->nlgs_relaxation > 0.0 ? p->nlgs_relaxation : 1.0;
   dp.nlgs_residual = p->nlgs_residual;
   dp.nlgs_residual_interval = p->nlgs_residual_interval > 0 ? p->nlgs_residual_interval : 10;
+  dp.nlgs_skip_zero = p->nlgs_skip_zero;
   dp.threads = p->threads;
   dp.max_radius = s->geo.r_max;
   dp.capacity = p->particles;
@@ -255,8 +257,8 @@ static uint64_t packing_key(const sf_silo *s) {
   /* likewise the true-residual rule, only when it is on */
   if (p->nlgs_residual > 0.0) {
     size_t len = strlen(text);
-    snprintf(text + len, sizeof text - len, "|res=%.17g|every=%d", p->nlgs_residual,
-             p->nlgs_residual_interval);
+    snprintf(text + len, sizeof text - len, "|res=%.17g|every=%d%s", p->nlgs_residual,
+             p->nlgs_residual_interval, p->nlgs_skip_zero ? "|skip0" : "");
   }
   uint64_t h = 1469598103934665603ULL;
   for (const char *c = text; *c; c++) {
