@@ -157,6 +157,20 @@ static void silo_run_writes_outputs(sf_test *t) {
         mean_res, flow->nrows, largest, sum / 200, hit);
     SF_CHECK(t, mean_res >= sum / 200 * (1 - 1e-12) && mean_res <= largest * (1 + 1e-12));
   }
+  /* the true residual (contact.h) the same way: summary's mean and max against the rows' maxima;
+   * it lies in (0, 2] for a step with contacts */
+  const double *true_max = flow ? sf_table_column(flow, "max_true_residual") : NULL;
+  SF_CHECK(t, true_max != NULL);
+  if (true_max) {
+    double sum = 0.0, largest = 0.0;
+    for (size_t q = 0; q < flow->nrows; q++)
+      sum += true_max[q], largest = fmax(largest, true_max[q]);
+    const double mean_true = sf_json_number(j, "mean_true_residual");
+    SF_CHECK(t, largest > 0.0 && largest <= 2.0);
+    SF_CHECK(t, mean_true >= sum / 200 * (1 - 1e-12) && mean_true <= largest * (1 + 1e-12));
+    SF_CHECK_CLOSE(t, sf_json_number(j, "max_true_residual"), largest, 0);
+    SF_CHECK_CLOSE(t, sf_json_number(j, "mean_residual_checks"), 1, 0); /* once, after the last */
+  }
   sf_table_destroy(&flow);
   if (hit == 0) SF_CHECK(t, mean_res <= 1e-4);
   if (hit == 200) SF_CHECK(t, mean_res > 1e-4);
