@@ -246,6 +246,22 @@ static int leads(const char *path, double target, int cap) {
            reached <= target ? "" : " (not reached)");
     fflush(stdout);
   }
+  /* the library's solver under the residual rule (checked every 10 sweeps), without and with its
+   * skipping of contacts whose impulse stays 0 */
+  for (int skip = 0; skip < 2; skip++) {
+    replay_reset(&r);
+    sf_nlgs_options o = sf_nlgs_default_options();
+    o.residual_tolerance = target;
+    o.max_iterations = cap;
+    o.skip_zero = skip;
+    sf_nlgs_stats st;
+    double t0 = sf_wall_time();
+    sf_contact_solve(r.p, &o, &st);
+    printf("  %-52s %6d sweeps, %.3f s, residual %.3e%s\n",
+           skip ? "sf_contact_solve, residual rule, skip_zero" : "sf_contact_solve, residual rule",
+           st.iterations, sf_wall_time() - t0, st.true_residual.quad,
+           st.converged ? "" : " (not reached)");
+  }
   replay_close(&r);
   return 0;
 }

@@ -283,7 +283,8 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
             const bool all = iterations % 8 == 0;
             for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++) {
               if (zero_run[k] >= 4 && !all) continue;
-              d += update_contact(p, k, local, omega, &r);
+              d += coulomb ? update_contact(p, k, local_coulomb, omega, &r)
+                           : update_contact(p, k, local, omega, &r);
               zero_run[k] = p->rn[k] != 0.0 ? 0 : zero_run[k] < 255 ? zero_run[k] + 1 : 255;
             }
           } else if (coulomb)
