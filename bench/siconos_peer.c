@@ -19,10 +19,12 @@
  *     (PROX) and ADMM solvers;
  *
  * each from the recorded warm start, with the tolerance T on Siconos' own error and at most N
- * iterations. Then the true residual of contact.h is computed on every answer, and siloflow's NLGS
- * solves the same problem to that same residual (checked every sweep). Printed per problem and
- * solver: wall time, iterations, the residual reached, siloflow's time and sweeps to it, and the
- * ratio of the times (Siconos / siloflow; > 1: siloflow is faster). One thread. */
+ * iterations. By default only the two NSGS run (`make bench`); `--solvers fc3d-NSN_AC,fc3d-PROX`
+ * (with a small N: minutes per iteration) and the others on request. Then the true residual of
+ * contact.h is computed on every answer, and siloflow's NLGS solves the same problem to that same
+ * residual (checked every sweep). Printed per problem and solver: wall time, iterations, the
+ * residual reached, siloflow's time and sweeps to it, and the ratio of the times (Siconos /
+ * siloflow; > 1: siloflow is faster). One thread. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdbool.h>
@@ -227,7 +229,9 @@ enum { NSOLVERS = sizeof solvers / sizeof solvers[0] };
 int main(int argc, char **argv) {
   double tol = 1e-4;
   int max_it = 2000, repeat = 1, first_file = argc;
-  const char *only = NULL, *csv_path = NULL;
+  /* by default the two NSGS: the Newton, proximal and ADMM solvers take minutes per iteration on
+   * these problems and CPG converts W to a dense matrix (--solvers names them) */
+  const char *only = "fc2d-NSGS,fc3d-NSGS", *csv_path = NULL;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--tolerance") && i + 1 < argc)
       tol = atof(argv[++i]);
