@@ -134,6 +134,11 @@ static const sf_key keys[] = {
      "multigrid cycle cap per solve (continuum)", K(numerics, mg_max_cycles)},
     {"numerics", "dt", SF_KEY_REAL, SF_UNIT_TIME, "0.0005", 1e-9, 1, NULL,
      "contact-dynamics time step (discrete)", K(numerics, dt)},
+    {"numerics", "dt_star", SF_KEY_REAL, SF_UNIT_NONE, "0", 0, 1, NULL,
+     "time step in grain units dt / sqrt(d/g); > 0 replaces numerics.dt (discrete; "
+     "docs/discrete.md, "
+     "Froude scaling)",
+     K(numerics, dt_star)},
     {"numerics", "particles", SF_KEY_INT, SF_UNIT_NONE, "10000", 1, 10000000, NULL,
      "number of disks, kept constant by re-inserting those that leave on top (discrete)",
      K(numerics, particles)},
@@ -144,6 +149,17 @@ static const sf_key keys[] = {
      K(numerics, nlgs_tolerance)},
     {"numerics", "nlgs_max_iterations", SF_KEY_INT, SF_UNIT_NONE, "500", 1, 1000000, NULL,
      "Gauss-Seidel iteration cap per time step (discrete)", K(numerics, nlgs_max_iterations)},
+    {"numerics", "nlgs_residual", SF_KEY_REAL, SF_UNIT_NONE, "0", 0, 1, NULL,
+     "true-residual stopping rule of the Gauss-Seidel (quad norm, docs/discrete.md); 0 = stop on "
+     "nlgs_tolerance (discrete)",
+     K(numerics, nlgs_residual)},
+    {"numerics", "nlgs_residual_interval", SF_KEY_INT, SF_UNIT_NONE, "10", 1, 1000000, NULL,
+     "Gauss-Seidel sweeps between true-residual checks (discrete)",
+     K(numerics, nlgs_residual_interval)},
+    {"numerics", "nlgs_skip_zero", SF_KEY_BOOL, SF_UNIT_NONE, "false", 0, 0, NULL,
+     "with nlgs_residual > 0: update a contact whose impulse stayed 0 in its last 4 updates only "
+     "every 8th sweep (discrete)",
+     K(numerics, nlgs_skip_zero)},
     {"numerics", "theta", SF_KEY_REAL, SF_UNIT_NONE, "0.5", 0.5, 1, NULL,
      "theta of the Moreau-Jean time integrator (discrete)", K(numerics, theta)},
     {"numerics", "threads", SF_KEY_INT, SF_UNIT_NONE, "0", 0, 4096, NULL,
