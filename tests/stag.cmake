@@ -46,3 +46,10 @@ add_test(NAME stag.run_takes_petsc_options
                  --quiet -sf_viscous_ksp_type gmres -options_left)
 set_tests_properties(stag.run_takes_petsc_options PROPERTIES LABELS "fast;e2e"
                      PASS_REGULAR_EXPRESSION "Option left: name:-sf_viscous_ksp_type value: gmres")
+# No model distributes its run yet: N ranks are refused with exit 2 and one message (rank 0's)
+# instead of N runs writing one directory.
+string(REPLACE ";" " " sf_mpirun2_line "${SF_MPIRUN2}")
+add_test(NAME stag.run_refuses_several_ranks
+         COMMAND sh -c "rm -rf \"$2\"; out=$(${sf_mpirun2_line} \"$1\" run continuum-2d-quick -o \"$2\" --quiet 2>&1); rc=$?; echo \"$out\"; echo \"exit $rc\"; test $rc -eq 2 && test $(echo \"$out\" | grep -c 'started on 2 MPI ranks') -eq 1 && test ! -e \"$2\""
+                 sh ${SF_CLI} ${CMAKE_CURRENT_BINARY_DIR}/stag_two_ranks_run)
+set_tests_properties(stag.run_refuses_several_ranks PROPERTIES LABELS "fast;e2e;mpi")

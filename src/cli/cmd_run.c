@@ -342,6 +342,19 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
     free(own);
     return fail("PETSc", &err);
   }
+  /* No model of this version distributes its run yet (the staggered engine of stag.h is the
+   * grid they will run on): N ranks would run the same case N times into one directory. */
+  const int ranks = sf_parallel_size();
+  if (ranks > 1) {
+    if (sf_parallel_rank() == 0)
+      fprintf(stderr,
+              "siloflow run: started on %d MPI ranks, but the continuum and discrete solvers of "
+              "this version run in one process (threads: --threads); run it without mpirun\n",
+              ranks);
+    sf_parallel_finalize();
+    free(own);
+    return 2;
+  }
   const int code = run_main(self, n, own);
   sf_parallel_finalize();
   free(own);
