@@ -890,24 +890,29 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   }
   if ((s = join(path, r, "summary.json", err)) == SF_OK) s = sf_json_write_file(j, path, err);
   cJSON_Delete(j);
+  const sf_silo_params rule_of = {.nlgs_residual = c->numerics.nlgs_residual,
+                                  .nlgs_tolerance = c->numerics.nlgs_tolerance};
+  const char *rule = stop_rule_name(&rule_of);
+  const double rule_value = stop_rule_value(&rule_of);
   if (s == SF_OK && !sr.found)
-    sf_log_info(r->env->log,
-                "no flow rate, phi_b = %.4f, %.1f NLGS sweeps per step, %lld capped steps, "
-                "mean final e_k %.2g (tolerance %.2g), true residual mean %.2g max %.2g: %s",
-                r->phi_b, r->it_sum / steps_done, (long long)r->capped, mean_res,
-                c->numerics.nlgs_tolerance, mean_true, max_true, status);
+    sf_log_info(
+        r->env->log,
+        "no flow rate, phi_b = %.4f, %.1f NLGS sweeps per step, %lld capped steps, "
+        "mean final e_k %.2g, true residual mean %.2g max %.2g (stopping rule: %s %.2g): %s",
+        r->phi_b, r->it_sum / steps_done, (long long)r->capped, mean_res, mean_true, max_true, rule,
+        rule_value, status);
   else if (s == SF_OK)
     sf_log_info(
         r->env->log,
         "Q = %.5g +- %.2g kg/(m s), Q_hb = %.4g, phi_b = %.4f, phi_mean = %.3f, "
         "u_mean = %.3g m/s, v_mean = %.3g m/s, %.1f NLGS sweeps per step, %lld capped steps, "
-        "mean final e_k %.2g (tolerance %.2g), true residual mean %.2g max %.2g: %s",
+        "mean final e_k %.2g, true residual mean %.2g max %.2g (stopping rule: %s %.2g): %s",
         sr.found ? sr.rate : NAN, sr.found ? sr.rate_stderr : NAN,
         sr.found ? sr.rate /
                        (c->material.rho_p * r->phi_b * sqrt(c->geometry.g) * pow(c->orifice.D, 1.5))
                  : NAN,
         r->phi_b, phi_mean, u_mean, v_mean, r->it_sum / steps_done, (long long)r->capped, mean_res,
-        c->numerics.nlgs_tolerance, mean_true, max_true, status);
+        mean_true, max_true, rule, rule_value, status);
   /* No success without a result (docs/outputs.md): a run that neither found a steady
    * window nor clogged keeps its outputs and ends with SF_ERR_NO_RESULT (exit status 3). */
   if (s == SF_OK && !status_text && !sr.found)
