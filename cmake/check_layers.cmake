@@ -26,7 +26,7 @@ set(SF_PUBLIC_HEADERS
     "grid:multigrid,stag"
     "geometry:geometry,shapes3d"
     "continuum:continuum,vof"
-    "discrete:contact,contact3d,discrete,silo_discrete,spheres"
+    "discrete:contact,contact3d,discrete,silo_discrete,sphere_silo,spheres"
     "analysis:coarse_grain,diagnostics,fit,predict,steady,streamline"
     "umbrella:siloflow")
 set(SF_STD_HEADERS assert complex ctype errno fenv float inttypes limits locale math setjmp signal

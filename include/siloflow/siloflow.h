@@ -11,7 +11,7 @@
  *              stag (the staggered grid on PETSc's DMStag, its Poisson and viscous solves)
  *   geometry   geometry (the silo, its orifice, the flow-rate scalings), shapes3d (3D walls)
  *   continuum  continuum, vof
- *   discrete   contact, discrete, silo_discrete (disks); contact3d, spheres (spheres)
+ *   discrete   contact, discrete, silo_discrete (disks); contact3d, spheres, sphere_silo (spheres)
  *   analysis   steady, diagnostics, coarse_grain, streamline, fit, predict
  *
  * Ownership: an object made by sf_X_create is destroyed by sf_X_destroy(&p), which sets p to
@@ -45,6 +45,7 @@
 #include "siloflow/rng.h"
 #include "siloflow/shapes3d.h"
 #include "siloflow/silo_discrete.h"
+#include "siloflow/sphere_silo.h"
 #include "siloflow/spheres.h"
 #include "siloflow/stag.h"
 #include "siloflow/status.h"

@@ -1,0 +1,118 @@
+/* sphere_silo.h — the thin rectangular silo of rigid spheres (3D contact dynamics,
+ * spheres.h): its walls, random deposition into the closed silo, the opening of the window,
+ * the count of the spheres that leave and their re-insertion on top of the column, and the
+ * discharge counter from which the flow rate Q_i(t) follows (docs/discrete-3d.md, "The
+ * silo"; the experiment is Zhou, Lagrée, Popinet, Ruyer & Aussillous, J. Fluid Mech. 829
+ * (2017) 459–485).
+ *
+ * Frame of geometry.h: x across the silo (inner faces x = 0 and x = L), y up (floor y = 0),
+ * z across the thickness (front z = 0, back z = W). The walls are those of
+ * sf_shape3_thin_silo with rho = d_M / 2 (d_M = d (1 + dispersion/2), the largest diameter):
+ * the right wall's window [y0, y0 + D] spans the whole thickness. During deposition a *door*
+ * (a plate on the face x = L over the window's heights) closes it; sf_sphere_silo_open
+ * switches it off at t = 0 of the discharge.
+ *
+ * Deposition: a loose lattice (pitch 1.1 d_M in x, z and y, centres jittered by +-0.05 d in x
+ * and z, radii drawn uniform in d/2 (1 +- dispersion/2)) at rest in the closed silo, released
+ * and settled until the kinetic energy per sphere is below settle_energy m g d (m the mass of
+ * a sphere of diameter d), after at least the free-fall time from the lattice's top. Seeded:
+ * the same parameters give the same deposit bit for bit.
+ *
+ * Outlet: the plane x_out = L + 2 rho, the outer face of the right wall. A sphere whose
+ * centre is beyond it has passed the window's rounded edges (their axes are at x = L + rho)
+ * and left the silo; after each step it is counted (number and mass) and re-inserted on
+ * top of the column: (x, z) uniform in [r, L - r] x [r, W - r] from the silo's RNG, y the
+ * lowest height at which it, lowered from above, touches no sphere inside the silo (the
+ * maximum over spheres k with horizontal distance h < r + r_k of y_k + sqrt((r + r_k)^2 -
+ * h^2), or r on an empty floor) plus a clearance of 0.05 d; at rest. It never overlaps a
+ * sphere; a height above the walls (y + r > H) is a numerical failure. So N is constant and
+ * spheres out = spheres re-inserted at every step.
+ *
+ * Flow rate: the cumulative mass out M(t) (kg) since the opening; Q_i over [t1, t2] is
+ * (M(t2) - M(t1)) / (t2 - t1) (sf_sphere_silo_flow_rate). */
+#ifndef SILOFLOW_SPHERE_SILO_H
+#define SILOFLOW_SPHERE_SILO_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "siloflow/geometry.h"
+#include "siloflow/rng.h"
+#include "siloflow/spheres.h"
+#include "siloflow/status.h"
+
+typedef struct sf_sphere_silo_params {
+  sf_geometry geometry; /* SF_SILO_RECT, SF_DIM_3D: L, W, H, orifice [y0, y0 + D] on x = L, g */
+  double d, dispersion; /* mean diameter (m); radii uniform in d/2 (1 +- dispersion/2) */
+  double rho_p;         /* kg/m^3 */
+  double friction_particle, friction_wall;
+  double dt, theta, tolerance; /* Moreau–Jean step (s), theta, true-residual tolerance */
+  int max_iterations, threads;
+  int particles;
+  uint64_t seed;
+  double settle_energy; /* settled when KE per sphere < settle_energy m g d (default 1e-4) */
+  int settle_max_steps; /* deposition cap (default 20000) */
+} sf_sphere_silo_params;
+
+/* Defaults: the experiment's beads in a small thin silo (d = 1.129 mm, dispersion 0.2,
+ * rho_p 2500, mu = 0.4, mu_w = 0.5, dt = 0.2 ms, theta 1/2, tolerance 1e-3, cap 200,
+ * L = 40 mm, W = 3.5 mm, H = 60 mm, y0 = 5 mm, D = 6 mm, 600 spheres, seed 1). */
+sf_sphere_silo_params sf_sphere_silo_default_params(void);
+
+typedef struct sf_sphere_silo sf_sphere_silo;
+
+/* A closed silo (door on) with its walls and no spheres. SF_ERR_INPUT (message: the
+ * parameter and its accepted range) on a geometry that is not a thin 3D rectangular silo, a
+ * window that does not fit in the right wall, d <= 0, dispersion outside [0, 1], or more
+ * spheres than the lattice holds below H; SF_ERR_NOMEM. */
+sf_status sf_sphere_silo_create(const sf_sphere_silo_params *p, sf_sphere_silo **out,
+                                sf_error *err);
+void sf_sphere_silo_destroy(sf_sphere_silo **silo);
+sf_spheres *sf_sphere_silo_world(sf_sphere_silo *silo);
+const sf_sphere_silo_params *sf_sphere_silo_get_params(const sf_sphere_silo *silo);
+/* rho = d_M / 2, the walls' edge radius, m; the outlet plane x_out, m. */
+double sf_sphere_silo_rho(const sf_sphere_silo *silo);
+double sf_sphere_silo_x_out(const sf_sphere_silo *silo);
+
+typedef struct sf_sphere_deposit_info {
+  int steps;            /* steps of settling */
+  double energy;        /* final KE per sphere / (m g d) */
+  bool settled;         /* below settle_energy before the cap */
+  double column_height; /* highest sphere top, m */
+} sf_sphere_deposit_info;
+
+/* The deposition above (the silo must be empty). SF_ERR_NUMERIC from a failed step. */
+sf_status sf_sphere_silo_deposit(sf_sphere_silo *silo, sf_sphere_deposit_info *info, sf_error *err);
+
+/* Removes the door: the window opens (the discharge's t = 0 is the world's time now). */
+void sf_sphere_silo_open(sf_sphere_silo *silo);
+bool sf_sphere_silo_is_open(const sf_sphere_silo *silo);
+
+typedef struct sf_sphere_silo_step_info {
+  sf_spheres_step_stats world;
+  int spheres_out;    /* spheres beyond x_out after the step (each re-inserted) */
+  double mass_out;    /* their mass, kg */
+  double max_overlap; /* largest overlap of a re-inserted sphere with any sphere (<= 0), m */
+} sf_sphere_silo_step_info;
+
+/* One world step, then the spheres beyond the outlet plane counted and re-inserted (top of
+ * this file). SF_ERR_NUMERIC from the world step or when a sphere cannot be re-inserted below
+ * the walls' top. */
+sf_status sf_sphere_silo_step(sf_sphere_silo *silo, sf_sphere_silo_step_info *info, sf_error *err);
+
+typedef struct sf_sphere_silo_counters {
+  double t_open;       /* world time of the opening, s (0 before) */
+  double mass_out;     /* cumulative mass out since the opening, kg */
+  int64_t spheres_out; /* cumulative count */
+  int64_t reinserted;  /* cumulative; equal to spheres_out */
+} sf_sphere_silo_counters;
+const sf_sphere_silo_counters *sf_sphere_silo_get_counters(const sf_sphere_silo *silo);
+
+/* The mean flow rate (M(t2) - M(t1)) / (t2 - t1), kg/s, of two readings of the cumulative
+ * mass out at times t1 < t2 (NaN when t2 <= t1). */
+double sf_sphere_silo_flow_rate(double mass1, double t1, double mass2, double t2);
+
+/* Total mass of the spheres, kg. */
+double sf_sphere_silo_total_mass(sf_sphere_silo *silo);
+
+#endif
