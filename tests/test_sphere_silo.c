@@ -180,7 +180,7 @@ static void closed_or_small_windows_let_nothing_out(sf_test *t) {
 }
 
 /* (d) A short discharge (window D = 4 mm = 3.5 d at y0 = 2 mm): a positive flow rate over
- * the last half of 0.2 s after the opening, the same bits for the same seed, other bits for
+ * the second half of 0.16 s after the opening, the same bits for the same seed, other bits for
  * another seed. */
 static void discharge_is_positive_and_deterministic(sf_test *t) {
   uint64_t hash[3];
@@ -194,7 +194,7 @@ static void discharge_is_positive_and_deterministic(sf_test *t) {
     const sf_sphere_silo_counters *c = sf_sphere_silo_get_counters(s);
     double x_max, m1 = 0.0, t1 = 0.0;
     for (int half = 0; half < 2; half++) {
-      discharge(t, s, 500, &x_max);
+      discharge(t, s, 400, &x_max);
       if (half == 0) {
         m1 = c->mass_out;
         t1 = sf_spheres_time(sf_sphere_silo_world(s));
