@@ -25,7 +25,7 @@ set(SF_PUBLIC_HEADERS
     "io:checkpoint,csv,figure,vtk"
     "grid:multigrid,stag"
     "geometry:geometry,shapes3d"
-    "continuum:continuum,vof"
+    "continuum:continuum,stag_step,vof"
     "discrete:contact,contact3d,discrete,silo_discrete,spheres"
     "analysis:coarse_grain,diagnostics,fit,predict,steady,streamline"
     "umbrella:siloflow")
