@@ -3,3 +3,5 @@ sf_add_bench(continuum_reference ${CMAKE_CURRENT_SOURCE_DIR}/continuum_reference
 # The staggered grid's solves on PETSc (projection, viscous), 2D and a 3D box; mpirun -np 2 for
 # the strong scaling.
 sf_add_bench(stag_solvers ${CMAKE_CURRENT_SOURCE_DIR}/stag_solvers.c ${CMAKE_CURRENT_SOURCE_DIR}/bench_csv.c)
+# One Navier–Stokes step on the staggered grid (advection, viscous solve, projection), 2D 64 x 256.
+sf_add_bench(stag_step ${CMAKE_CURRENT_SOURCE_DIR}/stag_step.c)
