@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "continuum/continuum_internal.h"
+#include "ghia_data.h"
 #include "sf_test.h"
 #include "siloflow/arena.h"
 #include "siloflow/continuum.h"
@@ -96,25 +97,6 @@ static void poiseuille_second_order(sf_test *t) {
 }
 
 /* ---- lid-driven cavity ---- */
-
-typedef struct ghia_row {
-  double pos, re100, re400, re1000;
-} ghia_row;
-
-static int read_ghia(const char *name, ghia_row *rows, int max) {
-  char path[512];
-  snprintf(path, sizeof path, "%s/%s", SF_TEST_DATA_DIR, name);
-  FILE *fp = fopen(path, "r");
-  if (!fp) return 0;
-  char line[256];
-  int n = 0;
-  while (fgets(line, sizeof line, fp) && n < max) {
-    ghia_row r;
-    if (sscanf(line, "%lf,%lf,%lf,%lf", &r.pos, &r.re100, &r.re400, &r.re1000) == 4) rows[n++] = r;
-  }
-  fclose(fp);
-  return n;
-}
 
 /* linear interpolation of the cell-centred profile along a line */
 static sf_real interp(const sf_real *vals, int n, sf_real pos) {

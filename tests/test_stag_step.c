@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ghia_data.h"
 #include "sf_test.h"
 #include "siloflow/stag_step.h"
 
@@ -190,6 +191,75 @@ static void divergence_at_tolerance_every_step(sf_test *t) {
   SF_CHECK(t, div <= 1.0);
 }
 
+/* ---- lid-driven cavity at Re = 100 against Ghia, Ghia & Shin (1982) -----------------------
+ * Unit box, lid y = 1 sliding at u = 1, nu = 0.01, from rest to t = T; u on the vertical centre
+ * line x = 1/2 and v on the horizontal one y = 1/2 against the tables of Ghia et al. (J. Comput.
+ * Phys. 48 (1982) 387, tests/data). Profiles between the cell centres by linear interpolation,
+ * the wall (or lid) value at the ends. */
+
+/* value of the field of faces normal to dir on the centre line through 1/2 in direction dir, at
+ * position pos along direction 1 - dir; lo and hi the values on the walls */
+static double centre_line(const sf_stag_field *u, int dir, int n, double pos, double lo,
+                          double hi) {
+  const double x = pos * n - 0.5; /* in cell-centre units */
+  double at[3] = {0.5, 0.5, 0.0};
+  if (x < 0.0) {
+    at[1 - dir] = 0.5 / n;
+    return lo + (sf_stag_field_probe(u, dir, at) - lo) * (pos * n / 0.5);
+  }
+  if (x > n - 1) {
+    at[1 - dir] = 1.0 - 0.5 / n;
+    return hi + (sf_stag_field_probe(u, dir, at) - hi) * ((1.0 - pos) * n / 0.5);
+  }
+  const int k = (int)floor(x);
+  const double w = x - k;
+  at[1 - dir] = (k + 0.5) / n;
+  const double a = sf_stag_field_probe(u, dir, at);
+  at[1 - dir] = (k + 1.5) / n;
+  return (1.0 - w) * a + w * sf_stag_field_probe(u, dir, at);
+}
+
+static double cavity_deviation(sf_test *t, int n, double t_end) {
+  sf_stag_def def = {.dim = 2, .n = {n, n, 1}, .lo = {0, 0, 0}, .hi = {1, 1, 1}};
+  sf_stag_step_def sd = fluid(1.0, 0.01);
+  sd.wall_velocity[1][1][0] = 1.0;
+  flow f = {0};
+  flow_open(t, &f, &def, &sd);
+  /* |u|, |v| <= 1 (the lid's speed bounds the flow's): dt (|u| + |v|) / h <= 0.9 */
+  const double dt0 = 0.9 / (2.0 * n);
+  const int steps = (int)ceil(t_end / dt0);
+  flow_run(t, &f, steps, t_end / steps, sd.rho);
+  ghia_row rows[64];
+  double dev = 0.0;
+  int m = read_ghia("ghia1982_u_vertical_centreline.csv", rows, 64);
+  SF_CHECK(t, m > 10);
+  for (int k = 0; k < m; k++)
+    dev = fmax(dev, fabs(centre_line(f.u, 0, n, rows[k].pos, 0.0, 1.0) - rows[k].re100));
+  m = read_ghia("ghia1982_v_horizontal_centreline.csv", rows, 64);
+  SF_CHECK(t, m > 10);
+  for (int k = 0; k < m; k++)
+    dev = fmax(dev, fabs(centre_line(f.u, 1, n, rows[k].pos, 0.0, 0.0) - rows[k].re100));
+  printf(
+      "  cavity Re 100, %d^2, t = %g (%d steps): max deviation from Ghia et al. %.4f, max "
+      "|D u| / bound %.3g\n",
+      n, t_end, steps, dev, f.max_div_ratio);
+  flow_close(&f);
+  return dev;
+}
+
+/* The upwind advection's numerical viscosity |u| h / 2 makes the step first order in h here:
+ * the deviation halves from 32^2 to 64^2 (ratio within 1.6 – 2.4: Ghia's own error, ~1e-3, and
+ * the O(h^2) interpolation are ~10 % of it at 64^2), and is at most 0.03 and 0.015 (measured
+ * 0.021 and 0.011 at t = 10; 0.0210 and 0.0106 at t = 15: steady to 2e-4). The collocated
+ * solver (second-order Bell–Colella–Glaz advection) is held to 0.02 at 64^2 (test_continuum). */
+static void cavity_re100_ghia(sf_test *t) {
+  const double d32 = cavity_deviation(t, 32, 10.0), d64 = cavity_deviation(t, 64, 10.0);
+  printf("  deviation ratio 32^2 / 64^2: %.2f\n", d32 / d64);
+  SF_CHECK(t, d32 <= 0.03);
+  SF_CHECK(t, d64 <= 0.015);
+  SF_CHECK(t, d32 / d64 >= 1.6 && d32 / d64 <= 2.4);
+}
+
 static double stream(void *ctx, int dir, const double x[3]) {
   return dir == 0 ? 3.0 : -1.0;
 }
@@ -234,6 +304,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(poiseuille_startup_3d_matches_2d),
       SF_TEST_ENTRY(taylor_green_stream_first_order),
       SF_TEST_ENTRY(divergence_at_tolerance_every_step),
+      SF_TEST_ENTRY(cavity_re100_ghia),
       SF_TEST_ENTRY(dt_is_the_cfl_limit),
       SF_TEST_ENTRY(bad_definitions_are_refused),
   };

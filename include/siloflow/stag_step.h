@@ -17,9 +17,9 @@
  * advection, first order in space where the flow advects momentum (second order where it does
  * not: the viscous and pressure operators are second order). Stable for
  * dt sum_d max|u_d| / h_d <= 1 (the upwind limit; the implicit viscous term adds none):
- * sf_stag_step_dt gives dt for a CFL number cfl <= 1. Wall faces have zero velocity (no moving
- * walls yet). Every call is collective over the grid's ranks; results are reproducible bit for
- * bit at a given number of ranks. */
+ * sf_stag_step_dt gives dt for a CFL number cfl <= 1. Walls may slide (def.wall_velocity: the
+ * tangential velocity enters the no-slip closure of the viscous solve). Every call is collective
+ * over the grid's ranks; results are reproducible bit for bit at a given number of ranks. */
 #ifndef SILOFLOW_STAG_STEP_H
 #define SILOFLOW_STAG_STEP_H
 
@@ -27,11 +27,15 @@
 #include "siloflow/status.h"
 
 typedef struct sf_stag_step_def {
-  double rho;                 /* density, mass / length^3, > 0 */
-  double eta;                 /* dynamic viscosity, mass / (length time), > 0 */
-  double g[3];                /* body acceleration, length / time^2 (g[2] unused in 2D) */
-  double cfl;                 /* CFL number of sf_stag_step_dt, in (0, 1] */
-  double p_open;              /* pressure on the open faces, mass / (length time^2) */
+  double rho;    /* density, mass / length^3, > 0 */
+  double eta;    /* dynamic viscosity, mass / (length time), > 0 */
+  double g[3];   /* body acceleration, length / time^2 (g[2] unused in 2D) */
+  double cfl;    /* CFL number of sf_stag_step_dt, in (0, 1] */
+  double p_open; /* pressure on the open faces, mass / (length time^2) */
+  /* wall_velocity[d][s][a]: velocity component a (a != d) of the no-slip wall of direction d,
+   * side s (0 low, 1 high), length / time: a moving wall (the lid of a cavity); 0 = at rest.
+   * The wall's normal velocity is always zero. */
+  double wall_velocity[3][2][3];
   sf_stag_solver_def poisson; /* the projection's solve */
   sf_stag_solver_def viscous; /* the implicit viscous solve */
 } sf_stag_step_def;
@@ -51,7 +55,8 @@ sf_status sf_stag_step_create(sf_stag *g, const sf_stag_step_def *def, sf_stag_s
 void sf_stag_step_destroy(sf_stag_step **s);
 
 /* The largest stable step for u, min(dt_max, cfl / sum_d (max |u_d| / h_d)) (time); dt_max
- * when u = 0. */
+ * when u = 0. The walls' velocities are not in it (start a cavity from rest with dt_max bounded
+ * by the lid's speed). */
 double sf_stag_step_dt(const sf_stag_step *s, const sf_stag_field *u, double dt_max);
 
 /* Advances u (faces) by dt > 0 (time) and leaves the pressure at the new time in p (cells;

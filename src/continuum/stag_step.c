@@ -142,7 +142,31 @@ void sf_stag_step_advection(const sf_stag *g, const sf_stag_field *u, sf_stag_fi
   sf_stag_field_read_end(u, &ua);
 }
 
-/* rhs = rho (u / dt - adv + g) on every face (the viscous solve keeps the interior rows). */
+/* The sliding walls' part of the viscous row of the interior face normal to d at e: the
+ * no-slip closure at a wall's shear point, d_a u_d = +-(9 u_1 - u_2 - 8 u_wall) / (3 h_a)
+ * (stag_viscous.c), leaves 8 eta u_wall / (3 h_a^2) on the right-hand side. */
+static double sliding_walls(const sf_stag_step *S, int d, const int e[3]) {
+  const sf_stag *g = S->g;
+  double sum = 0.0;
+  for (int a = 0; a < g->dim; a++) {
+    if (a == d || g->periodic[a]) continue;
+    for (int s = 0; s < 2; s++) {
+      const double uw = S->def.wall_velocity[a][s][d];
+      if (uw == 0.0 || g->slip[a][s] || e[a] != (s ? g->n[a] - 1 : 0)) continue;
+      int f1[3] = {e[0], e[1], e[2]}; /* the two wall faces beside the shear point */
+      f1[a] = s ? g->n[a] : 0;
+      int f0[3] = {f1[0], f1[1], f1[2]};
+      f0[d] -= 1;
+      if (sf_stag_face_kind(g, a, f0) == SF_FACE_WALL &&
+          sf_stag_face_kind(g, a, f1) == SF_FACE_WALL)
+        sum += 8.0 * S->def.eta * uw / (3.0 * g->h[a] * g->h[a]);
+    }
+  }
+  return sum;
+}
+
+/* rhs = rho (u / dt - adv + g) + the sliding walls' term on every face (the viscous solve keeps
+ * the interior rows). */
 static void momentum_rhs(sf_stag_step *S, const sf_stag_field *u, double dt) {
   const sf_stag *g = S->g;
   const PetscScalar *ua = sf_stag_field_read(u), *aa = sf_stag_field_read(S->adv);
@@ -152,6 +176,7 @@ static void momentum_rhs(sf_stag_step *S, const sf_stag_field *u, double dt) {
       if (!sf_stag_is_face(g, d, e)) continue;
       const PetscInt i = sf_stag_face_lidx(g, d, e);
       r[i] = S->def.rho * (ua[i] / dt - aa[i] + S->def.g[d]);
+      if (sf_stag_face_kind(g, d, e) == SF_FACE_INTERIOR) r[i] += sliding_walls(S, d, e);
     }
   }
   sf_stag_field_write_end(S->rhs, &r);
