@@ -263,6 +263,11 @@ static void cavity_re100_ghia(sf_test *t) {
 static double stream(void *ctx, int dir, const double x[3]) {
   return dir == 0 ? 3.0 : -1.0;
 }
+static double not_a_number(void *ctx, int dir, const double x[3]) {
+  (void)ctx, (void)dir, (void)x;
+  return NAN;
+}
+
 static void dt_is_the_cfl_limit(sf_test *t) {
   sf_stag_def def = {.dim = 2, .n = {16, 8, 1}, .lo = {0, 0, 0}, .hi = {2, 1, 1}};
   flow f = {0};
@@ -271,6 +276,8 @@ static void dt_is_the_cfl_limit(sf_test *t) {
   sf_stag_field_set(f.u, stream, NULL); /* (3, -1): rate 3 / h_0 + 1 / h_1 = 32 per time */
   SF_CHECK_REL(t, sf_stag_step_dt(f.S, f.u, 7.0), 0.5 / 32.0, 1e-15);
   SF_CHECK_CLOSE(t, sf_stag_step_dt(f.S, f.u, 1e-3), 1e-3, 0.0); /* dt_max when smaller */
+  sf_stag_field_set(f.u, not_a_number, NULL); /* a blow-up: no stable step, not dt_max */
+  SF_CHECK(t, isnan(sf_stag_step_dt(f.S, f.u, 7.0)));
   flow_close(&f);
 }
 

@@ -55,8 +55,8 @@ sf_status sf_stag_step_create(sf_stag *g, const sf_stag_step_def *def, sf_stag_s
 void sf_stag_step_destroy(sf_stag_step **s);
 
 /* The largest stable step for u, min(dt_max, cfl / sum_d (max |u_d| / h_d)) (time); dt_max
- * when u = 0. The walls' velocities are not in it (start a cavity from rest with dt_max bounded
- * by the lid's speed). */
+ * when u = 0; NaN when a velocity is not finite (a blow-up: the caller stops). The walls'
+ * velocities are not in it (start a cavity from rest with dt_max bounded by the lid's speed). */
 double sf_stag_step_dt(const sf_stag_step *s, const sf_stag_field *u, double dt_max);
 
 /* Advances u (faces) by dt > 0 (time) and leaves the pressure at the new time in p (cells;

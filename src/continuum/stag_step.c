@@ -78,8 +78,10 @@ double sf_stag_step_dt(const sf_stag_step *S, const sf_stag_field *u, double dt_
   double rate = 0.0; /* sum_d max |u_d| / h_d */
   for (int d = 0; d < S->g->dim; d++)
     rate += sf_stag_field_max_error(u, d, NULL, NULL) / S->g->h[d];
+  if (isnan(rate)) return NAN;      /* a velocity is not finite: no stable step (a blow-up) */
+  if (!(rate > 0.0)) return dt_max; /* at rest (no division: it traps in debug builds) */
   const double dt = S->def.cfl / rate;
-  return rate > 0.0 && dt < dt_max ? dt : dt_max;
+  return dt < dt_max ? dt : dt_max;
 }
 
 /* Whether index v in direction a is a cell of the box or a periodic ghost of one. */

@@ -292,7 +292,7 @@ static double point_error(point_job *j, int dir, const int e[3], PetscInt li) {
 static void max_point(void *ctx, int dir, const int e[3], PetscInt li) {
   point_job *j = ctx;
   const double v = fabs(point_error(j, dir, e, li));
-  if (!(v <= j->acc)) j->acc = v; /* a NaN wins */
+  if (isnan(v) || isgreater(v, j->acc)) j->acc = v; /* a NaN wins; quiet compares (FP traps) */
 }
 static void sq_point(void *ctx, int dir, const int e[3], PetscInt li) {
   point_job *j = ctx;
