@@ -73,11 +73,11 @@ static double dt_star(const sf_case *c, double dt) {
 
 static const char *const surface_header = "t,x,h,h_fill,x_over_d,h_over_d,h_fill_over_d";
 /* The contact solver's stopping rule, for the log. */
-static const char *stop_rule_name(const sf_silo_params *sp) {
-  return sp->nlgs_residual > 0.0 ? "true residual" : "impulse change";
+static const char *stop_rule_name(double residual) {
+  return residual > 0.0 ? "true residual" : "impulse change";
 }
-static double stop_rule_value(const sf_silo_params *sp) {
-  return sp->nlgs_residual > 0.0 ? sp->nlgs_residual : sp->nlgs_tolerance;
+static double stop_rule_value(double residual, double tolerance) {
+  return residual > 0.0 ? residual : tolerance;
 }
 
 static const char *const flow_header =
@@ -890,10 +890,8 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   }
   if ((s = join(path, r, "summary.json", err)) == SF_OK) s = sf_json_write_file(j, path, err);
   cJSON_Delete(j);
-  const sf_silo_params rule_of = {.nlgs_residual = c->numerics.nlgs_residual,
-                                  .nlgs_tolerance = c->numerics.nlgs_tolerance};
-  const char *rule = stop_rule_name(&rule_of);
-  const double rule_value = stop_rule_value(&rule_of);
+  const char *rule = stop_rule_name(c->numerics.nlgs_residual);
+  const double rule_value = stop_rule_value(c->numerics.nlgs_residual, c->numerics.nlgs_tolerance);
   if (s == SF_OK && !sr.found)
     sf_log_info(
         r->env->log,
@@ -1171,8 +1169,9 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
                 "x = %g m, %lld steps of %g s, theta = %g, NLGS stopping rule: %s %g (cap %d), %d "
                 "thread(s)",
                 sp.particles, geo->silo->L, geo->silo->orifice.D, geo->silo->orifice.y0, geo->d_M,
-                geo->x_out, (long long)r.steps, r.dt, sp.theta, stop_rule_name(&sp),
-                stop_rule_value(&sp), sp.nlgs_max_iterations, sp.threads);
+                geo->x_out, (long long)r.steps, r.dt, sp.theta, stop_rule_name(sp.nlgs_residual),
+                stop_rule_value(sp.nlgs_residual, sp.nlgs_tolerance), sp.nlgs_max_iterations,
+                sp.threads);
     if ((field_interval > 0.0 && (s = write_snapshot(&r, 0.0, err)) != SF_OK) ||
         (s_int > 0.0 && (s = write_surface(&r, 0.0, err)) != SF_OK)) {
       run_free(&r);
@@ -1316,8 +1315,8 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
         "%lld of %lld steps stopped at the NLGS cap of %d sweeps without reaching the "
         "%s %g: the flow rate can depend on the cap (docs/discrete.md, \"Convergence of the "
         "Gauss–Seidel in the silo\")",
-        (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations, stop_rule_name(&sp),
-        stop_rule_value(&sp));
+        (long long)r.capped, (long long)r.step, sp.nlgs_max_iterations,
+        stop_rule_name(sp.nlgs_residual), stop_rule_value(sp.nlgs_residual, sp.nlgs_tolerance));
   if ((s = write_checkpoint(&r, err)) != SF_OK || (s = sf_csv_close(&r.flow_csv, err)) != SF_OK ||
       (s = sf_csv_close(&r.surface_csv, err)) != SF_OK) {
     run_free(&r);
