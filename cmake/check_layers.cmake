@@ -27,7 +27,7 @@ set(SF_PUBLIC_HEADERS
     "geometry:geometry,shapes3d"
     "continuum:continuum,stag_step,vof"
     "discrete:contact,contact3d,discrete,silo_discrete,sphere_silo,spheres"
-    "analysis:coarse_grain,diagnostics,fit,predict,steady,streamline"
+    "analysis:coarse_grain,coarse_grain3d,diagnostics,fit,predict,steady,streamline"
     "umbrella:siloflow")
 set(SF_STD_HEADERS assert complex ctype errno fenv float inttypes limits locale math setjmp signal
                    stdalign stdarg stdatomic stdbool stddef stdint stdio stdlib stdnoreturn string

@@ -12,7 +12,8 @@
  *   geometry   geometry (the silo, its orifice, the flow-rate scalings), shapes3d (3D walls)
  *   continuum  continuum, vof, stag_step (the Navier–Stokes time step on the staggered grid)
  *   discrete   contact, discrete, silo_discrete (disks); contact3d, spheres, sphere_silo (spheres)
- *   analysis   steady, diagnostics, coarse_grain, streamline, fit, predict
+ *   analysis   steady, diagnostics, coarse_grain (disks), coarse_grain3d (spheres), streamline,
+ *              fit, predict
  *
  * Ownership: an object made by sf_X_create is destroyed by sf_X_destroy(&p), which sets p to
  * NULL; memory a function hands back is the caller's only where its comment says so
@@ -28,6 +29,7 @@
 #include "siloflow/case.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/coarse_grain.h"
+#include "siloflow/coarse_grain3d.h"
 #include "siloflow/contact.h"
 #include "siloflow/contact3d.h"
 #include "siloflow/continuum.h"
