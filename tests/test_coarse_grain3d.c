@@ -350,6 +350,10 @@ static void one_contact_gives_the_virial_stress(sf_test *t) {
     const sf_cg3_grid g = {2, 1, 1, 1e-3, 1e-3, 1e-3, 1e-3, 1.5e-3, 2e-3};
     sf_cg3_sample(&g, &none, &c, out);
     for (int k = 0; k < 6; k++) SF_CHECK_CLOSE(t, out[10 + k], 0.5 * sym[k], 1e-16);
+    /* and the slab below it the other half */
+    const sf_cg3_grid below = {2, 1, 1, 1e-3, 1e-3, 1e-3, 1e-3, 1.0e-3, 1.5e-3};
+    sf_cg3_sample(&below, &none, &c, out);
+    for (int k = 0; k < 6; k++) SF_CHECK_CLOSE(t, out[10 + k], 0.5 * sym[k], 1e-16);
   }
   /* cells of 0.11 mm along the branch, each normal: the moments sum to the whole one, and a
    * cell gets its share of the length: sum of shares = 1 */
