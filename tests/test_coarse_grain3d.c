@@ -14,6 +14,8 @@
 #include "siloflow/coarse_grain.h"
 #include "siloflow/coarse_grain3d.h"
 #include "siloflow/rng.h"
+#include "siloflow/shapes3d.h"
+#include "siloflow/spheres.h"
 
 static const double pi = 3.14159265358979323846;
 
@@ -459,6 +461,117 @@ static void column_at_rest_carries_its_weight(sf_test *t) {
   free(b.block);
 }
 
+/* A world's contact list as forces: f = (r_n n + r_t1 t1 + r_t2 t2) / dt on body i, the
+ * branch x_i - x_j, or (r_i + gap) n for a wall; open contacts (r_n = 0) are left out. */
+static void contacts_of_step_give_forces_and_branches(sf_test *t) {
+  const double x[6] = {1e-3, 2e-3, 3e-3, 1.5e-3, 1.1e-3, 3.2e-3}, r[2] = {0.5e-3, 0.6e-3};
+  const double dt = 1e-4, g = -2e-6;
+  const int bi[3] = {1, 0, 1}, bj[3] = {0, -3, -1};
+  /* contact 0 and 1: n = (0, 1, 0), t1 = (0, 0, 1), t2 = (1, 0, 0); contact 2 open */
+  double frame[27] = {0};
+  for (int q = 0; q < 3; q++) {
+    frame[9 * q + 1] = 1.0;
+    frame[9 * q + 5] = 1.0;
+    frame[9 * q + 6] = 1.0;
+  }
+  const double gap[3] = {0.0, g, 0.0};
+  const double imp[9] = {2.0 * dt, 0.3 * dt, -0.5 * dt, 1.0 * dt, 0.0, 0.25 * dt, 0.0, dt, dt};
+  const sf_spheres_contacts c = {3, bi, bj, frame, gap, imp};
+  double end[9], branch[9], force[9];
+  SF_CHECK_INT(t, sf_cg3_contacts_of_step(&c, x, r, dt, end, branch, force), 2);
+  const double f0[3] = {-0.5, 2.0, 0.3}, l0[3] = {0.5e-3, -0.9e-3, 0.2e-3};
+  const double f1[3] = {0.25, 1.0, 0.0}, l1[3] = {0.0, r[0] + g, 0.0};
+  for (int d = 0; d < 3; d++) {
+    SF_CHECK_CLOSE(t, force[d], f0[d], 1e-14);
+    SF_CHECK_CLOSE(t, branch[d], l0[d], 1e-18);
+    SF_CHECK_CLOSE(t, end[d], x[3 + d], 0.0);
+    SF_CHECK_CLOSE(t, force[3 + d], f1[d], 1e-14);
+    SF_CHECK_CLOSE(t, branch[3 + d], l1[d], 1e-18);
+    SF_CHECK_CLOSE(t, end[3 + d], x[d], 0.0);
+  }
+}
+
+/* The same cut on a column the sphere world holds at rest on its floor (radii alternating
+ * 0.5 and 0.6 mm, touching): its contacts, as sf_cg3_contacts_of_step turns them into forces
+ * and branches (normals from j to i, the wall's branch from its contact point), carry the
+ * weight above each cut, to the solver's tolerance. */
+static void solved_column_carries_its_weight(sf_test *t) {
+  enum { N = 6 };
+  sf_spheres_params p = sf_spheres_default_params();
+  p.capacity = N;
+  p.max_radius = 0.6e-3;
+  p.theta = 1.0;
+  p.tolerance = 1e-12;
+  p.max_iterations = 100000;
+  for (int a = 0; a < 3; a++) {
+    p.lo[a] = -0.05;
+    p.hi[a] = 0.05;
+  }
+  sf_spheres *w = NULL;
+  sf_error err;
+  SF_CHECK(t, sf_spheres_create(&p, &w, &err) == SF_OK);
+  if (!w) return;
+  const double o[3] = {0, 0, 0}, n[3] = {0, 1, 0}, e1[3] = {0, 0, 1};
+  sf_shape3 floor;
+  SF_CHECK(t, sf_shape3_plate(o, n, e1, -INFINITY, INFINITY, -INFINITY, INFINITY, 0.5e-3, &floor,
+                              &err) == SF_OK);
+  SF_CHECK(t, sf_spheres_add_wall(w, &floor, 0.5) == 0);
+  double y = 0.0, weight = 0.0, wk[N];
+  const double W = 3.5e-3, xc = 1.3e-3;
+  for (int k = 0; k < N; k++) {
+    const double r = k % 2 ? 0.6e-3 : 0.5e-3;
+    y += r;
+    const double x[3] = {xc, y, W / 2};
+    y += r;
+    SF_CHECK(t, sf_spheres_add(w, x, r, NULL, &err) == SF_OK);
+  }
+  sf_spheres_step_stats st;
+  for (int s = 0; s < 20; s++) SF_CHECK(t, sf_spheres_step(w, &st, &err) == SF_OK);
+  SF_CHECK(t, st.solve.converged);
+  const sf_spheres_bodies b = sf_spheres_get_bodies(w);
+  const sf_spheres_contacts wc = sf_spheres_get_contacts(w);
+  for (int k = 0; k < N; k++) {
+    wk[k] = b.m[k] * 9.81;
+    weight += wk[k];
+  }
+  double end[3 * 16], branch[3 * 16], force[3 * 16];
+  SF_CHECK(t, wc.n <= 16);
+  const int nact = sf_cg3_contacts_of_step(&wc, b.x, b.r, p.dt, end, branch, force);
+  SF_CHECK_INT(t, nact, N);
+  const sf_cg3_contacts c = {nact, end, branch, force};
+  const sf_cg3_spheres s = {N, b.x, b.v, b.r};
+  const double dy = 0.37e-3, dxc = 1.0e-3;
+  enum { N1 = 3, N2 = 20 };
+  double out[SF_CG3_WIDTH * N1 * N2];
+  fields_buf fb = fields_alloc(N1 * N2);
+  const sf_cg3_grid g = {2, N1, N2, 0.0, 0.0, dxc, dy, 0.0, W};
+  sf_cg3_sample(&g, &s, &c, out);
+  sf_cg3_fields_from_sums(&g, p.rho, out, &fb.f);
+  double worst = 0.0;
+  for (int j = 0; j < N2; j++) {
+    double integral = 0.0;
+    for (int i = 0; i < N1; i++) integral += fb.f.stress[3][j * N1 + i] * dxc * W;
+    const double ya = j * dy, yb = ya + dy;
+    double expect = 0.0;
+    for (int k = 0; k <= N; k++) { /* [centre k - 1, centre k): the weight of k .. N - 1 */
+      const double lo = k == 0 ? 0.0 : b.x[3 * (k - 1) + 1], hi = k < N ? b.x[3 * k + 1] : INFINITY;
+      const double overlap = fmin(hi, yb) - fmax(lo, ya);
+      double above = 0.0;
+      for (int q = k; q < N; q++) above += wk[q];
+      if (overlap > 0.0) expect += overlap * above;
+    }
+    expect /= dy;
+    worst = fmax(worst, fabs(integral + expect));
+  }
+  printf(
+      "  solved column of %d: largest |row integral of s_yy + weight above| = %.2g of the "
+      "weight\n",
+      N, worst / weight);
+  SF_CHECK(t, worst <= 1e-9 * weight);
+  free(fb.block);
+  sf_spheres_destroy(&w);
+}
+
 /* ---- Outlet: crossing counts of a synthetic stream ------------------------------------------ */
 
 static void outlet_flux_of_a_uniform_stream(sf_test *t) {
@@ -589,6 +702,8 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(uniform_translation_gives_the_velocity),
       SF_TEST_ENTRY(one_contact_gives_the_virial_stress),
       SF_TEST_ENTRY(column_at_rest_carries_its_weight),
+      SF_TEST_ENTRY(solved_column_carries_its_weight),
+      SF_TEST_ENTRY(contacts_of_step_give_forces_and_branches),
       SF_TEST_ENTRY(outlet_flux_of_a_uniform_stream),
       SF_TEST_ENTRY(surface_is_the_top_of_loaded_spheres),
       SF_TEST_ENTRY(stagnant_zone_of_a_linear_field),
