@@ -56,12 +56,15 @@ static double cap(double R, double a) {
 static double corner_pos(double R, double a, double b, double c) {
   const double zm = chord(R, a, b);
   if (!(zm > 0.0) || c >= zm) return 0.0;
-  if (c < -zm) c = -zm;
-  const double P_hi = 0.25 * sb_pi * (R * R * zm - zm * zm * zm / 3.0) + a * b * zm;
-  const double P_lo = 0.25 * sb_pi * (R * R * c - c * c * c / 3.0) + a * b * c;
-  const double Fa = plane_primitive(R, a, zm, b) - plane_primitive(R, a, c, chord(R, a, c));
-  const double Fb = plane_primitive(R, b, zm, a) - plane_primitive(R, b, c, chord(R, b, c));
-  const double T = (P_hi - P_lo) - Fa - Fb;
+  const double hi = 0.25 * sb_pi * (R * R * zm - zm * zm * zm / 3.0) + a * b * zm -
+                    plane_primitive(R, a, zm, b) - plane_primitive(R, b, zm, a);
+  /* the primitives are odd in z: from -zm the integral is twice the upper value (the volume
+   * beyond two planes, the common case of a sphere inside the slab) */
+  if (c <= -zm) return hi > 0.0 ? 2.0 * hi : 0.0;
+  const double lo = 0.25 * sb_pi * (R * R * c - c * c * c / 3.0) + a * b * c -
+                    plane_primitive(R, a, c, chord(R, a, c)) -
+                    plane_primitive(R, b, c, chord(R, b, c));
+  const double T = hi - lo;
   return T > 0.0 ? T : 0.0;
 }
 
