@@ -87,7 +87,8 @@ int sf_cg3_contacts_of_step(const sf_spheres_contacts *c, const sf_real *x, cons
  *   0            sphere volume in the cell (m^3)
  *   1 .. 3       sum V v (m^4/s)            4 .. 9   sum V v (x) v (m^5/s^2)
  *   10 .. 15     sum l_qc sym(f (x) l) (N m)
- * They add linearly: a time mean of the sums gives the time-averaged fields. */
+ * They add linearly: a time mean of the sums (diagnostics.h's sf_window_acc over the steady
+ * window, as the 2D driver keeps its sums) gives the time-averaged fields. */
 enum { SF_CG3_WIDTH = 16 };
 
 /* The sums of one configuration (contacts may be NULL: no contact stress). Parts of spheres
@@ -133,7 +134,8 @@ bool sf_cg3_outlet_add(const sf_cg3_window *win, double y, double z, double m, c
                        double *sums);
 
 /* The profiles of the crossings counted over a time T (s), per bin (NULL outputs are
- * skipped):
+ * skipped; for window means of per-step sums divided by the step's length, rates per second,
+ * pass T = 1):
  *   flux[b]  mass flux, kg/(m^2 s): sum of the masses crossing / (bin area T) — the mass that
  *            went through, exactly, whatever the spheres' shape or spacing;
  *   vel[3 b] the mass-weighted mean velocity of the crossing spheres (a flux-weighted mean:
