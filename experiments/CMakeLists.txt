@@ -14,4 +14,18 @@ sf_add_experiment(nlgs_error_scales ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_error_scale
 sf_add_experiment(nlgs_newton ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_newton.c)
 # Recorded contact problems of a case, the true residual against the sweeps, and the solver leads
 # (skipping zero impulses, residual-driven sweeping) measured on them.
-sf_add_experiment(contact_leads ${CMAKE_CURRENT_SOURCE_DIR}/contact_leads.c)
+sf_add_experiment(contact_leads ${CMAKE_CURRENT_SOURCE_DIR}/contact_leads.c
+                  ${CMAKE_CURRENT_SOURCE_DIR}/replay.c)
+# A proximal-point regularised semismooth Newton with a sparse direct solve (UMFPACK, from
+# SuiteSparse: libsuitesparse-dev, scripts/install-deps.sh) and a two-subdomain block
+# Gauss–Seidel, on recorded problems against the NLGS. Built only where UMFPACK is found.
+find_library(SF_UMFPACK_LIBRARY umfpack)
+find_path(SF_UMFPACK_INCLUDE suitesparse/umfpack.h)
+if(SF_UMFPACK_LIBRARY AND SF_UMFPACK_INCLUDE)
+  sf_add_experiment(contact_newton ${CMAKE_CURRENT_SOURCE_DIR}/contact_newton.c
+                    ${CMAKE_CURRENT_SOURCE_DIR}/replay.c)
+  target_include_directories(contact_newton PRIVATE ${SF_UMFPACK_INCLUDE})
+  target_link_libraries(contact_newton PRIVATE ${SF_UMFPACK_LIBRARY})
+else()
+  message(STATUS "UMFPACK not found: experiments/contact_newton.c is not built")
+endif()

@@ -29,6 +29,7 @@
 
 #include "bench_silo.h"
 #include "core/progress.h"
+#include "replay.h"
 #include "run/packing_cache.h"
 #include "siloflow/case.h"
 #include "siloflow/contact.h"
@@ -41,13 +42,7 @@ static void die(const char *what) {
 
 static int record(const char *case_name, const char *steps_list, const char *prefix) {
   sf_case c;
-  sf_error err;
-  if (sf_case_load(&c, case_name, &err) != SF_OK) die(err.message);
-  sf_silo_params p = sf_silo_params_from_case(&c);
-  p.threads = 1;
-  char cache[4096];
-  const char *cache_dir = sf_packing_cache_dir(cache, sizeof cache, &err) == SF_OK ? cache : NULL;
-  sf_silo *s = bench_open_silo(&p, cache_dir);
+  sf_silo *s = replay_case_silo(case_name, &c);
   sf_dem *world = sf_silo_world(s);
   char *list = strdup(steps_list);
   int done = 0;
@@ -71,46 +66,6 @@ static int record(const char *case_name, const char *steps_list, const char *pre
   free(list);
   sf_silo_destroy(&s);
   return 0;
-}
-
-/* A problem and its initial state, to be solved again and again. */
-typedef struct replay {
-  sf_contact_problem_file *f;
-  sf_contact_problem *p;
-  double *v0, *rn0, *rt0;
-} replay;
-
-static replay replay_open(const char *path) {
-  replay r = {0};
-  sf_error err;
-  if (sf_contact_problem_read(path, &r.f, &err) != SF_OK) die(err.message);
-  r.p = sf_contact_problem_file_problem(r.f);
-  const size_t nb = (size_t)r.p->nbodies, nc = (size_t)r.p->ncontacts;
-  r.v0 = malloc(3 * nb * sizeof(double));
-  r.rn0 = malloc(nc * sizeof(double));
-  r.rt0 = malloc(nc * sizeof(double));
-  memcpy(r.v0, r.p->vx, nb * sizeof(double));
-  memcpy(r.v0 + nb, r.p->vy, nb * sizeof(double));
-  memcpy(r.v0 + 2 * nb, r.p->w, nb * sizeof(double));
-  memcpy(r.rn0, r.p->rn, nc * sizeof(double));
-  memcpy(r.rt0, r.p->rt, nc * sizeof(double));
-  return r;
-}
-
-static void replay_reset(replay *r) {
-  const size_t nb = (size_t)r->p->nbodies, nc = (size_t)r->p->ncontacts;
-  memcpy(r->p->vx, r->v0, nb * sizeof(double));
-  memcpy(r->p->vy, r->v0 + nb, nb * sizeof(double));
-  memcpy(r->p->w, r->v0 + 2 * nb, nb * sizeof(double));
-  memcpy(r->p->rn, r->rn0, nc * sizeof(double));
-  memcpy(r->p->rt, r->rt0, nc * sizeof(double));
-}
-
-static void replay_close(replay *r) {
-  free(r->v0);
-  free(r->rn0);
-  free(r->rt0);
-  sf_contact_problem_file_destroy(&r->f);
 }
 
 /* Plain NLGS, `sweeps` more sweeps from the current iterate (warm start = the current impulses). */
@@ -184,7 +139,7 @@ static const char *const lead_names[] = {"plain sweeps", "skip contacts whose r 
  * 10 full-sweep equivalents) or `cap` sweeps; returns contact updates, and the time. */
 static long long run_lead(replay *r, lead_kind kind, double target, int cap, double *seconds,
                           double *reached, int *sweeps) {
-  replay_reset(r);
+  replay_set(r, NULL, NULL);
   sf_contact_problem *p = r->p;
   const int nc = p->ncontacts;
   const sf_contact_local_fn local = sf_contact_local_solver(SF_LOCAL_COULOMB);
@@ -249,7 +204,7 @@ static int leads(const char *path, double target, int cap) {
   /* the library's solver under the residual rule (checked every 10 sweeps), without and with its
    * skipping of contacts whose impulse stays 0 */
   for (int skip = 0; skip < 2; skip++) {
-    replay_reset(&r);
+    replay_set(&r, NULL, NULL);
     sf_nlgs_options o = sf_nlgs_default_options();
     o.residual_tolerance = target;
     o.max_iterations = cap;
