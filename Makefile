@@ -56,8 +56,10 @@ bench: build
 	cmake --build $(BUILD) -j $(JOBS)
 	./scripts/run-bench.sh $(BUILD)
 
-# Research programs (experiments/), not part of the product: built into BUILD/experiments.
+# Research programs (experiments/), not part of the product: built into BUILD/experiments
+# (contact_newton needs SuiteSparse's UMFPACK, installed here).
 experiments: deps $(BUILD)/CMakeCache.txt
+	@SF_WITH_EXPERIMENTS=1 ./scripts/install-deps.sh
 	cmake -S . -B $(BUILD) -DSF_EXPERIMENTS=ON
 	cmake --build $(BUILD) -j $(JOBS)
 
