@@ -6,10 +6,13 @@
  *         the problems of steps K1+1, K2+1, ... after the opening (packing from the cache, the
  *         case's own stopping rule, one thread) to PREFIX-K.txt, and the abscissa of every
  *         contact point (m, in the problem's contact order) to PREFIX-K.x
- *     contact_newton newton FILE [PRE [SIGMA [NEWTON]]]
- *         PRE plain sweeps (default 30), then at most NEWTON (default 40) proximal-point
- *         regularised semismooth Newton steps with a sparse direct solve (UMFPACK); the time to
- *         the true residual 1e-4 and 1e-5, against the library's NLGS to the same residuals
+ *     contact_newton newton FILE [PRE [SIGMA [STEPS [INNER [POST [GS]]]]]]
+ *         PRE library NLGS sweeps from the warm start (default 30), then at most STEPS (default
+ *         40) proximal-point regularised semismooth Newton steps with a sparse direct solve
+ *         (UMFPACK), INNER (default 1) per proximal centre, and POST (default 0) NLGS sweeps
+ *         after each centre; per step the active set, the size and cost of the factorisation and
+ *         the true residual; the times to the true residual 1e-4 and 1e-5, and (GS = 1, the
+ *         default) the library's NLGS to the same residuals in the same run
  *     contact_newton blocks FILE [TARGET]
  *         two-subdomain block Gauss–Seidel (contacts split at the median abscissa of FILE.x,
  *         one thread per half, the other half frozen in each block sweep) against serial
@@ -26,8 +29,8 @@
  * numerator of the library's true residual (quad, contact.h). The proximal point method
  * (Rockafellar) replaces W by W + eta I and q by q - eta r^k (r^k the centre): the regularised
  * operator is positive definite where W is singular (the hyperstatic sticking network), and its
- * solution is the original one when r^k is. One semismooth Newton step is taken per proximal
- * subproblem, from its centre, where the two functions agree: the generalised Jacobian
+ * solution is the original one when r^k is. INNER semismooth Newton steps are taken per proximal
+ * subproblem, the first from its centre, where the two functions agree: the generalised Jacobian
  * J = I - D + D rho (W + eta I), D = dP/dtau per contact (open: 0; sticking: I; sliding with
  * s = sign tau_t: [[1, 0], [mu s, 0]]) gives, in velocity units,
  *     open:     d = -r
@@ -36,10 +39,10 @@
  * The known parts of d (open, and the sliding d_t in terms of d_n) are substituted, which leaves
  * one unknown per sliding contact and two per sticking one: a sparse, non-symmetric system (the
  * sliding columns), assembled from the 2x2 blocks H_cb M_b^-1 H_eb^T of the contacts c, e that
- * share a body b and factorised by UMFPACK. A backtracking line search (Armijo, halving, at most
- * 12 times) on phi = sum |W_c F_c|^2 damps the step; eta starts at SIGMA (default 1e-2) times
- * the mean W_nn, is divided by 4 after a full step (down to 1e-8 of the mean W_nn) and
- * multiplied by 10 when the line search fails (the step is then not taken).
+ * share a body b and factorised by UMFPACK at every step (the program checks the solve through
+ * the body velocities). A backtracking line search (Armijo, halving, at most 12 times) on the
+ * subproblem's phi = sum |W_c F_c|^2 damps the step (a failed search ends the subproblem);
+ * eta = SIGMA (default 1e-2) times the mean W_nn, fixed.
  *
  * The block Gauss–Seidel. The contacts of each half keep their stored order (top-down bands).
  * A block sweep copies the body velocities to each half, sweeps each half on its own copy (one
