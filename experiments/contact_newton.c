@@ -6,13 +6,15 @@
  *         the problems of steps K1+1, K2+1, ... after the opening (packing from the cache, the
  *         case's own stopping rule, one thread) to PREFIX-K.txt, and the abscissa of every
  *         contact point (m, in the problem's contact order) to PREFIX-K.x
- *     contact_newton newton FILE [PRE [SIGMA [STEPS [INNER [POST [GS]]]]]]
+ *     contact_newton newton FILE [PRE [SIGMA [STEPS [INNER [POST [GS [MU]]]]]]]
  *         PRE library NLGS sweeps from the warm start (default 30), then at most STEPS (default
  *         40) proximal-point regularised semismooth Newton steps with a sparse direct solve
  *         (UMFPACK), INNER (default 1) per proximal centre, and POST (default 0) NLGS sweeps
  *         after each centre; per step the active set, the size and cost of the factorisation and
  *         the true residual; the times to the true residual 1e-4 and 1e-5, and (GS = 1, the
- *         default) the library's NLGS to the same residuals in the same run
+ *         default) the library's NLGS to the same residuals in the same run; MU (default 1)
+ *         scales every friction coefficient (0: the frictionless problem, on which the earlier
+ *         Newton with GMRES converged: a check of the method without friction)
  *     contact_newton blocks FILE [TARGET]
  *         two-subdomain block Gauss–Seidel (contacts split at the median abscissa of FILE.x,
  *         one thread per half, the other half frozen in each block sweep) against serial
@@ -398,10 +400,13 @@ typedef struct newton_settings {
   int inner;          /* Newton steps per proximal centre */
   int post;           /* NLGS sweeps after each proximal subproblem */
   bool gs;            /* the NLGS to 1e-4 and 1e-5 for comparison */
+  double mu_scale;    /* every friction coefficient times this (0: the frictionless problem) */
 } newton_settings;
 
 static int newton_run(const char *path, const newton_settings *set) {
   replay rp = replay_open(path);
+  sf_real *mu = (sf_real *)rp.p->mu; /* the file's own array, which it allocated writable */
+  for (int k = 0; k < rp.nc; k++) mu[k] *= set->mu_scale;
   newton s = newton_create(&rp);
   double wmean = 0.0;
   for (int k = 0; k < s.nc; k++) wmean += s.wnn[k];
@@ -633,13 +638,14 @@ int main(int argc, char **argv) {
                                  .factorisations = argc > 5 ? atoi(argv[5]) : 40,
                                  .inner = argc > 6 ? atoi(argv[6]) : 1,
                                  .post = argc > 7 ? atoi(argv[7]) : 0,
-                                 .gs = argc > 8 ? atoi(argv[8]) != 0 : true};
+                                 .gs = argc > 8 ? atoi(argv[8]) != 0 : true,
+                                 .mu_scale = argc > 9 ? atof(argv[9]) : 1.0};
     return newton_run(argv[2], &set);
   }
   if (argc >= 3 && !strcmp(argv[1], "blocks"))
     return blocks(argv[2], argc > 3 ? atof(argv[3]) : 1e-4);
   fprintf(stderr,
           "usage: contact_newton record CASE K1,K2,... PREFIX | newton FILE [PRE [SIGMA [STEPS "
-          "[INNER [POST [GS]]]]]] | blocks FILE [TARGET]\n");
+          "[INNER [POST [GS [MU]]]]]]] | blocks FILE [TARGET]\n");
   return 2;
 }
