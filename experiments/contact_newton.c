@@ -7,19 +7,17 @@
  *         case's own stopping rule, one thread) to PREFIX-K.txt, and the abscissa of every
  *         contact point (m, in the problem's contact order) to PREFIX-K.x
  *     contact_newton newton FILE [PRE [SIGMA [STEPS [INNER [POST [GS [MU]]]]]]]
- *         PRE library NLGS sweeps from the warm start (default 30), then at most STEPS (default
- *         40) proximal-point regularised semismooth Newton steps with a sparse direct solve
- *         (UMFPACK), INNER (default 1) per proximal centre, and POST (default 0) NLGS sweeps
- *         after each centre; per step the active set, the size and cost of the factorisation and
- *         the true residual; the times to the true residual 1e-4 and 1e-5, and (GS = 1, the
- *         default) the library's NLGS to the same residuals in the same run; MU (default 1)
- *         scales every friction coefficient (0: the frictionless problem, on which the earlier
- *         Newton with GMRES converged: a check of the method without friction)
- *     contact_newton blocks FILE [TARGET]
- *         two-subdomain block Gauss–Seidel (contacts split at the median abscissa of FILE.x,
- *         one thread per half, the other half frozen in each block sweep) against serial
- *         Gauss–Seidel in the same loop and the library's NLGS at 1 and 2 threads (bands), to
- *         the true residual TARGET (default 1e-4)
+ *         PRE library NLGS sweeps from the warm start (default 30; -1: from zero impulses), then at
+ * most STEPS (default 40) proximal-point regularised semismooth Newton steps with a sparse direct
+ * solve (UMFPACK), INNER (default 1) per proximal centre, and POST (default 0) NLGS sweeps after
+ * each centre; per step the active set, the size and cost of the factorisation and the true
+ * residual; the times to the true residual 1e-4 and 1e-5, and (GS = 1, the default) the library's
+ * NLGS to the same residuals in the same run; MU (default 1) scales every friction coefficient (0:
+ * the frictionless problem, on which the earlier Newton with GMRES converged: a check of the method
+ * without friction) contact_newton blocks FILE [TARGET] two-subdomain block Gauss–Seidel (contacts
+ * split at the median abscissa of FILE.x, one thread per half, the other half frozen in each block
+ * sweep) against serial Gauss–Seidel in the same loop and the library's NLGS at 1 and 2 threads
+ * (bands), to the true residual TARGET (default 1e-4)
  *
  * The Newton step. With u = W r + q the local velocities (W = H M^-1 H^T the Delassus operator,
  * q: the free velocities) and rho = 1/W_cc (the diagonal of the contact's 2x2 block), the
@@ -419,6 +417,8 @@ static int newton_run(const char *path, const newton_settings *set) {
   const double t0 = sf_wall_time();
   memcpy(s.rn, rp.rn0, (size_t)s.nc * sizeof(double));
   memcpy(s.rt, rp.rt0, (size_t)s.nc * sizeof(double));
+  if (set->pre < 0) /* a cold start: every impulse 0 */
+    memset(s.rn, 0, (size_t)s.nc * sizeof(double)), memset(s.rt, 0, (size_t)s.nc * sizeof(double));
   if (set->pre > 0) sweeps_from(&s, set->pre);
   memcpy(rp.p->rn, s.rn, (size_t)s.nc * sizeof(double));
   memcpy(rp.p->rt, s.rt, (size_t)s.nc * sizeof(double));
