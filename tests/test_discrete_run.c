@@ -23,6 +23,7 @@
 #include "siloflow/silo_discrete.h"
 #include "siloflow/table.h"
 #include "siloflow/vtk.h"
+#include "test_run_util.h"
 
 /* A small silo: d = 2 mm, D = 6 d, L = 3 D, 500 disks (a column of about 5 D), a cap of 60
  * sweeps (these tests check the driver, not the accuracy of the flow). */
@@ -55,20 +56,9 @@ static void small_case(sf_case *c, int steps) {
   c->output.figures = false;
 }
 
-static volatile sig_atomic_t no_stop = 0;
-
 static sf_status run(const sf_case *c, const char *dir, bool resume, int64_t stop_at,
                      sf_error *err) {
-  sf_logger log;
-  sf_logger_init(&log, true);
-  sf_run_env env = {.dir = dir,
-                    .case_origin = "test",
-                    .resume = resume,
-                    .quiet = true,
-                    .log = &log,
-                    .stop_requested = &no_stop};
-  if (!resume && sf_rundir_prepare(dir, SF_RUNDIR_FORCE, err) != SF_OK) return err->status;
-  return sf_run_discrete_until(c, &env, stop_at, err);
+  return trun_run(sf_run_discrete_until, c, dir, resume, stop_at, err);
 }
 
 static void use_test_cache(void) {
@@ -92,12 +82,6 @@ static cJSON *run_summary_expect(sf_test *t, const sf_case *c, const char *dir, 
 
 static cJSON *run_summary(sf_test *t, const sf_case *c, const char *dir) {
   return run_summary_expect(t, c, dir, SF_OK);
-}
-
-/* A run that reached its last step with all its outputs: SF_OK, or, for the short runs of
- * these tests, SF_ERR_NO_RESULT (too few samples for a steady window; docs/outputs.md). */
-static bool finished(sf_status s) {
-  return s == SF_OK || s == SF_ERR_NO_RESULT;
 }
 
 static double *read_array(const char *path, const char *name, size_t *n) {
@@ -136,20 +120,6 @@ static double segment_area(double r, double h) {
       a < 0.1 ? a * a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0)))
               : a - sin(a);
   return 0.5 * r * r * a_minus_sin;
-}
-
-/* Two files with the same bytes (both must exist). */
-static bool same_file(const char *a, const char *b) {
-  FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-  bool same = fa && fb;
-  while (same) {
-    int ca = fgetc(fa), cb = fgetc(fb);
-    if (ca != cb) same = false;
-    if (ca == EOF || cb == EOF) break;
-  }
-  if (fa) fclose(fa);
-  if (fb) fclose(fb);
-  return same;
 }
 
 static void silo_run_writes_outputs(sf_test *t) {
@@ -242,8 +212,8 @@ static void snapshots_carry_ids_forces_and_chains(sf_test *t) {
   c.output.keep_checkpoint = true;
   sf_error err;
   sf_status st = run(&c, "discrete_run_snap", false, -1, &err);
-  if (!finished(st)) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, finished(st));
+  if (!trun_finished(st)) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, trun_finished(st));
   cJSON *j = NULL;
   SF_CHECK(t, sf_json_read_file("discrete_run_snap/summary.json", &j, NULL) == SF_OK);
   const double phi_b = j ? sf_json_number(j, "phi_b") : NAN;
@@ -439,8 +409,8 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
   small_case(&c, 100);
   c.output.keep_checkpoint = true; /* the final states are compared */
   sf_error err;
-  SF_CHECK(t, finished(run(&c, "discrete_run_c1", false, -1, &err)));
-  SF_CHECK(t, finished(run(&c, "discrete_run_c2", false, -1, &err)));
+  SF_CHECK(t, trun_finished(run(&c, "discrete_run_c1", false, -1, &err)));
+  SF_CHECK(t, trun_finished(run(&c, "discrete_run_c2", false, -1, &err)));
   cJSON *j = NULL;
   SF_CHECK(t, sf_json_read_file("discrete_run_c2/summary.json", &j, NULL) == SF_OK);
   if (j) {
@@ -526,10 +496,10 @@ static void corrupt_rng_state_is_refused(sf_test *t) {
   if (d) closedir(d);
   SF_CHECK(t, entry[0] && corrupt_rng(entry));
   s = run(&c, "discrete_run_k2", false, -1, &err);
-  if (!finished(s)) printf("  run with the corrupt cache entry: %s\n", err.message);
-  SF_CHECK(t, finished(s));
+  if (!trun_finished(s)) printf("  run with the corrupt cache entry: %s\n", err.message);
+  SF_CHECK(t, trun_finished(s));
   SF_CHECK(t, !packing_from_cache("discrete_run_k2"));
-  SF_CHECK(t, finished(run(&c, "discrete_run_k3", false, -1, &err)));
+  SF_CHECK(t, trun_finished(run(&c, "discrete_run_k3", false, -1, &err)));
   SF_CHECK(t, packing_from_cache("discrete_run_k3"));
 }
 
@@ -541,7 +511,7 @@ static void resume_is_bit_identical(sf_test *t) {
   small_case(&c, 240);
   c.output.keep_checkpoint = true; /* the final states are compared */
   sf_error err;
-  SF_CHECK(t, finished(run(&c, "discrete_run_full", false, -1, &err)));
+  SF_CHECK(t, trun_finished(run(&c, "discrete_run_full", false, -1, &err)));
   sf_status s = run(&c, "discrete_run_part", false, 120, &err);
   SF_CHECK(t, s == SF_ERR_INTERRUPTED);
   /* the wall time of the first segment, kept in the checkpoint */
@@ -555,8 +525,8 @@ static void resume_is_bit_identical(sf_test *t) {
   double t0 = sf_wall_time();
   s = run(&c, "discrete_run_part", true, -1, &err);
   double wall_second = sf_wall_time() - t0;
-  if (!finished(s)) fprintf(stderr, "%s\n", err.message);
-  SF_CHECK(t, finished(s));
+  if (!trun_finished(s)) fprintf(stderr, "%s\n", err.message);
+  SF_CHECK(t, trun_finished(s));
   /* summary.json's wall_seconds is the whole run's: both segments (the second measured here
    * around the call, so slightly longer than the run's own count of it). Counting the second
    * alone, as before, fails the lower bound: both segments are 120 steps. */
@@ -599,7 +569,7 @@ static void resume_is_bit_identical(sf_test *t) {
     char pa[256], pb[256];
     snprintf(pa, sizeof pa, "discrete_run_full/%s", files[k]);
     snprintf(pb, sizeof pb, "discrete_run_part/%s", files[k]);
-    bool same = same_file(pa, pb);
+    bool same = trun_same_file(pa, pb);
     if (!same) fprintf(stderr, "  %s differs after the resume\n", files[k]);
     SF_CHECK(t, same);
   }

@@ -192,7 +192,7 @@ static void vtp_round_trip_both_encodings(sf_test *t) {
   const sf_vtk_field extra[] = {{"contacts", 1, {contacts, NULL, NULL}}};
   int64_t id[N];
   for (int i = 0; i < N; i++) id[i] = 1000000007LL * i; /* beyond 2^53 for large i: exact */
-  const sf_vtk_particles particles = {N, x, y, NULL, r, vx, vy, NULL, w, extra, 1, id};
+  const sf_vtk_particles particles = {N, x, y, NULL, r, vx, vy, NULL, w, extra, 1, id, NULL, NULL};
   const sf_vtk_encoding encodings[] = {SF_VTK_RAW, SF_VTK_BASE64};
   for (int e = 0; e < 2; e++) {
     char path[2048];
@@ -232,11 +232,35 @@ static void vtp_round_trip_both_encodings(sf_test *t) {
     }
     sf_vtk_dataset_destroy(&d);
   }
-  /* No particles (all drained): still a valid file. */
+  /* Spheres: the spin is a vector (spin_x, spin_y, spin), written with 3 components. */
   char path[2048];
   sf_error err;
+  {
+    double wx[N], wy[N];
+    for (int i = 0; i < N; i++) {
+      wx[i] = -0.5 * i;
+      wy[i] = 1.0 / (i + 3.0);
+    }
+    const sf_vtk_particles spheres = {N, x, y, r, r, vx, vy, vy, w, NULL, 0, id, wx, wy};
+    tio_path(path, sizeof path, scratch, "spheres.vtp");
+    SF_CHECK_INT(t, sf_vtk_write_particles(path, &spheres, SF_VTK_RAW, &err), SF_OK);
+    sf_vtk_dataset *d = NULL;
+    SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_OK);
+    const sf_vtk_array *as = d ? sf_vtk_dataset_array(d, "spin") : NULL;
+    SF_CHECK(t, as && as->components == 3 && as->ntuples == N);
+    if (as) {
+      int exact = 0;
+      for (int i = 0; i < N; i++)
+        exact += as->values[3 * i] == wx[i] && as->values[3 * i + 1] == wy[i] &&
+                 as->values[3 * i + 2] == w[i];
+      SF_CHECK_INT(t, exact, N);
+    }
+    sf_vtk_dataset_destroy(&d);
+  }
+  /* No particles (all drained): still a valid file. */
   tio_path(path, sizeof path, scratch, "empty.vtp");
-  const sf_vtk_particles none = {0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, 0, NULL};
+  const sf_vtk_particles none = {0,    NULL, NULL, NULL, NULL, NULL, NULL,
+                                 NULL, NULL, NULL, 0,    NULL, NULL, NULL};
   SF_CHECK_INT(t, sf_vtk_write_particles(path, &none, SF_VTK_RAW, &err), SF_OK);
   sf_vtk_dataset *d = NULL;
   SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_OK);

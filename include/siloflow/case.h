@@ -90,6 +90,7 @@ typedef struct sf_numerics_params {
 typedef struct sf_output_params {
   double field_interval;      /* s between field snapshots (0: none) */
   double surface_interval;    /* s between free-surface profiles */
+  double particle_interval;   /* s between particle dumps of the 3D discrete run (0: none) */
   double checkpoint_interval; /* wall-clock seconds between checkpoints (0: only at the end) */
   int outlet_bins;            /* bins across the orifice for outlet profiles */
   bool figures;               /* render PNG figures with gnuplot */

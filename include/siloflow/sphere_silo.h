@@ -36,7 +36,9 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "siloflow/checkpoint.h"
 #include "siloflow/geometry.h"
+#include "siloflow/log.h"
 #include "siloflow/rng.h"
 #include "siloflow/spheres.h"
 #include "siloflow/status.h"
@@ -105,8 +107,43 @@ typedef struct sf_sphere_silo_counters {
   double mass_out;     /* cumulative mass out since the opening, kg */
   int64_t spheres_out; /* cumulative count */
   int64_t reinserted;  /* cumulative; equal to spheres_out */
+  double t_last_out;   /* world time of the last step that let a sphere out (t_open before), s */
 } sf_sphere_silo_counters;
 const sf_sphere_silo_counters *sf_sphere_silo_get_counters(const sf_sphere_silo *silo);
+
+/* Clogged: open, and no sphere out for more than `window` seconds of world time (the last
+ * one out, or the opening, is more than window ago). */
+bool sf_sphere_silo_clogged(const sf_sphere_silo *silo, double window);
+
+/* ---- State for checkpoints and the packing cache (sphere_silo_state.c) ------------------ */
+
+/* The silo's RNG (re-insertion draws); its state belongs to a bit-identical restart. */
+sf_rng *sf_sphere_silo_rng(sf_sphere_silo *silo);
+/* Puts back counters read from a checkpoint; open: the window is open (door off). */
+void sf_sphere_silo_set_counters(sf_sphere_silo *silo, const sf_sphere_silo_counters *counters,
+                                 bool open);
+
+/* Writes into / reads from a checkpoint (checkpoint.h) everything a bit-identical restart
+ * needs: the spheres (spheres/x, v, w: 3 per sphere; spheres/r), the warm-start contacts
+ * (contacts/i, j, rn, rt: 3 per contact), the RNG state (rng), the world's t, step and capped
+ * steps, and the counters with the open flag (silo/...). Reading checks the counts against
+ * the silo (the case's particles), the values for finiteness and ranges: a bad state is
+ * SF_ERR_IO naming the file. */
+sf_status sf_sphere_silo_write_state(sf_sphere_silo *silo, sf_checkpoint_writer *w, sf_error *err);
+sf_status sf_sphere_silo_read_state(sf_sphere_silo *silo, sf_checkpoint_reader *r, sf_error *err);
+
+/* The packing cache's name of this silo's deposit: an FNV-1a hash of every parameter the
+ * deposit depends on (geometry, grains, friction, numerics, particles, seed, settling rule),
+ * the entry is <cache_dir>/sphere-packing-<the hash in 16 hex digits>.h5. */
+uint64_t sf_sphere_silo_packing_key(const sf_sphere_silo *silo);
+/* The deposition through the cache: with cache_dir non-NULL, a usable entry of this silo's
+ * key is read instead of depositing (*from_cache true; the state is then bit for bit the
+ * one the deposition left, RNG included), otherwise the silo deposits and the result is
+ * stored there (a failure to store is logged, not an error). An unusable entry is logged
+ * and deposited again. */
+sf_status sf_sphere_silo_deposit_cached(sf_sphere_silo *silo, const char *cache_dir, sf_logger *log,
+                                        sf_sphere_deposit_info *info, bool *from_cache,
+                                        sf_error *err);
 
 /* The mean flow rate (M(t2) - M(t1)) / (t2 - t1), kg/s, of two readings of the cumulative
  * mass out at times t1 < t2 (NaN when t2 <= t1). */

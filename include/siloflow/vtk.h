@@ -64,6 +64,9 @@ typedef struct sf_vtk_particles {
   const sf_vtk_field *extra;   /* more point arrays (e.g. contact count, pressure) */
   size_t nextra;
   const int64_t *id; /* written as "id" (Int64), the first point array; NULL: none */
+  /* spheres: with both set, "spin" is the angular velocity vector (spin_x, spin_y, spin),
+   * 3 components (rad/s); NULL (disks): the scalar spin above */
+  const sf_real *spin_x, *spin_y;
 } sf_vtk_particles;
 
 /* Writes the particles to path (.vtp). */

@@ -887,6 +887,66 @@ double sf_case_discrete_dt(const sf_case *c) {
   return c->numerics.dt;
 }
 
+/* The 3D discrete silo (sphere_silo.h): the deposition lattice of pitch 1.1 d_M (d_M = d (1 +
+ * dispersion/2)) must hold a sphere across L and across W and all of them below the walls'
+ * top H, and the column must reach over the window. */
+static sf_status validate_spheres(const validate_ctx *v, const sf_case *c, sf_error *err) {
+  const sf_geometry_params *g = &c->geometry;
+  const sf_orifice_params *o = &c->orifice;
+  const sf_material_params *m = &c->material;
+  char problem[256];
+  const double d_M = m->d * (1 + m->dispersion / 2), pitch = 1.1 * d_M;
+  const double nx = floor(g->L / pitch), nz = floor(g->W / pitch);
+  if (!(nz >= 1)) {
+    snprintf(problem, sizeof problem,
+             "the largest sphere with its deposition spacing (1.1 d_M = %g m) does not fit "
+             "across the thickness",
+             pitch);
+    return cross_error(v, err, KEY(material, d), KEY(geometry, W), problem,
+                       "1.1 material.d (1 + dispersion/2) <= geometry.W");
+  }
+  if (!(nx >= 1)) {
+    snprintf(problem, sizeof problem,
+             "the largest sphere with its deposition spacing (1.1 d_M = %g m) does not fit "
+             "across the silo",
+             pitch);
+    return cross_error(v, err, KEY(material, d), KEY(geometry, L), problem,
+                       "1.1 material.d (1 + dispersion/2) <= geometry.L");
+  }
+  const double layers = ceil(c->numerics.particles / (nx * nz));
+  const double top = (layers - 1 + 0.6) * pitch + d_M / 2;
+  if (!(top <= g->H)) {
+    snprintf(problem, sizeof problem,
+             "the %d spheres' deposition lattice (%.0f layers of %.0f) reaches %.4g m, above the "
+             "walls' top",
+             c->numerics.particles, layers, nx * nz, top);
+    return cross_error(v, err, KEY(numerics, particles), KEY(geometry, H), problem,
+                       "(ceil(particles / (floor(L / 1.1 d_M) floor(W / 1.1 d_M))) - 0.4) 1.1 d_M "
+                       "+ d_M / 2 <= geometry.H");
+  }
+  /* Column of N spheres at a loose packing 0.5 (random packings of spheres are 0.55 to 0.64):
+   * fails only when the grains surely cannot cover the window. <d^3> = d^3 (1 + dispersion^2
+   * / 4) for diameters uniform over d (1 +- dispersion/2). */
+  const double pi = 3.14159265358979323846;
+  const double mean_d3 = m->d * m->d * m->d * (1 + m->dispersion * m->dispersion / 4);
+  const double column = c->numerics.particles * (pi / 6) * mean_d3 / (0.5 * g->L * g->W);
+  if (!(column >= o->y0 + o->D)) {
+    snprintf(problem, sizeof problem,
+             "the spheres make a column of at most %.3g m, below the window's top (%.3g m)", column,
+             o->y0 + o->D);
+    return cross_error(v, err, KEY(numerics, particles), KEY(orifice, D), problem,
+                       "numerics.particles pi <d^3>/6 / (0.5 L W) >= orifice.y0 + orifice.D");
+  }
+  if (!(o->y0 + o->D <= g->H)) {
+    snprintf(problem, sizeof problem,
+             "the window [y0, y0 + D] = [%g, %g] m does not fit in the wall of height H", o->y0,
+             o->y0 + o->D);
+    return cross_error(v, err, KEY(orifice, D), KEY(geometry, H), problem,
+                       "orifice.y0 + orifice.D <= geometry.H");
+  }
+  return SF_OK;
+}
+
 sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) {
   SF_ASSERT(c);
   validate_ctx v = {c, origin ? origin : (c->source.origin[0] ? c->source.origin : "case")};
@@ -928,17 +988,21 @@ sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) 
   const sf_key *kdim = KEY(model, dimension), *ktype = KEY(model, kind), *kW = KEY(geometry, W);
   const sf_key *kD = KEY(orifice, D), *ky0 = KEY(orifice, y0), *kH = KEY(geometry, H);
   const sf_key *kL = KEY(geometry, L), *kd = KEY(material, d);
+  sf_status s_err;
 
-  if (!continuum && c->model.dimension != SF_DIM_2D)
-    return cross_error(&v, err, ktype, kdim, "the discrete model is two-dimensional",
-                       "model.dimension = 2 with model.type = discrete");
-  if (c->model.dimension == SF_DIM_3D) {
-    /* The key names 3D, which the geometry describes, but no solver runs it yet: refuse it
-     * here, before a run directory is made, not when the solver starts. */
+  if (!continuum && c->model.dimension == SF_DIM_PSEUDO3D)
+    return cross_error(&v, err, ktype, kdim,
+                       "the discrete model has no thickness-averaged form (disks in 2D, spheres "
+                       "in 3D)",
+                       "model.dimension = 2 or 3 with model.type = discrete");
+  if (continuum && c->model.dimension == SF_DIM_3D) {
+    /* The key names 3D, which the geometry describes, but no continuum solver runs it yet:
+     * refuse it here, before a run directory is made, not when the solver starts. */
     where(&v, kdim, loc, sizeof loc);
     return sf_error_set(err, SF_ERR_INPUT,
-                        "%s: model.dimension = 3: no 3D solver exists yet; accepted: 2 or "
-                        "pseudo-3d (thickness-averaged, with side-wall friction)",
+                        "%s: model.dimension = 3: no 3D continuum solver exists yet; accepted: 2 "
+                        "or pseudo-3d (thickness-averaged, with side-wall friction), or 3 with "
+                        "model.type = discrete (spheres)",
                         loc);
   }
   if (c->model.dimension != SF_DIM_2D && !(g->W > 0))
@@ -980,6 +1044,8 @@ sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) 
       return cross_error(&v, err, KEY(material, eta_min), KEY(material, eta_max),
                          "the viscosity floor is not below the cap",
                          "eta_min d^1.5 < eta_max L^1.5");
+  } else if (c->model.dimension == SF_DIM_3D) {
+    if ((s_err = validate_spheres(&v, c, err)) != SF_OK) return s_err;
   } else {
     /* Largest disk d_M = d (1 + dispersion/2) must fit across the silo. */
     double d_max = m->d * (1 + m->dispersion / 2);

@@ -41,11 +41,12 @@ static const sf_key keys[] = {
 
     /* [model] */
     {"model", "type", SF_KEY_ENUM, SF_UNIT_NONE, "continuum", 0, 0, "continuum|discrete",
-     "model: continuum (mu(I) Navier-Stokes with VOF) or discrete (2D contact dynamics)",
+     "model: continuum (mu(I) Navier-Stokes with VOF) or discrete (contact dynamics: disks in 2D, "
+     "spheres in 3D)",
      K(model, kind)},
     {"model", "dimension", SF_KEY_ENUM, SF_UNIT_NONE, "2", 0, 0, "2|pseudo-3d|3",
      "2 = pure 2D, pseudo-3d = thickness-averaged with side-wall friction (continuum), 3 = 3D "
-     "(refused: no 3D solver yet)",
+     "(discrete: spheres in the thin rectangular silo; refused for the continuum)",
      K(model, dimension)},
 
     /* [geometry] */
@@ -53,12 +54,13 @@ static const sf_key keys[] = {
      "silo width L along x, normal to the orifice wall (both; discrete: 3 D by convention)",
      K(geometry, L)},
     {"geometry", "H", SF_KEY_REAL, SF_UNIT_LENGTH, "4", 1e-6, SF_LEN_MAX, NULL,
-     "height of the computational domain (continuum; the discrete column height follows from "
+     "height of the computational domain (continuum) or of the silo's walls (discrete 3D: the "
+     "deposition lattice and re-insertion stay below it; the 2D disks' walls follow from "
      "particles)",
      K(geometry, H)},
     {"geometry", "W", SF_KEY_REAL, SF_UNIT_LENGTH, "0", 0, SF_LEN_MAX, NULL,
-     "silo thickness W between front and back walls; 0 in pure 2D (continuum pseudo-3d needs W > "
-     "0)",
+     "silo thickness W between front and back walls; 0 in pure 2D (continuum pseudo-3d and "
+     "discrete 3D need W > 0)",
      K(geometry, W)},
     {"geometry", "fill_height", SF_KEY_REAL, SF_UNIT_LENGTH, "3.9", 1e-6, SF_LEN_MAX, NULL,
      "initial height h_p of the granular column, at rest (continuum)", K(geometry, fill_height)},
@@ -140,7 +142,8 @@ static const sf_key keys[] = {
      "Froude scaling)",
      K(numerics, dt_star)},
     {"numerics", "particles", SF_KEY_INT, SF_UNIT_NONE, "10000", 1, 10000000, NULL,
-     "number of disks, kept constant by re-inserting those that leave on top (discrete)",
+     "number of disks (2D) or spheres (3D), kept constant by re-inserting those that leave on "
+     "top (discrete)",
      K(numerics, particles)},
     {"numerics", "steps", SF_KEY_INT, SF_UNIT_NONE, "20000", 0, 1e9, NULL,
      "time steps after the outlet opens; 0 = t_end / dt (discrete)", K(numerics, steps)},
@@ -179,6 +182,10 @@ static const sf_key keys[] = {
     {"output", "surface_interval", SF_KEY_REAL, SF_UNIT_TIME, "0.25", 0, SF_TIME_MAX, NULL,
      "simulated time between free-surface profiles (surface.csv); 0 = none (both)",
      K(output, surface_interval)},
+    {"output", "particle_interval", SF_KEY_REAL, SF_UNIT_TIME, "0.1", 0, SF_TIME_MAX, NULL,
+     "simulated time between particle dumps particles/*.vtp (discrete 3D; the 2D disks' follow "
+     "field_interval); 0 = none",
+     K(output, particle_interval)},
     {"output", "checkpoint_interval", SF_KEY_REAL, SF_UNIT_WALLTIME, "60", 0, 1e7, NULL,
      "wall-clock time between checkpoints; 0 = only at the end (both)",
      K(output, checkpoint_interval)},

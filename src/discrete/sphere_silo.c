@@ -212,6 +212,7 @@ void sf_sphere_silo_open(sf_sphere_silo *silo) {
   if (silo->p.geometry.orifice.D > 0.0) sf_spheres_wall_set_active(silo->world, DOOR_WALL, false);
   silo->open = true;
   silo->counters.t_open = sf_spheres_time(silo->world);
+  silo->counters.t_last_out = silo->counters.t_open;
 }
 
 bool sf_sphere_silo_is_open(const sf_sphere_silo *silo) {
@@ -266,12 +267,27 @@ sf_status sf_sphere_silo_step(sf_sphere_silo *s, sf_sphere_silo_step_info *info,
   s->counters.spheres_out += si.spheres_out;
   s->counters.reinserted += si.spheres_out;
   s->counters.mass_out += si.mass_out;
+  if (si.spheres_out > 0) s->counters.t_last_out = sf_spheres_time(s->world);
   if (info) *info = si;
   return SF_OK;
 }
 
 const sf_sphere_silo_counters *sf_sphere_silo_get_counters(const sf_sphere_silo *silo) {
   return &silo->counters;
+}
+
+void sf_sphere_silo_set_counters(sf_sphere_silo *silo, const sf_sphere_silo_counters *counters,
+                                 bool open) {
+  if (open) sf_sphere_silo_open(silo);
+  silo->counters = *counters;
+}
+
+sf_rng *sf_sphere_silo_rng(sf_sphere_silo *silo) {
+  return silo->rng;
+}
+
+bool sf_sphere_silo_clogged(const sf_sphere_silo *silo, double window) {
+  return silo->open && sf_spheres_time(silo->world) - silo->counters.t_last_out > window;
 }
 
 double sf_sphere_silo_flow_rate(double mass1, double t1, double mass2, double t2) {

@@ -264,7 +264,10 @@ sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *p,
         .name = "id", .source = SOURCE_INT64, .components = 1, .ntuples = p->n, .ints = p->id};
   if (p->radius) arrays[na++] = real_array("radius", 1, p->n, p->radius, NULL, NULL);
   if (p->vx && p->vy) arrays[na++] = real_array("velocity", 3, p->n, p->vx, p->vy, p->vz);
-  if (p->spin) arrays[na++] = real_array("spin", 1, p->n, p->spin, NULL, NULL);
+  if (p->spin)
+    arrays[na++] = p->spin_x && p->spin_y
+                       ? real_array("spin", 3, p->n, p->spin_x, p->spin_y, p->spin)
+                       : real_array("spin", 1, p->n, p->spin, NULL, NULL);
   sf_status s = SF_OK;
   for (size_t i = 0; i < p->nextra && s == SF_OK; i++) {
     s = check_field(&p->extra[i], path, err);

@@ -42,6 +42,8 @@
 #include "io/summary.h"
 #include "run/flow_field.h"
 #include "run/packing_cache.h"
+#include "run/run_rows.h"
+#include "run/run_spheres.h"
 #include "siloflow/assert.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/coarse_grain.h"
@@ -742,14 +744,8 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
     h[k] = r->rows[k * SF_NCOLS + 4];
   }
   sf_steady_result sr;
-  memset(&sr, 0, sizeof sr);
-  snprintf(sr.reason, sizeof sr.reason, "fewer than 2 flow samples");
-  sf_status s = SF_OK;
-  if (n >= 2) {
-    sf_steady_options so = sf_steady_default_options();
-    s = sf_steady_window(t, out, (size_t)n, &so, &sr, err);
-    if (s != SF_OK) goto done;
-  }
+  sf_status s = sf_run_rows_steady(r->rows, n, SF_NCOLS, 0, 2, &sr, err);
+  if (s != SF_OK) goto done;
   char status[200];
   if (status_text)
     snprintf(status, sizeof status, "%s", status_text);
@@ -952,24 +948,13 @@ static void run_free(run_state *r) {
   sf_silo_destroy(&r->silo);
 }
 
-/* A CSV written again from the rows kept in memory (a new run: none; --resume: those of the
- * checkpoint). */
-static sf_status rewrite_csv(run_state *r, sf_csv **csv, const char *name, const char *header,
-                             const double *rows, int64_t nrows, int cols, sf_error *err) {
-  char path[SF_PATH_MAX];
-  sf_status s = join(path, r, name, err);
-  if (s == SF_OK) s = sf_csv_open(csv, path, header, SF_CSV_CREATE, err);
-  for (int64_t k = 0; k < nrows && s == SF_OK; k++)
-    s = sf_csv_write_row(*csv, rows + k * cols, (size_t)cols, err);
-  return s;
-}
-
 sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t stop_at_step,
                                 sf_error *err) {
+  if (c->model.dimension == SF_DIM_3D) return sf_run_spheres_until(c, env, stop_at_step, err);
   const double wall0 = sf_wall_time();
   if (c->model.dimension != SF_DIM_2D)
     return sf_error_set(err, SF_ERR_UNSUPPORTED,
-                        "the discrete model is 2D only (model.dimension = 2)");
+                        "the discrete model is 2D (disks) or 3D (spheres), not pseudo-3d");
   run_state r;
   memset(&r, 0, sizeof r);
   r.c = c;
@@ -1146,10 +1131,10 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       (s = sf_pvd_open(&r.chains_pvd, path, env->resume, err)) != SF_OK ||
       (s = join(path, &r, "fields.pvd", err)) != SF_OK ||
       (s = sf_pvd_open(&r.fields_pvd, path, env->resume, err)) != SF_OK ||
-      (s = rewrite_csv(&r, &r.flow_csv, "flow.csv", flow_header, r.rows, r.nrows, SF_NCOLS, err)) !=
-          SF_OK ||
-      (s = rewrite_csv(&r, &r.surface_csv, "surface.csv", surface_header, r.surface_rows,
-                       r.nsurface, SF_SURFACE_COLS, err)) != SF_OK) {
+      (s = sf_run_rows_rewrite(r.dir, "flow.csv", flow_header, r.rows, r.nrows, SF_NCOLS,
+                               &r.flow_csv, err)) != SF_OK ||
+      (s = sf_run_rows_rewrite(r.dir, "surface.csv", surface_header, r.surface_rows, r.nsurface,
+                               SF_SURFACE_COLS, &r.surface_csv, err)) != SF_OK) {
     run_free(&r);
     return s;
   }
