@@ -173,9 +173,10 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
                              "sphere_run_hit/particles/particles_000000.vtp"));
 }
 
-/* Interrupted at step 70 of 140 (as SIGTERM would: checkpoint.h5, SF_ERR_INTERRUPTED), then
- * resumed: flow.csv, particles.pvd, the last dump and the summary's numbers are byte for byte
- * those of the uninterrupted run. */
+/* Interrupted at step 70 of 140 (as SIGTERM would: checkpoint.h5, SF_ERR_INTERRUPTED); the
+ * checkpoint refused to a case it does not belong to (SF_ERR_IO); then resumed: flow.csv,
+ * particles.pvd, the last dump and the summary's numbers are byte for byte those of the
+ * uninterrupted run. */
 static void resume_is_bit_identical(sf_test *t) {
   setenv("SILOFLOW_CACHE", "sphere_cache_resume", 1);
   sf_case c;
@@ -184,6 +185,18 @@ static void resume_is_bit_identical(sf_test *t) {
   SF_CHECK(t, trun_finished(run(&c, "sphere_run_full", false, -1, &err)));
   sf_status s = run(&c, "sphere_run_part", false, 70, &err);
   SF_CHECK_INT(t, s, SF_ERR_INTERRUPTED);
+  /* the checkpoint of another case (one sphere more, another time step) is refused, the file
+   * named, and left as it was */
+  sf_case other = c;
+  other.numerics.particles = 301;
+  s = run(&other, "sphere_run_part", true, -1, &err);
+  SF_CHECK_INT(t, s, SF_ERR_IO);
+  SF_CHECK(t, s == SF_OK || strstr(err.message, "sphere_run_part/checkpoint.h5") != NULL);
+  other = c;
+  other.numerics.dt = 1e-4;
+  s = run(&other, "sphere_run_part", true, -1, &err);
+  SF_CHECK_INT(t, s, SF_ERR_IO);
+  SF_CHECK(t, s == SF_OK || strstr(err.message, "run_dt") != NULL);
   s = run(&c, "sphere_run_part", true, -1, &err);
   if (!trun_finished(s)) fprintf(stderr, "%s\n", err.message);
   SF_CHECK(t, trun_finished(s));

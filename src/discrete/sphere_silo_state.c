@@ -113,8 +113,10 @@ sf_status sf_sphere_silo_read_state(sf_sphere_silo *silo, sf_checkpoint_reader *
                       "%s: the state's time t = %g s, step %lld, capped %lld: out of range", file,
                       t, (long long)step, (long long)capped);
   else if (!(isfinite(k.mass_out) && k.mass_out >= 0.0) || k.spheres_out < 0 ||
-           k.reinserted != k.spheres_out || !(k.t_open >= 0.0 && k.t_open <= t) ||
-           !(k.t_last_out >= k.t_open && k.t_last_out <= t) || (open != 0 && open != 1))
+           k.reinserted != k.spheres_out ||
+           !(isgreaterequal(k.t_open, 0.0) && islessequal(k.t_open, t)) ||
+           !(isgreaterequal(k.t_last_out, k.t_open) && islessequal(k.t_last_out, t)) ||
+           (open != 0 && open != 1))
     st = sf_error_set(err, SF_ERR_IO, "%s: the silo's counters are out of range", file);
   else if (sf_rng_state_load(rng, rbuf, rs, &e2) != SF_OK)
     st = sf_error_set(err, SF_ERR_IO, "%s: %s", file, e2.message);

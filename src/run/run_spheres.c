@@ -210,20 +210,23 @@ static sf_status read_checkpoint(run_state *r, sf_error *err) {
   r->deposit_cached = cached != 0;
   /* every counter against its range: a corrupt one is refused here, not used */
   const char *bad = NULL;
-  if (ck_dt != r->dt)
+  if (!(isfinite(ck_dt) && ck_dt == r->dt))
     bad = "run_dt (the case's numerics.dt differs)";
   else if (r->step < 0 || r->step > r->steps)
     bad = "run_step";
-  else if (!(r->phi_b > 0.0 && r->phi_b <= 1.0))
+  else if (!(isgreater(r->phi_b, 0.0) && islessequal(r->phi_b, 1.0)))
     bad = "phi_b";
-  else if (!(r->column_top > 0.0 && r->column_top <= r->c->geometry.H))
+  else if (!(isgreater(r->column_top, 0.0) && islessequal(r->column_top, r->c->geometry.H)))
     bad = "column_top";
   else if (r->deposit_steps < 0 || r->snap_index < 0 || r->snap_index > r->step + 1 ||
            r->capped < 0 || r->capped > r->step || r->row_capped < 0 || r->row_steps < 0 ||
            r->row_steps > SF_ROW_EVERY)
     bad = "a step counter";
-  else if (!isfinite(r->next_snap) || !(r->wall_before >= 0.0) || !(r->sweeps_sum >= 0.0) ||
-           !(r->true_sum >= 0.0) || !(r->contacts_sum >= 0.0))
+  else if (!isfinite(r->next_snap) || !isgreaterequal(r->wall_before, 0.0) ||
+           !isgreaterequal(r->sweeps_sum, 0.0) || !isgreaterequal(r->true_sum, 0.0) ||
+           !isgreaterequal(r->true_max, 0.0) || !isgreaterequal(r->contacts_sum, 0.0) ||
+           !isgreaterequal(r->row_sweeps, 0.0) || !isgreaterequal(r->row_true, 0.0) ||
+           !isgreaterequal(r->row_contacts, 0.0))
     bad = "next_snap, wall_seconds or a sum";
   else if (nrows_len % SF_NCOLS != 0 || nrows_len / SF_NCOLS > (size_t)r->rows_cap)
     bad = "flow_rows (they do not fit this case)";
@@ -411,7 +414,8 @@ static sf_status deposit(run_state *r, sf_error *err) {
   r->column_top = column_top(r);
   r->phi_b = measure_phi_b(r);
   const double o_top = r->c->orifice.y0 + r->c->orifice.D;
-  if (!(r->phi_b > 0.0 && r->phi_b <= 1.0) || !(r->column_top > o_top))
+  /* quiet comparisons: phi_b is NaN when the box is empty (Debug builds trap ordered ones) */
+  if (!(isgreater(r->phi_b, 0.0) && islessequal(r->phi_b, 1.0)) || !(r->column_top > o_top))
     return sf_error_set(err, SF_ERR_NO_RESULT,
                         "the deposit's column reaches %.4g m (phi_b = %.3g): too low to measure "
                         "phi_b or to cover the window's top at %.4g m; more numerics.particles",
