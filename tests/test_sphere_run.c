@@ -173,18 +173,27 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
                              "sphere_run_hit/particles/particles_000000.vtp"));
 }
 
-/* Interrupted at step 70 of 140 (as SIGTERM would: checkpoint.h5, SF_ERR_INTERRUPTED); the
+/* Interrupted at step 150 of 300 (as SIGTERM would: checkpoint.h5, SF_ERR_INTERRUPTED); the
  * checkpoint refused to a case it does not belong to (SF_ERR_IO); then resumed: flow.csv,
  * particles.pvd, the last dump and the summary's numbers are byte for byte those of the
  * uninterrupted run. */
 static void resume_is_bit_identical(sf_test *t) {
   setenv("SILOFLOW_CACHE", "sphere_cache_resume", 1);
   sf_case c;
-  small_case(&c, 140);
+  small_case(&c, 300);
   sf_error err;
   SF_CHECK(t, trun_finished(run(&c, "sphere_run_full", false, -1, &err)));
-  sf_status s = run(&c, "sphere_run_part", false, 70, &err);
+  sf_status s = run(&c, "sphere_run_part", false, 150, &err);
   SF_CHECK_INT(t, s, SF_ERR_INTERRUPTED);
+  /* spheres out by the stop: the test needs re-insertions after it (they draw from the RNG) */
+  int64_t out_at_stop = -1;
+  sf_checkpoint_reader *cr = NULL;
+  if (sf_checkpoint_open(&cr, "sphere_run_part/checkpoint.h5", NULL) == SF_OK) {
+    if (sf_checkpoint_get_int64(cr, "silo_spheres_out", &out_at_stop, NULL) != SF_OK)
+      out_at_stop = -1;
+    sf_checkpoint_close(&cr);
+  }
+  SF_CHECK(t, out_at_stop >= 0);
   /* the checkpoint of another case (one sphere more, another time step) is refused, the file
    * named, and left as it was */
   sf_case other = c;
@@ -200,9 +209,9 @@ static void resume_is_bit_identical(sf_test *t) {
   s = run(&c, "sphere_run_part", true, -1, &err);
   if (!trun_finished(s)) fprintf(stderr, "%s\n", err.message);
   SF_CHECK(t, trun_finished(s));
-  /* the dump at t = 0.02 s (step 100) is written after the resume */
-  static const char *const files[] = {"flow.csv", "particles.pvd",
-                                      "particles/particles_000001.vtp"};
+  /* the dumps at t = 0.04 and 0.06 s (steps 200, 300) are written after the resume */
+  static const char *const files[] = {"flow.csv", "particles.pvd", "particles/particles_000002.vtp",
+                                      "particles/particles_000003.vtp"};
   for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
     char pa[256], pb[256];
     snprintf(pa, sizeof pa, "sphere_run_full/%s", files[k]);
@@ -226,6 +235,9 @@ static void resume_is_bit_identical(sf_test *t) {
     const char *ha = sf_json_string(a, "state_hash"), *hb = sf_json_string(b, "state_hash");
     SF_CHECK(t, ha && hb && strcmp(ha, hb) == 0);
     SF_CHECK(t, sf_json_number(b, "wall_seconds") > 0.0);
+    printf("  %lld spheres out by the stop at step 150, %g by step 300\n", (long long)out_at_stop,
+           sf_json_number(b, "spheres_out"));
+    SF_CHECK(t, sf_json_number(b, "spheres_out") > (double)out_at_stop);
   }
   cJSON_Delete(a);
   cJSON_Delete(b);
