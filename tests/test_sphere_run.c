@@ -320,12 +320,36 @@ static void quick_case_rate_is_the_slope(sf_test *t) {
   sf_table_destroy(&tb);
 }
 
+/* SIGINT/SIGTERM during the deposition (the flag already set): the run stops there with
+ * SF_ERR_INTERRUPTED (exit 130), saying that there is nothing to resume, and caches nothing. */
+static void signal_during_deposition_stops_it(sf_test *t) {
+  setenv("SILOFLOW_CACHE", "sphere_cache_signal", 1);
+  SF_CHECK(t, system("rm -rf sphere_cache_signal sphere_run_signal") == 0);
+  sf_case c;
+  small_case(&c, 10);
+  sf_error err;
+  SF_CHECK(t, sf_rundir_prepare("sphere_run_signal", SF_RUNDIR_FORCE, &err) == SF_OK);
+  static volatile sig_atomic_t stop = 1;
+  sf_logger log;
+  sf_logger_init(&log, true);
+  sf_run_env env = {.dir = "sphere_run_signal",
+                    .case_origin = "test",
+                    .quiet = true,
+                    .log = &log,
+                    .stop_requested = &stop};
+  sf_status s = sf_run_spheres_until(&c, &env, -1, &err);
+  SF_CHECK_INT(t, s, SF_ERR_INTERRUPTED);
+  SF_CHECK(t, s == SF_OK || strstr(err.message, "during the deposition") != NULL);
+  SF_CHECK(t, system("test -z \"$(ls -A sphere_cache_signal)\"") == 0);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(run_outputs_agree),
       SF_TEST_ENTRY(cached_packing_gives_the_same_run),
       SF_TEST_ENTRY(resume_is_bit_identical),
       SF_TEST_ENTRY(small_window_clogs),
+      SF_TEST_ENTRY(signal_during_deposition_stops_it),
       SF_TEST_ENTRY(quick_case_rate_is_the_slope),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);

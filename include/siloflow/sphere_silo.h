@@ -33,6 +33,7 @@
 #ifndef SILOFLOW_SPHERE_SILO_H
 #define SILOFLOW_SPHERE_SILO_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -85,6 +86,10 @@ typedef struct sf_sphere_deposit_info {
 
 /* The deposition above (the silo must be empty). SF_ERR_NUMERIC from a failed step. */
 sf_status sf_sphere_silo_deposit(sf_sphere_silo *silo, sf_sphere_deposit_info *info, sf_error *err);
+/* The same, polling *stop (may be NULL) between steps: when it is set the deposition stops
+ * with SF_ERR_INTERRUPTED (the silo is left part-deposited: destroy it). */
+sf_status sf_sphere_silo_deposit_until(sf_sphere_silo *silo, volatile sig_atomic_t *stop,
+                                       sf_sphere_deposit_info *info, sf_error *err);
 
 /* Removes the door: the window opens (the discharge's t = 0 is the world's time now). */
 void sf_sphere_silo_open(sf_sphere_silo *silo);
@@ -140,10 +145,11 @@ uint64_t sf_sphere_silo_packing_key(const sf_sphere_silo *silo);
  * key is read instead of depositing (*from_cache true; the state is then bit for bit the
  * one the deposition left, RNG included), otherwise the silo deposits and the result is
  * stored there (a failure to store is logged, not an error). An unusable entry is logged
- * and deposited again. */
+ * and deposited again. *stop (may be NULL) is polled as by sf_sphere_silo_deposit_until
+ * (nothing is cached then). */
 sf_status sf_sphere_silo_deposit_cached(sf_sphere_silo *silo, const char *cache_dir, sf_logger *log,
-                                        sf_sphere_deposit_info *info, bool *from_cache,
-                                        sf_error *err);
+                                        volatile sig_atomic_t *stop, sf_sphere_deposit_info *info,
+                                        bool *from_cache, sf_error *err);
 
 /* The mean flow rate (M(t2) - M(t1)) / (t2 - t1), kg/s, of two readings of the cumulative
  * mass out at times t1 < t2 (NaN when t2 <= t1). */

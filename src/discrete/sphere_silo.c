@@ -174,6 +174,11 @@ static double column_top(sf_sphere_silo *s) {
 }
 
 sf_status sf_sphere_silo_deposit(sf_sphere_silo *s, sf_sphere_deposit_info *info, sf_error *err) {
+  return sf_sphere_silo_deposit_until(s, NULL, info, err);
+}
+
+sf_status sf_sphere_silo_deposit_until(sf_sphere_silo *s, volatile sig_atomic_t *stop,
+                                       sf_sphere_deposit_info *info, sf_error *err) {
   sf_spheres_bodies b = sf_spheres_get_bodies(s->world);
   if (b.n != 0)
     return sf_error_set(err, SF_ERR_INPUT, "sphere silo: deposition into a silo with %d spheres",
@@ -197,6 +202,11 @@ sf_status sf_sphere_silo_deposit(sf_sphere_silo *s, sf_sphere_deposit_info *info
     di.energy = sf_spheres_kinetic_energy(s->world) / scale;
     di.settled = di.steps >= min_steps && di.energy < s->p.settle_energy;
     if (di.settled || di.steps >= s->p.settle_max_steps) break;
+    if (stop && *stop)
+      return sf_error_set(err, SF_ERR_INTERRUPTED,
+                          "interrupted during the deposition (step %d); nothing to resume: the "
+                          "next run deposits again",
+                          di.steps);
     sf_spheres_step_stats st;
     sf_status rc = sf_spheres_step(s->world, &st, err);
     if (rc != SF_OK) return rc;

@@ -186,8 +186,8 @@ static void empty_world(sf_sphere_silo *silo) {
 }
 
 sf_status sf_sphere_silo_deposit_cached(sf_sphere_silo *silo, const char *cache_dir, sf_logger *log,
-                                        sf_sphere_deposit_info *info, bool *from_cache,
-                                        sf_error *err) {
+                                        volatile sig_atomic_t *stop, sf_sphere_deposit_info *info,
+                                        bool *from_cache, sf_error *err) {
   *from_cache = false;
   memset(info, 0, sizeof *info);
   char path[4200] = "";
@@ -218,7 +218,7 @@ sf_status sf_sphere_silo_deposit_cached(sf_sphere_silo *silo, const char *cache_
       memset(info, 0, sizeof *info);
     }
   }
-  sf_status st = sf_sphere_silo_deposit(silo, info, err);
+  sf_status st = sf_sphere_silo_deposit_until(silo, stop, info, err);
   if (st != SF_OK) return st;
   if (cache_dir) {
     sf_error e2;

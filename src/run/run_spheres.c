@@ -402,8 +402,8 @@ static sf_status deposit(run_state *r, sf_error *err) {
   else
     sf_log_warn(r->env->log, "no packing cache: %s", ce.message);
   sf_sphere_deposit_info di;
-  sf_status s =
-      sf_sphere_silo_deposit_cached(r->silo, cache_dir, r->env->log, &di, &r->deposit_cached, err);
+  sf_status s = sf_sphere_silo_deposit_cached(r->silo, cache_dir, r->env->log,
+                                              r->env->stop_requested, &di, &r->deposit_cached, err);
   if (s != SF_OK) return s;
   if (!di.settled)
     sf_log_warn(r->env->log,
