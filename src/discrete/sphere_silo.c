@@ -174,6 +174,11 @@ static double column_top(sf_sphere_silo *s) {
 }
 
 sf_status sf_sphere_silo_deposit(sf_sphere_silo *s, sf_sphere_deposit_info *info, sf_error *err) {
+  return sf_sphere_silo_deposit_until(s, NULL, info, err);
+}
+
+sf_status sf_sphere_silo_deposit_until(sf_sphere_silo *s, volatile sig_atomic_t *stop,
+                                       sf_sphere_deposit_info *info, sf_error *err) {
   sf_spheres_bodies b = sf_spheres_get_bodies(s->world);
   if (b.n != 0)
     return sf_error_set(err, SF_ERR_INPUT, "sphere silo: deposition into a silo with %d spheres",
@@ -197,6 +202,11 @@ sf_status sf_sphere_silo_deposit(sf_sphere_silo *s, sf_sphere_deposit_info *info
     di.energy = sf_spheres_kinetic_energy(s->world) / scale;
     di.settled = di.steps >= min_steps && di.energy < s->p.settle_energy;
     if (di.settled || di.steps >= s->p.settle_max_steps) break;
+    if (stop && *stop)
+      return sf_error_set(err, SF_ERR_INTERRUPTED,
+                          "interrupted during the deposition (step %d); nothing to resume: the "
+                          "next run deposits again",
+                          di.steps);
     sf_spheres_step_stats st;
     sf_status rc = sf_spheres_step(s->world, &st, err);
     if (rc != SF_OK) return rc;
@@ -212,6 +222,7 @@ void sf_sphere_silo_open(sf_sphere_silo *silo) {
   if (silo->p.geometry.orifice.D > 0.0) sf_spheres_wall_set_active(silo->world, DOOR_WALL, false);
   silo->open = true;
   silo->counters.t_open = sf_spheres_time(silo->world);
+  silo->counters.t_last_out = silo->counters.t_open;
 }
 
 bool sf_sphere_silo_is_open(const sf_sphere_silo *silo) {
@@ -266,12 +277,27 @@ sf_status sf_sphere_silo_step(sf_sphere_silo *s, sf_sphere_silo_step_info *info,
   s->counters.spheres_out += si.spheres_out;
   s->counters.reinserted += si.spheres_out;
   s->counters.mass_out += si.mass_out;
+  if (si.spheres_out > 0) s->counters.t_last_out = sf_spheres_time(s->world);
   if (info) *info = si;
   return SF_OK;
 }
 
 const sf_sphere_silo_counters *sf_sphere_silo_get_counters(const sf_sphere_silo *silo) {
   return &silo->counters;
+}
+
+void sf_sphere_silo_set_counters(sf_sphere_silo *silo, const sf_sphere_silo_counters *counters,
+                                 bool open) {
+  if (open) sf_sphere_silo_open(silo);
+  silo->counters = *counters;
+}
+
+sf_rng *sf_sphere_silo_rng(sf_sphere_silo *silo) {
+  return silo->rng;
+}
+
+bool sf_sphere_silo_clogged(const sf_sphere_silo *silo, double window) {
+  return silo->open && sf_spheres_time(silo->world) - silo->counters.t_last_out > window;
 }
 
 double sf_sphere_silo_flow_rate(double mass1, double t1, double mass2, double t2) {
