@@ -9,6 +9,7 @@
 
 #include "sf_test.h"
 #include "siloflow/sphere_silo.h"
+#include "sphere_overlap.h"
 
 static sf_sphere_silo_params small_silo(uint64_t seed, double D) {
   sf_sphere_silo_params p = sf_sphere_silo_default_params();
@@ -41,20 +42,6 @@ static void step_or_die(sf_test *t, sf_sphere_silo *s, sf_sphere_silo_step_info 
     SF_CHECK(t, false);
     exit(1);
   }
-}
-
-/* The largest overlap between two spheres, m (negative: none touch). */
-static double max_pair_overlap(sf_spheres *w) {
-  sf_spheres_bodies b = sf_spheres_get_bodies(w);
-  double o = -INFINITY;
-  for (int i = 0; i < b.n; i++)
-    for (int j = i + 1; j < b.n; j++) {
-      double r2 = 0.0;
-      for (int a = 0; a < 3; a++)
-        r2 += (b.x[3 * i + a] - b.x[3 * j + a]) * (b.x[3 * i + a] - b.x[3 * j + a]);
-      o = fmax(o, b.r[i] + b.r[j] - sqrt(r2));
-    }
-  return o;
 }
 
 /* The largest overlap of a sphere with the inner faces x = 0, x = L, y = 0, z = 0, z = W

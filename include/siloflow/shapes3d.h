@@ -1,6 +1,7 @@
 /* shapes3d.h — the surfaces of a 3D silo that grains touch: plates (floor, front, back and side
- * walls, optionally with a rectangular window whose edges are rounded) and the inside of a
- * vertical cylinder (optionally with a window of given height and arc length). The geometry
+ * walls, optionally with a rectangular window whose edges are rounded), the inside of a
+ * vertical cylinder (optionally with a window of given height and arc length) and horizontal
+ * disks (the cylinder's floor). The geometry
  * layer describes the shapes and answers the one question contact detection asks: the signed
  * distance from a point to the surface and the unit normal there (docs/discrete-3d.md,
  * "Walls").
@@ -27,6 +28,11 @@
  * the window's arc length on the inner face is 2 R half_angle); its horizontal edges are
  * arcs (tori) at heights wy0 - rho and wy1 + rho, whose inner tops are at wy0 and wy1.
  *
+ * Disk. A horizontal slab of thickness 2 rho below its face: the points within rho of the
+ * skeleton disk of radius R about (cx, cz) at height y - rho. Its face is the plane y over
+ * the radius R; beyond R its edge is rounded (a torus of radius rho), so the solid ends at
+ * radius R + rho.
+ *
  * Signed distance: the distance from p to the solid, negative inside it (a grain of radius r
  * touches the shape when the distance of its centre is r). The normal points from the
  * closest point of the skeleton to p (the direction in which the surface pushes the grain). */
@@ -38,7 +44,7 @@
 #include "siloflow/geometry.h"
 #include "siloflow/status.h"
 
-typedef enum { SF_SHAPE3_PLATE, SF_SHAPE3_CYLINDER } sf_shape3_kind;
+typedef enum { SF_SHAPE3_PLATE, SF_SHAPE3_CYLINDER, SF_SHAPE3_DISK } sf_shape3_kind;
 
 typedef struct sf_plate3 {
   double o[3];               /* a point of the face, m */
@@ -61,10 +67,18 @@ typedef struct sf_cylinder3 {
   double rho;        /* edge radius = half the shell's thickness, m (>= 0) */
 } sf_cylinder3;
 
+typedef struct sf_disk3 {
+  double cx, cz; /* centre, m */
+  double y;      /* height of the face (the solid is below it), m */
+  double R;      /* radius of the face, m */
+  double rho;    /* edge radius = half the slab's thickness, m (>= 0) */
+} sf_disk3;
+
 typedef struct sf_shape3 {
   sf_shape3_kind kind;
   sf_plate3 plate;       /* kind == SF_SHAPE3_PLATE */
   sf_cylinder3 cylinder; /* kind == SF_SHAPE3_CYLINDER */
+  sf_disk3 disk;         /* kind == SF_SHAPE3_DISK */
 } sf_shape3;
 
 /* A plate whose face is the plane through o with normal n, axes e1 (unit, orthogonal to n)
@@ -86,6 +100,11 @@ sf_status sf_shape3_cylinder(double cx, double cz, double R, double y0, double y
                              double phi_c, double arc_length, double wy0, double wy1,
                              sf_shape3 *out, sf_error *err);
 
+/* A horizontal disk facing up: face y over the radius R about (cx, cz), slab of thickness
+ * 2 rho below it, rounded edge. SF_ERR_INPUT when R <= 0 or rho < 0. */
+sf_status sf_shape3_disk(double cx, double cz, double y, double R, double rho, sf_shape3 *out,
+                         sf_error *err);
+
 /* Signed distance from p to the shape (top of this file), m; normal[3] receives the unit
  * normal from the shape towards p. */
 double sf_shape3_distance(const sf_shape3 *s, const double p[3], double normal[3]);
@@ -105,9 +124,13 @@ sf_status sf_shape3_thin_silo(const sf_geometry *g, double rho, sf_shape3 *walls
 /* The walls of the cylindrical silo of g (SF_SILO_CYL, dimension 3D): the inside of the tube
  * of diameter L about the vertical axis (x, z) = (L/2, L/2), up to the height H of g, with the
  * orifice of g as a window of heights [y0, y0 + D] and arc length W on the inner face around
- * the direction +x (phi_c = 0: the window faces x = L), and a square floor plate y = 0 over
- * [0, L] x [0, L] (its sides touch the tube at the window's centre line, so grains that leave
- * through the window fall beside it). Writes them in that order (tube, floor) and returns
+ * the direction +x (phi_c = 0: the window faces x = L), and a floor disk of face y = 0 and
+ * radius L/2 + rho, whose rounded edge lies under the tube's shell (its solid ends at radius
+ * L/2 + 2 rho, the tube's outer face: nothing of the floor is outside the tube, so a grain
+ * that left through the window, centre beyond L/2 + 2 rho, touches no wall of the silo;
+ * a square floor would extend under the window by L/2 (1/cos(phi) - 1) at angle phi). The
+ * tube goes down to y = -2 rho, the floor's underside, so that the inner corner is closed.
+ * Writes them in that order (tube, floor) and returns
  * SF_OK, or SF_ERR_INPUT when g is not a 3D cylindrical silo, the window does not fit or
  * max < 2. */
 sf_status sf_shape3_cylinder_silo(const sf_geometry *g, double rho, sf_shape3 *walls, int max,

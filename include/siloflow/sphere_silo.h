@@ -1,9 +1,8 @@
-/* sphere_silo.h — the thin rectangular silo of rigid spheres (3D contact dynamics,
- * spheres.h): its walls, random deposition into the closed silo, the opening of the window,
- * the count of the spheres that leave and their re-insertion on top of the column, and the
- * discharge counter from which the flow rate Q_i(t) follows (docs/discrete-3d.md, "The
- * silo"; the experiment is Zhou, Lagrée, Popinet, Ruyer & Aussillous, J. Fluid Mech. 829
- * (2017) 459–485).
+/* sphere_silo.h — the thin rectangular silo and the cylindrical silo of rigid spheres (3D
+ * contact dynamics, spheres.h): their walls, random deposition into the closed silo, the opening of
+ * the window, the count of the spheres that leave and their re-insertion on top of the column, and
+ * the discharge counter from which the flow rate Q_i(t) follows (docs/discrete-3d.md, "The silo";
+ * the experiment is Zhou, Lagrée, Popinet, Ruyer & Aussillous, J. Fluid Mech. 829 (2017) 459–485).
  *
  * Frame of geometry.h: x across the silo (inner faces x = 0 and x = L), y up (floor y = 0),
  * z across the thickness (front z = 0, back z = W). The walls are those of
@@ -28,6 +27,19 @@
  * sphere; a height above the walls (y + r > H) is a numerical failure. So N is constant and
  * spheres out = spheres re-inserted at every step.
  *
+ * Cylindrical silo (geometry SF_SILO_CYL, SF_DIM_3D: L the diameter, W the window's arc
+ * length on the inner face): the walls of sf_shape3_cylinder_silo with rho = d_M / 2 (the
+ * tube about the axis (x, z) = (L/2, L/2) with the window [y0, y0 + D] of arc W centred on
+ * the direction +x, rounded edges; a floor disk y = 0 whose rounded edge lies under the
+ * tube's shell). The door is a tube without a window over the window's heights widened by
+ * rho. The lattice is the thin silo's square one over [0, L] x [0, L] in (x, z), restricted
+ * to the sites at most R - rho - sqrt(2) 0.05 d from the axis (R = L/2), so no sphere
+ * overlaps the tube. The outlet is the tube's outer face: a sphere has left when its centre
+ * is more than R + 2 rho from the axis (it can only get there through the window; beyond it
+ * no wall of the silo can touch it). Re-insertion: (x, z) uniform in the disk of radius
+ * R - r about the axis, y as above. sf_sphere_silo_x_out is then L + 2 rho, the outlet
+ * radius along the window's centre line.
+ *
  * Flow rate: the cumulative mass out M(t) (kg) since the opening; Q_i over [t1, t2] is
  * (M(t2) - M(t1)) / (t2 - t1) (sf_sphere_silo_flow_rate). */
 #ifndef SILOFLOW_SPHERE_SILO_H
@@ -42,7 +54,8 @@
 #include "siloflow/status.h"
 
 typedef struct sf_sphere_silo_params {
-  sf_geometry geometry; /* SF_SILO_RECT, SF_DIM_3D: L, W, H, orifice [y0, y0 + D] on x = L, g */
+  sf_geometry geometry; /* SF_DIM_3D; SF_SILO_RECT: L, W, H, orifice [y0, y0 + D] on x = L;
+                         * SF_SILO_CYL: diameter L, window arc W, H, orifice heights; g */
   double d, dispersion; /* mean diameter (m); radii uniform in d/2 (1 +- dispersion/2) */
   double rho_p;         /* kg/m^3 */
   double friction_particle, friction_wall;
@@ -58,19 +71,24 @@ typedef struct sf_sphere_silo_params {
  * rho_p 2500, mu = 0.4, mu_w = 0.5, dt = 0.2 ms, theta 1/2, tolerance 1e-3, cap 200,
  * L = 40 mm, W = 3.5 mm, H = 60 mm, y0 = 5 mm, D = 6 mm, 600 spheres, seed 1). */
 sf_sphere_silo_params sf_sphere_silo_default_params(void);
+/* The same beads and solver in a small cylindrical silo: diameter L = 20 mm, window of arc
+ * W = 8 mm and heights [3, 9] mm (y0 = 3 mm, D = 6 mm), H = 40 mm, 600 spheres. */
+sf_sphere_silo_params sf_sphere_silo_cylinder_default_params(void);
 
 typedef struct sf_sphere_silo sf_sphere_silo;
 
 /* A closed silo (door on) with its walls and no spheres. SF_ERR_INPUT (message: the
- * parameter and its accepted range) on a geometry that is not a thin 3D rectangular silo, a
- * window that does not fit in the right wall, d <= 0, dispersion outside [0, 1], or more
- * spheres than the lattice holds below H; SF_ERR_NOMEM. */
+ * parameter and its accepted range) on a geometry that is not a 3D thin rectangular or
+ * cylindrical silo, a window that does not fit in the wall (cylinder: an arc W of at least
+ * the circumference pi L, heights widened by rho outside [-2 rho, H]), d <= 0, dispersion
+ * outside [0, 1], or more spheres than the lattice holds below H; SF_ERR_NOMEM. */
 sf_status sf_sphere_silo_create(const sf_sphere_silo_params *p, sf_sphere_silo **out,
                                 sf_error *err);
 void sf_sphere_silo_destroy(sf_sphere_silo **silo);
 sf_spheres *sf_sphere_silo_world(sf_sphere_silo *silo);
 const sf_sphere_silo_params *sf_sphere_silo_get_params(const sf_sphere_silo *silo);
-/* rho = d_M / 2, the walls' edge radius, m; the outlet plane x_out, m. */
+/* rho = d_M / 2, the walls' edge radius, m; the outlet plane x_out (cylinder: L + 2 rho, the
+ * outlet radius R + 2 rho along the window's centre line), m. */
 double sf_sphere_silo_rho(const sf_sphere_silo *silo);
 double sf_sphere_silo_x_out(const sf_sphere_silo *silo);
 
@@ -90,7 +108,7 @@ bool sf_sphere_silo_is_open(const sf_sphere_silo *silo);
 
 typedef struct sf_sphere_silo_step_info {
   sf_spheres_step_stats world;
-  int spheres_out;    /* spheres beyond x_out after the step (each re-inserted) */
+  int spheres_out;    /* spheres beyond the outlet after the step (each re-inserted) */
   double mass_out;    /* their mass, kg */
   double max_overlap; /* largest overlap of a re-inserted sphere with any sphere (<= 0), m */
 } sf_sphere_silo_step_info;

@@ -1,13 +1,15 @@
-/* sphere_silo.c — the thin rectangular silo of spheres: walls and door, deposition on a
- * loose lattice, the opening, the outlet count and re-insertion on top of the column
- * (include/siloflow/sphere_silo.h, docs/discrete-3d.md "The silo"). */
+/* sphere_silo.c — the silo of spheres: walls and door, deposition on a loose lattice, the
+ * opening, the outlet count and re-insertion on top of the column (include/siloflow/
+ * sphere_silo.h, docs/discrete-3d.md "The silo"). The thin rectangular silo is here; the
+ * cylinder's walls, lattice, outlet and re-insertion draw are in sphere_silo_cylinder.c. */
 #include "siloflow/sphere_silo.h"
 
 #include <math.h>
 #include <stdlib.h>
 
-#define SILO_WALLS 5            /* floor, left, right, front, back */
-#define DOOR_WALL SILO_WALLS    /* the door over the window */
+#include "sphere_silo_cylinder.h"
+
+#define SILO_WALLS 5            /* thin silo: floor, left, right, front, back */
 #define LATTICE_PITCH 1.1       /* of d_M */
 #define LATTICE_JITTER 0.05     /* of d, each way, in x and z */
 #define REINSERT_CLEARANCE 0.05 /* of d */
@@ -19,7 +21,11 @@ struct sf_sphere_silo {
   sf_spheres *world;
   sf_rng *rng;
   double rho, d_M, x_out;
-  int nx, nz; /* lattice columns along x and z */
+  int nx, nz;    /* thin silo: lattice columns along x and z */
+  int per_layer; /* lattice sites per layer */
+  int door;      /* index of the door wall (after the silo's walls) */
+  bool cylinder; /* SF_SILO_CYL: the sites, outlet and re-insertion of cyl */
+  sf_silo_cylinder cyl;
   bool open;
   sf_sphere_silo_counters counters;
 };
@@ -48,6 +54,17 @@ sf_sphere_silo_params sf_sphere_silo_default_params(void) {
       .settle_energy = 1e-4,
       .settle_max_steps = 20000,
   };
+  return p;
+}
+
+sf_sphere_silo_params sf_sphere_silo_cylinder_default_params(void) {
+  sf_sphere_silo_params p = sf_sphere_silo_default_params();
+  p.geometry.shape = SF_SILO_CYL;
+  p.geometry.L = 0.020;
+  p.geometry.W = 8e-3;
+  p.geometry.H = 0.040;
+  p.geometry.orifice.y0 = 3e-3;
+  p.geometry.orifice.D = 6e-3;
   return p;
 }
 
@@ -80,27 +97,41 @@ sf_status sf_sphere_silo_create(const sf_sphere_silo_params *p, sf_sphere_silo *
   s->rho = 0.5 * s->d_M;
   s->x_out = g->L + 2.0 * s->rho;
   sf_shape3 walls[SILO_WALLS + 1];
-  sf_status st = sf_shape3_thin_silo(g, s->rho, walls, SILO_WALLS, err);
+  sf_status st;
+  s->cylinder = g->shape == SF_SILO_CYL;
+  if (s->cylinder) {
+    st = sf_silo_cylinder_init(g, s->rho, lattice_pitch(s), LATTICE_JITTER * p->d, &s->cyl, walls,
+                               err);
+    s->door = SF_SILO_CYLINDER_WALLS;
+    s->per_layer = s->cyl.sites;
+  } else {
+    st = sf_shape3_thin_silo(g, s->rho, walls, SILO_WALLS, err);
+    s->door = SILO_WALLS;
+    s->nx = (int)floor(g->L / lattice_pitch(s));
+    s->nz = (int)floor(g->W / lattice_pitch(s));
+    s->per_layer = s->nx * s->nz;
+  }
   if (st != SF_OK) {
     free(s);
     return st;
   }
-  s->nx = (int)floor(g->L / lattice_pitch(s));
-  s->nz = (int)floor(g->W / lattice_pitch(s));
-  const int per_layer = s->nx * s->nz;
+  const int per_layer = s->per_layer;
   const int layers = per_layer > 0 ? (p->particles + per_layer - 1) / per_layer : 0;
   if (per_layer < 1 || (layers > 0 && lattice_y(s, layers - 1) + s->rho > g->H)) {
     const double d_M = s->d_M;
+    sf_silo_cylinder_free(&s->cyl);
     free(s);
     return sf_error_set(err, SF_ERR_INPUT,
                         "sphere silo: %d spheres of d_M = %g m do not fit on the deposition "
-                        "lattice (pitch %g d_M) of L = %g m, W = %g m below H = %g m",
-                        p->particles, d_M, LATTICE_PITCH, g->L, g->W, g->H);
+                        "lattice (pitch %g d_M, %d per layer) of L = %g m, W = %g m below H = "
+                        "%g m",
+                        p->particles, d_M, LATTICE_PITCH, per_layer, g->L, g->W, g->H);
   }
   const double X[3] = {-1, 0, 0}, Z[3] = {0, 0, 1}, oL[3] = {g->L, 0, 0};
   const double t = 2.0 * s->rho, y0 = g->orifice.y0 - s->rho, y1 = y0 + g->orifice.D + t;
-  if (g->orifice.D > 0.0 && (st = sf_shape3_plate(oL, X, Z, -t, g->W + t, y0, y1, s->rho,
-                                                  &walls[DOOR_WALL], err)) != SF_OK) {
+  if (!s->cylinder && g->orifice.D > 0.0 &&
+      (st = sf_shape3_plate(oL, X, Z, -t, g->W + t, y0, y1, s->rho, &walls[s->door], err)) !=
+          SF_OK) {
     free(s);
     return st;
   }
@@ -123,13 +154,14 @@ sf_status sf_sphere_silo_create(const sf_sphere_silo_params *p, sf_sphere_silo *
   wp.lo[2] = -2.0 * t;
   wp.hi[0] = s->x_out + 2.0 * t;
   wp.hi[1] = g->H + 2.0 * t;
-  wp.hi[2] = g->W + 2.0 * t;
+  wp.hi[2] = (s->cylinder ? g->L : g->W) + 2.0 * t;
   if ((st = sf_spheres_create(&wp, &s->world, err)) != SF_OK) {
+    sf_silo_cylinder_free(&s->cyl);
     free(s);
     return st;
   }
-  for (int k = 0; k < SILO_WALLS; k++) sf_spheres_add_wall(s->world, &walls[k], p->friction_wall);
-  if (g->orifice.D > 0.0) sf_spheres_add_wall(s->world, &walls[DOOR_WALL], p->friction_wall);
+  for (int k = 0; k < s->door; k++) sf_spheres_add_wall(s->world, &walls[k], p->friction_wall);
+  if (g->orifice.D > 0.0) sf_spheres_add_wall(s->world, &walls[s->door], p->friction_wall);
   s->rng = sf_rng_create(p->seed);
   if (!s->rng) {
     sf_sphere_silo_destroy(&s);
@@ -143,6 +175,7 @@ void sf_sphere_silo_destroy(sf_sphere_silo **silo) {
   if (!*silo) return;
   sf_spheres_destroy(&(*silo)->world);
   sf_rng_destroy(&(*silo)->rng);
+  sf_silo_cylinder_free(&(*silo)->cyl);
   free(*silo);
   *silo = NULL;
 }
@@ -179,12 +212,13 @@ sf_status sf_sphere_silo_deposit(sf_sphere_silo *s, sf_sphere_deposit_info *info
     return sf_error_set(err, SF_ERR_INPUT, "sphere silo: deposition into a silo with %d spheres",
                         b.n);
   const double L = s->p.geometry.L, W = s->p.geometry.W, j = LATTICE_JITTER * s->p.d;
-  const int per_layer = s->nx * s->nz;
+  const int per_layer = s->per_layer;
   for (int k = 0; k < s->p.particles; k++) {
     const int layer = k / per_layer, c = k % per_layer;
-    const double x[3] = {(c % s->nx + 0.5) * L / s->nx + sf_rng_uniform_range(s->rng, -j, j),
-                         lattice_y(s, layer),
-                         (c / s->nx + 0.5) * W / s->nz + sf_rng_uniform_range(s->rng, -j, j)};
+    const double xs = s->cylinder ? s->cyl.site[2 * c] : (c % s->nx + 0.5) * L / s->nx;
+    const double zs = s->cylinder ? s->cyl.site[2 * c + 1] : (c / s->nx + 0.5) * W / s->nz;
+    const double x[3] = {xs + sf_rng_uniform_range(s->rng, -j, j), lattice_y(s, layer),
+                         zs + sf_rng_uniform_range(s->rng, -j, j)};
     sf_status st = sf_spheres_add(
         s->world, x, sf_spheres_draw_radius(s->rng, s->p.d, s->p.dispersion), NULL, err);
     if (st != SF_OK) return st;
@@ -209,7 +243,7 @@ sf_status sf_sphere_silo_deposit(sf_sphere_silo *s, sf_sphere_deposit_info *info
 
 void sf_sphere_silo_open(sf_sphere_silo *silo) {
   if (silo->open) return;
-  if (silo->p.geometry.orifice.D > 0.0) sf_spheres_wall_set_active(silo->world, DOOR_WALL, false);
+  if (silo->p.geometry.orifice.D > 0.0) sf_spheres_wall_set_active(silo->world, silo->door, false);
   silo->open = true;
   silo->counters.t_open = sf_spheres_time(silo->world);
 }
@@ -218,15 +252,25 @@ bool sf_sphere_silo_is_open(const sf_sphere_silo *silo) {
   return silo->open;
 }
 
+/* Whether the centre x has left the silo: beyond the outlet plane (thin) or radius. */
+static bool is_out(const sf_sphere_silo *s, const double x[3]) {
+  return s->cylinder ? sf_silo_cylinder_is_out(&s->cyl, x) : x[0] > s->x_out;
+}
+
 /* Puts sphere k back on top of the column (top of sphere_silo.h); returns its largest
  * overlap with any other sphere (<= 0 when none), or NAN when it does not fit below H. */
 static double reinsert(sf_sphere_silo *s, sf_spheres_bodies *b, int k) {
   const double L = s->p.geometry.L, W = s->p.geometry.W, r = b->r[k];
-  const double x = sf_rng_uniform_range(s->rng, r, L - r);
-  const double z = sf_rng_uniform_range(s->rng, r, W - r);
+  double x, z;
+  if (s->cylinder) {
+    sf_silo_cylinder_draw_xz(&s->cyl, r, s->rng, &x, &z);
+  } else {
+    x = sf_rng_uniform_range(s->rng, r, L - r);
+    z = sf_rng_uniform_range(s->rng, r, W - r);
+  }
   double y = r;
   for (int q = 0; q < b->n; q++) {
-    if (q == k || b->x[3 * q] > s->x_out) continue; /* itself, or leaving too */
+    if (q == k || is_out(s, b->x + 3 * q)) continue; /* itself, or leaving too */
     const double dx = x - b->x[3 * q], dz = z - b->x[3 * q + 2], R = r + b->r[q];
     const double h2 = dx * dx + dz * dz;
     if (h2 < R * R) y = fmax(y, b->x[3 * q + 1] + sqrt(R * R - h2));
@@ -252,7 +296,7 @@ sf_status sf_sphere_silo_step(sf_sphere_silo *s, sf_sphere_silo_step_info *info,
   if (st != SF_OK) return st;
   sf_spheres_bodies b = sf_spheres_get_bodies(s->world);
   for (int k = 0; k < b.n; k++) {
-    if (!(b.x[3 * k] > s->x_out)) continue;
+    if (!is_out(s, b.x + 3 * k)) continue;
     si.spheres_out++;
     si.mass_out += b.m[k];
     const double overlap = reinsert(s, &b, k);

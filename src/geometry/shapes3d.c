@@ -1,5 +1,6 @@
 /* shapes3d.c — the walls of a 3D silo: plates with a window, the inside of a cylinder with a
- * window, their signed distances and normals (shapes3d.h, docs/discrete-3d.md "Walls"). */
+ * window, horizontal disks, their signed distances and normals (shapes3d.h, docs/discrete-3d.md
+ * "Walls"). */
 #include "siloflow/shapes3d.h"
 
 #include <math.h>
@@ -84,6 +85,17 @@ sf_status sf_shape3_cylinder(double cx, double cz, double R, double y0, double y
   c->half_angle = window ? 0.5 * arc_length / R : 0.0;
   c->wy0 = wy0;
   c->wy1 = wy1;
+  return SF_OK;
+}
+
+sf_status sf_shape3_disk(double cx, double cz, double y, double R, double rho, sf_shape3 *out,
+                         sf_error *err) {
+  if (!(R > 0.0) || !(rho >= 0.0))
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "disk: radius %g m must be > 0 and edge radius %g m >= 0", R, rho);
+  memset(out, 0, sizeof *out);
+  out->kind = SF_SHAPE3_DISK;
+  out->disk = (sf_disk3){.cx = cx, .cz = cz, .y = y, .R = R, .rho = rho};
   return SF_OK;
 }
 
@@ -179,9 +191,23 @@ static double cylinder_distance(const sf_cylinder3 *c, const double p[3], double
   return finish(p, qb, inward, c->rho, normal);
 }
 
+/* The skeleton point: the foot on the disk at y - rho, clamped to its radius. */
+static double disk_distance(const sf_disk3 *c, const double p[3], double normal[3]) {
+  const double dx = p[0] - c->cx, dz = p[2] - c->cz, s = sqrt(dx * dx + dz * dz);
+  const double f = s > c->R ? c->R / s : 1.0;
+  const double q[3] = {c->cx + f * dx, c->y - c->rho, c->cz + f * dz}, up[3] = {0.0, 1.0, 0.0};
+  return finish(p, q, up, c->rho, normal);
+}
+
 double sf_shape3_distance(const sf_shape3 *s, const double p[3], double normal[3]) {
-  return s->kind == SF_SHAPE3_PLATE ? plate_distance(&s->plate, p, normal)
-                                    : cylinder_distance(&s->cylinder, p, normal);
+  switch (s->kind) {
+    case SF_SHAPE3_PLATE:
+      return plate_distance(&s->plate, p, normal);
+    case SF_SHAPE3_CYLINDER:
+      return cylinder_distance(&s->cylinder, p, normal);
+    default:
+      return disk_distance(&s->disk, p, normal);
+  }
 }
 
 /* min / max of t e over t in [t0, t1] (0 when e = 0, also for infinite t). */
@@ -206,6 +232,15 @@ void sf_shape3_bounds(const sf_shape3 *s, double lo[3], double hi[3]) {
       lo[a] = base + ul + vl - p->rho;
       hi[a] = base + uh + vh + p->rho;
     }
+  } else if (s->kind == SF_SHAPE3_DISK) {
+    const sf_disk3 *c = &s->disk;
+    const double Rout = c->R + c->rho;
+    lo[0] = c->cx - Rout;
+    hi[0] = c->cx + Rout;
+    lo[1] = c->y - 2.0 * c->rho;
+    hi[1] = c->y;
+    lo[2] = c->cz - Rout;
+    hi[2] = c->cz + Rout;
   } else {
     const sf_cylinder3 *c = &s->cylinder;
     const double Rout = c->R + 2.0 * c->rho;
@@ -257,7 +292,6 @@ sf_status sf_shape3_cylinder_silo(const sf_geometry *g, double rho, sf_shape3 *w
   sf_status s = sf_shape3_cylinder(R, R, R, -2.0 * rho, g->H, rho, 0.0, D > 0.0 ? g->W : 0.0, y0,
                                    y0 + D, &walls[0], err);
   if (s != SF_OK) return s;
-  const double o[3] = {0, 0, 0}, Y[3] = {0, 1, 0}, Z[3] = {0, 0, 1};
-  /* floor y = 0, normal +y, e1 = z, e2 = y x z = x */
-  return sf_shape3_plate(o, Y, Z, 0.0, g->L, 0.0, g->L, rho, &walls[1], err);
+  /* the floor's rounded edge under the middle of the shell (shapes3d.h) */
+  return sf_shape3_disk(R, R, 0.0, R + rho, rho, &walls[1], err);
 }
