@@ -49,9 +49,11 @@ validate: deps
 	cd build-validate && ctest --output-on-failure -L slow
 
 # The benchmarks also compare the contact solver with Siconos numerics (bench/siconos_peer, built
-# only where libsiconos-numerics-dev is installed): installed here, reconfigured to find it.
+# only where libsiconos-numerics-dev is installed) and the sphere silo with LIGGGHTS
+# (bench/liggghts_peer, built only where liggghts is installed): installed here, reconfigured
+# to find them.
 bench: build
-	@SF_WITH_SICONOS=1 ./scripts/install-deps.sh
+	@SF_WITH_SICONOS=1 SF_WITH_LIGGGHTS=1 ./scripts/install-deps.sh
 	cmake $(BUILD) >/dev/null
 	cmake --build $(BUILD) -j $(JOBS)
 	./scripts/run-bench.sh $(BUILD)

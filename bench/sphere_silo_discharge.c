@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_sphere_silo.h"
 #include "siloflow/init.h"
 #include "siloflow/sphere_silo.h"
 
@@ -71,18 +72,10 @@ int main(int argc, char **argv) {
     }
   }
   sf_init();
-  sf_sphere_silo *s = NULL;
   sf_error err;
   sf_sphere_deposit_info di;
   double t0 = wall_time();
-  if (sf_sphere_silo_create(&p, &s, &err) != SF_OK) {
-    fprintf(stderr, "%s\n", err.message);
-    return 2;
-  }
-  if (sf_sphere_silo_deposit(s, &di, &err) != SF_OK) {
-    fprintf(stderr, "%s\n", err.message);
-    return 3;
-  }
+  sf_sphere_silo *s = bench_sphere_silo_deposited(&p, &di);
   const double phi = phi_b(s, di.column_height);
   printf("silo L = %g mm, W = %g mm, H = %g mm, window y0 = %g mm, D = %g mm; N = %d, seed %llu\n",
          1e3 * p.geometry.L, 1e3 * p.geometry.W, 1e3 * p.geometry.H, 1e3 * p.geometry.orifice.y0,

@@ -21,6 +21,9 @@ fi
 if [ "${SF_WITH_SICONOS:-0}" = 1 ]; then  # `make bench` only
   packages+=(libsiconos-numerics-dev)  # bench/siconos_peer: Siconos' contact solvers as the peer of ours
 fi
+if [ "${SF_WITH_LIGGGHTS:-0}" = 1 ]; then  # `make bench` only
+  packages+=(liggghts)                 # bench/liggghts_peer: LIGGGHTS (soft-sphere DEM) as the peer of the sphere silo
+fi
 if [ "${SF_WITH_CI:-0}" = 1 ]; then  # the CI matrix (scripts/ci-matrix.sh)
   packages+=(clang                   # the clang builds (OpenMP from libomp-dev above)
              libclang-rt-dev         # clang's sanitizer runtimes (gcc's libasan/libubsan come with gcc)
