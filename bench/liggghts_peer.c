@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 
 #include "bench_csv.h"
@@ -31,6 +32,20 @@ static double wall_time(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static double cpu_time(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* User + system CPU time of the waited-for children, s. */
+static double children_cpu(void) {
+  struct rusage u;
+  getrusage(RUSAGE_CHILDREN, &u);
+  return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
+         1e-6 * u.ru_stime.tv_usec;
 }
 
 /* The deposit as a LIGGGHTS data file (atom_style granular: id type diameter density x y z). */
@@ -118,6 +133,7 @@ int main(int argc, char **argv) {
   const int steps = (int)lround(T / p.dt), skip_steps = (int)lround(skip / p.dt);
   double m1 = 0.0, t1 = 0.0;
   t0 = wall_time();
+  const double c0 = cpu_time();
   for (int k = 0; k < steps; k++) {
     if (k == skip_steps) {
       m1 = c->mass_out;
@@ -129,13 +145,13 @@ int main(int argc, char **argv) {
       return 3;
     }
   }
-  const double silo_wall = wall_time() - t0;
+  const double silo_wall = wall_time() - t0, silo_cpu = cpu_time() - c0;
   const double sf_q =
       sf_sphere_silo_flow_rate(m1, t1, c->mass_out, sf_spheres_time(sf_sphere_silo_world(s)));
   printf(
       "siloflow: Q = %.4f g/s over [%.2f, %.2f] s, %lld beads out (re-inserted); discharge "
-      "%d steps, %.1f s wall\n",
-      1e3 * sf_q, skip, T, (long long)c->spheres_out, steps, silo_wall);
+      "%d steps, %.1f s wall, %.1f s CPU\n",
+      1e3 * sf_q, skip, T, (long long)c->spheres_out, steps, silo_wall, silo_cpu);
   sf_sphere_silo_destroy(&s);
 
   /* LIGGGHTS from the same deposit */
@@ -145,6 +161,7 @@ int main(int argc, char **argv) {
            "mu_w=%.9g g=%.9g T=%.9g skip=%.9g data='%s' dir='%s/run'",
            SF_LIGGGHTS_SCRIPT, g->L, g->W, g->H, g->orifice.y0, g->orifice.D, p.d, p.dispersion,
            p.rho_p, p.friction_particle, p.friction_wall, g->g, T, skip, data, dir);
+  const double cc0 = children_cpu();
   FILE *pipe = popen(cmd, "r");
   if (!pipe) {
     perror("popen");
@@ -161,22 +178,28 @@ int main(int argc, char **argv) {
   while (fgets(line, sizeof line, pipe)) {
   }
   const int rc = pclose(pipe);
+  /* LIGGGHTS' CPU time over its whole run (settling, 0.05 s, and discharge, T: the same
+   * beads), and the discharge's share by the steps */
+  const double lg_cpu_all = children_cpu() - cc0, lg_cpu = lg_cpu_all * T / (T + 0.05);
   if (rc != 0 || isnan(lg_q)) {
     fprintf(stderr, "LIGGGHTS run failed (%s, status %d)\n", dir, rc);
     return 3;
   }
   printf(
       "LIGGGHTS: Q = %.4f g/s over [%.2f, %.2f] s, %d of %d beads out (no re-insertion); "
-      "discharge %d steps, %.1f s wall (loop time)\n",
-      1e3 * lg_q, skip, T, out, n0, (int)lround(T / 1e-5), lg_wall);
+      "discharge %d steps, %.1f s wall (loop time), %.1f s CPU (%.1f s for the whole run with "
+      "the settling, times the discharge's share of the steps)\n",
+      1e3 * lg_q, skip, T, out, n0, (int)lround(T / 1e-5), lg_wall, lg_cpu, lg_cpu_all);
   printf(
-      "Q siloflow / LIGGGHTS = %.3f; wall siloflow / LIGGGHTS = %.3f (same run, one core "
-      "each, one after the other)\n",
-      sf_q / lg_q, silo_wall / lg_wall);
+      "Q siloflow / LIGGGHTS = %.3f; wall siloflow / LIGGGHTS = %.3f, CPU siloflow / LIGGGHTS "
+      "= %.3f (same run, one core each, one after the other)\n",
+      sf_q / lg_q, silo_wall / lg_wall, silo_cpu / lg_cpu);
   bench_csv_row(&csv, "siloflow", "Q", 1, p.particles, sf_q, "kg/s");
   bench_csv_row(&csv, "siloflow", "wall", 1, p.particles, silo_wall, "s");
   bench_csv_row(&csv, "liggghts", "Q", 1, p.particles, lg_q, "kg/s");
+  bench_csv_row(&csv, "siloflow", "cpu", 1, p.particles, silo_cpu, "s");
   bench_csv_row(&csv, "liggghts", "wall", 1, p.particles, lg_wall, "s");
+  bench_csv_row(&csv, "liggghts", "cpu", 1, p.particles, lg_cpu, "s");
   bench_csv_row(&csv, "ratio", "wall_siloflow_over_liggghts", 1, p.particles, silo_wall / lg_wall,
                 "");
   bench_csv_close(&csv);

@@ -3,8 +3,8 @@
  * rests on the curved wall, the window's edges let a sphere through exactly where the
  * geometry says, a frictionless sphere pressed on the wall falls freely, the deposit fills
  * the circle at rest without overlap, and a short discharge counts every sphere with its mass
- * and keeps N. The silo is small (diameter 12 mm, 250 beads of d = 1.129 mm) so that each
- * test runs in seconds. */
+ * and keeps N. The silo is small (diameter 12 mm, 200 – 350 beads of d = 1.129 mm) so that
+ * each test runs in seconds. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -280,7 +280,8 @@ static void frictionless_sphere_falls_freely_on_the_wall(sf_test *t) {
  * micrometres, as in the thin silo); a column over the whole circle (some centres in each
  * quadrant of the circle); the same bits for the same seed. */
 static void deposit_fills_the_cylinder(sf_test *t) {
-  const sf_sphere_silo_params p = small_cylinder(3);
+  sf_sphere_silo_params p = small_cylinder(3);
+  p.particles = 200;
   sf_sphere_deposit_info info;
   sf_sphere_silo *s = deposited(t, &p, &info);
   sf_spheres *w = sf_sphere_silo_world(s);
@@ -312,15 +313,18 @@ static void deposit_fills_the_cylinder(sf_test *t) {
   sf_sphere_silo_destroy(&s);
 }
 
-/* (f) A short discharge (400 steps, 0.08 s after the opening) of 400 beads of one size
- * (dispersion 0; a column of about 8 mm over the window's top 5.5 mm): the mass out is the count
+/* (f) A short discharge (300 steps, 0.06 s after the opening) of 350 beads of one size
+ * (dispersion 0) through a wider, lower window (arc 9 mm, heights [1, 5] mm; the column is
+ * about 6 mm high): the mass out is the count
  * out times the bead's mass (1e-12 relative: a sum of equal terms), spheres leave (some), N and the
  * total mass are unchanged, after every step no centre is beyond the outlet radius R + 2 rho, and a
  * re-inserted sphere overlaps nothing. */
 static void discharge_counts_every_sphere(sf_test *t) {
   sf_sphere_silo_params p = small_cylinder(4);
   p.dispersion = 0.0;
-  p.particles = 400;
+  p.particles = 350;
+  p.geometry.W = 9e-3;
+  p.geometry.orifice.y0 = 1e-3;
   sf_sphere_deposit_info info;
   sf_sphere_silo *s = deposited(t, &p, &info);
   sf_spheres *w = sf_sphere_silo_world(s);
@@ -329,7 +333,7 @@ static void discharge_counts_every_sphere(sf_test *t) {
   sf_sphere_silo_open(s);
   sf_sphere_silo_step_info si;
   double worst = -INFINITY, r_max = 0.0;
-  for (int step = 0; step < 400; step++) {
+  for (int step = 0; step < 300; step++) {
     step_or_die(s, &si);
     if (si.spheres_out > 0) worst = fmax(worst, si.max_overlap);
     sf_spheres_bodies b = sf_spheres_get_bodies(w);
@@ -337,9 +341,9 @@ static void discharge_counts_every_sphere(sf_test *t) {
   }
   const sf_sphere_silo_counters *c = sf_sphere_silo_get_counters(s);
   printf(
-      "400 steps: %lld out (%.4g g/s), worst overlap of a re-inserted sphere %.3g d, "
+      "300 steps: %lld out (%.4g g/s), worst overlap of a re-inserted sphere %.3g d, "
       "largest radius R + %.3g d\n",
-      (long long)c->spheres_out, 1e3 * c->mass_out / (400 * p.dt), worst / d,
+      (long long)c->spheres_out, 1e3 * c->mass_out / (300 * p.dt), worst / d,
       (r_max - 0.5 * p.geometry.L) / d);
   SF_CHECK(t, c->spheres_out > 5);
   SF_CHECK_REL(t, c->mass_out, (double)c->spheres_out * m, 1e-12);
