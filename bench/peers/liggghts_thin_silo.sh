@@ -10,8 +10,9 @@
 # Keys (SI units; defaults: sf_sphere_silo_default_params, 1500 beads): L W H y0 D (silo and
 # window), d dispersion rho_p mu mu_w g (beads, friction, gravity), N (beads), seed,
 # data (a LIGGGHTS data file of the deposit to start from: atom-ID type diameter density x y z;
-# without it N beads are inserted at random in the closed silo and settled), settle (s of
-# settling with the door shut, default 0.3 without data, 0.05 with it), T (s of discharge),
+# without it N beads are inserted at random in the closed silo, topped up every tenth of the
+# settling time during its first half until there are N, and settled), settle (s of
+# settling with the door shut, default 0.4 without data, 0.05 with it), T (s of discharge),
 # skip (s; Q over [skip, T]), E (Young's modulus, Pa), nu, e (restitution), dt (s), dir (work
 # directory, default a new temporary one).
 #
@@ -51,7 +52,7 @@ if [ -n "$data" ]; then
   cp "$data" "$dir/deposit.data"
   [ -n "$settle" ] || settle=0.05
 else
-  [ -n "$settle" ] || settle=0.3
+  [ -n "$settle" ] || settle=0.4
 fi
 
 # numbers the input needs, computed once here (awk: plain floating point)
@@ -80,11 +81,13 @@ rect_x outlet "$m_out" "$ylo" "$H" "$zlo" "$zhi_w" >"$dir/outlet.stl"
 if [ -n "$data" ]; then
   create="read_data deposit.data"
   insert=""
+  uninsert=""
 else
   create="create_box 2 box"
+  uninsert="unfix ins"
   # five sizes across d (1 +- dispersion/2), equal numbers: mass fractions ~ r^3
   insert=$(awk -v d="$d" -v s="$dispersion" -v rho="$rho_p" -v seed="$seed" -v N="$N" \
-    -v L="$L" -v W="$W" -v H="$H" -v dM="$dM" '
+    -v L="$L" -v W="$W" -v H="$H" -v dM="$dM" -v every="$((steps_settle / 10))" '
   function prime_from(n,   k) { # LIGGGHTS takes only prime seeds > 10000
     for (;; n++) { for (k = 2; k * k <= n && n % k; k++); if (k * k > n) return n }
   }
@@ -99,7 +102,7 @@ else
     }
     printf "fix pdd all particledistribution/discrete %d 5%s\n", prime_from(32452843), list
     printf "region fill block %.9g %.9g %.9g %.9g %.9g %.9g units box\n", dM / 2, L - dM / 2, dM / 2, H - dM / 2, dM / 2, W - dM / 2
-    printf "fix ins all insert/pack seed %d distributiontemplate pdd insert_every once overlapcheck yes all_in yes particles_in_region %d region fill\n", prime_from(86028121 + 1000 * seed), N
+    printf "fix ins all insert/pack seed %d distributiontemplate pdd insert_every %d overlapcheck yes all_in yes particles_in_region %d region fill\n", prime_from(86028121 + 1000 * seed), every, N
   }')
 fi
 
@@ -134,7 +137,9 @@ $insert
 fix integr all nve/sphere
 thermo_modify lost ignore norm no
 thermo 10000
-run $steps_settle
+run $((steps_settle / 2))
+$uninsert
+run $((steps_settle - steps_settle / 2))
 # the discharge: the door off, t = 0 now
 unfix rwalls
 unfix door
@@ -158,6 +163,9 @@ if ! "$exe" -in in.thin -echo none -log log.liggghts >stdout.txt 2>&1; then
   exit 3
 fi
 n0=$(awk '/^start /{print $2}' log.liggghts | tail -1)
+if [ -z "$data" ] && [ "$n0" != "$N" ]; then
+  echo "liggghts_thin_silo.sh: only $n0 of $N beads could be inserted during the settling of $settle s" >&2
+fi
 loop=$(awk '/^Loop time of/{t=$4} END{print t}' log.liggghts)
 awk -v skip="$skip" -v T="$T" -v n0="$n0" -v loop="$loop" -v dir="$dir" '
   $1 + 0 >= skip - 1e-9 && !have { t1 = $1; m1 = $2; have = 1 }
