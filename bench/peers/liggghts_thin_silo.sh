@@ -10,8 +10,8 @@
 # Keys (SI units; defaults: sf_sphere_silo_default_params, 1500 beads): L W H y0 D (silo and
 # window), d dispersion rho_p mu mu_w g (beads, friction, gravity), N (beads), seed,
 # data (a LIGGGHTS data file of the deposit to start from: atom-ID type diameter density x y z;
-# without it N beads are inserted at random in the closed silo, topped up every tenth of the
-# settling time during its first half until there are N, and settled), settle (s of
+# without it N beads are inserted at random, at once, in the closed silo extended to the height
+# 2 H (the beads above H fall into it), and settled), settle (s of
 # settling with the door shut, default 0.4 without data, 0.05 with it), T (s of discharge),
 # skip (s; Q over [skip, T]), E (Young's modulus, Pa), nu, e (restitution), dt (s), dir (work
 # directory, default a new temporary one).
@@ -78,6 +78,9 @@ ylo=$(awk -v m="$wall_m" 'BEGIN { printf "%.9g", -m }')
 rect_x door "$L" "$y0" "$ytop" "$zlo" "$zhi_w" >"$dir/door.stl"
 rect_x outlet "$m_out" "$ylo" "$H" "$zlo" "$zhi_w" >"$dir/outlet.stl"
 
+if [ -z "$data" ]; then # room above the silo for the random insertion
+  yhi=$(awk -v H="$H" -v m="$wall_m" 'BEGIN { printf "%.9g", 2 * H + 2 * m }')
+fi
 if [ -n "$data" ]; then
   create="read_data deposit.data"
   insert=""
@@ -87,7 +90,7 @@ else
   uninsert="unfix ins"
   # five sizes across d (1 +- dispersion/2), equal numbers: mass fractions ~ r^3
   insert=$(awk -v d="$d" -v s="$dispersion" -v rho="$rho_p" -v seed="$seed" -v N="$N" \
-    -v L="$L" -v W="$W" -v H="$H" -v dM="$dM" -v every="$((steps_settle / 10))" '
+    -v L="$L" -v W="$W" -v H="$H" -v dM="$dM" '
   function prime_from(n,   k) { # LIGGGHTS takes only prime seeds > 10000
     for (;; n++) { for (k = 2; k * k <= n && n % k; k++); if (k * k > n) return n }
   }
@@ -101,8 +104,8 @@ else
       list = list sprintf(" pts%d %.9g", k, r[k] ^ 3 / tot)
     }
     printf "fix pdd all particledistribution/discrete %d 5%s\n", prime_from(32452843), list
-    printf "region fill block %.9g %.9g %.9g %.9g %.9g %.9g units box\n", dM / 2, L - dM / 2, dM / 2, H - dM / 2, dM / 2, W - dM / 2
-    printf "fix ins all insert/pack seed %d distributiontemplate pdd insert_every %d overlapcheck yes all_in yes particles_in_region %d region fill\n", prime_from(86028121 + 1000 * seed), every, N
+    printf "region fill block %.9g %.9g %.9g %.9g %.9g %.9g units box\n", dM / 2, L - dM / 2, dM / 2, 2 * H - dM / 2, dM / 2, W - dM / 2
+    printf "fix ins all insert/pack seed %d distributiontemplate pdd insert_every once overlapcheck yes all_in yes particles_in_region %d region fill\n", prime_from(86028121 + 1000 * seed), N
   }')
 fi
 
@@ -164,7 +167,7 @@ if ! "$exe" -in in.thin -echo none -log log.liggghts >stdout.txt 2>&1; then
 fi
 n0=$(awk '/^start /{print $2}' log.liggghts | tail -1)
 if [ -z "$data" ] && [ "$n0" != "$N" ]; then
-  echo "liggghts_thin_silo.sh: only $n0 of $N beads could be inserted during the settling of $settle s" >&2
+  echo "liggghts_thin_silo.sh: only $n0 of $N beads could be inserted" >&2
 fi
 loop=$(awk '/^Loop time of/{t=$4} END{print t}' log.liggghts)
 awk -v skip="$skip" -v T="$T" -v n0="$n0" -v loop="$loop" -v dir="$dir" '
