@@ -70,8 +70,12 @@ static double radius_of(const sf_sphere_silo_params *p, const double *x) {
  * cylindrical silo's walls: every point farther than R + 2 rho from the axis, at any height
  * (under the window, at the floor's level, below it) and any angle, is outside the tube and
  * the floor (distance > 0): a sphere counted out touches no wall of the silo, so the floor
- * catches nothing that left. A sphere in the inner corner (centre at radius R - r, height r)
- * touches both the tube and the floor (distance r). */
+ * catches nothing that left. Under the window, the floor's flat face ends at R + rho: a sphere
+ * of r = 0.5 mm at the height r (resting on a face y = 0) farther out, up to the outlet radius,
+ * touches no floor (distance > r: beyond R + rho only the rounded rim, on which nothing rests;
+ * a square plate floor [0, L]^2 would be a shelf out to R / cos(phi) there). A sphere in the
+ * inner corner (centre at radius R - r, height r) touches both the tube and the floor
+ * (distance r). */
 static void floor_ends_under_the_wall(sf_test *t) {
   const double tol = 1e-15;
   sf_shape3 disk;
@@ -105,7 +109,16 @@ static void floor_ends_under_the_wall(sf_test *t) {
     }
   printf("outside the outlet radius: the nearest wall is %.3g m away\n", closest);
   SF_CHECK(t, closest > 0.0);
-  const double r = 0.5e-3, corner[3] = {R - (R - r), r, R};
+  const double r = 0.5e-3, corner[3] = {R - (R - r), r, R}, half = 0.5 * p.geometry.W / R;
+  double shelf = INFINITY;
+  for (int a = 0; a <= 20; a++)
+    for (int q = 1; q <= 20; q++) {
+      const double phi = half * (a / 10.0 - 1.0), rad = R + rho + q * rho / 20.0;
+      const double x[3] = {R + rad * cos(phi), r, R + rad * sin(phi)};
+      shelf = fmin(shelf, sf_shape3_distance(&walls[1], x, nrm) - r);
+    }
+  printf("under the window beyond R + rho, at the height r: the floor is %.3g m below\n", shelf);
+  SF_CHECK(t, shelf > 0.0);
   SF_CHECK_CLOSE(t, sf_shape3_distance(&walls[0], corner, nrm), r, 1e-15);
   SF_CHECK_CLOSE(t, sf_shape3_distance(&walls[1], corner, nrm), r, 1e-15);
 }
