@@ -24,6 +24,9 @@ fi
 if [ "${SF_WITH_EXPERIMENTS:-0}" = 1 ]; then  # `make experiments` only
   packages+=(libsuitesparse-dev)     # experiments/contact_newton: UMFPACK, the sparse LU of the Newton lead
 fi
+if [ "${SF_WITH_LIGGGHTS:-0}" = 1 ]; then  # `make bench` only
+  packages+=(liggghts)                 # bench/liggghts_peer: LIGGGHTS (soft-sphere DEM) as the peer of the sphere silo
+fi
 if [ "${SF_WITH_CI:-0}" = 1 ]; then  # the CI matrix (scripts/ci-matrix.sh)
   packages+=(clang                   # the clang builds (OpenMP from libomp-dev above)
              libclang-rt-dev         # clang's sanitizer runtimes (gcc's libasan/libubsan come with gcc)
