@@ -7,7 +7,8 @@ foreach(t poisson_2d_second_order poisson_3d_second_order viscous_2d_second_orde
           viscous_3d_second_order plane_poiseuille_2d_is_exact plane_poiseuille_3d_is_exact
           duct_poiseuille_series projection_2d_is_exact_at_the_orifice
           projection_3d_is_exact_at_the_orifice poisson_density_contrast_1e4 viscous_contrast_1e7
-          bad_definitions_are_refused same_ranks_same_bits)
+          bad_definitions_are_refused same_ranks_same_bits gather_scatter_natural_order
+          rank_boxes_and_owned_cells face_to_cell_is_exact_for_linear_velocity)
   add_test(NAME stag.${t} COMMAND test_stag ${t})
   set_tests_properties(stag.${t} PROPERTIES LABELS "fast;unit;validation"
                        ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED")
@@ -15,7 +16,8 @@ endforeach()
 # on two ranks: the decomposition and PETSc's halo exchange
 foreach(t poisson_3d_second_order viscous_2d_second_order duct_poiseuille_series
           projection_2d_is_exact_at_the_orifice projection_3d_is_exact_at_the_orifice
-          same_ranks_same_bits)
+          same_ranks_same_bits gather_scatter_natural_order rank_boxes_and_owned_cells
+          face_to_cell_is_exact_for_linear_velocity)
   add_test(NAME stag.mpi2.${t} COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag> ${t})
   set_tests_properties(stag.mpi2.${t} PROPERTIES LABELS "fast;unit;validation;mpi"
                        ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED"

@@ -476,6 +476,148 @@ static void bad_definitions_are_refused(sf_test *t) {
   SF_CHECK(t, strstr(err.message, "hi[2]") != NULL);
 }
 
+/* ---- the natural order: gather, scatter, boxes, a rank's cells, cell-centred velocity ---- */
+
+/* a field whose every value differs and is exact in binary: 1 + i + 64 j + 4096 k + 2^18 dir
+ * at the point of centre x on the box [0, n] (h = 1) */
+static double tag(void *ctx, int dir, const double x[3]) {
+  return 1.0 + (x[0] - 0.5) + 64.0 * (x[1] - 0.5) + 4096.0 * (x[2] - 0.5) + 262144.0 * (dir + 1);
+}
+static sf_stag_def tag_box(int dim) {
+  sf_stag_def def = {.dim = dim, .n = {9, 7, 6}};
+  for (int d = 0; d < 3; d++) def.hi[d] = def.n[d]; /* h = 1: exact coordinates */
+  def.periodic[1] = true;                           /* n[1] faces in y, n + 1 in the others */
+  return def;
+}
+
+/* The point of natural index k of a field at loc, written from the definition of stag.h. */
+static void natural_point(const sf_stag_def *def, sf_stag_location loc, long k, int *dir,
+                          double x[3]) {
+  *dir = -1;
+  long m[3];
+  for (int d = 0; loc == SF_STAG_FACE && d < def->dim; d++) {
+    for (int a = 0; a < 3; a++) m[a] = a < def->dim ? def->n[a] + (a == d && !def->periodic[a]) : 1;
+    if (k < m[0] * m[1] * m[2]) {
+      *dir = d;
+      break;
+    }
+    k -= m[0] * m[1] * m[2];
+  }
+  for (int a = 0; a < 3; a++)
+    m[a] = a < def->dim ? def->n[a] + (a == *dir && !def->periodic[a]) : 1;
+  const long e[3] = {k % m[0], k / m[0] % m[1], k / (m[0] * m[1])};
+  for (int a = 0; a < 3; a++) x[a] = a < def->dim ? (double)e[a] + (a == *dir ? 0.0 : 0.5) : 0.5;
+}
+static double tag_2d(void *ctx, int dir, const double x[3]) {
+  const double y[3] = {x[0], x[1], 0.5};
+  return tag(ctx, dir, y);
+}
+
+static void gather_scatter(sf_test *t, int dim, sf_stag_location loc) {
+  sf_stag_def def = tag_box(dim);
+  sf_stag *g = NULL;
+  sf_stag_field *f = NULL, *h = NULL;
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_create(&def, &g, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(g, loc, &f, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(g, loc, &h, &err) == SF_OK);
+  sf_stag_fn fn = dim == 2 ? tag_2d : tag;
+  sf_stag_field_set(f, fn, NULL);
+  const long n = sf_stag_count(g, loc);
+  const bool root = sf_parallel_rank() == 0;
+  double *all = root ? malloc((size_t)n * sizeof *all) : NULL;
+  if (root) SF_CHECK(t, all != NULL);
+  SF_CHECK(t, sf_stag_field_gather(f, all, &err) == SF_OK);
+  long wrong = 0;
+  for (long k = 0; root && k < n; k++) {
+    int dir;
+    double x[3];
+    natural_point(&def, loc, k, &dir, x);
+    wrong += all[k] != fn(NULL, dir, x); /* the same arithmetic: exact */
+  }
+  SF_CHECK_INT(t, wrong, 0);
+  /* the reverse: the gathered array scattered into another field is the analytic field */
+  SF_CHECK(t, sf_stag_field_scatter(h, all, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_max_error(h, -1, fn, NULL) == 0.0);
+  free(all);
+  sf_stag_field_destroy(&h);
+  sf_stag_field_destroy(&f);
+  sf_stag_destroy(&g);
+}
+
+static void gather_scatter_natural_order(sf_test *t) {
+  gather_scatter(t, 2, SF_STAG_CELL);
+  gather_scatter(t, 2, SF_STAG_FACE);
+  gather_scatter(t, 3, SF_STAG_CELL);
+  gather_scatter(t, 3, SF_STAG_FACE);
+}
+
+/* The ranks' boxes tile the grid once; each rank's own cells are its box of the field. */
+static void rank_boxes_and_owned_cells(sf_test *t) {
+  sf_stag_def def = tag_box(3);
+  sf_stag *g = NULL;
+  sf_stag_field *f = NULL;
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_create(&def, &g, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(g, SF_STAG_CELL, &f, &err) == SF_OK);
+  sf_stag_field_set(f, tag, NULL);
+  SF_CHECK_INT(t, sf_stag_ranks(g), sf_parallel_size());
+  int *hits = calloc((size_t)sf_stag_count(g, SF_STAG_CELL), sizeof *hits);
+  for (int r = 0; r < sf_stag_ranks(g); r++) {
+    int s[3], c[3];
+    sf_stag_rank_cells(g, r, s, c);
+    for (int k = s[2]; k < s[2] + c[2]; k++)
+      for (int j = s[1]; j < s[1] + c[1]; j++)
+        for (int i = s[0]; i < s[0] + c[0]; i++) hits[i + def.n[0] * (j + def.n[1] * k)]++;
+  }
+  long bad = 0;
+  for (long k = 0; k < sf_stag_count(g, SF_STAG_CELL); k++) bad += hits[k] != 1;
+  SF_CHECK_INT(t, bad, 0);
+  free(hits);
+  int s[3], c[3];
+  sf_stag_rank_cells(g, sf_parallel_rank(), s, c);
+  double *mine = malloc((size_t)c[0] * c[1] * c[2] * sizeof *mine);
+  sf_stag_field_owned_cells(f, mine);
+  long wrong = 0, q = 0;
+  for (int k = s[2]; k < s[2] + c[2]; k++)
+    for (int j = s[1]; j < s[1] + c[1]; j++)
+      for (int i = s[0]; i < s[0] + c[0]; i++) {
+        const double x[3] = {i + 0.5, j + 0.5, k + 0.5};
+        wrong += mine[q++] != tag(NULL, -1, x);
+      }
+  SF_CHECK_INT(t, wrong, 0);
+  free(mine);
+  sf_stag_field_destroy(&f);
+  sf_stag_destroy(&g);
+}
+
+/* u_d = a + b x_d on the faces: the cell-centred component is exactly a + b x_d (cell centre) */
+static double linear_u(void *ctx, int dir, const double x[3]) {
+  return dir < 0 ? 0.0 : 0.25 + (dir + 1) * 0.5 * x[dir];
+}
+static double linear_u_at_cell(void *ctx, int dir, const double x[3]) {
+  const int *d = ctx;
+  return 0.25 + (*d + 1) * 0.5 * x[*d];
+}
+static void face_to_cell_is_exact_for_linear_velocity(sf_test *t) {
+  sf_stag_def def = tag_box(3);
+  def.periodic[1] = false; /* a linear profile does not wrap around */
+  sf_stag *g = NULL;
+  sf_stag_field *u = NULL, *c = NULL;
+  sf_error err = {0};
+  SF_CHECK(t, sf_stag_create(&def, &g, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(g, SF_STAG_FACE, &u, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_field_create(g, SF_STAG_CELL, &c, &err) == SF_OK);
+  sf_stag_field_set(u, linear_u, NULL);
+  for (int d = 0; d < 3; d++) {
+    sf_stag_face_to_cell(u, d, c);
+    SF_CHECK(t, sf_stag_field_max_error(c, -1, linear_u_at_cell, &d) == 0.0); /* dyadic: exact */
+  }
+  sf_stag_field_destroy(&c);
+  sf_stag_field_destroy(&u);
+  sf_stag_destroy(&g);
+}
+
 /* the 2D projection, from scratch twice: the same bits */
 static unsigned long long projection_hash(sf_test *t, double *pmax) {
   sf_stag_def def = unit_box(2, 40);
@@ -560,6 +702,9 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(bad_definitions_are_refused),
       SF_TEST_ENTRY(same_ranks_same_bits),
       SF_TEST_ENTRY(ranks_agree),
+      SF_TEST_ENTRY(gather_scatter_natural_order),
+      SF_TEST_ENTRY(rank_boxes_and_owned_cells),
+      SF_TEST_ENTRY(face_to_cell_is_exact_for_linear_velocity),
   };
   const int code = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
   sf_parallel_finalize();

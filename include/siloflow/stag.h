@@ -37,6 +37,7 @@
 #define SILOFLOW_STAG_H
 
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "siloflow/status.h"
 #include "siloflow/types.h"
@@ -55,6 +56,12 @@ void sf_parallel_finalize(void);
 /* This process's rank and the number of ranks of MPI_COMM_WORLD (0 and 1 before init). */
 int sf_parallel_rank(void);
 int sf_parallel_size(void);
+/* Rank 0's status and error message on every rank of MPI_COMM_WORLD (st and err of the other
+ * ranks are replaced): what rank 0 did alone (file I/O) becomes the result of a collective
+ * call. Collective; returns the status. */
+sf_status sf_parallel_share_status(sf_status st, sf_error *err);
+/* Rank 0's bytes[0 .. n) copied to every rank. Collective. */
+void sf_parallel_broadcast(void *bytes, size_t n);
 /* True when the argument is a PETSc option the command line passes through (-ksp_..., -pc_...,
  * -mg_..., -sf_poisson_..., -sf_viscous_..., -log_view, -options_left). */
 bool sf_parallel_is_option(const char *arg);
@@ -86,6 +93,11 @@ typedef struct sf_stag_def {
 sf_status sf_stag_create(const sf_stag_def *def, sf_stag **out, sf_error *err);
 void sf_stag_destroy(sf_stag **g);
 int sf_stag_dim(const sf_stag *g);
+/* Cells per direction (n[2] = 1 in 2D), and whether direction d wraps around. */
+void sf_stag_cells(const sf_stag *g, int n[3]);
+bool sf_stag_periodic(const sf_stag *g, int d);
+/* Corner of the box (lo, length unit; 0 in unused directions). */
+void sf_stag_origin(const sf_stag *g, double lo[3]);
 /* Cell side in direction d (length unit). */
 double sf_stag_h(const sf_stag *g, int d);
 /* Cells (SF_STAG_CELL) or faces (SF_STAG_FACE) of the whole grid. */
@@ -96,6 +108,9 @@ long sf_stag_count(const sf_stag *g, sf_stag_location loc);
 sf_status sf_stag_field_create(sf_stag *g, sf_stag_location loc, sf_stag_field **out,
                                sf_error *err);
 void sf_stag_field_destroy(sf_stag_field **f);
+/* The grid and location of f. */
+sf_stag *sf_stag_field_grid(const sf_stag_field *f);
+sf_stag_location sf_stag_field_location(const sf_stag_field *f);
 
 /* A value as a function of position: dir is the face normal (-1 for a cell), x the centre of
  * the cell or face (length unit). */
@@ -117,6 +132,34 @@ double sf_stag_field_probe(const sf_stag_field *f, int dir, const double x[3]);
 /* FNV-1a hash of the field's values in PETSc's global order (fixed for a given number of
  * ranks): for bit-for-bit checks at a given rank count. */
 unsigned long long sf_stag_field_hash(const sf_stag_field *f);
+
+/* ---- rank-independent order ---------------------------------------------------------- */
+
+/* The natural order of a field's points, the same on any number of ranks (for files):
+ *   cells  (i, j, k) at i + n0 (j + n1 k), i fastest;
+ *   faces  by direction, the faces normal to x first, then y, then z; inside the block of
+ *          direction d, (i, j, k) with i fastest over m_a = n_a points per direction a != d
+ *          and m_d = n_d + 1 (n_d when d is periodic).
+ * sf_stag_natural_index gives a point's index: dir -1 for the cell e, else the face normal to
+ * dir at the low side of element e (e[dir] up to m_dir - 1). */
+long sf_stag_natural_index(const sf_stag *g, int dir, const int e[3]);
+/* Copies f into all (sf_stag_count values in the natural order) on rank 0; all is not used on
+ * the other ranks (may be NULL there). Collective; SF_ERR_NOMEM (on every rank) when rank 0
+ * has no room for the plan (two arrays of the field's size). */
+sf_status sf_stag_field_gather(const sf_stag_field *f, double *all, sf_error *err);
+/* The reverse: f = all, read on rank 0 only (natural order). Collective. */
+sf_status sf_stag_field_scatter(sf_stag_field *f, const double *all, sf_error *err);
+/* The ranks of the grid, and the box of cells rank r owns: start[a] .. start[a] + count[a] - 1
+ * in direction a (start 0, count 1 in unused directions). Not collective; any rank's box. */
+int sf_stag_ranks(const sf_stag *g);
+void sf_stag_rank_cells(const sf_stag *g, int rank, int start[3], int count[3]);
+/* This rank's own cells of the cell field f into out, count[0] count[1] count[2] values of
+ * its box in (i, j, k) order, i fastest (a piece of a parallel file). Collective (it reads
+ * through the halo exchange). */
+void sf_stag_field_owned_cells(const sf_stag_field *f, double *out);
+/* c = (u_d(low face) + u_d(high face)) / 2 at every cell: the cell-centred component d of the
+ * face velocity u (u on faces, c on cells). */
+void sf_stag_face_to_cell(const sf_stag_field *u, int d, sf_stag_field *c);
 
 /* div[c] = sum_d (u_d(high face) - u_d(low face)) / h_d for every cell: the discrete
  * divergence the projection makes zero. u on faces, div on cells. */

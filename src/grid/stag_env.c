@@ -71,3 +71,21 @@ bool sf_parallel_is_option(const char *arg) {
     if (strncmp(arg, prefixes[i], strlen(prefixes[i])) == 0) return true;
   return false;
 }
+
+sf_status sf_parallel_share_status(sf_status st, sf_error *err) {
+  if (sf_parallel_size() == 1) return st;
+  int code = (int)st;
+  MPI_Bcast(&code, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  if (code != SF_OK && err) {
+    MPI_Bcast(err->message, (int)sizeof err->message, MPI_CHAR, 0, PETSC_COMM_WORLD);
+    err->status = (sf_status)code;
+  } else if (code != SF_OK) {
+    char scratch[sizeof err->message];
+    MPI_Bcast(scratch, (int)sizeof scratch, MPI_CHAR, 0, PETSC_COMM_WORLD);
+  }
+  return (sf_status)code;
+}
+
+void sf_parallel_broadcast(void *bytes, size_t n) {
+  if (sf_parallel_size() > 1) MPI_Bcast(bytes, (int)n, MPI_BYTE, 0, PETSC_COMM_WORLD);
+}

@@ -124,6 +124,13 @@ static sf_status make_dms(sf_stag *g, sf_error *err) {
   for (int d = 0; d < g->dim; d++)
     if (cgs[d] != gs[d] || cgc[d] != gc[d])
       return sf_error_set(err, SF_ERR_NUMERIC, "stag grid: cell and face DMs differ in ghosts");
+  g->ranks = sf_parallel_size();
+  g->boxes = malloc((size_t)g->ranks * 6 * sizeof *g->boxes);
+  int box[6] = {g->start[0], g->start[1], g->start[2], g->count[0], g->count[1], g->count[2]};
+  int have = g->boxes != NULL, all_have = 0;
+  MPI_Allreduce(&have, &all_have, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+  if (!all_have) return sf_error_set(err, SF_ERR_NOMEM, "stag grid: boxes of %d ranks", g->ranks);
+  MPI_Allgather(box, 6, MPI_INT, g->boxes, 6, MPI_INT, PETSC_COMM_WORLD);
   return SF_OK;
 }
 
@@ -164,12 +171,28 @@ void sf_stag_destroy(sf_stag **pg) {
     free(g->bc[d][0]);
     free(g->bc[d][1]);
   }
+  free(g->boxes);
   free(g);
   *pg = NULL;
 }
 
 int sf_stag_dim(const sf_stag *g) {
   return g->dim;
+}
+void sf_stag_cells(const sf_stag *g, int n[3]) {
+  for (int d = 0; d < 3; d++) n[d] = g->n[d];
+}
+bool sf_stag_periodic(const sf_stag *g, int d) {
+  return g->periodic[d];
+}
+void sf_stag_origin(const sf_stag *g, double lo[3]) {
+  for (int d = 0; d < 3; d++) lo[d] = g->lo[d];
+}
+sf_stag *sf_stag_field_grid(const sf_stag_field *f) {
+  return f->g;
+}
+sf_stag_location sf_stag_field_location(const sf_stag_field *f) {
+  return f->loc;
 }
 double sf_stag_h(const sf_stag *g, int d) {
   return g->h[d];

@@ -28,6 +28,8 @@ struct sf_stag {
   int face_epe;            /* entries per element of face_dm */
   unsigned char *bc[3][2]; /* per boundary face: SF_FACE_WALL or SF_FACE_OPEN, [d][side][t] */
   int bc_stride[3][2];     /* t = a + stride * b over the two other directions a < b */
+  int ranks;               /* of the communicator */
+  int *boxes;              /* per rank r: start[3] at 6 r, count[3] at 6 r + 3 (owned cells) */
 };
 
 struct sf_stag_field {
