@@ -13,6 +13,15 @@ add_test(NAME stag_io.resume_is_uninterrupted COMMAND test_stag_io resume_is_uni
 set_tests_properties(stag_io.checkpoint_of_another_grid_is_refused stag_io.resume_is_uninterrupted
                      PROPERTIES LABELS "fast;unit" ENVIRONMENT "OMP_NUM_THREADS=1"
                      FAIL_REGULAR_EXPRESSION "FAILED")
+add_test(NAME stag_io.vtk_pieces_read_back COMMAND test_stag_io vtk_pieces_read_back
+         WORKING_DIRECTORY ${sf_io_dir})
+add_test(NAME stag_io.mpi2.vtk_pieces_read_back
+         COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag_io> vtk_pieces_read_back
+         WORKING_DIRECTORY ${sf_io_dir})
+set_tests_properties(stag_io.vtk_pieces_read_back PROPERTIES LABELS "fast;unit"
+                     ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED")
+set_tests_properties(stag_io.mpi2.vtk_pieces_read_back PROPERTIES LABELS "fast;unit;mpi"
+                     ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED" PROCESSORS 2)
 add_test(NAME stag_io.mpi2.resume_is_uninterrupted
          COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag_io> resume_is_uninterrupted
          WORKING_DIRECTORY ${sf_io_dir})

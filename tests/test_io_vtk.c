@@ -1,6 +1,7 @@
 /* test_io_vtk.c — ParaView writers and readers: .vti / .vtp written in both encodings
  * and read back bit for bit, the file headers checked by hand (independently of the
- * reader), a hand-written ascii file read, damaged files refused, and .pvd collections. */
+ * reader), a hand-written ascii file read, damaged files refused, .pvd collections, and a
+ * .pvti assembled from its pieces. */
 #define _POSIX_C_SOURCE 200809L
 #include <float.h>
 #include <stdint.h>
@@ -394,6 +395,63 @@ static void vtk_reader_refuses_damaged_files(sf_test *t) {
   free(text);
 }
 
+/* Two pieces of a 3D grid (x split at 3 of 7 cells) assemble into the whole grid's cells; a
+ * .pvti whose pieces overlap, or that names a missing piece, is refused. */
+static void pvti_assembles_its_pieces(sf_test *t) {
+  enum { N0 = 7, N1 = 3, N2 = 2 };
+  const int cut = 3;
+  sf_vtk_box boxes[2];
+  double values[2][N0 * N1 * N2];
+  for (int r = 0; r < 2; r++) {
+    boxes[r] = (sf_vtk_box){.dim = 3,
+                            .n = {N0, N1, N2},
+                            .start = {r ? cut : 0, 0, 0},
+                            .count = {r ? N0 - cut : cut, N1, N2},
+                            .origin = {1.0, -2.0, 0.5},
+                            .spacing = {0.5, 0.25, 2.0}};
+    int q = 0;
+    for (int k = 0; k < N2; k++)
+      for (int j = 0; j < N1; j++)
+        for (int i = boxes[r].start[0]; i < boxes[r].start[0] + boxes[r].count[0]; i++)
+          values[r][q++] = i + 10.0 * j + 100.0 * k; /* the cell's whole-grid index */
+  }
+  char path[2048], piece[2][2048];
+  const char *files[2] = {"piece_a.vti", "piece_b.vti"};
+  sf_error err;
+  for (int r = 0; r < 2; r++) {
+    tio_path(piece[r], sizeof piece[r], scratch, files[r]);
+    const sf_vtk_field f = {.name = "p", .components = 1, .values = {values[r]}};
+    SF_CHECK_INT(t, sf_vtk_write_image_piece(piece[r], &boxes[r], &f, 1, SF_VTK_BASE64, &err),
+                 SF_OK);
+  }
+  const sf_vtk_field meta = {.name = "p", .components = 1};
+  tio_path(path, sizeof path, scratch, "whole.pvti");
+  SF_CHECK_INT(t, sf_vtk_write_pimage(path, boxes, files, 2, &meta, 1, &err), SF_OK);
+  sf_vtk_dataset *d = NULL;
+  SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_OK);
+  const sf_vtk_array *a = d ? sf_vtk_dataset_array(d, "p") : NULL;
+  SF_CHECK(t, a != NULL && a->ntuples == N0 * N1 * N2);
+  if (a) {
+    const int ext[6] = {0, N0, 0, N1, 0, N2};
+    SF_CHECK(t, memcmp(d->extent, ext, sizeof ext) == 0);
+    SF_CHECK(t, d->origin[1] == -2.0 && d->spacing[2] == 2.0);
+    int wrong = 0;
+    for (int c = 0; c < N0 * N1 * N2; c++)
+      wrong += a->values[c] != (c % N0) + 10.0 * (c / N0 % N1) + 100.0 * (c / (N0 * N1));
+    SF_CHECK_INT(t, wrong, 0);
+  }
+  sf_vtk_dataset_destroy(&d);
+  sf_vtk_box overlap[2] = {boxes[0], boxes[0]}; /* the first piece twice */
+  const char *twice[2] = {files[0], files[0]};
+  SF_CHECK_INT(t, sf_vtk_write_pimage(path, overlap, twice, 2, &meta, 1, &err), SF_OK);
+  SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_ERR_IO);
+  SF_CHECK(t, strstr(err.message, "in 2 pieces") || strstr(err.message, "in 0 pieces"));
+  const char *missing[2] = {files[0], "no_such_piece.vti"};
+  SF_CHECK_INT(t, sf_vtk_write_pimage(path, boxes, missing, 2, &meta, 1, &err), SF_OK);
+  SF_CHECK_INT(t, sf_vtk_read(path, &d, &err), SF_ERR_IO);
+  SF_CHECK(t, strstr(err.message, "no_such_piece.vti") != NULL);
+}
+
 static void pvd_lists_snapshots_in_time(sf_test *t) {
   char path[2048];
   sf_error err;
@@ -455,6 +513,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(vtk_reads_a_hand_written_ascii_file),
       SF_TEST_ENTRY(vtk_reader_refuses_damaged_files),
       SF_TEST_ENTRY(pvd_lists_snapshots_in_time),
+      SF_TEST_ENTRY(pvti_assembles_its_pieces),
   };
   int rc = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
   tio_remove_tree(scratch);

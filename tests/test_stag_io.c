@@ -12,6 +12,7 @@
 #include <stdlib.h>
 
 #include "run/stag_checkpoint.h"
+#include "run/stag_vtk.h"
 #include "sf_test.h"
 #include "siloflow/stag.h"
 #include "siloflow/stag_step.h"
@@ -214,6 +215,78 @@ static void step_ranks_agree(sf_test *t) {
   cube_close(&c);
 }
 
+/* ---- parallel VTK: the pieces read back through the .pvti are the analytic fields ---------- */
+
+/* u_d = 0.25 + (d + 1) x_d / 2 on the faces: the cell-centred component is exactly that at the
+ * cell centre (the mean of two exactly representable values) */
+static double linear_u(void *ctx, int dir, const double x[3]) {
+  return dir < 0 ? 0.0 : 0.25 + (dir + 1) * 0.5 * x[dir];
+}
+
+static void vtk_pieces(sf_test *t, int dim) {
+  sf_stag_def def = box();
+  def.dim = dim;
+  def.periodic[2] = false;
+  state st = {0};
+  state_open(t, &st, &def);
+  sf_stag_field_set(st.u, linear_u, NULL);
+  sf_stag_field_set(st.p, field_a, (void *)&SCALE[1]);
+  sf_stag_field_set(st.vof, field_a, (void *)&SCALE[2]);
+  char dir[64];
+  snprintf(dir, sizeof dir, ".");
+  char pvd_path[128], stem[64];
+  snprintf(pvd_path, sizeof pvd_path, "stag_vtk_%dd_r%d.pvd", dim, sf_parallel_size());
+  snprintf(stem, sizeof stem, "stag_vtk_%dd_r%d_000007", dim, sf_parallel_size());
+  sf_error err = {0};
+  sf_pvd *pvd = NULL;
+  if (sf_parallel_rank() == 0) SF_CHECK(t, sf_pvd_open(&pvd, pvd_path, false, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_vtk_write(dir, stem, st.u, st.p, st.vof, 0.375, pvd, &err) == SF_OK);
+  if (sf_parallel_rank() == 0) {
+    sf_pvd_destroy(&pvd);
+    SF_CHECK(t, sf_pvd_open(&pvd, pvd_path, true, &err) == SF_OK); /* the file as written */
+    SF_CHECK_INT(t, sf_pvd_count(pvd), 1);
+    SF_CHECK(t, sf_pvd_time(pvd, 0) == 0.375);
+    char want[96];
+    snprintf(want, sizeof want, "%s.pvti", stem);
+    SF_CHECK(t, strcmp(sf_pvd_file(pvd, 0), want) == 0);
+    sf_pvd_destroy(&pvd);
+    sf_vtk_dataset *d = NULL;
+    SF_CHECK(t, sf_vtk_read(want, &d, &err) == SF_OK);
+    if (!d) fprintf(stderr, "  %s\n", err.message);
+    const int ext[6] = {0, def.n[0], 0, def.n[1], 0, dim == 3 ? def.n[2] : 0};
+    const sf_vtk_array *p = d ? sf_vtk_dataset_array(d, "pressure") : NULL;
+    const sf_vtk_array *vof = d ? sf_vtk_dataset_array(d, "vof") : NULL;
+    const sf_vtk_array *vel = d ? sf_vtk_dataset_array(d, "velocity") : NULL;
+    SF_CHECK(t, p && vof && vel && vel->components == 3);
+    long wrong = 0, cells = 0;
+    if (p && vof && vel) {
+      SF_CHECK(t, memcmp(d->extent, ext, sizeof ext) == 0);
+      SF_CHECK(t, d->spacing[0] == 0.25 && d->origin[0] == 0.0);
+      const int nz = dim == 3 ? def.n[2] : 1;
+      for (int k = 0; k < nz; k++)
+        for (int j = 0; j < def.n[1]; j++)
+          for (int i = 0; i < def.n[0]; i++, cells++) {
+            const double x[3] = {(i + 0.5) * 0.25, (j + 0.5) * 0.25,
+                                 dim == 3 ? (k + 0.5) * 0.25 : 0};
+            wrong += p->values[cells] != field_a((void *)&SCALE[1], -1, x);
+            wrong += vof->values[cells] != field_a((void *)&SCALE[2], -1, x);
+            for (int a = 0; a < 3; a++)
+              wrong += vel->values[3 * cells + a] != (a < dim ? linear_u(NULL, a, x) : 0.0);
+          }
+      SF_CHECK_INT(t, p->ntuples, cells);
+    }
+    SF_CHECK_INT(t, wrong, 0);
+    printf("  %dD on %d rank(s): %ld cells from the pieces of %s, every value exact\n", dim,
+           sf_parallel_size(), cells, want);
+    sf_vtk_dataset_destroy(&d);
+  }
+  state_close(&st);
+}
+static void vtk_pieces_read_back(sf_test *t) {
+  vtk_pieces(t, 2);
+  vtk_pieces(t, 3);
+}
+
 int main(int argc, char **argv) {
   sf_error err = {0};
   if (sf_parallel_init(NULL, &err) != SF_OK) {
@@ -221,10 +294,9 @@ int main(int argc, char **argv) {
     return 1;
   }
   static const sf_test_entry tests[] = {
-      SF_TEST_ENTRY(checkpoint_any_ranks),
-      SF_TEST_ENTRY(checkpoint_of_another_grid_is_refused),
-      SF_TEST_ENTRY(resume_is_uninterrupted),
-      SF_TEST_ENTRY(step_ranks_agree),
+      SF_TEST_ENTRY(checkpoint_any_ranks),    SF_TEST_ENTRY(checkpoint_of_another_grid_is_refused),
+      SF_TEST_ENTRY(resume_is_uninterrupted), SF_TEST_ENTRY(step_ranks_agree),
+      SF_TEST_ENTRY(vtk_pieces_read_back),
   };
   const int code = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
   sf_parallel_finalize();

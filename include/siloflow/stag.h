@@ -56,9 +56,9 @@ void sf_parallel_finalize(void);
 /* This process's rank and the number of ranks of MPI_COMM_WORLD (0 and 1 before init). */
 int sf_parallel_rank(void);
 int sf_parallel_size(void);
-/* Rank 0's status and error message on every rank of MPI_COMM_WORLD (st and err of the other
- * ranks are replaced): what rank 0 did alone (file I/O) becomes the result of a collective
- * call. Collective; returns the status. */
+/* The status and error message of the first rank (in rank order) whose st is not SF_OK, on
+ * every rank of MPI_COMM_WORLD (SF_OK when none failed): what one rank did alone (rank 0's
+ * file, each rank's piece of a file) becomes the result of a collective call. Collective. */
 sf_status sf_parallel_share_status(sf_status st, sf_error *err);
 /* Rank 0's bytes[0 .. n) copied to every rank. Collective. */
 void sf_parallel_broadcast(void *bytes, size_t n);
@@ -155,7 +155,7 @@ int sf_stag_ranks(const sf_stag *g);
 void sf_stag_rank_cells(const sf_stag *g, int rank, int start[3], int count[3]);
 /* This rank's own cells of the cell field f into out, count[0] count[1] count[2] values of
  * its box in (i, j, k) order, i fastest (a piece of a parallel file). Collective (it reads
- * through the halo exchange). */
+ * through the halo exchange); out NULL takes part in the exchange only. */
 void sf_stag_field_owned_cells(const sf_stag_field *f, double *out);
 /* c = (u_d(low face) + u_d(high face)) / 2 at every cell: the cell-centred component d of the
  * face velocity u (u on faces, c on cells). */

@@ -51,6 +51,35 @@ typedef struct sf_vtk_grid {
 sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields,
                              size_t nfields, sf_vtk_encoding encoding, sf_error *err);
 
+/* ---- parallel ImageData: one .vti piece per rank and the .pvti that lists them ---- */
+
+/* A box of cells of a uniform 2D or 3D grid: the whole grid has n[a] cells in direction a,
+ * cell (i, j, k) is [origin + i spacing, origin + (i + 1) spacing] per direction; the piece
+ * holds cells start[a] .. start[a] + count[a] - 1, its cell arrays indexed
+ * (i - start[0]) + count[0] ((j - start[1]) + count[1] (k - start[2])) (x fastest). In 2D
+ * (dim 2) the third direction is unused (one layer of cells, extent 0 0). */
+typedef struct sf_vtk_box {
+  int dim;           /* 2 or 3 */
+  int n[3];          /* cells of the whole grid */
+  int start[3];      /* first cell of the piece */
+  int count[3];      /* cells of the piece */
+  double origin[3];  /* corner of cell (0, 0, 0) (m) */
+  double spacing[3]; /* cell size (m) */
+} sf_vtk_box;
+
+/* The piece's extent in point indices (whole: the whole grid's), VTK's "i0 i1 j0 j1 k0 k1". */
+void sf_vtk_box_extent(const sf_vtk_box *box, bool whole, int extent[6]);
+/* Writes the cell arrays of the piece box to path (.vti whose extent is the piece's). */
+sf_status sf_vtk_write_image_piece(const char *path, const sf_vtk_box *box,
+                                   const sf_vtk_field *fields, size_t nfields,
+                                   sf_vtk_encoding encoding, sf_error *err);
+/* Writes the .pvti that assembles npieces pieces: boxes[r] (the same whole grid, origin and
+ * spacing) stored in files[r], a path relative to the .pvti's directory. fields give the
+ * arrays' names and components (their values are not used). */
+sf_status sf_vtk_write_pimage(const char *path, const sf_vtk_box *boxes, const char *const *files,
+                              size_t npieces, const sf_vtk_field *fields, size_t nfields,
+                              sf_error *err);
+
 /* Disks (2D) or spheres as points with point data. A NULL array is left out (z and vz
  * NULL: 0). The points also form one vertex cell each, so ParaView shows them with
  * any representation; use the Point Gaussian representation or Glyph filter scaled
@@ -111,7 +140,9 @@ typedef struct sf_vtk_dataset {
 } sf_vtk_dataset;
 
 /* Reads path (.vti or .vtp, uncompressed: appended raw, inline base64 or ascii;
- * Float32/64 and Int8..64/UInt8..64 arrays, converted to double). SF_ERR_IO for an
+ * Float32/64 and Int8..64/UInt8..64 arrays, converted to double). A .pvti (PImageData) is
+ * read with its pieces and comes back as one ImageData of its whole extent, its cell arrays
+ * assembled from the pieces (each cell from exactly one piece, else SF_ERR_IO). SF_ERR_IO for an
  * unreadable file, malformed XML, inconsistent sizes; SF_ERR_UNSUPPORTED for
  * compressed data or other dataset types. */
 sf_status sf_vtk_read(const char *path, sf_vtk_dataset **out, sf_error *err);

@@ -73,17 +73,23 @@ bool sf_parallel_is_option(const char *arg) {
 }
 
 sf_status sf_parallel_share_status(sf_status st, sf_error *err) {
-  if (sf_parallel_size() == 1) return st;
-  int code = (int)st;
-  MPI_Bcast(&code, 1, MPI_INT, 0, PETSC_COMM_WORLD);
-  if (code != SF_OK && err) {
-    MPI_Bcast(err->message, (int)sizeof err->message, MPI_CHAR, 0, PETSC_COMM_WORLD);
-    err->status = (sf_status)code;
-  } else if (code != SF_OK) {
-    char scratch[sizeof err->message];
-    MPI_Bcast(scratch, (int)sizeof scratch, MPI_CHAR, 0, PETSC_COMM_WORLD);
+  const int size = sf_parallel_size();
+  if (size == 1) return st;
+  const int mine = st != SF_OK ? sf_parallel_rank() : size;
+  int first = size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+  if (first == size) return SF_OK;
+  struct {
+    int code;
+    char message[sizeof err->message];
+  } shared = {(int)st, ""};
+  if (err && mine == first) memcpy(shared.message, err->message, sizeof shared.message);
+  MPI_Bcast(&shared, (int)sizeof shared, MPI_BYTE, first, PETSC_COMM_WORLD);
+  if (err) {
+    err->status = (sf_status)shared.code;
+    memcpy(err->message, shared.message, sizeof shared.message);
   }
-  return (sf_status)code;
+  return (sf_status)shared.code;
 }
 
 void sf_parallel_broadcast(void *bytes, size_t n) {

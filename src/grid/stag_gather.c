@@ -150,7 +150,7 @@ void sf_stag_field_owned_cells(const sf_stag_field *f, double *out) {
   const sf_stag *g = f->g;
   const PetscScalar *a = sf_stag_field_read(f);
   long k = 0;
-  SF_STAG_FOR_OWNED(g, e, false) out[k++] = a[sf_stag_cell_lidx(g, e)];
+  if (out) SF_STAG_FOR_OWNED(g, e, false) out[k++] = a[sf_stag_cell_lidx(g, e)];
   sf_stag_field_read_end(f, &a);
 }
 

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "io/io_util.h"
+#include "io/vtk_internal.h"
 #include "io/xml_scan.h"
 
 /* ---- one output array ---- */
@@ -208,15 +209,53 @@ static void print_double(FILE *f, double v) {
   fputs(text, f);
 }
 
-sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields,
-                             size_t nfields, sf_vtk_encoding encoding, sf_error *err) {
-  if (grid->nx < 1 || grid->ny < 1 || !(grid->dx > 0) || !(grid->dy > 0))
-    return sf_error_set(err, SF_ERR_INPUT, "'%s': invalid grid (%d x %d cells of %g x %g m)", path,
-                        grid->nx, grid->ny, grid->dx, grid->dy);
-  size_t ncells = (size_t)grid->nx * (size_t)grid->ny;
+/* Extent of a box's piece (whole: of the whole grid) in point indices, "i0 i1 j0 j1 k0 k1". */
+void sf_vtk_box_extent(const sf_vtk_box *box, bool whole, int extent[6]) {
+  for (int a = 0; a < 3; a++) {
+    const bool used = a < box->dim;
+    extent[2 * a] = whole || !used ? 0 : box->start[a];
+    extent[2 * a + 1] = !used ? 0 : whole ? box->n[a] : box->start[a] + box->count[a];
+  }
+}
+
+void sf_vtk_print_geometry(FILE *f, const char *extent_name, const int extent[6],
+                           const double origin[3], const double spacing[3]) {
+  fprintf(f, "%s=\"%d %d %d %d %d %d\" Origin=\"", extent_name, extent[0], extent[1], extent[2],
+          extent[3], extent[4], extent[5]);
+  for (int a = 0; a < 3; a++) {
+    if (a) fputc(' ', f);
+    print_double(f, origin[a]);
+  }
+  fputs("\" Spacing=\"", f);
+  for (int a = 0; a < 3; a++) {
+    if (a) fputc(' ', f);
+    print_double(f, spacing[a]);
+  }
+  fputc('"', f);
+}
+
+static sf_status check_box(const char *path, const sf_vtk_box *b, sf_error *err) {
+  bool ok = b->dim >= 2 && b->dim <= 3;
+  for (int a = 0; ok && a < b->dim; a++)
+    ok = b->n[a] >= 1 && b->start[a] >= 0 && b->count[a] >= 1 &&
+         b->start[a] + b->count[a] <= b->n[a] && b->spacing[a] > 0;
+  if (!ok)
+    return sf_error_set(err, SF_ERR_INPUT,
+                        "'%s': invalid piece (dim %d, cells %d..%d of %d in x; accepted: dim 2 or "
+                        "3, a non-empty piece inside the grid, spacing > 0)",
+                        path, b->dim, b->start[0], b->start[0] + b->count[0] - 1, b->n[0]);
+  return SF_OK;
+}
+
+sf_status sf_vtk_write_image_piece(const char *path, const sf_vtk_box *box,
+                                   const sf_vtk_field *fields, size_t nfields,
+                                   sf_vtk_encoding encoding, sf_error *err) {
+  sf_status s = check_box(path, box, err);
+  if (s != SF_OK) return s;
+  size_t ncells = 1;
+  for (int a = 0; a < box->dim; a++) ncells *= (size_t)box->count[a];
   out_array *arrays = calloc(nfields ? nfields : 1, sizeof *arrays);
   if (!arrays) return sf_error_set(err, SF_ERR_NOMEM, "out of memory writing '%s'", path);
-  sf_status s = SF_OK;
   for (size_t i = 0; i < nfields && s == SF_OK; i++) {
     s = check_field(&fields[i], path, err);
     arrays[i] = field_array(&fields[i], ncells);
@@ -228,27 +267,34 @@ sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf
     return s;
   }
   vtk_writer w = {af.f, encoding, 0};
+  int extent[6];
+  sf_vtk_box_extent(box, false, extent); /* a piece file's whole extent is its own */
   write_header(&w, "ImageData");
-  fprintf(af.f, "  <ImageData WholeExtent=\"0 %d 0 %d 0 0\" Origin=\"", grid->nx, grid->ny);
-  print_double(af.f, grid->x0);
-  fputc(' ', af.f);
-  print_double(af.f, grid->y0);
-  fputs(" 0\" Spacing=\"", af.f);
-  print_double(af.f, grid->dx);
-  fputc(' ', af.f);
-  print_double(af.f, grid->dy);
-  fputc(' ', af.f);
-  print_double(af.f, grid->dx);
+  fputs("  <ImageData ", af.f);
+  sf_vtk_print_geometry(af.f, "WholeExtent", extent, box->origin, box->spacing);
   fprintf(af.f,
-          "\">\n    <Piece Extent=\"0 %d 0 %d 0 0\">\n      <PointData>\n      </PointData>\n      "
-          "<CellData>\n",
-          grid->nx, grid->ny);
+          ">\n    <Piece Extent=\"%d %d %d %d %d %d\">\n      <PointData>\n      </PointData>\n"
+          "      <CellData>\n",
+          extent[0], extent[1], extent[2], extent[3], extent[4], extent[5]);
   for (size_t i = 0; i < nfields; i++) write_data_array(&w, &arrays[i], "        ");
   fputs("      </CellData>\n    </Piece>\n  </ImageData>\n", af.f);
   write_appended(&w, arrays, nfields);
   fputs("</VTKFile>\n", af.f);
   free(arrays);
   return sf_atomic_commit(&af, err);
+}
+
+sf_status sf_vtk_write_image(const char *path, const sf_vtk_grid *grid, const sf_vtk_field *fields,
+                             size_t nfields, sf_vtk_encoding encoding, sf_error *err) {
+  if (grid->nx < 1 || grid->ny < 1 || !(grid->dx > 0) || !(grid->dy > 0))
+    return sf_error_set(err, SF_ERR_INPUT, "'%s': invalid grid (%d x %d cells of %g x %g m)", path,
+                        grid->nx, grid->ny, grid->dx, grid->dy);
+  const sf_vtk_box box = {.dim = 2,
+                          .n = {grid->nx, grid->ny, 1},
+                          .count = {grid->nx, grid->ny, 1},
+                          .origin = {grid->x0, grid->y0, 0.0},
+                          .spacing = {grid->dx, grid->dy, grid->dx}};
+  return sf_vtk_write_image_piece(path, &box, fields, nfields, encoding, err);
 }
 
 sf_status sf_vtk_write_particles(const char *path, const sf_vtk_particles *p,

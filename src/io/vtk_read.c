@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "io/io_util.h"
+#include "io/vtk_internal.h"
 #include "io/xml_scan.h"
 #include "siloflow/vtk.h"
 
@@ -494,12 +495,28 @@ static sf_status scan(reader *r, sf_vtk_dataset *d, size_t *ncells, sf_error *er
   return SF_OK;
 }
 
+/* Whether the root element is a VTKFile of type PImageData. */
+static bool is_pimage(const char *data, size_t size) {
+  size_t pos = 0;
+  sf_xml_tag tag;
+  char type[32];
+  while (sf_xml_next(data, size, &pos, &tag) == 1)
+    if (sf_xml_is(&tag, "VTKFile"))
+      return sf_xml_attr_get(&tag, "type", type, sizeof type) && strcmp(type, "PImageData") == 0;
+  return false;
+}
+
 sf_status sf_vtk_read(const char *path, sf_vtk_dataset **out, sf_error *err) {
   *out = NULL;
   reader r = {0};
   r.path = path;
   sf_status s = sf_io_read_file(path, &r.data, &r.size, err);
   if (s != SF_OK) return s;
+  if (is_pimage(r.data, r.size)) {
+    s = sf_vtk_read_pimage(path, r.data, r.size, out, err);
+    free(r.data);
+    return s;
+  }
   sf_vtk_dataset *d = calloc(1, sizeof *d);
   if (!d) {
     free(r.data);
