@@ -228,6 +228,58 @@ static void command_lines_reproduce_the_overrides(sf_test *t) {
   sf_sweep_destroy(&s);
 }
 
+/* The lines of the emitted SLURM script that carry the ranks: --ntasks is the largest
+ * numerics.ranks of the sweep, a run of more than one rank starts with srun, a run of one as
+ * before. */
+static void slurm_script_requests_the_ranks(sf_test *t) {
+  sf_sweep *s = load(t,
+                     "[sweep]\nname = r\nbase = continuum-2d-quick\noutput = out\n"
+                     "[vary]\nnumerics.ranks = 1, 4\n");
+  if (!s) return;
+  char path[] = "/tmp/sf_test_slurm_XXXXXX";
+  const int fd = mkstemp(path);
+  SF_CHECK(t, fd >= 0);
+  if (fd < 0) return;
+  close(fd);
+  sf_emit_options opt = {"/opt/sf/bin/siloflow", "/work", NULL, NULL, 0, 2};
+  sf_error err;
+  SF_CHECK_INT(t, sf_sweep_emit_slurm(s, &opt, path, &err), SF_OK);
+  FILE *f = fopen(path, "r");
+  char line[4096];
+  const char *want[] = {
+      "#SBATCH --ntasks=4\n", "#SBATCH --cpus-per-task=2\n",
+      "     cmd=(/opt/sf/bin/siloflow run continuum-2d-quick -o /work/out/ranks=1 --set "
+      "numerics.ranks=1 --quiet) ;;\n",
+      "     cmd=(srun --ntasks=4 --cpus-per-task=2 /opt/sf/bin/siloflow run continuum-2d-quick -o "
+      "/work/out/ranks=4 --set numerics.ranks=4 --quiet) ;;\n"};
+  int found[4] = {0};
+  while (f && fgets(line, sizeof line, f))
+    for (int k = 0; k < 4; k++) found[k] += strcmp(line, want[k]) == 0;
+  if (f) fclose(f);
+  for (int k = 0; k < 4; k++) {
+    if (found[k] != 1) fprintf(stderr, "  expected once: %s", want[k]);
+    SF_CHECK_INT(t, found[k], 1);
+  }
+  /* one rank everywhere: --ntasks=1 and no srun (the script of a sweep without the key) */
+  sf_sweep_destroy(&s);
+  s = load(t,
+           "[sweep]\nname = r\nbase = continuum-2d-quick\noutput = out\n"
+           "[vary]\nnumerics.cells = 16, 20\n");
+  if (!s) return;
+  SF_CHECK_INT(t, sf_sweep_emit_slurm(s, &opt, path, &err), SF_OK);
+  f = fopen(path, "r");
+  int ntasks1 = 0, srun = 0;
+  while (f && fgets(line, sizeof line, f)) {
+    ntasks1 += strcmp(line, "#SBATCH --ntasks=1\n") == 0;
+    srun += strstr(line, "srun") != NULL;
+  }
+  if (f) fclose(f);
+  SF_CHECK_INT(t, ntasks1, 1);
+  SF_CHECK_INT(t, srun, 0);
+  remove(path);
+  sf_sweep_destroy(&s);
+}
+
 /* ---- Run states and results.csv --------------------------------------------------------- */
 
 static void write_text(const char *path, const char *text) {
@@ -854,6 +906,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(sweep_size_is_bounded),
       SF_TEST_ENTRY(shell_quoting_round_trips),
       SF_TEST_ENTRY(command_lines_reproduce_the_overrides),
+      SF_TEST_ENTRY(slurm_script_requests_the_ranks),
       SF_TEST_ENTRY(results_csv_has_one_row_per_run),
       SF_TEST_ENTRY(builtin_sweeps_load_and_every_run_validates),
       SF_TEST_ENTRY(builtin_sweeps_reproduce_the_published_matrix),

@@ -82,6 +82,7 @@ typedef struct sf_numerics_params {
   double theta;               /* Moreau-Jean theta */
   /* both */
   int threads;       /* OpenMP threads; 0 = OMP_NUM_THREADS or all cores */
+  int ranks;         /* MPI ranks a batch script starts the run on (sweep --emit slurm) */
   uint64_t seed;     /* random seed */
   double max_memory; /* bytes a run may use (estimated before allocating); 0: the
                       * machine's physical memory */

@@ -10,9 +10,12 @@
  *     another 50 % of steps; seconds = 2e-6 s * particles * steps * 1.5 (the solver
  *     targets 1e-6 s per disk-step on two cores); memory = 50 MB + 4 kB per particle
  *     (state, contacts, cell list, snapshots).
- * The SLURM script requests, for every array task, the largest run's memory times 1.5
- * and three times the largest run's estimated time divided by the threads (at least
- * 10 minutes). */
+ * The SLURM script requests, for every array task, the largest run's memory times 1.5,
+ * three times the longest run's estimated time divided by its ranks and the threads (at
+ * least 10 minutes), and the most ranks of any run (numerics.ranks) as --ntasks: an array's
+ * tasks share one request. A run of more than one rank is started with
+ * `srun --ntasks=R --cpus-per-task=T` (its own ranks, in the job's allocation); a run of one
+ * rank as before, without srun. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -67,20 +70,29 @@ static void format_hms(char *out, size_t n, double seconds) {
 sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, const char *path,
                               sf_error *err) {
   int threads = opt && opt->threads > 0 ? opt->threads : 1;
-  double max_seconds = 0, max_memory = 0;
+  double max_seconds = 0, max_memory = 0, max_per_rank = 0;
   size_t largest = 0;
+  int max_ranks = 1;
+  int *ranks = malloc((s->nruns ? s->nruns : 1) * sizeof *ranks);
+  if (!ranks) return sf_error_set(err, SF_ERR_NOMEM, "out of memory");
   for (size_t i = 0; i < s->nruns; i++) {
     sf_case c;
     sf_status st = sf_sweep_run_case(s, i, &c, err);
-    if (st != SF_OK) return st;
+    if (st != SF_OK) {
+      free(ranks);
+      return st;
+    }
     sf_run_resources r = sf_sweep_estimate(&c);
     if (r.seconds > max_seconds) {
       max_seconds = r.seconds;
       largest = i;
     }
+    ranks[i] = c.numerics.ranks;
+    if (ranks[i] > max_ranks) max_ranks = ranks[i];
+    if (r.seconds / ranks[i] > max_per_rank) max_per_rank = r.seconds / ranks[i];
     if (r.memory_mb > max_memory) max_memory = r.memory_mb;
   }
-  double limit = fmax(600.0, 3.0 * max_seconds / threads);
+  double limit = fmax(600.0, 3.0 * max_per_rank / threads);
   char hms[32], root[1400];
   format_hms(hms, sizeof hms, limit);
   if (s->output[0] == '/' || !opt || !opt->workdir)
@@ -89,16 +101,18 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
     snprintf(root, sizeof root, "%s/%s", opt->workdir, s->output);
 
   FILE *f = fopen(path, "w");
-  if (!f)
+  if (!f) {
+    free(ranks);
     return sf_error_set(err, SF_ERR_IO, "%s: cannot write the SLURM script: %s", path,
                         strerror(errno));
+  }
   fprintf(f, "#!/bin/bash\n");
   fprintf(f, "#SBATCH --job-name=%s\n", s->name);
   if (opt && opt->max_parallel > 0)
     fprintf(f, "#SBATCH --array=0-%zu%%%d\n", s->nruns - 1, opt->max_parallel);
   else
     fprintf(f, "#SBATCH --array=0-%zu\n", s->nruns - 1);
-  fprintf(f, "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=%d\n", threads);
+  fprintf(f, "#SBATCH --ntasks=%d\n#SBATCH --cpus-per-task=%d\n", max_ranks, threads);
   fprintf(f, "#SBATCH --mem=%.0fM\n", ceil(fmax(500.0, 1.5 * max_memory)));
   fprintf(f, "#SBATCH --time=%s\n", hms);
   fprintf(f, "#SBATCH --output=%s/logs/slurm-%%A_%%a.out\n", root);
@@ -110,9 +124,15 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
           "# (cost model in docs/sweep.md); requested: 3x the time / threads, 1.5x the memory.\n"
           "# Submit: sbatch %s    Test one task locally: bash %s TASK\n"
           "# Afterwards: siloflow sweep %s --collect -o %s\n"
-          "# A task whose run has a summary.json does nothing; an interrupted run resumes.\n\n",
+          "# A task whose run has a summary.json does nothing; an interrupted run resumes.\n",
           s->name, s->origin, s->nruns, s->base, s->runs[largest].name, max_seconds, max_memory,
           path, path, s->origin, root);
+  if (max_ranks > 1)
+    fprintf(f,
+            "# MPI: up to %d ranks per run (numerics.ranks); a run of more than one rank starts\n"
+            "# with srun inside the task's allocation of --ntasks=%d.\n",
+            max_ranks, max_ranks);
+  fputc('\n', f);
   fprintf(f, "set -u\nexport OMP_NUM_THREADS=\"${SLURM_CPUS_PER_TASK:-%d}\"\n", threads);
   fprintf(f, "task=\"${1:-${SLURM_ARRAY_TASK_ID:-}}\"\n");
   fprintf(f,
@@ -133,7 +153,10 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
       snprintf(dir, sizeof dir, "%s/%s", opt->workdir, s->runs[i].dir);
     sf_shell_quote(qname, sizeof qname, s->runs[i].name);
     sf_shell_quote(qdir, sizeof qdir, dir);
-    fprintf(f, "  %zu) name=%s; dir=%s\n     cmd=(%s) ;;\n", i, qname, qdir, line);
+    char launch[96] = "";
+    if (ranks[i] > 1)
+      snprintf(launch, sizeof launch, "srun --ntasks=%d --cpus-per-task=%d ", ranks[i], threads);
+    fprintf(f, "  %zu) name=%s; dir=%s\n     cmd=(%s%s) ;;\n", i, qname, qdir, launch, line);
     free(line);
   }
   fprintf(f, "  *) echo \"no task $task: this sweep has tasks 0 to %zu\" >&2; exit 2 ;;\nesac\n",
@@ -154,6 +177,7 @@ sf_status sf_sweep_emit_slurm(const sf_sweep *s, const sf_emit_options *opt, con
           "status=$?\n"
           "echo \"exit $status\" > \"$log.exit\"\n"
           "exit $status\n");
+  free(ranks);
   if (fclose(f) != 0 && st == SF_OK) st = sf_error_set(err, SF_ERR_IO, "%s: write error", path);
   return st;
 }

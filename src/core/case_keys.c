@@ -164,6 +164,10 @@ static const sf_key keys[] = {
      "theta of the Moreau-Jean time integrator (discrete)", K(numerics, theta)},
     {"numerics", "threads", SF_KEY_INT, SF_UNIT_NONE, "0", 0, 4096, NULL,
      "OpenMP threads; 0 = OMP_NUM_THREADS or all cores (both)", K(numerics, threads)},
+    {"numerics", "ranks", SF_KEY_INT, SF_UNIT_NONE, "1", 1, 1048576, NULL,
+     "MPI ranks of the run in a batch script: siloflow sweep --emit slurm requests them as "
+     "--ntasks and starts the run with srun when more than 1 (both)",
+     K(numerics, ranks)},
     {"numerics", "seed", SF_KEY_UINT64, SF_UNIT_NONE, "1", 0, 18446744073709551615.0, NULL,
      "random seed (discrete deposition, diameters) (both)", K(numerics, seed)},
     {"numerics", "max_memory", SF_KEY_REAL, SF_UNIT_MEMORY, "0", 0, 1e18, NULL,
