@@ -48,6 +48,15 @@ add_test(NAME stag.run_takes_petsc_options
                  --quiet -sf_viscous_ksp_type gmres -options_left)
 set_tests_properties(stag.run_takes_petsc_options PROPERTIES LABELS "fast;e2e"
                      PASS_REGULAR_EXPRESSION "Option left: name:-sf_viscous_ksp_type value: gmres")
+# -log_view given to `siloflow run` prints PETSc's performance summary at the end (PETSc had not
+# started its event log for an option added after its initialisation, and its finalisation
+# printed "PETSC ERROR: Must use -log_view ..." instead)
+add_test(NAME stag.run_log_view_prints_the_summary
+         COMMAND ${SF_CLI} run continuum-2d-quick -o ${CMAKE_CURRENT_BINARY_DIR}/stag_log_view_run
+                 --force --quiet -log_view)
+set_tests_properties(stag.run_log_view_prints_the_summary PROPERTIES LABELS "fast;e2e"
+                     PASS_REGULAR_EXPRESSION "PETSc Performance Summary"
+                     FAIL_REGULAR_EXPRESSION "PETSC ERROR")
 # No model distributes its run yet: N ranks are refused with exit 2 and one message (rank 0's)
 # instead of N runs writing one directory.
 string(REPLACE ";" " " sf_mpirun2_line "${SF_MPIRUN2}")

@@ -35,6 +35,12 @@ sf_status sf_parallel_init(const char *options, sf_error *err) {
                           "cannot read the PETSc options '%s' (accepted: -name [value] ...)",
                           options);
   }
+  /* PETSc starts its event log for -log_view only when the option is there at initialisation;
+   * options given here come after it, and PetscFinalize then fails on -log_view ("Must use
+   * -log_view or PetscLogDefaultBegin() before calling this routine") instead of printing */
+  PetscBool log_view = PETSC_FALSE;
+  if (PetscOptionsHasName(NULL, NULL, "-log_view", &log_view) == 0 && log_view)
+    PetscLogDefaultBegin();
   return SF_OK;
 }
 
