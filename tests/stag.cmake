@@ -7,7 +7,8 @@ foreach(t poisson_2d_second_order poisson_3d_second_order viscous_2d_second_orde
           viscous_3d_second_order plane_poiseuille_2d_is_exact plane_poiseuille_3d_is_exact
           duct_poiseuille_series projection_2d_is_exact_at_the_orifice
           projection_3d_is_exact_at_the_orifice poisson_density_contrast_1e4 viscous_contrast_1e7
-          bad_definitions_are_refused same_ranks_same_bits)
+          bad_definitions_are_refused same_ranks_same_bits gather_scatter_natural_order
+          rank_boxes_and_owned_cells face_to_cell_is_exact_for_linear_velocity)
   add_test(NAME stag.${t} COMMAND test_stag ${t})
   set_tests_properties(stag.${t} PROPERTIES LABELS "fast;unit;validation"
                        ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED")
@@ -15,7 +16,8 @@ endforeach()
 # on two ranks: the decomposition and PETSc's halo exchange
 foreach(t poisson_3d_second_order viscous_2d_second_order duct_poiseuille_series
           projection_2d_is_exact_at_the_orifice projection_3d_is_exact_at_the_orifice
-          same_ranks_same_bits)
+          same_ranks_same_bits gather_scatter_natural_order rank_boxes_and_owned_cells
+          face_to_cell_is_exact_for_linear_velocity)
   add_test(NAME stag.mpi2.${t} COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag> ${t})
   set_tests_properties(stag.mpi2.${t} PROPERTIES LABELS "fast;unit;validation;mpi"
                        ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED"
@@ -46,6 +48,15 @@ add_test(NAME stag.run_takes_petsc_options
                  --quiet -sf_viscous_ksp_type gmres -options_left)
 set_tests_properties(stag.run_takes_petsc_options PROPERTIES LABELS "fast;e2e"
                      PASS_REGULAR_EXPRESSION "Option left: name:-sf_viscous_ksp_type value: gmres")
+# -log_view given to `siloflow run` prints PETSc's performance summary at the end (PETSc had not
+# started its event log for an option added after its initialisation, and its finalisation
+# printed "PETSC ERROR: Must use -log_view ..." instead)
+add_test(NAME stag.run_log_view_prints_the_summary
+         COMMAND ${SF_CLI} run continuum-2d-quick -o ${CMAKE_CURRENT_BINARY_DIR}/stag_log_view_run
+                 --force --quiet -log_view)
+set_tests_properties(stag.run_log_view_prints_the_summary PROPERTIES LABELS "fast;e2e"
+                     PASS_REGULAR_EXPRESSION "PETSc Performance Summary"
+                     FAIL_REGULAR_EXPRESSION "PETSC ERROR")
 # No model distributes its run yet: N ranks are refused with exit 2 and one message (rank 0's)
 # instead of N runs writing one directory.
 string(REPLACE ";" " " sf_mpirun2_line "${SF_MPIRUN2}")

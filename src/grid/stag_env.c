@@ -35,6 +35,12 @@ sf_status sf_parallel_init(const char *options, sf_error *err) {
                           "cannot read the PETSc options '%s' (accepted: -name [value] ...)",
                           options);
   }
+  /* PETSc starts its event log for -log_view only when the option is there at initialisation;
+   * options given here come after it, and PetscFinalize then fails on -log_view ("Must use
+   * -log_view or PetscLogDefaultBegin() before calling this routine") instead of printing */
+  PetscBool log_view = PETSC_FALSE;
+  if (PetscOptionsHasName(NULL, NULL, "-log_view", &log_view) == 0 && log_view)
+    PetscLogDefaultBegin();
   return SF_OK;
 }
 
@@ -70,4 +76,28 @@ bool sf_parallel_is_option(const char *arg) {
   for (size_t i = 0; i < sizeof prefixes / sizeof prefixes[0]; i++)
     if (strncmp(arg, prefixes[i], strlen(prefixes[i])) == 0) return true;
   return false;
+}
+
+sf_status sf_parallel_share_status(sf_status st, sf_error *err) {
+  const int size = sf_parallel_size();
+  if (size == 1) return st;
+  const int mine = st != SF_OK ? sf_parallel_rank() : size;
+  int first = size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+  if (first == size) return SF_OK;
+  struct {
+    int code;
+    char message[sizeof err->message];
+  } shared = {(int)st, ""};
+  if (err && mine == first) memcpy(shared.message, err->message, sizeof shared.message);
+  MPI_Bcast(&shared, (int)sizeof shared, MPI_BYTE, first, PETSC_COMM_WORLD);
+  if (err) {
+    err->status = (sf_status)shared.code;
+    memcpy(err->message, shared.message, sizeof shared.message);
+  }
+  return (sf_status)shared.code;
+}
+
+void sf_parallel_broadcast(void *bytes, size_t n) {
+  if (sf_parallel_size() > 1) MPI_Bcast(bytes, (int)n, MPI_BYTE, 0, PETSC_COMM_WORLD);
 }
