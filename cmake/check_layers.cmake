@@ -25,7 +25,7 @@ set(SF_PUBLIC_HEADERS
     "io:checkpoint,csv,figure,vtk"
     "grid:multigrid,stag"
     "geometry:geometry,shapes3d"
-    "continuum:continuum,stag_step,vof"
+    "continuum:continuum,stag_step,stag_flow,vof"
     "discrete:contact,contact3d,discrete,silo_discrete,sphere_silo,spheres"
     "analysis:coarse_grain,diagnostics,fit,predict,steady,streamline"
     "umbrella:siloflow")

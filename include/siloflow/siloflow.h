@@ -10,7 +10,8 @@
  *   grid       multigrid (the generic driver and the variable-coefficient diffusion operator),
  *              stag (the staggered grid on PETSc's DMStag, its Poisson and viscous solves)
  *   geometry   geometry (the silo, its orifice, the flow-rate scalings), shapes3d (3D walls)
- *   continuum  continuum, vof, stag_step (the Navier–Stokes time step on the staggered grid)
+ *   continuum  continuum, vof, stag_step (the Navier–Stokes time step on the staggered grid),
+ *              stag_flow (the mu(I) granular flow with VOF on the staggered grid)
  *   discrete   contact, discrete, silo_discrete (disks); contact3d, spheres, sphere_silo (spheres)
  *   analysis   steady, diagnostics, coarse_grain, streamline, fit, predict
  *
@@ -48,6 +49,7 @@
 #include "siloflow/sphere_silo.h"
 #include "siloflow/spheres.h"
 #include "siloflow/stag.h"
+#include "siloflow/stag_flow.h"
 #include "siloflow/stag_step.h"
 #include "siloflow/status.h"
 #include "siloflow/steady.h"

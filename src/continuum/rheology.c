@@ -13,6 +13,8 @@
  * Pseudo-3D friction: the Coulomb force per unit area F = f 2 mu_w p+ / W, stored in beta;
  * solver.c turns it into the implicit coefficient beta = F / |u|_reg of the momentum
  * operator (the regularisation is explained there). */
+#include "continuum/rheology.h"
+
 #include <math.h>
 
 #include "continuum/continuum_internal.h"
@@ -29,32 +31,18 @@ void sf_update_properties(sf_continuum *s) {
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       size_t c = sf_continuum_index(nx, i, j);
-      sf_real f = s->f[c];
-      f = f < 0 ? 0 : (f > 1 ? 1 : f);
-      s->rho[c] = f + (1.0 - f) * p->light_density;
+      const sf_real f = sf_rheology_clamp01(s->f[c]);
+      s->rho[c] = sf_rheology_density(p, f);
       sf_real pp = s->p[c] > 0 ? s->p[c] : 0.0;
-      sf_real eg, In = 0;
+      sf_real D2 = 0;
       if (mui) {
         sf_real dxx = 0.5 * ih * (u[c + 1] - u[c - 1]), dyy = 0.5 * ih * (v[c + st] - v[c - st]);
         sf_real dxy = 0.25 * ih * (u[c + st] - u[c - st] + v[c + 1] - v[c - 1]);
-        sf_real D2 = sqrt(dxx * dxx + dyy * dyy + 2.0 * dxy * dxy);
-        if (D2 > 0) {
-          sf_real sr = sqrt(2.0) * D2;
-          if (pp > 0) {
-            In = p->d * sr / sqrt(pp);
-            sf_real mu = p->mu_s + p->dmu * In / (p->I0 + In);
-            eg = mu * pp / sr;
-          } else {
-            eg = floor_eta;
-          }
-          eg = eg < floor_eta ? floor_eta : (eg > p->eta_max ? p->eta_max : eg);
-        } else {
-          eg = p->eta_max;
-        }
-      } else {
-        eg = p->newtonian_viscosity;
+        D2 = sqrt(dxx * dxx + dyy * dyy + 2.0 * dxy * dxy);
       }
-      s->eta[c] = f * eg + (1.0 - f) * p->light_viscosity;
+      sf_real In;
+      const sf_real eg = sf_rheology_grain_viscosity(p, floor_eta, D2, pp, &In);
+      s->eta[c] = sf_rheology_viscosity(p, f, eg);
       s->inertial[c] = f > 0 ? In : 0.0;
       s->beta[c] = friction ? f * fric * pp : 0.0; /* F; solver.c divides by the speed */
     }

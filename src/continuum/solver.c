@@ -26,6 +26,7 @@
 #include <string.h>
 
 #include "continuum/continuum_internal.h"
+#include "continuum/rheology.h"
 #include "siloflow/assert.h"
 #include "siloflow/hash.h"
 
@@ -677,10 +678,10 @@ static void friction_coefficient(sf_continuum *s, sf_real dt) {
       s->kslide[c] = 0;
       if (F <= 0) continue;
       sf_real up = sqrt(s->rhs[c] * s->rhs[c] + s->rhs[c + s->plane] * s->rhs[c + s->plane]);
-      sf_real sp = up - dt * F / s->rho[c];
-      s->beta[c] = F / (sp > ue ? sp : ue);
-      if (implicit_p && sp > ue) {
-        sf_real f = s->f[c] < 0 ? 0 : (s->f[c] > 1 ? 1 : s->f[c]);
+      bool sliding;
+      s->beta[c] = sf_rheology_friction_drag(F, up, dt, s->rho[c], ue, &sliding);
+      if (implicit_p && sliding) {
+        sf_real f = sf_rheology_clamp01(s->f[c]);
         s->kslide[c] = f * kw;
         s->uhat[c] = s->rhs[c] / up;
         s->uhat[c + s->plane] = s->rhs[c + s->plane] / up;

@@ -1,0 +1,10 @@
+# Continuum: the two-phase mu(I) granular flow with VOF on the staggered grid (stag_flow.h): a
+# closed silo at rest, the volume balance of a discharge, 3D against 2D, the Bagnold profile.
+# One rank (the flow refuses more).
+sf_add_test_exe(test_stag_flow ${CMAKE_CURRENT_SOURCE_DIR}/test_stag_flow.c)
+foreach(t closed_silo_stays_at_rest discharge_volume_balance silo_3d_matches_2d bagnold_profile
+          bad_definitions_are_refused)
+  add_test(NAME stag_flow.${t} COMMAND test_stag_flow ${t})
+  set_tests_properties(stag_flow.${t} PROPERTIES LABELS "fast;unit;validation"
+                       ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED")
+endforeach()
