@@ -15,3 +15,6 @@ sf_add_experiment(nlgs_newton ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_newton.c)
 # Recorded contact problems of a case, the true residual against the sweeps, and the solver leads
 # (skipping zero impulses, residual-driven sweeping) measured on them.
 sf_add_experiment(contact_leads ${CMAKE_CURRENT_SOURCE_DIR}/contact_leads.c)
+# The discharge of the staggered granular flow (stag_flow.h) at several CFL numbers: Q_hb and
+# wall time on the continuum-2d silo.
+sf_add_experiment(stag_dt_independence ${CMAKE_CURRENT_SOURCE_DIR}/stag_dt_independence.c)
