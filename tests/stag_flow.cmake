@@ -2,8 +2,8 @@
 # closed silo at rest, the volume balance of a discharge, 3D against 2D, the Bagnold profile.
 # One rank (the flow refuses more).
 sf_add_test_exe(test_stag_flow ${CMAKE_CURRENT_SOURCE_DIR}/test_stag_flow.c)
-foreach(t closed_silo_stays_at_rest discharge_volume_balance silo_3d_matches_2d bagnold_profile
-          bad_definitions_are_refused)
+foreach(t closed_silo_stays_at_rest discharge_volume_balance silo_3d_matches_2d
+          discharge_independent_of_dt bagnold_profile bad_definitions_are_refused)
   add_test(NAME stag_flow.${t} COMMAND test_stag_flow ${t})
   set_tests_properties(stag_flow.${t} PROPERTIES LABELS "fast;unit;validation"
                        ENVIRONMENT "OMP_NUM_THREADS=1" FAIL_REGULAR_EXPRESSION "FAILED")

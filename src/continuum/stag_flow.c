@@ -218,6 +218,7 @@ sf_status sf_stag_flow_step(sf_stag_flow *F, sf_stag_flow_info *info, sf_error *
   else
     sf_stag_field_axpby(F->adv, 0.0, 0.0, F->u);
   sf_stag_flow_momentum_rhs(F, dt);
+  sf_stag_flow_open_keep(F);
   st = sf_stag_viscous_set(F->V, F->eta, F->rho, F->friction ? F->drag : NULL, dt, err);
   if (st == SF_OK) st = sf_stag_viscous_solve(F->V, F->rhs, F->u, &mine.viscous, err);
   if (st == SF_OK) sf_stag_flow_open_faces(F, dt);

@@ -46,12 +46,12 @@ void sf_stag_flow_properties(sf_stag_flow *F);
  * with wall friction, the implicit drag k_f of the step into F->drag. */
 void sf_stag_flow_momentum_rhs(sf_stag_flow *F, double dt);
 
-/* After the viscous solve, on the open faces (zero normal gradient): u_b = u_in + dt (a_b -
- * a_in), a = g - G p / rho_f the face acceleration of the pressure of the step's start (p = 0
- * on the open face) and u_in the next face inside, whose own acceleration the solve contains.
- * After the projection u_b = (u_in - dt a_in) + dt a_b(p^{n+1}): the pressure-free velocity
- * inside with the open face's own acceleration, as the collocated solver's orifice faces
- * (docs/continuum.md §2, steps 5 and 7). */
+/* The open faces' own momentum balance, pressure and gravity only: open_keep stores u^n_b (in
+ * F->adv, zero there otherwise) before the viscous solve, open_faces sets after it
+ * u*_b = u^n_b + dt a_b, a = g - G p^n / rho_f the face acceleration (p = 0 on the open face,
+ * half a cell from the centre; rho_f the cell's own), so that the projection ends the step with
+ * u_b = u^n_b + dt a_b(p^{n+1}). */
+void sf_stag_flow_open_keep(sf_stag_flow *F);
 void sf_stag_flow_open_faces(sf_stag_flow *F, double dt);
 
 /* stag_flow_vof.c */

@@ -191,22 +191,31 @@ static double face_acceleration(const sf_stag *g, const PetscScalar *pa, const P
   return gd - grad / rho[c];
 }
 
-void sf_stag_flow_open_faces(sf_stag_flow *F, double dt) {
+/* Applies fn to every open face of u and adv (the face's local index). */
+static void for_open_faces(sf_stag_flow *F, double dt, bool apply) {
   const sf_stag *g = F->g;
   const double gv[3] = {F->prm->gx, F->prm->gy, 0.0};
   const PetscScalar *pa = sf_stag_field_read(F->p), *rho = sf_stag_field_read(F->rho);
-  PetscScalar *ua = sf_stag_field_write(F->u);
+  PetscScalar *ua = sf_stag_field_write(F->u), *aa = sf_stag_field_write(F->adv);
   SF_STAG_FOR_OWNED(g, e, true) {
     for (int d = 0; d < g->dim; d++) {
       if (!sf_stag_is_face(g, d, e) || sf_stag_face_kind(g, d, e) != SF_FACE_OPEN) continue;
-      int in[3] = {e[0], e[1], e[2]}; /* the next face inside */
-      in[d] += e[d] > 0 ? -1 : 1;
-      ua[sf_stag_face_lidx(g, d, e)] =
-          ua[sf_stag_face_lidx(g, d, in)] + dt * (face_acceleration(g, pa, rho, gv[d], d, e) -
-                                                  face_acceleration(g, pa, rho, gv[d], d, in));
+      const PetscInt i = sf_stag_face_lidx(g, d, e);
+      if (apply)
+        ua[i] = aa[i] + dt * face_acceleration(g, pa, rho, gv[d], d, e);
+      else
+        aa[i] = ua[i];
     }
   }
+  sf_stag_field_write_end(F->adv, &aa);
   sf_stag_field_write_end(F->u, &ua);
   sf_stag_field_read_end(F->rho, &rho);
   sf_stag_field_read_end(F->p, &pa);
+}
+
+void sf_stag_flow_open_keep(sf_stag_flow *F) {
+  for_open_faces(F, 0.0, false);
+}
+void sf_stag_flow_open_faces(sf_stag_flow *F, double dt) {
+  for_open_faces(F, dt, true);
 }
