@@ -16,7 +16,9 @@
  *      rho_f, u_eps), F = f 2 mu_w p^n+ / W, on every face;
  *   3. momentum, implicit viscous (backward Euler, incremental pressure):
  *        rho_f u* / dt + k_f u* - div(2 eta D(u*)) = rho_f (u^n / dt - A(u^n) + g) - G p^n,
- *      A the donor-cell advection of stag_step.h;
+ *      A the donor-cell advection of stag_step.h, on the interior faces; an open face (not an
+ *      unknown of the viscous solve) follows its own balance u*_b = u^n_b + dt (g - G p^n /
+ *      rho), p = 0 on the face, whose steady state does not depend on dt;
  *   4. exact projection of the increment phi (phi = 0 on the open faces, where p = 0):
  *      u^{n+1} = u* - dt G phi / rho_f, p^{n+1} = p^n + phi.
  *
