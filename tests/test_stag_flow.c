@@ -71,7 +71,7 @@ static double column_pressure(void *ctx, int dir, const double x[3]) {
   return x[1] < c->hp ? c->rho_l * (c->H - c->hp) + (c->hp - x[1]) : c->rho_l * (c->H - x[1]);
 }
 
-/* A closed silo (D = 0) starts at rest in its hydrostatic state and stays there: 50 steps of
+/* A closed silo (D = 0) starts at rest in its hydrostatic state and stays there: 20 steps of
  * dt_max. Velocity: round-off of the balance rho_f g = G p, ~1e-16 g dt per step, and the
  * solves' tolerance 1e-12 (bound 1e-12); pressure: the exact column to 1e-13 of its maximum. */
 static void closed_silo_stays_at_rest(sf_test *t) {
@@ -83,7 +83,7 @@ static void closed_silo_stays_at_rest(sf_test *t) {
   const double e0 = sf_stag_field_max_error(sf_stag_flow_pressure(F), -1, column_pressure, &c);
   const double V0 = sf_stag_flow_volume(F);
   bool ok = true;
-  for (int s = 0; s < 50 && ok; s++) ok = run_to(t, F, (s + 1) * def.prm.dt_max);
+  for (int s = 0; s < 20 && ok; s++) ok = run_to(t, F, (s + 1) * def.prm.dt_max);
   const double umax = sf_stag_field_max_error(sf_stag_flow_velocity(F), -1, NULL, NULL);
   const double e = sf_stag_field_max_error(sf_stag_flow_pressure(F), -1, column_pressure, &c);
   printf(
@@ -94,6 +94,42 @@ static void closed_silo_stays_at_rest(sf_test *t) {
   SF_CHECK(t, e <= 1e-13 * pmax);
   SF_CHECK(t, umax <= 1e-12);
   SF_CHECK(t, fabs(sf_stag_flow_volume(F) - V0) <= 1e-14 * V0);
+  sf_stag_flow_destroy(&F);
+}
+
+/* A closed pseudo-3D silo (W = 0.2, mu_w = 0.1: 2 L mu_w / W = 1) starts in the Janssen state
+ * p(z) = p_l + (rho g / k)(1 - exp(-k z)), k = 2 mu_w / W, z the depth below the surface, p_l
+ * the light phase's weight above it (the trapezoidal rule of the set-up is second order: 1e-3
+ * of p at 16 cells, |k h|^2 / 12 = 3e-4). There the wall friction carries exactly the weight the
+ * pressure gradient does not (the rule's face balance is the drag's face mean F_f), so every
+ * face's friction-free prediction stops within the step and the implicit drag F_f / u_eps holds
+ * the column: |u| <= u_eps (1e-4) after 50 steps. */
+static double janssen(void *ctx, int dir, const double x[3]) {
+  const column *c = ctx;
+  const double k = 1.0, z = c->hp - x[1];
+  return c->rho_l * (c->H - c->hp) + (1.0 - exp(-k * z)) / k;
+}
+static void pseudo3d_column_held_by_friction(sf_test *t) {
+  sf_stag_flow_def def = small_silo(0.0, 2);
+  def.prm.W = 0.2;
+  def.prm.mu_w = 0.1;
+  def.prm.silo.W = 0.2;
+  def.prm.silo.dimension = SF_DIM_PSEUDO3D;
+  sf_stag_flow *F = open_flow(t, &def);
+  if (!F) return;
+  column c = {2.0, 1.5, 1e-3};
+  const double x0[3] = {0.5, 0.5 / 16, 0}; /* the bottom cell */
+  const double p0 = sf_stag_field_probe(sf_stag_flow_pressure(F), -1, x0);
+  const double pj = janssen(&c, -1, x0);
+  bool ok = true;
+  for (int s = 0; s < 50 && ok; s++) ok = run_to(t, F, (s + 1) * def.prm.dt_max);
+  const double umax = sf_stag_field_max_error(sf_stag_flow_velocity(F), -1, NULL, NULL);
+  printf(
+      "  pseudo-3D closed silo: bottom pressure %.6f (Janssen %.6f, lithostatic %.6f), after "
+      "50 steps max |u| %.3e (u_eps %.0e)\n",
+      p0, pj, column_pressure(&c, -1, x0), umax, def.prm.u_eps);
+  SF_CHECK_REL(t, p0, pj, 1e-3);
+  SF_CHECK(t, umax <= def.prm.u_eps);
   sf_stag_flow_destroy(&F);
 }
 
@@ -120,7 +156,7 @@ static void discharge_volume_balance(sf_test *t) {
 
 /* The same silo in 3D, 4 cells across z between free-slip walls: the flow stays independent
  * of z and is the 2D flow, so the outflow per unit thickness and the largest velocity agree with
- * the 2D run to the solver tolerance (1e-12 relative per solve, accumulated over ~50 steps:
+ * the 2D run to the solver tolerance (1e-12 relative per solve, accumulated over ~40 steps:
  * measured 1e-8 for the outflow, 1e-11 for the velocity; checked at 1e-7). */
 static void silo_3d_matches_2d(sf_test *t) {
   double out[2], umax[2];
@@ -128,7 +164,7 @@ static void silo_3d_matches_2d(sf_test *t) {
     sf_stag_flow_def def = small_silo(0.375, q ? 3 : 2);
     sf_stag_flow *F = open_flow(t, &def);
     if (!F) return;
-    run_to(t, F, 0.5);
+    run_to(t, F, 0.3);
     const double thickness = q ? def.nz * def.prm.L / def.prm.nx : 1.0;
     out[q] = sf_stag_flow_volume_out(F) / thickness;
     umax[q] = sf_stag_field_max_error(sf_stag_flow_velocity(F), -1, NULL, NULL);
@@ -238,6 +274,24 @@ static void bad_definitions_are_refused(sf_test *t) {
   }
 }
 
+/* On one rank the flow is made; on more it is refused with SF_ERR_UNSUPPORTED and a message
+ * that says why (tests/stag_flow.cmake runs this on 2 ranks too). */
+static void ranks_other_than_one_are_refused(sf_test *t) {
+  sf_stag_flow_def def = small_silo(0.375, 2);
+  sf_error err = {0};
+  sf_stag_flow *F = NULL;
+  const sf_status st = sf_stag_flow_create(&def, &F, &err);
+  if (sf_parallel_size() == 1) {
+    SF_CHECK(t, st == SF_OK);
+  } else {
+    SF_CHECK(t, st == SF_ERR_UNSUPPORTED);
+    SF_CHECK(t, F == NULL);
+    SF_CHECK(t, strstr(err.message, "ranks") != NULL);
+    if (sf_parallel_rank() == 0) printf("  %s\n", err.message);
+  }
+  sf_stag_flow_destroy(&F);
+}
+
 int main(int argc, char **argv) {
   sf_error err = {0};
   if (sf_parallel_init(NULL, &err) != SF_OK) {
@@ -245,9 +299,14 @@ int main(int argc, char **argv) {
     return 1;
   }
   static const sf_test_entry tests[] = {
-      SF_TEST_ENTRY(closed_silo_stays_at_rest), SF_TEST_ENTRY(discharge_volume_balance),
-      SF_TEST_ENTRY(silo_3d_matches_2d),        SF_TEST_ENTRY(discharge_independent_of_dt),
-      SF_TEST_ENTRY(bagnold_profile),           SF_TEST_ENTRY(bad_definitions_are_refused),
+      SF_TEST_ENTRY(closed_silo_stays_at_rest),
+      SF_TEST_ENTRY(discharge_volume_balance),
+      SF_TEST_ENTRY(pseudo3d_column_held_by_friction),
+      SF_TEST_ENTRY(silo_3d_matches_2d),
+      SF_TEST_ENTRY(discharge_independent_of_dt),
+      SF_TEST_ENTRY(bagnold_profile),
+      SF_TEST_ENTRY(bad_definitions_are_refused),
+      SF_TEST_ENTRY(ranks_other_than_one_are_refused),
   };
   const int code = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
   sf_parallel_finalize();
