@@ -176,22 +176,19 @@ void sf_stag_flow_momentum_rhs(sf_stag_flow *F, double dt) {
   if (F->friction) wall_drag(F, dt);
 }
 
-/* g_d - G p / rho_f on the face normal to d at e (interior or open; p = 0 on an open face, half
- * a cell from the centre, where rho_f is the cell's own density). */
-static double face_acceleration(const sf_stag *g, const PetscScalar *pa, const PetscScalar *rho,
-                                double gd, int d, const int e[3]) {
-  int lo[3] = {e[0], e[1], e[2]};
-  lo[d] -= 1;
-  if (sf_stag_face_kind(g, d, e) == SF_FACE_INTERIOR)
-    return gd - (pa[sf_stag_cell_lidx(g, e)] - pa[sf_stag_cell_lidx(g, lo)]) / g->h[d] /
-                    face_mean(g, rho, d, e);
+/* g_d - G p / rho on the open face normal to d at e: p = 0 on the face, half a cell from the
+ * centre of the cell inside, whose own density rho is the face's. */
+static double open_face_acceleration(const sf_stag *g, const PetscScalar *pa,
+                                     const PetscScalar *rho, double gd, int d, const int e[3]) {
+  int in[3] = {e[0], e[1], e[2]};
   const bool high = e[d] > 0;
-  const PetscInt c = sf_stag_cell_lidx(g, high ? lo : e);
+  if (high) in[d] -= 1;
+  const PetscInt c = sf_stag_cell_lidx(g, in);
   const double grad = (high ? -pa[c] : pa[c]) / (0.5 * g->h[d]);
   return gd - grad / rho[c];
 }
 
-/* Applies fn to every open face of u and adv (the face's local index). */
+/* On every open face: apply sets u = adv + dt a (adv holding u^n there), else adv = u. */
 static void for_open_faces(sf_stag_flow *F, double dt, bool apply) {
   const sf_stag *g = F->g;
   const double gv[3] = {F->prm->gx, F->prm->gy, 0.0};
@@ -202,7 +199,7 @@ static void for_open_faces(sf_stag_flow *F, double dt, bool apply) {
       if (!sf_stag_is_face(g, d, e) || sf_stag_face_kind(g, d, e) != SF_FACE_OPEN) continue;
       const PetscInt i = sf_stag_face_lidx(g, d, e);
       if (apply)
-        ua[i] = aa[i] + dt * face_acceleration(g, pa, rho, gv[d], d, e);
+        ua[i] = aa[i] + dt * open_face_acceleration(g, pa, rho, gv[d], d, e);
       else
         aa[i] = ua[i];
     }
