@@ -76,7 +76,7 @@ typedef struct sf_stag_flow sf_stag_flow;
  * discrete hydrostatic pressure of that column (zero pressure on the open top; in a pseudo-3D
  * silo the Janssen state of the collocated solver), u = 0. Errors: SF_ERR_INPUT (bad
  * parameters: the message names them and their range), SF_ERR_UNSUPPORTED (more than one
- * rank), SF_ERR_NOMEM, SF_ERR_NUMERIC (PETSc). */
+ * rank), SF_ERR_NOMEM, SF_ERR_NUMERIC (PETSc); *out is NULL then. Caller owns the flow. */
 sf_status sf_stag_flow_create(const sf_stag_flow_def *def, sf_stag_flow **out, sf_error *err);
 void sf_stag_flow_destroy(sf_stag_flow **F);
 

@@ -154,7 +154,10 @@ sf_status sf_stag_flow_create(const sf_stag_flow_def *def, sf_stag_flow **out, s
   if (st == SF_OK) st = sf_stag_poisson_create(F->g, &def->poisson, &F->P, err);
   if (st == SF_OK) st = sf_stag_viscous_create(F->g, &def->viscous, &F->V, err);
   if (st == SF_OK) st = sf_stag_flow_vof_create(F, err);
-  if (st != SF_OK) return st;
+  if (st != SF_OK) {
+    sf_stag_flow_destroy(out); /* what was made so far; *out = NULL */
+    return st;
+  }
   const sf_real n[3] = {0.0, 1.0, 0.0};
   sf_vof_init_plane(F->vof, F->vof_f, n, p->setup == SF_SETUP_SILO ? p->fill_height : p->H);
   sf_stag_flow_vof_store(F);
