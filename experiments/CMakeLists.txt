@@ -29,3 +29,6 @@ if(SF_UMFPACK_LIBRARY AND SF_UMFPACK_INCLUDE)
 else()
   message(STATUS "UMFPACK not found: experiments/contact_newton.c is not built")
 endif()
+# The discharge of the staggered granular flow (stag_flow.h) at several CFL numbers: Q_hb and
+# wall time on the continuum-2d silo.
+sf_add_experiment(stag_dt_independence ${CMAKE_CURRENT_SOURCE_DIR}/stag_dt_independence.c)
