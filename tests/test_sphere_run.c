@@ -49,6 +49,8 @@ static void small_case(sf_case *c, int steps) {
   c->numerics.threads = 1;
   c->numerics.seed = 3;
   c->output.particle_interval = 0.02;
+  c->output.field_interval = 0.02;
+  c->output.surface_interval = 0.02;
   c->output.checkpoint_interval = 0;
   c->output.figures = false;
 }
@@ -71,6 +73,8 @@ static sf_table *flow_table(const char *dir) {
   sf_table *tb = NULL;
   return sf_table_read(path, &tb, NULL) == SF_OK ? tb : NULL;
 }
+
+static void diagnostics_are_consistent(sf_test *t);
 
 /* Equal spheres (dispersion 0): every row's mass out is spheres out times the mass rho pi d^3
  * / 6 of one sphere, to the round-off of that many additions; Q_i is the difference quotient
@@ -144,6 +148,118 @@ static void run_outputs_agree(sf_test *t) {
     SF_CHECK(t, sf_pvd_count(pvd) == 3 && fabs(sf_pvd_time(pvd, 2) - 0.04) < 1e-12);
     sf_pvd_destroy(&pvd);
   }
+  diagnostics_are_consistent(t);
+}
+
+/* The diagnostics of the equal-sphere run of run_outputs_agree (dispersion 0, no steady window:
+ * the means are over the whole run):
+ *   * fields.pvd lists fields/fields_N.vti at t = 0, 0.02, 0.04 s, each with phi, velocity (3
+ *     components), speed, p and stress (9 components) per slab (_mid, _front, _avg);
+ *   * phi <= 1 in every cell of every slab (the spheres hardly overlap: the solver's overlaps
+ *     are far below a cell's volume);
+ *   * the whole-thickness phi integrated over the grid equals the spheres' volume / W (the
+ *     spheres of the dump at the same time) to round-off, less at most the volume of the
+ *     spheres that reach out of the grid's box;
+ *   * the outlet bins' rates plus the rate outside the bins times the run's length give the
+ *     mass out (every crossing counted once; the window sums add exactly over [0, T]), and the
+ *     (y, z) map sums to the profile;
+ *   * surface.csv holds a profile per 0.02 s, round(L/d) strips each, heights within the
+ *     walls. */
+static void diagnostics_are_consistent(sf_test *t) {
+  sf_error err;
+  cJSON *j = summary("sphere_run_outputs");
+  SF_CHECK(t, j != NULL);
+  if (!j) return;
+  sf_pvd *pvd = NULL;
+  SF_CHECK(t, sf_pvd_open(&pvd, "sphere_run_outputs/fields.pvd", true, &err) == SF_OK);
+  if (pvd) {
+    SF_CHECK_INT(t, (long long)sf_pvd_count(pvd), 3);
+    sf_pvd_destroy(&pvd);
+  }
+  sf_vtk_dataset *f = NULL, *p = NULL;
+  SF_CHECK(t, sf_vtk_read("sphere_run_outputs/fields/fields_000002.vti", &f, &err) == SF_OK);
+  SF_CHECK(t, sf_vtk_read("sphere_run_outputs/particles/particles_000002.vtp", &p, &err) == SF_OK);
+  if (f && p) {
+    const int nx = f->extent[1] - f->extent[0], ny = f->extent[3] - f->extent[2];
+    const double dx = f->spacing[0], dy = f->spacing[1], W = 3.5e-3, d = 1.129e-3;
+    static const char *const slabs[] = {"mid", "front", "avg"};
+    int above = 0;
+    for (int k = 0; k < 3; k++) {
+      char name[4][32];
+      snprintf(name[0], 32, "phi_%s", slabs[k]);
+      snprintf(name[1], 32, "velocity_%s", slabs[k]);
+      snprintf(name[2], 32, "stress_%s", slabs[k]);
+      snprintf(name[3], 32, "p_%s", slabs[k]);
+      const sf_vtk_array *phi = sf_vtk_dataset_array(f, name[0]),
+                         *vel = sf_vtk_dataset_array(f, name[1]),
+                         *st = sf_vtk_dataset_array(f, name[2]),
+                         *pr = sf_vtk_dataset_array(f, name[3]);
+      SF_CHECK(t, phi && vel && st && pr && vel->components == 3 && st->components == 9);
+      for (int c = 0; phi && c < nx * ny; c++) above += !(phi->values[c] <= 1.0);
+    }
+    SF_CHECK_INT(t, above, 0);
+    SF_CHECK(t, nx == 11 && fabs(dx - 12e-3 / 11) < 1e-15);
+    const sf_vtk_array *phi = sf_vtk_dataset_array(f, "phi_avg"),
+                       *r = sf_vtk_dataset_array(p, "radius");
+    if (phi && r) {
+      double integral = 0.0, volume = 0.0, reaching_out = 0.0;
+      for (int c = 0; c < nx * ny; c++) integral += phi->values[c] * dx * dy;
+      const double X = nx * dx, Y = ny * dy;
+      for (size_t k = 0; k < p->npoints; k++) {
+        const double *x = p->points + 3 * k, rk = r->values[k], v = 4.0 / 3.0 * pi * rk * rk * rk;
+        volume += v;
+        /* how far it reaches out of the box: by more than 0.01 d, all of it counted; a sphere
+         * pressed into a wall (an overlap of the solver) loses at most three caps that high */
+        const double e = fmax(fmax(fmax(rk - x[0], x[0] + rk - X), fmax(rk - x[1], x[1] + rk - Y)),
+                              fmax(rk - x[2], x[2] + rk - W));
+        if (e > 0.01 * d)
+          reaching_out += v;
+        else if (e > 0.0)
+          reaching_out += 3.0 * pi * e * e * (3.0 * rk - e) / 3.0;
+      }
+      printf(
+          "  integral of phi_avg %.6g m^2, spheres' volume / W %.6g m^2 (%.3g of it reaching "
+          "out of the grid)\n",
+          integral, volume / W, reaching_out / W);
+      SF_CHECK(t, integral <= volume / W * (1.0 + 1e-12));
+      SF_CHECK(t, integral >= (volume - reaching_out) / W * (1.0 - 1e-12));
+      SF_CHECK(t, reaching_out < 0.1 * volume);
+    }
+  }
+  sf_vtk_dataset_destroy(&f);
+  sf_vtk_dataset_destroy(&p);
+  /* outlet: bins' rate + outside = mass out / T over the whole run */
+  sf_table *op = NULL, *om = NULL, *sf = NULL;
+  SF_CHECK(t, sf_table_read("sphere_run_outputs/outlet_profile.csv", &op, &err) == SF_OK);
+  SF_CHECK(t, sf_table_read("sphere_run_outputs/outlet_map.csv", &om, &err) == SF_OK);
+  SF_CHECK(t, sf_table_read("sphere_run_outputs/surface.csv", &sf, &err) == SF_OK);
+  if (op && om) {
+    const double D = 5e-3, W = 3.5e-3, T = 200 * 2e-4;
+    const double *fl = sf_table_column_exact(op, "flux"), *fm = sf_table_column_exact(om, "flux");
+    SF_CHECK(t, fl && fm && op->nrows == 20 && om->nrows == 60);
+    double sum = 0.0, sum_map = 0.0;
+    for (size_t k = 0; fl && k < op->nrows; k++) sum += fl[k] * (D / 20) * W;
+    for (size_t k = 0; fm && k < om->nrows; k++) sum_map += fm[k] * (D / 20) * (W / 3);
+    const double outside = sf_json_number(j, "outlet_mass_flow_rate_outside_bins");
+    const double mass = sf_json_number(j, "mass_out");
+    printf("  outlet bins %.6g kg/s + outside %.3g kg/s, mass out / T %.6g kg/s\n", sum, outside,
+           mass / T);
+    SF_CHECK(t, mass > 0 && fabs((sum + outside) * T - mass) <= 1e-12 * mass);
+    SF_CHECK(t, fabs(sum_map - sum) <= 1e-12 * sum);
+    SF_CHECK(t, fabs(sf_json_number(j, "outlet_mass_flow_rate") - sum) <= 1e-12 * sum);
+  }
+  if (sf) {
+    const double *h = sf_table_column_exact(sf, "h"), *tt = sf_table_column_exact(sf, "t");
+    SF_CHECK(t, h && tt && sf->nrows == 3 * 11);
+    int bad = 0;
+    for (size_t k = 0; h && k < sf->nrows; k++) bad += !(h[k] >= 0.0 && h[k] <= 40e-3);
+    SF_CHECK_INT(t, bad, 0);
+    SF_CHECK(t, tt && fabs(tt[sf->nrows - 1] - 0.04) < 1e-12);
+  }
+  sf_table_destroy(&op);
+  sf_table_destroy(&om);
+  sf_table_destroy(&sf);
+  cJSON_Delete(j);
 }
 
 /* The second run of a case reads its deposit from the cache: the same state after the same
@@ -210,8 +326,17 @@ static void resume_is_bit_identical(sf_test *t) {
   if (!trun_finished(s)) fprintf(stderr, "%s\n", err.message);
   SF_CHECK(t, trun_finished(s));
   /* the dumps at t = 0.04 and 0.06 s (steps 200, 300) are written after the resume */
-  static const char *const files[] = {"flow.csv", "particles.pvd", "particles/particles_000002.vtp",
-                                      "particles/particles_000003.vtp"};
+  static const char *const files[] = {"flow.csv",
+                                      "particles.pvd",
+                                      "particles/particles_000002.vtp",
+                                      "particles/particles_000003.vtp",
+                                      "fields.pvd",
+                                      "fields/fields_000002.vti",
+                                      "fields/fields_000003.vti",
+                                      "fields/fields_steady.vti",
+                                      "surface.csv",
+                                      "outlet_profile.csv",
+                                      "outlet_map.csv"};
   for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
     char pa[256], pb[256];
     snprintf(pa, sizeof pa, "sphere_run_full/%s", files[k]);

@@ -95,10 +95,19 @@ sf_status sf_sphere_silo_deposit_until(sf_sphere_silo *silo, volatile sig_atomic
 void sf_sphere_silo_open(sf_sphere_silo *silo);
 bool sf_sphere_silo_is_open(const sf_sphere_silo *silo);
 
+/* A sphere that left in a step: its index, mass (kg), and centre (m) and velocity (m/s) after
+ * the world step, before its re-insertion (the centre is beyond x_out). */
+typedef struct sf_sphere_silo_exit {
+  int index;
+  double m, x[3], v[3];
+} sf_sphere_silo_exit;
+
 typedef struct sf_sphere_silo_step_info {
   sf_spheres_step_stats world;
-  int spheres_out;    /* spheres beyond x_out after the step (each re-inserted) */
-  double mass_out;    /* their mass, kg */
+  int spheres_out;                  /* spheres beyond x_out after the step (each re-inserted) */
+  const sf_sphere_silo_exit *exits; /* spheres_out of them, owned by the silo (valid until the
+                                     * next step) */
+  double mass_out;                  /* their mass, kg */
   double max_overlap; /* largest overlap of a re-inserted sphere with any sphere (<= 0), m */
 } sf_sphere_silo_step_info;
 

@@ -22,6 +22,7 @@ struct sf_sphere_silo {
   int nx, nz; /* lattice columns along x and z */
   bool open;
   sf_sphere_silo_counters counters;
+  sf_sphere_silo_exit *exits; /* the last step's spheres out, room for all */
 };
 
 sf_sphere_silo_params sf_sphere_silo_default_params(void) {
@@ -131,7 +132,8 @@ sf_status sf_sphere_silo_create(const sf_sphere_silo_params *p, sf_sphere_silo *
   for (int k = 0; k < SILO_WALLS; k++) sf_spheres_add_wall(s->world, &walls[k], p->friction_wall);
   if (g->orifice.D > 0.0) sf_spheres_add_wall(s->world, &walls[DOOR_WALL], p->friction_wall);
   s->rng = sf_rng_create(p->seed);
-  if (!s->rng) {
+  s->exits = malloc(((size_t)p->particles + 1) * sizeof *s->exits);
+  if (!s->rng || !s->exits) {
     sf_sphere_silo_destroy(&s);
     return sf_error_set(err, SF_ERR_NOMEM, "sphere silo: out of memory");
   }
@@ -143,6 +145,7 @@ void sf_sphere_silo_destroy(sf_sphere_silo **silo) {
   if (!*silo) return;
   sf_spheres_destroy(&(*silo)->world);
   sf_rng_destroy(&(*silo)->rng);
+  free((*silo)->exits);
   free(*silo);
   *silo = NULL;
 }
@@ -264,6 +267,13 @@ sf_status sf_sphere_silo_step(sf_sphere_silo *s, sf_sphere_silo_step_info *info,
   sf_spheres_bodies b = sf_spheres_get_bodies(s->world);
   for (int k = 0; k < b.n; k++) {
     if (!(b.x[3 * k] > s->x_out)) continue;
+    sf_sphere_silo_exit *e = &s->exits[si.spheres_out];
+    e->index = k;
+    e->m = b.m[k];
+    for (int a = 0; a < 3; a++) {
+      e->x[a] = b.x[3 * k + a];
+      e->v[a] = b.v[3 * k + a];
+    }
     si.spheres_out++;
     si.mass_out += b.m[k];
     const double overlap = reinsert(s, &b, k);
@@ -278,6 +288,7 @@ sf_status sf_sphere_silo_step(sf_sphere_silo *s, sf_sphere_silo_step_info *info,
   s->counters.reinserted += si.spheres_out;
   s->counters.mass_out += si.mass_out;
   if (si.spheres_out > 0) s->counters.t_last_out = sf_spheres_time(s->world);
+  si.exits = s->exits;
   if (info) *info = si;
   return SF_OK;
 }

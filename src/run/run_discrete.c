@@ -54,13 +54,7 @@
 #include "siloflow/steady.h"
 #include "siloflow/vtk.h"
 
-enum {
-  SF_ROW_EVERY = 20,
-  SF_FIELD_EVERY = 10,
-  SF_INTERVALS = 40,
-  SF_NCOLS = 12,
-  SF_SURFACE_COLS = 7
-};
+enum { SF_ROW_EVERY = 20, SF_FIELD_EVERY = 10, SF_INTERVALS = 40, SF_NCOLS = 12 };
 /* flow rows of a checkpoint written before the max_true_residual column */
 enum { SF_NCOLS_OLD = 11 };
 
@@ -73,7 +67,6 @@ static double dt_star(const sf_case *c, double dt) {
   return dt / sqrt(c->material.d / c->geometry.g);
 }
 
-static const char *const surface_header = "t,x,h,h_fill,x_over_d,h_over_d,h_fill_over_d";
 /* The contact solver's stopping rule, for the log. */
 static const char *stop_rule_name(double residual) {
   return residual > 0.0 ? "true residual" : "impulse change";
@@ -581,21 +574,8 @@ static sf_status write_surface(run_state *r, double t, sf_error *err) {
   const double d = r->c->material.d;
   sf_cg_surface(&b, &c, g.nx, g.x0, g.dx, r->phi_b, r->surface_top, r->surface_fill);
   free(cmem);
-  for (int i = 0; i < g.nx && s == SF_OK; i++) {
-    if (r->nsurface >= r->surface_cap)
-      return sf_error_set(err, SF_ERR_NUMERIC, "surface.csv: more profiles than planned");
-    double *row = r->surface_rows + r->nsurface * SF_SURFACE_COLS;
-    const double x = g.x0 + (i + 0.5) * g.dx;
-    row[0] = t;
-    row[1] = x;
-    row[2] = r->surface_top[i];
-    row[3] = r->surface_fill[i];
-    row[4] = x / d;
-    row[5] = r->surface_top[i] / d;
-    row[6] = r->surface_fill[i] / d;
-    r->nsurface++;
-    s = sf_csv_write_row(r->surface_csv, row, SF_SURFACE_COLS, err);
-  }
+  s = sf_run_rows_surface(t, g.nx, g.x0, g.dx, d, r->surface_top, r->surface_fill, r->surface_rows,
+                          &r->nsurface, r->surface_cap, r->surface_csv, err);
   if (s == SF_OK) r->surface_index++;
   return s;
 }
@@ -1133,7 +1113,7 @@ sf_status sf_run_discrete_until(const sf_case *c, const sf_run_env *env, int64_t
       (s = sf_pvd_open(&r.fields_pvd, path, env->resume, err)) != SF_OK ||
       (s = sf_run_rows_rewrite(r.dir, "flow.csv", flow_header, r.rows, r.nrows, SF_NCOLS,
                                &r.flow_csv, err)) != SF_OK ||
-      (s = sf_run_rows_rewrite(r.dir, "surface.csv", surface_header, r.surface_rows, r.nsurface,
+      (s = sf_run_rows_rewrite(r.dir, "surface.csv", sf_surface_header, r.surface_rows, r.nsurface,
                                SF_SURFACE_COLS, &r.surface_csv, err)) != SF_OK) {
     run_free(&r);
     return s;

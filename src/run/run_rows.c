@@ -39,3 +39,27 @@ sf_status sf_run_rows_steady(const double *rows, int64_t nrows, int cols, int t_
   free(out);
   return s;
 }
+
+const char *const sf_surface_header = "t,x,h,h_fill,x_over_d,h_over_d,h_fill_over_d";
+
+sf_status sf_run_rows_surface(double t, int nx, double x0, double dx, double d, const double *top,
+                              const double *fill, double *rows, int64_t *nrows, int64_t cap,
+                              sf_csv *csv, sf_error *err) {
+  if (*nrows + nx > cap)
+    return sf_error_set(err, SF_ERR_NUMERIC, "surface.csv: more profiles than planned");
+  sf_status s = SF_OK;
+  for (int i = 0; i < nx && s == SF_OK; i++) {
+    double *row = rows + *nrows * SF_SURFACE_COLS;
+    const double x = x0 + (i + 0.5) * dx;
+    row[0] = t;
+    row[1] = x;
+    row[2] = top[i];
+    row[3] = fill[i];
+    row[4] = x / d;
+    row[5] = top[i] / d;
+    row[6] = fill[i] / d;
+    (*nrows)++;
+    s = sf_csv_write_row(csv, row, SF_SURFACE_COLS, err);
+  }
+  return s;
+}

@@ -25,4 +25,16 @@ sf_status sf_run_rows_rewrite(const char *dir, const char *name, const char *hea
 sf_status sf_run_rows_steady(const double *rows, int64_t nrows, int cols, int t_col, int out_col,
                              sf_steady_result *result, sf_error *err);
 
+/* ---- Free-surface profiles (surface.csv of both discrete drivers) ---- */
+
+enum { SF_SURFACE_COLS = 7 };
+extern const char *const sf_surface_header; /* "t,x,h,h_fill,x_over_d,h_over_d,h_fill_over_d" */
+
+/* Appends the profile at time t to rows (one row per strip i, centre x0 + (i + 1/2) dx: t, x,
+ * top[i], fill[i], and x, top, fill over d) and writes those rows to csv. SF_ERR_NUMERIC when
+ * they would pass cap rows (more profiles than the driver planned). */
+sf_status sf_run_rows_surface(double t, int nx, double x0, double dx, double d, const double *top,
+                              const double *fill, double *rows, int64_t *nrows, int64_t cap,
+                              sf_csv *csv, sf_error *err);
+
 #endif

@@ -10,9 +10,12 @@
  *
  * Definitions. Time t counts from the opening, t = step dt. Masses in kg, Q in kg/s: the
  * steady slope of the cumulative mass of the spheres that crossed the outlet plane x_out (the
- * outer face of the right wall). phi_b: the spheres' volume whose centre lies in a box well
- * inside the deposited column (x in [2 d_M, L - 2 d_M], y in [H_c/4, 3 H_c/4] with H_c the
- * column's top, the whole thickness) over the box's volume, measured once after deposition.
+ * outer face of the right wall). phi_b: the spheres' volume inside a box well inside the
+ * deposited column (x in [2 d_M, L - 2 d_M], y in [H_c/4, 3 H_c/4] with H_c the column's top,
+ * the whole thickness; exact sphere–box volumes, coarse_grain3d.h) over the box's volume,
+ * measured once after deposition. Diagnostics (run_spheres_diag.h): slab fields every
+ * output.field_interval, surface profiles every output.surface_interval, and the window sums
+ * of the fields and of the outlet crossings, averaged over the steady window at the end.
  * Clogging: no sphere out for max(0.5 s, 20 sqrt(D/g)) (as the 2D driver): the run ends with
  * status "clogged" (a result). Particle ids are the spheres' indices, which re-insertion
  * keeps. */
@@ -30,6 +33,7 @@
 #include "io/summary.h"
 #include "run/packing_cache.h"
 #include "run/run_rows.h"
+#include "run/run_spheres_diag.h"
 #include "siloflow/assert.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/csv.h"
@@ -41,8 +45,6 @@ enum { SF_ROW_EVERY = 20, SF_NCOLS = 8 };
 
 static const char *const flow_header =
     "t,mass_out,Q_i,spheres_out,mean_sweeps,max_true_residual,mean_contacts,capped";
-
-static const double sf_pi = 3.14159265358979323846;
 
 typedef struct run_state {
   const sf_case *c;
@@ -70,6 +72,7 @@ typedef struct run_state {
   double *buf; /* 9 per sphere: x y z vx vy vz wx wy wz, de-interleaved */
   sf_csv *flow_csv;
   sf_pvd *particles_pvd;
+  sf_sphere_diag *diag; /* fields, outlet profiles, surface (run_spheres_diag.h) */
   char dir[SF_PATH_MAX];
 } run_state;
 
@@ -104,21 +107,14 @@ static sf_status silo_params(const sf_case *c, sf_sphere_silo_params *p, sf_erro
   return SF_OK;
 }
 
-/* phi_b (top of this file): spheres whose centre is in the box, over its volume. */
+/* phi_b (top of this file): the spheres' volume inside the box over its volume. */
 static double measure_phi_b(run_state *r) {
   const sf_sphere_silo_params *p = sf_sphere_silo_get_params(r->silo);
   const double d_M = p->d * (1.0 + 0.5 * p->dispersion);
   const double x0 = 2.0 * d_M, x1 = p->geometry.L - 2.0 * d_M;
   const double y0 = 0.25 * r->column_top, y1 = 0.75 * r->column_top;
   if (!(x1 > x0) || !(y1 > y0)) return NAN;
-  sf_spheres_bodies b = sf_spheres_get_bodies(r->world);
-  double volume = 0.0;
-  for (int k = 0; k < b.n; k++) {
-    const double x = b.x[3 * k], y = b.x[3 * k + 1];
-    if (x >= x0 && x < x1 && y >= y0 && y < y1)
-      volume += 4.0 / 3.0 * sf_pi * b.r[k] * b.r[k] * b.r[k];
-  }
-  return volume / ((x1 - x0) * (y1 - y0) * p->geometry.W);
+  return sf_sphere_diag_box_fraction(r->silo, x0, x1, y0, y1);
 }
 
 static double column_top(run_state *r) {
@@ -160,7 +156,8 @@ static sf_status write_checkpoint(run_state *r, sf_error *err) {
       (s = sf_checkpoint_set_double(cw, "wall_seconds", r->wall_before + sf_wall_time() - r->wall0,
                                     err)) ||
       (s = sf_checkpoint_write_double(cw, "flow_rows", r->rows, (size_t)r->nrows * SF_NCOLS,
-                                      err))) {
+                                      err)) ||
+      (s = sf_sphere_diag_write_state(r->diag, cw, err))) {
     sf_checkpoint_abort(&cw);
     return s;
   }
@@ -299,6 +296,7 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
   const sf_sphere_silo_counters *k = sf_sphere_silo_get_counters(r->silo);
   const sf_sphere_silo_params *p = sf_sphere_silo_get_params(r->silo);
   const double steps_done = (double)(r->step > 0 ? r->step : 1);
+  const double w0 = sr.found ? sr.t_start : 0.0, w1 = sr.found ? sr.t_end : run_time(r, r->step);
   const double mean_true = r->step > 0 ? r->true_sum / (double)r->step : NAN;
   const double max_true = r->step > 0 ? r->true_max : NAN;
   cJSON *j = cJSON_CreateObject();
@@ -332,6 +330,10 @@ static sf_status write_results(run_state *r, const char *status_text, double wal
     cJSON_Delete(j);
     return sf_error_set(err, SF_ERR_NOMEM, "out of memory building summary.json");
   }
+  if ((s = sf_sphere_diag_results(r->diag, sr.found, w0, w1, j, err)) != SF_OK) {
+    cJSON_Delete(j);
+    return s;
+  }
   char path[SF_PATH_MAX];
   if ((s = join(path, r, "summary.json", err)) == SF_OK) s = sf_json_write_file(j, path, err);
   cJSON_Delete(j);
@@ -361,6 +363,7 @@ static void run_free(run_state *r) {
   sf_error e;
   sf_csv_close(&r->flow_csv, &e);
   sf_pvd_destroy(&r->particles_pvd);
+  sf_sphere_diag_destroy(&r->diag);
   free(r->ids);
   free(r->buf);
   free(r->rows);
@@ -471,6 +474,12 @@ sf_status sf_run_spheres_until(const sf_case *c, const sf_run_env *env, int64_t 
     r.next_snap = 0.0;
   }
   char path[SF_PATH_MAX];
+  if ((s = join(path, &r, "checkpoint.h5", err)) != SF_OK ||
+      (s = sf_sphere_diag_create(&r.diag, c, r.silo, r.dir, r.column_top, r.phi_b, r.steps,
+                                 run_time(&r, r.steps), env->resume ? path : NULL, err)) != SF_OK) {
+    run_free(&r);
+    return s;
+  }
   if ((particle_interval > 0.0 &&
        ((s = sf_rundir_subdir(r.dir, "particles", NULL, 0, err)) != SF_OK ||
         (s = join(path, &r, "particles.pvd", err)) != SF_OK ||
@@ -502,6 +511,7 @@ sf_status sf_run_spheres_until(const sf_case *c, const sf_run_env *env, int64_t 
       if ((s = write_particles(&r, t, err)) != SF_OK) break;
       r.next_snap += particle_interval;
     }
+    if ((s = sf_sphere_diag_outputs_due(r.diag, t, r.dt, err)) != SF_OK) break;
     if (r.step >= r.steps) break;
     if (sf_sphere_silo_clogged(r.silo, t_clog)) {
       status_text = "clogged";
@@ -532,6 +542,7 @@ sf_status sf_run_spheres_until(const sf_case *c, const sf_run_env *env, int64_t 
     }
     r.step++;
     r.row_steps++;
+    sf_sphere_diag_after_step(r.diag, &si, t, run_time(&r, r.step), r.step);
     const double sweeps = si.world.solve.iterations, truth = si.world.solve.residual;
     r.sweeps_sum += sweeps;
     r.row_sweeps += sweeps;
