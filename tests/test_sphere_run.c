@@ -441,6 +441,40 @@ static void quick_case_rate_is_the_slope(sf_test *t) {
   SF_CHECK(t, fabs(sf_json_number(j, "Q_hb") - Q / (rho * phi_b * sqrt(g) * W * pow(D, 1.5))) <=
                   1e-12 * sf_json_number(j, "Q_hb"));
   SF_CHECK(t, sf_json_number(j, "mass_flow_rate_stderr") > 0);
+  /* The outlet profile over the steady window: its fluxes times the bins' areas, with the
+   * crossings outside the bins, are the mass out over the window actually averaged (the
+   * intervals of T/40 inside it) — flow.csv's mass out at its ends, interpolated linearly
+   * between rows, is within one row's increase of it at each end — and that rate is Q within
+   * the statistics (5 standard errors of Q plus the row increments). */
+  sf_table *op = NULL;
+  SF_CHECK(t, sf_table_read("sphere_run_quick/outlet_profile.csv", &op, &err) == SF_OK);
+  const cJSON *used = cJSON_GetObjectItem(j, "outlet_window");
+  const double u0 = cJSON_GetArrayItem(used, 0) ? cJSON_GetArrayItem(used, 0)->valuedouble : NAN,
+               u1 = cJSON_GetArrayItem(used, 1) ? cJSON_GetArrayItem(used, 1)->valuedouble : NAN;
+  if (op && tt && mo) {
+    const double *fl = sf_table_column_exact(op, "flux");
+    const int nb = (int)op->nrows;
+    double sum = 0.0;
+    for (int k = 0; fl && k < nb; k++) sum += fl[k] * (D / nb) * W;
+    const double rate = sum + sf_json_number(j, "outlet_mass_flow_rate_outside_bins");
+    double m0 = NAN, m1 = NAN, step_max = 0.0;
+    for (size_t k = 1; k < tb->nrows; k++) {
+      const double a = tt[k - 1], b = tt[k];
+      step_max = fmax(step_max, mo[k] - mo[k - 1]);
+      if (u0 >= a && u0 <= b) m0 = mo[k - 1] + (mo[k] - mo[k - 1]) * (u0 - a) / (b - a);
+      if (u1 >= a && u1 <= b) m1 = mo[k - 1] + (mo[k] - mo[k - 1]) * (u1 - a) / (b - a);
+    }
+    const double direct = (m1 - m0) / (u1 - u0), slack = 2.0 * step_max / (u1 - u0);
+    printf(
+        "  outlet bins + outside %g kg/s over [%g, %g] s (%g outside), mass out over it %g "
+        "kg/s (+- %g), Q %g +- %g\n",
+        rate, u0, u1, sf_json_number(j, "outlet_mass_flow_rate_outside_bins"), direct, slack, Q,
+        sf_json_number(j, "mass_flow_rate_stderr"));
+    SF_CHECK(t, nb == c.output.outlet_bins && u1 > u0);
+    SF_CHECK(t, fabs(rate - direct) <= slack);
+    SF_CHECK(t, fabs(rate - Q) <= 5.0 * sf_json_number(j, "mass_flow_rate_stderr") + slack);
+  }
+  sf_table_destroy(&op);
   cJSON_Delete(j);
   sf_table_destroy(&tb);
 }
