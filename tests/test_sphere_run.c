@@ -263,7 +263,8 @@ static void diagnostics_are_consistent(sf_test *t) {
 }
 
 /* The second run of a case reads its deposit from the cache: the same state after the same
- * steps, bit for bit, and the same flow.csv. */
+ * steps, bit for bit, and the same flow.csv, surface profiles and field snapshot at the
+ * opening. */
 static void cached_packing_gives_the_same_run(sf_test *t) {
   setenv("SILOFLOW_CACHE", "sphere_cache_hit", 1);
   SF_CHECK(t, system("rm -rf sphere_cache_hit") == 0);
@@ -287,6 +288,10 @@ static void cached_packing_gives_the_same_run(sf_test *t) {
   SF_CHECK(t, trun_same_file("sphere_run_miss/flow.csv", "sphere_run_hit/flow.csv"));
   SF_CHECK(t, trun_same_file("sphere_run_miss/particles/particles_000000.vtp",
                              "sphere_run_hit/particles/particles_000000.vtp"));
+  /* the outputs at the opening use the warm-start list, which the cache keeps: the same */
+  SF_CHECK(t, trun_same_file("sphere_run_miss/surface.csv", "sphere_run_hit/surface.csv"));
+  SF_CHECK(t, trun_same_file("sphere_run_miss/fields/fields_000000.vti",
+                             "sphere_run_hit/fields/fields_000000.vti"));
 }
 
 /* Interrupted at step 150 of 300 (as SIGTERM would: checkpoint.h5, SF_ERR_INTERRUPTED); the

@@ -33,6 +33,8 @@ struct sf_sphere_diag {
   double *sums;                 /* SF_CG3_WIDTH nc per slab */
   double *end, *branch, *force; /* 3 per contact of the world's capacity */
   int ccap;
+  double *imp0;             /* 3 per contact: the warm-start impulses (the opening) */
+  bool stepped;             /* a discharge step since this process started */
   sf_window_acc *field_acc; /* mid and avg sums */
   sf_cg3_window prof, map;  /* the outlet bins: over y, and over (y, z) */
   size_t out_width;         /* profile, map, 1 (mass rate outside the bins) */
@@ -65,8 +67,46 @@ double sf_sphere_diag_box_fraction(sf_sphere_silo *silo, double x0, double x1, d
   return volume / ((x1 - x0) * (y1 - y0) * W);
 }
 
+/* Before the first step of this process (the opening) the world holds its warm-start list
+ * only, the same whether it deposited, read the packing cache or a checkpoint (a world read
+ * back has no contacts of a last step): the contacts are then that list's, the sphere pairs
+ * with the normal along their centres (the list keeps no frame; the wall contacts, whose
+ * normals it does not keep either, are left out of the stress), the impulses r_n n + r_t. */
+static int opening_contacts(sf_sphere_diag *d, sf_spheres_contacts *sc) {
+  const sf_spheres_state_view v = sf_spheres_state(d->world);
+  const int n = v.ncontacts <= d->ccap ? v.ncontacts : d->ccap;
+  int m = 0;
+  for (int q = 0; q < n; q++) {
+    d->imp0[3 * q] = v.rn[q];
+    d->imp0[3 * q + 1] = d->imp0[3 * q + 2] = 0.0;
+    const int i = v.body_i[q], j = v.body_j[q];
+    if (j < 0 || !(v.rn[q] > 0.0)) continue;
+    double e[3], len = 0.0;
+    for (int a = 0; a < 3; a++) {
+      e[a] = v.x[3 * i + a] - v.x[3 * j + a];
+      len += e[a] * e[a];
+    }
+    len = sqrt(len);
+    if (!(len > 0.0)) continue;
+    for (int a = 0; a < 3; a++) {
+      d->end[3 * m + a] = v.x[3 * i + a];
+      d->branch[3 * m + a] = e[a];
+      d->force[3 * m + a] = (v.rn[q] * e[a] / len + v.rt[3 * q + a]) / d->dt;
+    }
+    m++;
+  }
+  /* for the surface: the pairs and walls with their normal impulses */
+  *sc = (sf_spheres_contacts){n, v.body_i, v.body_j, NULL, NULL, d->imp0};
+  return m;
+}
+
 /* The contacts of the world's last step as branches (coarse_grain3d.h). */
 static sf_cg3_contacts contacts(sf_sphere_diag *d) {
+  if (!d->stepped) {
+    sf_spheres_contacts sc;
+    const int m = opening_contacts(d, &sc);
+    return (sf_cg3_contacts){m, d->end, d->branch, d->force};
+  }
   const sf_spheres_contacts sc = sf_spheres_get_contacts(d->world);
   const sf_spheres_bodies b = sf_spheres_get_bodies(d->world);
   const int n = sc.n <= d->ccap ? sc.n : d->ccap;
@@ -87,6 +127,7 @@ void sf_sphere_diag_destroy(sf_sphere_diag **dp) {
   sf_window_acc_destroy(&d->out_acc);
   free(d->sums);
   free(d->end);
+  free(d->imp0);
   free(d->out_buf);
   free(d->surface_rows);
   free(d->top);
@@ -186,11 +227,12 @@ sf_status sf_sphere_diag_create(sf_sphere_diag **out, const sf_case *c, sf_spher
   d->surface_cap = profiles * nx;
   d->sums = malloc((size_t)SF_CG3_WIDTH * NSLABS * d->nc * sizeof(double));
   d->end = malloc((9 * (size_t)d->ccap + 1) * sizeof(double));
+  d->imp0 = malloc((3 * (size_t)d->ccap + 1) * sizeof(double));
   d->out_buf = malloc(d->out_width * sizeof(double));
   d->surface_rows = malloc(((size_t)d->surface_cap * SF_SURFACE_COLS + 1) * sizeof(double));
   d->top = malloc(2 * (size_t)nx * sizeof(double));
   sf_status s = SF_OK;
-  if (!d->sums || !d->end || !d->out_buf || !d->surface_rows || !d->top) {
+  if (!d->sums || !d->end || !d->imp0 || !d->out_buf || !d->surface_rows || !d->top) {
     s = sf_error_set(err, SF_ERR_NOMEM, "out of memory for the run's diagnostics");
     goto fail;
   }
@@ -224,6 +266,7 @@ fail:
 
 void sf_sphere_diag_after_step(sf_sphere_diag *d, const sf_sphere_silo_step_info *si, double t0,
                                double t1, int64_t step) {
+  d->stepped = true;
   memset(d->out_buf, 0, d->out_width * sizeof(double));
   double *prof = d->out_buf, *map = prof + (size_t)SF_CG3_OUT_WIDTH * d->prof.ny;
   double *outside = d->out_buf + d->out_width - 1;
@@ -328,7 +371,8 @@ static sf_status write_snapshot(sf_sphere_diag *d, double t, sf_error *err) {
  * the loaded spheres and the fill height at phi_b (coarse_grain3d.h, sf_cg3_surface). */
 static sf_status write_surface(sf_sphere_diag *d, double t, sf_error *err) {
   const sf_cg3_spheres b = bodies(d);
-  const sf_spheres_contacts sc = sf_spheres_get_contacts(d->world);
+  sf_spheres_contacts sc = sf_spheres_get_contacts(d->world);
+  if (!d->stepped) opening_contacts(d, &sc);
   const sf_cg3_grid *g = &d->grid[SLAB_AVG];
   const double W = g->slab_hi;
   sf_cg3_surface(&b, &sc, g->n1, g->lo1, g->h1, 1, 0.0, W, d->phi_b, d->top, d->fill);
