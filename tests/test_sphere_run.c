@@ -1,5 +1,6 @@
 /* test_sphere_run.c — the driver of the 3D sphere silo (run_spheres.h): a run writes flow.csv,
- * summary.json and the particle dumps, and they agree with each other; a run from the packing
+ * summary.json, the particle dumps and the diagnostics (slab fields, outlet profiles, surface),
+ * and they agree with each other; a run from the packing
  * cache equals one that deposited; an interrupted run resumed from checkpoint.h5 ends bit for
  * bit like an uninterrupted one; a window smaller than the spheres clogs; the built-in quick
  * case finds a steady flow rate that is the slope of its own cumulative mass. */
