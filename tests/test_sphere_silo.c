@@ -126,6 +126,15 @@ static void reinsertion_conserves_the_spheres(sf_test *t) {
     mass += si.mass_out;
     if (si.spheres_out > 0) worst = fmax(worst, si.max_overlap);
     sf_spheres_bodies b = sf_spheres_get_bodies(w);
+    /* the step's exits: the spheres out with their state before re-insertion (beyond x_out),
+     * their masses the step's mass out (the same sum, in the same order) */
+    double exit_mass = 0.0;
+    for (int e = 0; e < si.spheres_out; e++) {
+      const sf_sphere_silo_exit *x = &si.exits[e];
+      exit_mass += x->m;
+      if (!(x->x[0] > x_out && x->m == b.m[x->index])) SF_CHECK(t, false);
+    }
+    if (!(exit_mass == si.mass_out)) SF_CHECK(t, false);
     for (int k = 0; k < b.n; k++)
       if (b.x[3 * k] > x_out) SF_CHECK(t, false);
   }
