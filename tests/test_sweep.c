@@ -10,6 +10,8 @@
 
 #include "campaign/sweep.h"
 #include "sf_test.h"
+#include "siloflow/csv.h"
+#include "siloflow/table.h"
 
 static sf_sweep *load(sf_test *t, const char *text) {
   sf_sweep *s = NULL;
@@ -412,7 +414,7 @@ static void builtin_sweeps_load_and_every_run_validates(sf_test *t) {
     }
     sf_sweep_destroy(&s);
   }
-  SF_CHECK_INT(t, count, 8);
+  SF_CHECK_INT(t, count, 14);
 }
 
 /* The matrix of docs/matrix.md, checked on the effective cases (not on the sweep text). */
@@ -470,6 +472,30 @@ static void builtin_sweeps_reproduce_the_published_matrix(sf_test *t) {
       /* docs/model.md §3: L = 3 D, y0 = 3.5 d_M with d_M = 1.1 d (the dispersion 0.2). */
       SF_CHECK_CLOSE(t, c.geometry.L, 3 * c.orifice.D, 1e-12);
       SF_CHECK_CLOSE(t, c.orifice.y0, 3.5 * (1 + c.material.dispersion / 2) * c.material.d, 1e-12);
+    }
+    sf_sweep_destroy(&s);
+  }
+  /* The thin silo over D (docs/matrix.md: the experiments' D = 5.4 ... 20 mm at W = 3.5 mm),
+   * 3D spheres and their pseudo-3D twins in the same silo (L = 60 mm, y0 = 20 mm, d). */
+  static const char *const thin[2] = {"discrete-3d-thin-D", "pseudo3d-thin-D"};
+  static const double Dthin[4] = {0.0054, 0.010, 0.015, 0.020};
+  for (int q = 0; q < 2; q++) {
+    s = builtin(t, thin[q]);
+    if (!s) continue;
+    SF_CHECK_INT(t, s->nruns, 4);
+    for (size_t i = 0; i < s->nruns && i < 4; i++) {
+      sf_case c;
+      sf_error err;
+      if (sf_sweep_run_case(s, i, &c, &err) != SF_OK) {
+        SF_CHECK(t, false);
+        continue;
+      }
+      SF_CHECK(t, c.model.dimension == (q == 0 ? SF_DIM_3D : SF_DIM_PSEUDO3D));
+      SF_CHECK_REL(t, c.orifice.D, Dthin[i], 1e-12);
+      SF_CHECK_REL(t, c.geometry.W, 0.0035, 1e-12);
+      SF_CHECK_REL(t, c.geometry.L, 0.060, 1e-12);
+      SF_CHECK_REL(t, c.orifice.y0, 0.020, 1e-12);
+      SF_CHECK_REL(t, c.material.d, 0.001129, 1e-12);
     }
     sf_sweep_destroy(&s);
   }
@@ -532,6 +558,18 @@ static double stagnant_h(size_t i, int k) {
   return 0.0101 + 0.001 * (double)i + 0.0001 * k;
 }
 
+/* Collects the sweep's runs and analyses them (checked); the analysis, or NULL. */
+static sf_sweep_analysis *collect_and_analyse(sf_test *t, const sf_sweep *s,
+                                              sf_sweep_results **res) {
+  sf_sweep_analysis *a = NULL;
+  sf_error err;
+  SF_CHECK_INT(t, sf_sweep_collect(s, res, &err), SF_OK);
+  sf_status st = *res ? sf_sweep_analyse(s, *res, NULL, &a, &err) : SF_ERR_IO;
+  if (st != SF_OK) fprintf(stderr, "  analyse: %s\n", err.message);
+  SF_CHECK_INT(t, st, SF_OK);
+  return a;
+}
+
 /* Pseudo-3D runs whose summaries follow eq. 3.4, 3.8 and 3.10 exactly, with outlet
  * profiles of known exponents, and discrete runs following A5-A8: the analysis must
  * recover the constants, draw valid PNG figures and put the values in the reports. The
@@ -577,12 +615,8 @@ static void analysis_recovers_known_constants(sf_test *t) {
     write_outlet(s->runs[i].dir, 1.0, nu_phi, U0, nu_u);
   }
   sf_sweep_results *res = NULL;
-  sf_sweep_analysis *a = NULL;
   sf_error err;
-  SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
-  sf_status st = res ? sf_sweep_analyse(s, res, NULL, &a, &err) : SF_ERR_IO;
-  if (st != SF_OK) fprintf(stderr, "  analyse: %s\n", err.message);
-  SF_CHECK_INT(t, st, SF_OK);
+  sf_sweep_analysis *a = collect_and_analyse(t, s, &res);
   if (a) {
     SF_CHECK_INT(t, a->count[SF_GROUP_PSEUDO3D], 9);
     double e;
@@ -677,9 +711,7 @@ static void analysis_recovers_known_constants(sf_test *t) {
     snprintf(path, sizeof path, "%s/surface.csv", s->runs[i].dir);
     write_text(path, "t,x,h\n0,0.001,0.05\n1,0.001,0.04\n2,0.001,0.03\n");
   }
-  SF_CHECK_INT(t, sf_sweep_collect(s, &res, &err), SF_OK);
-  st = res ? sf_sweep_analyse(s, res, NULL, &a, &err) : SF_ERR_IO;
-  SF_CHECK_INT(t, st, SF_OK);
+  a = collect_and_analyse(t, s, &res);
   if (a) {
     const char *laws[4] = {"A5", "A6", "A7", "A8"};
     const char *xi_names[4] = {"xi_phi", "xi_u", "xi_v", "C'"};
@@ -845,6 +877,157 @@ static void combined_sweep_joins_its_parts(sf_test *t) {
                "two parts are named", "table1-pseudo3d-quick");
 }
 
+/* A sweep of 3D sphere runs with their pseudo-3D continuum twins (a combined sweep of two part
+ * files), on hand-made summaries: the spheres are a group of their own (not fitted with the 2D
+ * disks' A5-A8), eq. 3.4 is fitted to them (Q_A following it with known constants: recovered to
+ * 1e-5, the fit's convergence tolerance), and the thin-silo table holds, per D in increasing
+ * order, the correlation of docs/model.md §5 at the run's phi_b computed here independently
+ * (1e-12: the same formula in another order of operations), the ratio and the twin at the same
+ * D and W (the run at another W is not one). */
+static void thin_silo_report_against_the_correlation(sf_test *t) {
+  char root[] = "/tmp/sf_test_thin_XXXXXX";
+  if (!mkdtemp(root)) {
+    SF_CHECK(t, false);
+    return;
+  }
+  const double g = 9.81, rho = 2500, W = 0.0035, d = 0.001129, cD = 0.45, cW = 0.30;
+  const double Dv[3] = {0.008, 0.006, 0.010}, phi[3] = {0.53, 0.526, 0.52};
+  char path[1400], text[4096];
+  snprintf(path, sizeof path, "%s/spheres.ini", root);
+  write_text(path,
+             "[sweep]\nname = spheres\nbase = discrete-3d-thin-quick\n"
+             "[vary]\norifice.D = 8mm, 6mm, 10mm\n");
+  snprintf(path, sizeof path, "%s/twins.ini", root);
+  write_text(path,
+             "[sweep]\nname = twins\nbase = continuum-pseudo3d-quick\nmode = zip\n"
+             "[vary]\norifice.D = 6mm, 8mm, 8mm\ngeometry.W = 3.5mm, 3.5mm, 5mm\n");
+  snprintf(text, sizeof text,
+           "[sweep]\nname = thin\noutput = %s/out\nparts = %s/spheres.ini, %s/twins.ini\n", root,
+           root, root);
+  sf_sweep *s = load(t, text);
+  if (!s) return;
+  SF_CHECK_INT(t, s->nruns, 6);
+  snprintf(path, sizeof path, "%s/out", root);
+  mkdir(path, 0755);
+  snprintf(path, sizeof path, "%s/out/spheres", root);
+  mkdir(path, 0755);
+  snprintf(path, sizeof path, "%s/out/twins", root);
+  mkdir(path, 0755);
+  const double Qtwin[3] = {1.1e-3, 2.2e-3, 3.3e-3};
+  for (size_t i = 0; i < s->nruns; i++) {
+    mkdir(s->runs[i].dir, 0755);
+    snprintf(path, sizeof path, "%s/summary.json", s->runs[i].dir);
+    if (i < 3) {
+      double A = Dv[i] / W, QA = cD * pow(A, 1.5) / sqrt(1 + (cD / cW) * (cD / cW) * A);
+      double Q = rho * phi[i] * sqrt(g * pow(W, 5)) * QA;
+      snprintf(text, sizeof text,
+               "{\"model\": \"discrete\", \"dimension\": 3, \"L\": 0.02, \"W\": %.17g, \"D\": "
+               "%.17g, \"d\": %.17g, \"y0\": 0.003, \"g\": %g, \"rho_p\": %g, \"phi_b\": %.17g, "
+               "\"mass_flow_rate\": %.17g, \"mass_flow_rate_stderr\": %.17g, \"status\": \"ok\"}",
+               W, Dv[i], d, g, rho, phi[i], Q, 0.02 * Q);
+    } else {
+      double Dt = i == 3 ? 0.006 : 0.008, Wt = i == 5 ? 0.005 : W;
+      snprintf(text, sizeof text,
+               "{\"model\": \"continuum\", \"dimension\": \"pseudo-3d\", \"L\": 0.02, \"W\": "
+               "%.17g, \"D\": %.17g, \"d\": %.17g, \"y0\": 0.003, \"g\": %g, \"rho_p\": %g, "
+               "\"phi_b\": 0.6, \"mass_flow_rate\": %.17g, \"mass_flow_rate_stderr\": %.17g, "
+               "\"status\": \"ok\"}",
+               Wt, Dt, d, g, rho, Qtwin[i - 3], 0.01 * Qtwin[i - 3]);
+    }
+    write_text(path, text);
+  }
+  sf_sweep_results *res = NULL;
+  sf_error err;
+  sf_sweep_analysis *a = collect_and_analyse(t, s, &res);
+  if (a) {
+    SF_CHECK_INT(t, a->count[SF_GROUP_DISCRETE_3D], 3);
+    SF_CHECK_INT(t, a->count[SF_GROUP_DISCRETE], 0);
+    SF_CHECK_INT(t, a->count[SF_GROUP_PSEUDO3D], 3);
+    SF_CHECK(t, sf_sweep_analysis_fit(a, SF_GROUP_DISCRETE, "A8") == NULL);
+    double e;
+    SF_CHECK_REL(t, sf_sweep_analysis_param(a, SF_GROUP_DISCRETE_3D, "3.4", "c_D", &e), cD, 1e-5);
+    SF_CHECK_REL(t, sf_sweep_analysis_param(a, SF_GROUP_DISCRETE_3D, "3.4", "c_W", &e), cW, 1e-5);
+    sf_sweep_thin_row rows[4];
+    memset(rows, 0, sizeof rows);
+    SF_CHECK_INT(t, sf_sweep_thin_rows(a, rows, 4), 3);
+    /* in D order: 6, 8, 10 mm = runs 1, 0, 2 of the spheres' part */
+    const size_t order[3] = {1, 0, 2};
+    for (int k = 0; k < 3; k++) {
+      size_t i = order[k];
+      const sf_sweep_thin_row *r = &rows[k];
+      double A = Dv[i] / W, GD = 1 - 1.0 * exp(-0.1 * Dv[i] / d), GW = 1 - 0.46 * exp(-0.1 * W / d);
+      double Qc = rho * phi[i] * sqrt(g * pow(W, 5)) * GD * GW * 0.51 * pow(A, 1.5) /
+                  sqrt(1 + pow(0.51 / 0.68, 2) * A);
+      double Q = rho * phi[i] * sqrt(g * pow(W, 5)) * cD * pow(A, 1.5) /
+                 sqrt(1 + (cD / cW) * (cD / cW) * A);
+      SF_CHECK_REL(t, r->D, Dv[i], 1e-15);
+      SF_CHECK_REL(t, r->phi_b, phi[i], 1e-15);
+      SF_CHECK_REL(t, r->Q, Q, 1e-15);
+      SF_CHECK_REL(t, r->Q_err, 0.02 * Q, 1e-15);
+      SF_CHECK_REL(t, r->Q_correlation, Qc, 1e-12);
+      SF_CHECK_REL(t, r->ratio, Q / Qc, 1e-12);
+      SF_CHECK(t, strcmp(s->runs[a->points[r->point].run].name, k == 0   ? "spheres/D=6mm"
+                                                                : k == 1 ? "spheres/D=8mm"
+                                                                         : "spheres/D=10mm") == 0);
+    }
+    SF_CHECK_REL(t, rows[0].Q_twin, Qtwin[0], 1e-15);
+    SF_CHECK_REL(t, rows[0].Q_twin_err, 0.01 * Qtwin[0], 1e-15);
+    SF_CHECK_REL(t, rows[1].Q_twin, Qtwin[1], 1e-15); /* not the run at W = 5 mm */
+    SF_CHECK(t, rows[2].twin == SF_SWEEP_NO_VALUE && isnan(rows[2].Q_twin));
+    /* thin-silo.csv: the same numbers (written with 10 significant digits) */
+    snprintf(path, sizeof path, "%s/out/analysis/thin-silo.csv", root);
+    sf_table *tab = NULL;
+    SF_CHECK_INT(t, sf_table_read(path, &tab, &err), SF_OK);
+    if (tab) {
+      SF_CHECK_INT(t, tab->nrows, 3);
+      const double *D = sf_table_column(tab, "D"), *Qc = sf_table_column(tab, "Q_correlation"),
+                   *ratio = sf_table_column(tab, "ratio"), *Qp = sf_table_column(tab, "Q_pseudo3d");
+      SF_CHECK(t, D && Qc && ratio && Qp);
+      for (size_t k = 0; D && Qc && ratio && Qp && k < 3 && k < tab->nrows; k++) {
+        SF_CHECK_REL(t, D[k], rows[k].D, 1e-9);
+        SF_CHECK_REL(t, Qc[k], rows[k].Q_correlation, 1e-9);
+        SF_CHECK_REL(t, ratio[k], rows[k].ratio, 1e-9);
+        if (k < 2) SF_CHECK_REL(t, Qp[k], Qtwin[k], 1e-9);
+      }
+      sf_table_destroy(&tab);
+    }
+    bool seen_q = false, seen_qa = false;
+    for (size_t k = 0; k < a->nfigures; k++) {
+      unsigned w = 0, h = 0;
+      seen_q |= strcmp(a->figures[k].name, "Q_vs_D_thin") == 0;
+      seen_qa |= strcmp(a->figures[k].name, "QA_vs_A_3d") == 0;
+      SF_CHECK(t, png_ok(a->figures[k].path, &w, &h));
+    }
+    SF_CHECK(t, seen_q && seen_qa);
+    sf_sweep_provenance prov = {1.0, 1, 1};
+    SF_CHECK_INT(t, sf_sweep_write_report(s, res, a, &prov, &err), SF_OK);
+    snprintf(path, sizeof path, "%s/out/report.md", root);
+    char *md = slurp(path);
+    SF_CHECK(t, md && strstr(md, "Thin silo: Q(D) of the 3D spheres"));
+    /* the correlation at D = 6 mm in g/s as the table prints it (%.4g) */
+    char cell[64];
+    snprintf(cell, sizeof cell, "| %.4g |", rows[0].Q_correlation * 1e3);
+    SF_CHECK(t, md && strstr(md, cell));
+    free(md);
+  }
+  sf_sweep_analysis_destroy(&a);
+  sf_sweep_results_destroy(&res);
+  sf_sweep_destroy(&s);
+}
+
+/* The cost model of the 3D spheres is not below their measured CPU cost (bench/RESULTS.md,
+ * "The 3D run": 12.5 s for discrete-3d-thin-quick with its deposition; for discrete-3d-thin
+ * 1500 - 1700 s per simulated second, so 3400 s for its 2 s before the deposition): a SLURM
+ * request below it would be killed. */
+static void sphere_estimate_covers_the_measured_cost(sf_test *t) {
+  sf_case c;
+  sf_error err;
+  SF_CHECK_INT(t, sf_case_load(&c, "discrete-3d-thin-quick", &err), SF_OK);
+  SF_CHECK(t, sf_sweep_estimate(&c).seconds >= 12.5);
+  SF_CHECK_INT(t, sf_case_load(&c, "discrete-3d-thin", &err), SF_OK);
+  SF_CHECK(t, sf_sweep_estimate(&c).seconds >= 3400);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(product_expands_in_file_order),
@@ -859,6 +1042,8 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(builtin_sweeps_reproduce_the_published_matrix),
       SF_TEST_ENTRY(combined_sweep_joins_its_parts),
       SF_TEST_ENTRY(analysis_recovers_known_constants),
+      SF_TEST_ENTRY(thin_silo_report_against_the_correlation),
+      SF_TEST_ENTRY(sphere_estimate_covers_the_measured_cost),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -50,6 +50,7 @@
 #include <stddef.h>
 
 #include "siloflow/case.h"
+#include "siloflow/figure.h"
 #include "siloflow/fit.h"
 #include "siloflow/log.h"
 #include "siloflow/status.h"
@@ -173,26 +174,30 @@ void sf_sweep_failure_reason(const sf_sweep *s, size_t i, const char *what, char
 
 /* ---- Analysis (sweep_analysis.c, sweep_report.c; docs/sweep.md) ------------------------------ */
 
-/* Runs are grouped by model and dimension (from their summary.json). */
+/* Runs are grouped by model and dimension (from their summary.json: "dimension" 2,
+ * "pseudo-3d" or 3). */
 typedef enum {
   SF_GROUP_CONTINUUM_2D,
   SF_GROUP_PSEUDO3D,
-  SF_GROUP_DISCRETE,
+  SF_GROUP_DISCRETE,    /* the 2D disks */
+  SF_GROUP_DISCRETE_3D, /* the 3D spheres of the thin silo (docs/discrete-3d.md) */
   SF_SWEEP_NGROUPS
 } sf_sweep_group;
-/* "continuum-2d", "continuum-pseudo3d", "discrete-2d". */
+/* "continuum-2d", "continuum-pseudo3d", "discrete-2d", "discrete-3d". */
 const char *sf_sweep_group_name(sf_sweep_group g);
 
 /* One finished run on the common axes (SI; NaN where it does not apply). */
 typedef struct sf_sweep_point {
   size_t run; /* index in the sweep */
   sf_sweep_group group;
-  double D, W, d, g, rho_p, phi_b; /* m, m (NaN in 2D), m, m/s^2, kg/m^3, - */
+  double D, W, d, g, rho_p, phi_b; /* m, m (NaN in 2D), m, m/s^2, kg/m^3, - (3D: measured) */
   double Q, Q_err;                 /* mass flow rate and its standard error, kg/s (2D: kg/s/m) */
-  double A;                        /* D/W (pseudo-3D) */
+  double A;                        /* D/W (pseudo-3D and 3D) */
   double Q_hb;                     /* Q_per_thickness/(rho_p phi_b sqrt(g) D^1.5) */
   double Q_hb_predicted; /* the same from the predictor (predict.h, rectangular constants) */
-  double Q_A;            /* Q/(rho_p phi_b sqrt(g W^5)) (pseudo-3D) */
+  double Q_predicted;    /* the predictor's Q at the run's D, W, d, rho_p, phi_b, g, kg/s
+                          * (pseudo-3D and 3D; NaN in 2D or out of the predictor's range) */
+  double Q_A;            /* Q/(rho_p phi_b sqrt(g W^5)) (pseudo-3D and 3D) */
   double u_D;            /* Q_per_thickness/(rho_p phi_b D), m/s */
   double u_mean, v_mean, phi_mean, U0, theta_deg; /* summary's outlet values (m/s, degrees) */
   double wall;                                    /* the run's wall time, s */
@@ -233,6 +238,38 @@ typedef struct sf_sweep_analysis {
   const char **run_dirs, **run_names; /* borrowed from the sweep, per run */
   double *run_y0;                     /* per run: orifice lower edge from the summary, m */
 } sf_sweep_analysis;
+
+/* ---- The thin silo's sweep over D (sweep_thin.c) ---- */
+
+/* One orifice size of a sweep with 3D sphere runs: the spheres' Q, the experiments'
+ * correlation at the same D, W, d and the run's measured phi_b (predict.h, rectangular
+ * silo), and the pseudo-3D continuum run at the same D and W when the sweep has one. */
+typedef struct sf_sweep_thin_row {
+  size_t point;              /* the 3D run: index in sf_sweep_analysis.points */
+  size_t twin;               /* the pseudo-3D run at the same D and W, or SF_SWEEP_NO_VALUE */
+  double D, W, d, phi_b;     /* m, m, m, the 3D run's measured phi_b */
+  double Q, Q_err;           /* 3D spheres: kg/s and its standard error */
+  double Q_correlation;      /* kg/s (NaN when D, W, d or phi_b are out of the predictor's range) */
+  double ratio;              /* Q / Q_correlation */
+  double Q_twin, Q_twin_err; /* pseudo-3D continuum, kg/s (NaN: no twin) */
+} sf_sweep_thin_row;
+
+/* The rows of the 3D runs in order of increasing D (then W), into rows (at most max);
+ * returns how many 3D runs the analysis has. The twin is the pseudo-3D run with the same
+ * D and W to 1e-9 relative, the one with the same d when several. */
+size_t sf_sweep_thin_rows(const sf_sweep_analysis *a, sf_sweep_thin_row *rows, size_t max);
+/* analysis/thin-silo.csv (the rows; docs/sweep.md), when the analysis has 3D runs. */
+sf_status sf_sweep_write_thin_csv(const sf_sweep_analysis *a, sf_error *err);
+/* The figures of the 3D runs: Q_vs_D_thin (Q(D) of the spheres with their errors, the
+ * correlation and the pseudo-3D twins) and QA_vs_A_3d (Q_A versus D/W with the eq. 3.4 fit of
+ * the 3D runs and the correlation). Called by sf_sweep_analyse. */
+void sf_sweep_thin_figures(sf_sweep_analysis *a, sf_plotter *plotter, const char *figdir,
+                           sf_logger *log);
+/* Draws fig into figdir/NAME.png (its .gp and .dat beside it) and records it in the
+ * analysis; a figure that cannot be drawn is logged as a warning and left out. */
+void sf_sweep_add_figure(sf_sweep_analysis *a, sf_plotter *plotter, const char *figdir,
+                         const sf_figure *fig, const char *name, const char *caption,
+                         sf_logger *log);
 
 /* Fits, comparison and figures of the finished runs, written into <output>/analysis/
  * (fit-GROUP.csv inputs, fits.json, comparison.csv, figures/). A law that cannot be

@@ -2,16 +2,16 @@
  * the comparison with the experimental predictor, and the figures.
  *
  * Runs are grouped by model and dimension from their summary.json: continuum pure 2D
- * (W null), continuum pseudo-3D, discrete 2D. Fits (fit.h, docs/model.md §4; docs/sweep.md):
- *   pseudo-3D continuum:  3.4 (c_D, c_W) on every run; 3.2 (c_D) on the runs with
- *                         A <= A_c/2 and 3.3 (c_W) on those with A >= 2 A_c, A_c = (c_W/c_D)^2
- *                         from the 3.4 fit (the asymptotic regimes), when there are at
- *                         least two such runs; 3.10 (gamma_1, gamma_2) on (A, theta).
- *   all continuum runs:   3.8 (c_U) on (D, U_0 = speed_center).
- *   discrete runs:        A5-A8 together with one shared beta.
- *   every run with an outlet.csv: A3 (nu_phi) and A4 (nu_u) on its profiles.
- * The fit inputs are written as CSV beside the results (analysis/fit-*.csv), so that
- * `siloflow fit --law L FILE` reproduces each fit.
+ * (W null), continuum pseudo-3D, discrete 2D, discrete 3D (the spheres of the thin silo). Fits
+ * (fit.h, docs/model.md §4; docs/sweep.md): pseudo-3D continuum:  3.4 (c_D, c_W) on every run; 3.2
+ * (c_D) on the runs with A <= A_c/2 and 3.3 (c_W) on those with A >= 2 A_c, A_c = (c_W/c_D)^2 from
+ * the 3.4 fit (the asymptotic regimes), when there are at least two such runs; 3.10 (gamma_1,
+ * gamma_2) on (A, theta). all continuum runs:   3.8 (c_U) on (D, U_0 = speed_center). discrete
+ * runs:        A5-A8 together with one shared beta. discrete 3D runs:     3.4 (c_D, c_W) on (A,
+ * Q_A), with at least 3 runs (sweep_thin.c has their Q(D) beside the correlation and the pseudo-3D
+ * continuum). every run with an outlet.csv: A3 (nu_phi) and A4 (nu_u) on its profiles. The fit
+ * inputs are written as CSV beside the results (analysis/fit-*.csv), so that `siloflow fit --law L
+ * FILE` reproduces each fit.
  *
  * Comparison on common dimensionless axes, per run: D/d, A = D/W, the Hagen–Beverloo
  * flow rate Q_hb = Q_per_thickness/(rho_p phi_b sqrt(g) D^1.5) of the simulation and of
@@ -43,7 +43,7 @@
 /* ---- The runs' data ---- */
 
 static const char *const group_names[SF_SWEEP_NGROUPS] = {"continuum-2d", "continuum-pseudo3d",
-                                                          "discrete-2d"};
+                                                          "discrete-2d", "discrete-3d"};
 
 const char *sf_sweep_group_name(sf_sweep_group g) {
   return group_names[g];
@@ -63,10 +63,16 @@ static void extract(const sf_sweep *s, const sf_sweep_results *r, sf_sweep_analy
     const char *model = sf_sweep_results_text(r, i, "model");
     double W = num(r, i, "W");
     bool discrete = model && strcmp(model, "discrete") == 0;
+    /* "dimension": 2, "pseudo-3d" (text, NaN here) or 3 */
+    bool spheres = discrete && num(r, i, "dimension") == 3.0;
     bool p3d = !discrete && isfinite(W) && W > 0;
-    p->group = discrete ? SF_GROUP_DISCRETE : p3d ? SF_GROUP_PSEUDO3D : SF_GROUP_CONTINUUM_2D;
+    bool thick = p3d || spheres; /* Q is the rate through the whole thickness W */
+    p->group = spheres    ? SF_GROUP_DISCRETE_3D
+               : discrete ? SF_GROUP_DISCRETE
+               : p3d      ? SF_GROUP_PSEUDO3D
+                          : SF_GROUP_CONTINUUM_2D;
     p->D = num(r, i, "D");
-    p->W = p3d ? W : NAN;
+    p->W = thick ? W : NAN;
     p->d = num(r, i, "d");
     p->g = num(r, i, "g");
     if (!isfinite(p->g)) p->g = 9.81;
@@ -80,16 +86,18 @@ static void extract(const sf_sweep *s, const sf_sweep_results *r, sf_sweep_analy
     p->U0 = num(r, i, "speed_center");
     p->theta_deg = num(r, i, "theta_center_deg");
     p->wall = num(r, i, "wall_seconds");
-    p->A = p3d ? p->D / p->W : NAN;
-    /* Per unit thickness: pseudo-3D Q is the 3D rate rho W Q2D (docs/model.md §2). */
-    double Qt = p3d ? p->Q / p->W : p->Q;
+    p->A = thick ? p->D / p->W : NAN;
+    /* Per unit thickness: pseudo-3D Q is the 3D rate rho W Q2D (docs/model.md §2); the
+     * spheres' Q is the 3D rate itself. */
+    double Qt = thick ? p->Q / p->W : p->Q;
     double scale = p->rho_p * p->phi_b;
     p->Q_hb = Qt / (scale * sqrt(p->g) * pow(p->D, 1.5));
-    p->Q_A = p3d ? p->Q / (scale * sqrt(p->g * pow(p->W, 5))) : NAN;
+    p->Q_A = thick ? p->Q / (scale * sqrt(p->g * pow(p->W, 5))) : NAN;
     p->u_D = Qt / (scale * p->D);
     /* The predictor on the same axes. */
     sf_predict_constants k = sf_predict_constants_of(SF_SILO_RECT);
-    if (p3d) {
+    p->Q_predicted = NAN;
+    if (thick) {
       sf_predict_input in = sf_predict_default_input(SF_SILO_RECT);
       in.D = p->D;
       in.W = p->W;
@@ -98,10 +106,12 @@ static void extract(const sf_sweep *s, const sf_sweep_results *r, sf_sweep_analy
       in.rho_p = p->rho_p;
       in.g = p->g;
       sf_predict_result pr;
-      if (sf_predict(&in, &pr, NULL) == SF_OK)
+      if (sf_predict(&in, &pr, NULL) == SF_OK) {
+        p->Q_predicted = pr.mass_flow_rate;
         p->Q_hb_predicted = pr.mass_flow_rate / p->W / (scale * sqrt(p->g) * pow(p->D, 1.5));
-      else
+      } else {
         p->Q_hb_predicted = NAN;
+      }
     } else {
       p->Q_hb_predicted = k.c_D * (1.0 - k.alpha_D * exp(-k.beta_D * p->D / p->d));
     }
@@ -321,6 +331,20 @@ static void group_fits(sf_sweep_analysis *a, const char *dir, double g, sf_logge
     if (grp == SF_GROUP_CONTINUUM_2D) mean_Q_hb(a);
     if (grp == SF_GROUP_DISCRETE)
       fit_into(a, grp, SF_LAW_A5_A8, t, &opt, "discrete runs, one shared beta", log);
+    if (grp == SF_GROUP_DISCRETE_3D) {
+      /* two parameters: a third run leaves one degree of freedom for the standard errors */
+      if (a->count[grp] >= 3) {
+        fit_into(a, grp, SF_LAW_3_4, t, &opt, "all 3D sphere runs", log);
+      } else {
+        sf_sweep_fit *f = new_fit(a, grp, "");
+        if (f) {
+          f->failed = true;
+          snprintf(f->law, sizeof f->law, "3.4");
+          snprintf(f->note, sizeof f->note, "not fitted: %zu 3D sphere run%s (at least 3 needed)",
+                   a->count[grp], a->count[grp] == 1 ? "" : "s");
+        }
+      }
+    }
     sf_table_destroy(&t);
   }
 }
@@ -385,21 +409,26 @@ typedef struct figure_ctx {
   sf_logger *log;
 } figure_ctx;
 
-static void add_figure(figure_ctx *fc, const sf_figure *fig, const char *name,
-                       const char *caption) {
-  sf_sweep_analysis *a = fc->a;
+void sf_sweep_add_figure(sf_sweep_analysis *a, sf_plotter *plotter, const char *figdir,
+                         const sf_figure *fig, const char *name, const char *caption,
+                         sf_logger *log) {
   if (a->nfigures >= SF_SWEEP_MAX_FIGURES) return;
   char path[1200];
-  snprintf(path, sizeof path, "%s/%s.png", fc->dir, name);
+  snprintf(path, sizeof path, "%s/%s.png", figdir, name);
   sf_error err;
-  if (sf_figure_write(fc->plotter, fig, path, &err) != SF_OK) {
-    sf_log_warn(fc->log, "sweep analysis: figure %s: %s", name, err.message);
+  if (sf_figure_write(plotter, fig, path, &err) != SF_OK) {
+    sf_log_warn(log, "sweep analysis: figure %s: %s", name, err.message);
     return;
   }
   sf_sweep_figure *f = &a->figures[a->nfigures++];
   snprintf(f->path, sizeof f->path, "%s", path);
   snprintf(f->name, sizeof f->name, "%s", name);
   snprintf(f->caption, sizeof f->caption, "%s", caption);
+}
+
+static void add_figure(figure_ctx *fc, const sf_figure *fig, const char *name,
+                       const char *caption) {
+  sf_sweep_add_figure(fc->a, fc->plotter, fc->dir, fig, name, caption, fc->log);
 }
 
 /* A run name for a gnuplot label: "W=0.5_D=0.625" -> "W=0.5, D=0.625" ('_' would be a
@@ -567,6 +596,8 @@ static double curve_310(double A, const void *data) {
 static const char *point_label(const sf_sweep_point *p, char *buf, size_t n) {
   if (p->group == SF_GROUP_DISCRETE)
     snprintf(buf, n, "discrete, d = %.3g mm", p->d * 1e3);
+  else if (p->group == SF_GROUP_DISCRETE_3D)
+    snprintf(buf, n, "3D spheres, d = %.3g mm", p->d * 1e3);
   else if (p->group == SF_GROUP_PSEUDO3D)
     snprintf(buf, n, "pseudo-3D, d = %.3g", p->d);
   else
@@ -683,7 +714,7 @@ static void figures_flow_laws(figure_ctx *fc) {
     hi = -INFINITY;
     for (size_t k = 0; k < a->npoints; k++) {
       const sf_sweep_point *p = &a->points[k];
-      if (p->group == SF_GROUP_DISCRETE) continue;
+      if (p->group == SF_GROUP_DISCRETE || p->group == SF_GROUP_DISCRETE_3D) continue;
       sf_series *s = series_for(&ss, p, SF_SERIES_POINTS);
       if (s) series_push(&ss, s, p->D / p->d, p->U0 / sqrt(p->g * p->d), 0);
       lo = fmin(lo, p->D / p->d);
@@ -766,7 +797,7 @@ static void figures_discrete(figure_ctx *fc) {
     double l2 = INFINITY, h2 = -INFINITY;
     for (size_t k = 0; k < a->npoints; k++) {
       const sf_sweep_point *p = &a->points[k];
-      if (p->group == SF_GROUP_PSEUDO3D) continue;
+      if (p->group == SF_GROUP_PSEUDO3D || p->group == SF_GROUP_DISCRETE_3D) continue;
       sf_series *s = series_for(&ss, p, SF_SERIES_ERRORBARS);
       double scale = p->rho_p * p->phi_b * sqrt(p->g * pow(p->d, 3));
       if (s) series_push(&ss, s, p->D / p->d, p->Q / scale, p->Q_err / scale);
@@ -1310,6 +1341,7 @@ sf_status sf_sweep_analyse(const sf_sweep *s, const sf_sweep_results *r, sf_logg
     figures_exponents(&fc);
     for_each_figure_group(&fc, figures_fields_of);
     figures_surfaces(&fc);
+    sf_sweep_thin_figures(a, plotter, figdir, log);
     sf_plotter_destroy(&plotter);
   }
   sf_status st = sf_sweep_write_analysis_files(s, r, a, err);

@@ -10,6 +10,9 @@
  *     another 50 % of steps; seconds = 2e-6 s * particles * steps * 1.5 (the solver
  *     targets 1e-6 s per disk-step on two cores); memory = 50 MB + 4 kB per particle
  *     (state, contacts, cell list, snapshots).
+ *   discrete 3D (spheres): the contact solve runs to its cap of sweeps at nearly every step
+ *     (docs/discrete-3d.md), so seconds = 1e-7 s * particles * nlgs_max_iterations * steps * 1.5
+ *     (measured 6e-8 to 8.3e-8 s per sphere and sweep, bench/RESULTS.md "The 3D run").
  * The SLURM script requests, for every array task, the largest run's memory times 1.5
  * and three times the largest run's estimated time divided by the threads (at least
  * 10 minutes). */
@@ -53,7 +56,10 @@ sf_run_resources sf_sweep_estimate(const sf_case *c) {
                                          : ceil(c->numerics.t_end / sf_case_discrete_dt(c));
     double np = c->numerics.particles;
     r.size = np;
-    r.seconds = 2e-6 * np * steps * 1.5;
+    if (c->model.dimension == SF_DIM_3D)
+      r.seconds = 1e-7 * np * c->numerics.nlgs_max_iterations * steps * 1.5;
+    else
+      r.seconds = 2e-6 * np * steps * 1.5;
     r.memory_mb = 50.0 + np * 4096.0 / 1e6;
   }
   return r;

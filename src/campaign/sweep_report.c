@@ -96,7 +96,7 @@ sf_status sf_sweep_write_analysis_files(const sf_sweep *s, const sf_sweep_result
   }
   (void)r;
   if (fclose(f) != 0) return sf_error_set(err, SF_ERR_IO, "%s: write error", path);
-  return SF_OK;
+  return sf_sweep_write_thin_csv(a, err);
 }
 
 /* ---- A writer of Markdown and HTML at once (HTML escaped by sf_io_xml_escape) ---- */
@@ -355,6 +355,71 @@ static void section_comparison(doc *d, const sf_sweep *s, const sf_sweep_analysi
   doc_table_end(d);
 }
 
+/* "2.27 +- 0.06" (g/s, from kg/s) or "-". */
+static void grams(char *cell, double Q, double err) {
+  if (!isfinite(Q))
+    snprintf(cell, 256, "-");
+  else if (isfinite(err))
+    snprintf(cell, 256, "%.4g +- %.2g", Q * 1e3, err * 1e3);
+  else
+    snprintf(cell, 256, "%.4g", Q * 1e3);
+}
+
+/* The 3D spheres' Q(D) beside the correlation and the pseudo-3D continuum (sweep_thin.c). */
+static void section_thin(doc *d, const sf_sweep *s, const sf_sweep_analysis *a) {
+  size_t n = sf_sweep_thin_rows(a, NULL, 0);
+  if (n == 0) return;
+  sf_sweep_thin_row *rows = calloc(n, sizeof *rows);
+  if (!rows) return;
+  sf_sweep_thin_rows(a, rows, n);
+  doc_heading(d, 2, "Thin silo: Q(D) of the 3D spheres");
+  doc_para(d,
+           "Mass flow rate of the 3D sphere runs (+- the standard error of the steady window's "
+           "batch means), the experiments' correlation of docs/model.md section 5 (rectangular "
+           "silo: Zhou, Lagree, Popinet, Ruyer & Aussillous, J. Fluid Mech. 829 (2017)) at each "
+           "run's D, W, d and measured phi_b, their ratio, and the pseudo-3D continuum run at "
+           "the same D and W where the sweep has one. Also in analysis/thin-silo.csv.");
+  static const char *const head[] = {"run",
+                                     "D (mm)",
+                                     "A = D/W",
+                                     "phi_b",
+                                     "Q 3D (g/s)",
+                                     "Q corr. (g/s)",
+                                     "3D / corr.",
+                                     "Q pseudo-3D (g/s)",
+                                     "pseudo-3D / corr."};
+  doc_table_begin(d, head, 9);
+  for (size_t k = 0; k < n; k++) {
+    const sf_sweep_thin_row *r = &rows[k];
+    char cells[9][256];
+    snprintf(cells[0], 256, "%s", s->runs[a->points[r->point].run].name);
+    fmt_num(cells[1], 256, r->D * 1e3, "%.4g");
+    fmt_num(cells[2], 256, r->D / r->W, "%.4g");
+    fmt_num(cells[3], 256, r->phi_b, "%.4g");
+    grams(cells[4], r->Q, r->Q_err);
+    grams(cells[5], r->Q_correlation, NAN);
+    fmt_num(cells[6], 256, r->ratio, "%.3f");
+    grams(cells[7], r->Q_twin, r->Q_twin_err);
+    fmt_num(cells[8], 256, r->Q_twin / r->Q_correlation, "%.3f");
+    doc_table_row(d, cells, 9);
+  }
+  doc_table_end(d);
+  double e_D, e_W;
+  double cD = sf_sweep_analysis_param(a, SF_GROUP_DISCRETE_3D, "3.4", "c_D", &e_D);
+  double cW = sf_sweep_analysis_param(a, SF_GROUP_DISCRETE_3D, "3.4", "c_W", &e_W);
+  if (isfinite(cD) && isfinite(cW))
+    doc_para(d,
+             "Eq. 3.4 fitted to the %zu 3D runs (Q_A versus A): c_D = %.4g +- %.2g, c_W = %.4g +- "
+             "%.2g (the experiments: c_D = 0.51, c_W = 0.68).",
+             n, cD, e_D, cW, e_W);
+  else
+    doc_para(d,
+             "Eq. 3.4 is not fitted to the 3D runs: %zu run%s (at least 3 needed, and a fit "
+             "that converges; the fitted constants' table says why).",
+             n, n == 1 ? "" : "s");
+  free(rows);
+}
+
 static void section_figures(doc *d, const sf_sweep *s, const sf_sweep_analysis *a) {
   if (a->nfigures == 0) return;
   doc_heading(d, 2, "Figures");
@@ -534,6 +599,7 @@ sf_status sf_sweep_write_report(const sf_sweep *s, const sf_sweep_results *r,
   section_fits(&d, a);
   section_profiles(&d, s, a);
   section_comparison(&d, s, a);
+  section_thin(&d, s, a);
   section_figures(&d, s, a);
   section_runs(&d, s, r);
   section_provenance(&d, s, r, prov);
