@@ -12,3 +12,7 @@ set_tests_properties(sweep_e2e PROPERTIES LABELS "fast;e2e" TIMEOUT 180)
 add_test(NAME sweep_combined COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_combined.sh ${SF_CLI})
 set_tests_properties(sweep_combined PROPERTIES LABELS "fast;e2e" TIMEOUT 180)
 set_property(TEST sweep APPEND PROPERTY LABELS unit)
+# The built-in quick sweep over D of the thin silo (three 3D sphere runs and their pseudo-3D
+# twins, about 3 minutes on 2 loaded cores): slow tier.
+add_test(NAME sweep_thin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_thin.sh ${SF_CLI})
+set_tests_properties(sweep_thin PROPERTIES LABELS "slow;e2e" TIMEOUT 900)

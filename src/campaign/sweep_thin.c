@@ -34,7 +34,8 @@ size_t sf_sweep_thin_rows(const sf_sweep_analysis *a, sf_sweep_thin_row *rows, s
   size_t n = 0;
   for (size_t k = 0; k < a->npoints; k++) {
     const sf_sweep_point *p = &a->points[k];
-    if (p->group != SF_GROUP_DISCRETE_3D) continue;
+    /* D and W order the rows: a summary without them has no place in the table */
+    if (p->group != SF_GROUP_DISCRETE_3D || !isfinite(p->D) || !isfinite(p->W)) continue;
     if (n < max) {
       sf_sweep_thin_row *r = &rows[n];
       memset(r, 0, sizeof *r);
@@ -62,7 +63,7 @@ size_t sf_sweep_thin_rows(const sf_sweep_analysis *a, sf_sweep_thin_row *rows, s
     }
     n++;
   }
-  qsort(rows, n < max ? n : max, sizeof *rows, by_D);
+  if (rows && max > 0) qsort(rows, n < max ? n : max, sizeof *rows, by_D);
   return n;
 }
 
