@@ -175,12 +175,13 @@ void sf_sweep_thin_figures(sf_sweep_analysis *a, sf_plotter *plotter, const char
                            sf_logger *log) {
   size_t n = sf_sweep_thin_rows(a, NULL, 0);
   if (n == 0) return;
-  sf_sweep_thin_row *rows = calloc(n, sizeof *rows);
-  thin_plot tp;
   const size_t curve = 100;
-  if (!rows || !plot_init(&tp, n + curve)) {
+  thin_plot tp;
+  bool ok = plot_init(&tp, n + curve);
+  sf_sweep_thin_row *rows = calloc(n, sizeof *rows);
+  if (!ok || !rows) {
     free(rows);
-    if (rows) plot_free(&tp);
+    plot_free(&tp);
     sf_log_warn(log, "sweep analysis: out of memory for the thin silo's figures");
     return;
   }
