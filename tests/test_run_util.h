@@ -1,5 +1,5 @@
 /* test_run_util.h — helpers of the tests that run a driver into a run directory
- * (test_discrete_run.c, test_sphere_run.c). */
+ * (test_discrete_run.c, test_sphere_run.c, test_sphere_run_cyl.c). */
 #ifndef SF_TEST_RUN_UTIL_H
 #define SF_TEST_RUN_UTIL_H
 
@@ -7,6 +7,7 @@
 #include <stdio.h>
 
 #include "io/rundir.h"
+#include "io/summary.h"
 #include "run/run_env.h"
 
 /* A run that reached its last step with all its outputs: SF_OK, or, for the short runs of
@@ -47,6 +48,14 @@ static inline sf_status trun_run(trun_driver driver, const sf_case *c, const cha
                     .stop_requested = &no_stop};
   if (!resume && sf_rundir_prepare(dir, SF_RUNDIR_FORCE, err) != SF_OK) return err->status;
   return driver(c, &env, stop_at, err);
+}
+
+/* dir/summary.json, or NULL when it cannot be read (cJSON_Delete it). */
+static inline cJSON *trun_summary(const char *dir) {
+  char path[512];
+  snprintf(path, sizeof path, "%s/summary.json", dir);
+  cJSON *j = NULL;
+  return sf_json_read_file(path, &j, NULL) == SF_OK ? j : NULL;
 }
 
 #endif

@@ -19,6 +19,9 @@
 
 typedef enum { SF_MODEL_CONTINUUM, SF_MODEL_DISCRETE } sf_model_kind;
 typedef enum { SF_DIM_2D, SF_DIM_PSEUDO3D, SF_DIM_3D } sf_dimension;
+/* The silo's cross-section (geometry.h): rectangular (width L, thickness W) or a cylinder
+ * (diameter L, window of arc length W). */
+typedef enum { SF_SILO_RECT, SF_SILO_CYL } sf_silo_shape;
 
 typedef struct sf_case_info {
   char name[64];         /* short name, used in the default run directory */
@@ -31,11 +34,12 @@ typedef struct sf_model_params {
 } sf_model_params;
 
 typedef struct sf_geometry_params {
-  double L;           /* silo width (x, normal to the orifice wall), m */
-  double H;           /* height of the computational domain, m (continuum) */
-  double W;           /* silo thickness (pseudo-3D), m; 0 in pure 2D */
-  double fill_height; /* initial height of the granular column h_p, m (continuum) */
-  double g;           /* gravity, m/s^2 */
+  sf_silo_shape shape; /* rect | cyl (cyl: discrete 3D only) */
+  double L;            /* silo width (x, normal to the orifice wall), m */
+  double H;            /* height of the computational domain, m (continuum) */
+  double W;            /* silo thickness (pseudo-3D), m; 0 in pure 2D */
+  double fill_height;  /* initial height of the granular column h_p, m (continuum) */
+  double g;            /* gravity, m/s^2 */
 } sf_geometry_params;
 
 typedef struct sf_orifice_params {

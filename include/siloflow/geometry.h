@@ -23,8 +23,8 @@
 #include "siloflow/case.h"
 #include "siloflow/status.h"
 
-/* The silo's cross-section: rectangular (width L, thickness W) or a cylinder (diameter L). */
-typedef enum { SF_SILO_RECT, SF_SILO_CYL } sf_silo_shape;
+/* The silo's cross-section, sf_silo_shape (case.h, the key geometry.shape): SF_SILO_RECT
+ * (width L, thickness W) or SF_SILO_CYL (diameter L, window of arc length W). */
 
 /* The walls of the silo. In 2D the front and back walls do not exist. */
 typedef enum {
@@ -53,7 +53,7 @@ typedef struct sf_geometry {
   sf_orifice orifice;
 } sf_geometry;
 
-/* The silo of a case (SI): the lateral orifice of [orifice] in a rectangular silo.
+/* The silo of a case (SI): the lateral orifice of [orifice] in the silo of geometry.shape.
  * Errors: SF_ERR_INPUT when the orifice does not fit in its wall (the message names the keys). */
 sf_status sf_geometry_from_case(const sf_case *c, sf_geometry *g, sf_error *err);
 

@@ -887,6 +887,75 @@ double sf_case_discrete_dt(const sf_case *c) {
   return c->numerics.dt;
 }
 
+/* Sites of the cylinder's deposition lattice (sphere_silo.h, "Cylindrical silo"): the square
+ * lattice of pitch p over [0, L]^2, the sites at most R - d_M/2 - sqrt(2) 0.05 d from the
+ * axis. */
+static int cylinder_sites(double L, double d, double d_M, double pitch) {
+  const int n = (int)floor(L / pitch);
+  const double R = 0.5 * L, reach = R - 0.5 * d_M - sqrt(2.0) * 0.05 * d;
+  int sites = 0;
+  for (int j = 0; j < n; j++)
+    for (int i = 0; i < n; i++)
+      if (hypot((i + 0.5) * L / n - R, (j + 0.5) * L / n - R) <= reach) sites++;
+  return sites;
+}
+
+/* The cylindrical silo of spheres (geometry.shape = cyl): the window's arc passes the largest
+ * sphere and leaves a wall of 2 d_M, the lattice inside the circle holds a sphere and all of
+ * them below H, the column covers the window. */
+static sf_status validate_sphere_cylinder(const validate_ctx *v, const sf_case *c, sf_error *err) {
+  const sf_geometry_params *g = &c->geometry;
+  const sf_orifice_params *o = &c->orifice;
+  const sf_material_params *m = &c->material;
+  const double pi = 3.14159265358979323846;
+  char problem[256];
+  const double d_M = m->d * (1 + m->dispersion / 2), pitch = 1.1 * d_M;
+  if (!(d_M < g->W)) {
+    snprintf(problem, sizeof problem,
+             "the window's arc is not wider than the largest sphere (d_M = %g m)", d_M);
+    return cross_error(v, err, KEY(material, d), KEY(geometry, W), problem,
+                       "material.d (1 + dispersion/2) < geometry.W");
+  }
+  if (!(g->W <= pi * g->L - 2 * d_M)) {
+    snprintf(problem, sizeof problem,
+             "the window's arc leaves less than 2 d_M = %g m of the circumference pi L = %g m",
+             2 * d_M, pi * g->L);
+    return cross_error(v, err, KEY(geometry, W), KEY(geometry, L), problem,
+                       "geometry.W <= pi geometry.L - 2 material.d (1 + dispersion/2)");
+  }
+  const int sites = cylinder_sites(g->L, m->d, d_M, pitch);
+  if (sites < 1) {
+    snprintf(problem, sizeof problem,
+             "no sphere with its deposition spacing (1.1 d_M = %g m) fits in the circle", pitch);
+    return cross_error(v, err, KEY(material, d), KEY(geometry, L), problem,
+                       "a lattice site of pitch 1.1 d_M within L/2 - d_M/2 - 0.07 d of the axis");
+  }
+  const double layers = ceil(c->numerics.particles / (double)sites);
+  const double top = (layers - 1 + 0.6) * pitch + d_M / 2;
+  if (!(top <= g->H)) {
+    snprintf(problem, sizeof problem,
+             "the %d spheres' deposition lattice (%.0f layers of %d in the circle) reaches %.4g m, "
+             "above the walls' top",
+             c->numerics.particles, layers, sites, top);
+    return cross_error(v, err, KEY(numerics, particles), KEY(geometry, H), problem,
+                       "(ceil(particles / sites in the circle) - 0.4) 1.1 d_M + d_M / 2 <= "
+                       "geometry.H");
+  }
+  /* as the thin silo's: a loose packing 0.5 over the disk pi L^2 / 4 */
+  const double mean_d3 = m->d * m->d * m->d * (1 + m->dispersion * m->dispersion / 4);
+  const double column =
+      c->numerics.particles * (pi / 6) * mean_d3 / (0.5 * pi * 0.25 * g->L * g->L);
+  if (!(column >= o->y0 + o->D)) {
+    snprintf(problem, sizeof problem,
+             "the spheres make a column of at most %.3g m, below the window's top (%.3g m)", column,
+             o->y0 + o->D);
+    return cross_error(v, err, KEY(numerics, particles), KEY(orifice, D), problem,
+                       "numerics.particles pi <d^3>/6 / (0.5 pi L^2 / 4) >= orifice.y0 + "
+                       "orifice.D");
+  }
+  return SF_OK;
+}
+
 /* The 3D discrete silo (sphere_silo.h): the deposition lattice of pitch 1.1 d_M (d_M = d (1 +
  * dispersion/2)) must hold a sphere across L and across W and all of them below the walls'
  * top H, and the column must reach over the window. */
@@ -895,6 +964,14 @@ static sf_status validate_spheres(const validate_ctx *v, const sf_case *c, sf_er
   const sf_orifice_params *o = &c->orifice;
   const sf_material_params *m = &c->material;
   char problem[256];
+  if (!(o->y0 + o->D <= g->H)) {
+    snprintf(problem, sizeof problem,
+             "the window [y0, y0 + D] = [%g, %g] m does not fit in the wall of height H", o->y0,
+             o->y0 + o->D);
+    return cross_error(v, err, KEY(orifice, D), KEY(geometry, H), problem,
+                       "orifice.y0 + orifice.D <= geometry.H");
+  }
+  if (g->shape == SF_SILO_CYL) return validate_sphere_cylinder(v, c, err);
   const double d_M = m->d * (1 + m->dispersion / 2), pitch = 1.1 * d_M;
   const double nx = floor(g->L / pitch), nz = floor(g->W / pitch);
   if (!(nz >= 1)) {
@@ -936,13 +1013,6 @@ static sf_status validate_spheres(const validate_ctx *v, const sf_case *c, sf_er
              o->y0 + o->D);
     return cross_error(v, err, KEY(numerics, particles), KEY(orifice, D), problem,
                        "numerics.particles pi <d^3>/6 / (0.5 L W) >= orifice.y0 + orifice.D");
-  }
-  if (!(o->y0 + o->D <= g->H)) {
-    snprintf(problem, sizeof problem,
-             "the window [y0, y0 + D] = [%g, %g] m does not fit in the wall of height H", o->y0,
-             o->y0 + o->D);
-    return cross_error(v, err, KEY(orifice, D), KEY(geometry, H), problem,
-                       "orifice.y0 + orifice.D <= geometry.H");
   }
   return SF_OK;
 }
@@ -1005,6 +1075,10 @@ sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) 
                         "model.type = discrete (spheres)",
                         loc);
   }
+  if (g->shape == SF_SILO_CYL && (continuum || c->model.dimension != SF_DIM_3D))
+    return cross_error(&v, err, KEY(geometry, shape), kdim,
+                       "only the 3D discrete model has the cylindrical silo",
+                       "geometry.shape = cyl with model.type = discrete and model.dimension = 3");
   if (c->model.dimension != SF_DIM_2D && !(g->W > 0))
     return cross_error(&v, err, kdim, kW, "a pseudo-3d or 3D silo needs its thickness",
                        "geometry.W > 0 unless model.dimension = 2");

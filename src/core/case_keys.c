@@ -46,12 +46,18 @@ static const sf_key keys[] = {
      K(model, kind)},
     {"model", "dimension", SF_KEY_ENUM, SF_UNIT_NONE, "2", 0, 0, "2|pseudo-3d|3",
      "2 = pure 2D, pseudo-3d = thickness-averaged with side-wall friction (continuum), 3 = 3D "
-     "(discrete: spheres in the thin rectangular silo; refused for the continuum)",
+     "(discrete: spheres in the thin rectangular or the cylindrical silo; refused for the "
+     "continuum)",
      K(model, dimension)},
 
     /* [geometry] */
+    {"geometry", "shape", SF_KEY_ENUM, SF_UNIT_NONE, "rect", 0, 0, "rect|cyl",
+     "silo cross-section: rect = rectangular L x W, cyl = vertical tube of diameter L with a "
+     "lateral window of arc length W (cyl: discrete 3D only)",
+     K(geometry, shape)},
     {"geometry", "L", SF_KEY_REAL, SF_UNIT_LENGTH, "1", 1e-6, SF_LEN_MAX, NULL,
-     "silo width L along x, normal to the orifice wall (both; discrete: 3 D by convention)",
+     "silo width L along x, normal to the orifice wall; the diameter of the cylinder (both; "
+     "discrete: 3 D by convention)",
      K(geometry, L)},
     {"geometry", "H", SF_KEY_REAL, SF_UNIT_LENGTH, "4", 1e-6, SF_LEN_MAX, NULL,
      "height of the computational domain (continuum) or of the silo's walls (discrete 3D: the "
@@ -59,8 +65,8 @@ static const sf_key keys[] = {
      "particles)",
      K(geometry, H)},
     {"geometry", "W", SF_KEY_REAL, SF_UNIT_LENGTH, "0", 0, SF_LEN_MAX, NULL,
-     "silo thickness W between front and back walls; 0 in pure 2D (continuum pseudo-3d and "
-     "discrete 3D need W > 0)",
+     "silo thickness W between front and back walls, or the window's arc length on the "
+     "cylinder's inner face; 0 in pure 2D (continuum pseudo-3d and discrete 3D need W > 0)",
      K(geometry, W)},
     {"geometry", "fill_height", SF_KEY_REAL, SF_UNIT_LENGTH, "3.9", 1e-6, SF_LEN_MAX, NULL,
      "initial height h_p of the granular column, at rest (continuum)", K(geometry, fill_height)},

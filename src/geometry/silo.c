@@ -6,7 +6,7 @@
 
 sf_status sf_geometry_from_case(const sf_case *c, sf_geometry *g, sf_error *err) {
   memset(g, 0, sizeof *g);
-  g->shape = SF_SILO_RECT;
+  g->shape = c->geometry.shape;
   g->dimension = c->model.dimension;
   g->L = c->geometry.L;
   g->W = c->model.dimension == SF_DIM_2D ? 0.0 : c->geometry.W;

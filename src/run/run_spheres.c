@@ -1,6 +1,6 @@
 /* run_spheres.c — the driver of the 3D discrete model: rigid spheres in the thin rectangular
- * silo (sphere_silo.h; docs/discrete-3d.md, "The run"; the experiment is Zhou, Lagrée,
- * Popinet, Ruyer & Aussillous, J. Fluid Mech. 829 (2017) 459–485).
+ * or the cylindrical silo (sphere_silo.h; docs/discrete-3d.md, "The run"; the experiment is Zhou,
+ * Lagrée, Popinet, Ruyer & Aussillous, J. Fluid Mech. 829 (2017) 459–485).
  *
  * Stages: deposition (or the packing cache, or the checkpoint on --resume) -> opening ->
  * time loop { silo step (world step, outlet count, re-insertion); a flow.csv row every
@@ -12,7 +12,9 @@
  * steady slope of the cumulative mass of the spheres that crossed the outlet plane x_out (the
  * outer face of the right wall). phi_b: the spheres' volume whose centre lies in a box well
  * inside the deposited column (x in [2 d_M, L - 2 d_M], y in [H_c/4, 3 H_c/4] with H_c the
- * column's top, the whole thickness) over the box's volume, measured once after deposition.
+ * column's top, the whole thickness) over the box's volume, measured once after deposition;
+ * in the cylindrical silo (geometry.shape = cyl) the coaxial cylinder of radius L/2 - 2 d_M
+ * over the same heights (run_spheres_cyl.h).
  * Clogging: no sphere out for max(0.5 s, 20 sqrt(D/g)) (as the 2D driver): the run ends with
  * status "clogged" (a result). Particle ids are the spheres' indices, which re-insertion
  * keeps. */
@@ -30,6 +32,7 @@
 #include "io/summary.h"
 #include "run/packing_cache.h"
 #include "run/run_rows.h"
+#include "run/run_spheres_cyl.h"
 #include "siloflow/assert.h"
 #include "siloflow/checkpoint.h"
 #include "siloflow/csv.h"
@@ -107,6 +110,7 @@ static sf_status silo_params(const sf_case *c, sf_sphere_silo_params *p, sf_erro
 /* phi_b (top of this file): spheres whose centre is in the box, over its volume. */
 static double measure_phi_b(run_state *r) {
   const sf_sphere_silo_params *p = sf_sphere_silo_get_params(r->silo);
+  if (p->geometry.shape == SF_SILO_CYL) return sf_run_spheres_cyl_phi_b(r->world, p, r->column_top);
   const double d_M = p->d * (1.0 + 0.5 * p->dispersion);
   const double x0 = 2.0 * d_M, x1 = p->geometry.L - 2.0 * d_M;
   const double y0 = 0.25 * r->column_top, y1 = 0.75 * r->column_top;
