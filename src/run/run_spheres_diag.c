@@ -28,6 +28,7 @@ struct sf_sphere_diag {
   sf_spheres *world;
   char dir[SF_PATH_MAX];
   double phi_b, dt, x_out;
+  bool cylinder; /* the cylindrical silo (geometry.shape = cyl) */
   sf_cg3_grid grid[NSLABS];
   size_t nc;
   double *sums;                 /* SF_CG3_WIDTH nc per slab */
@@ -210,16 +211,27 @@ sf_status sf_sphere_diag_create(sf_sphere_diag **out, const sf_case *c, sf_spher
   const int nx = (int)fmax(2.0, round(L / dg));
   const double h = L / nx;
   const int ny = (int)fmax(2.0, ceil(column_top * 1.05 / h));
+  /* The cylinder (axis at x = z = L/2, window centred on +x): its depth across z is the
+   * diameter L; the mid-plane is the vertical plane through the axis and the window's centre,
+   * and the "front" slab the band of the window's chord, the grains in front of the window. */
+  d->cylinder = p->geometry.shape == SF_SILO_CYL;
+  const double depth = d->cylinder ? L : W;
+  const double chord = d->cylinder ? L * sin(fmin(0.5 * W / (0.5 * L), 0.5 * acos(-1.0))) : 0.0;
   const double slab[NSLABS][2] = {
-      {0.5 * W - 0.5 * dg, 0.5 * W + 0.5 * dg}, {0.0, 0.5 * dg}, {0.0, W}};
+      {0.5 * depth - 0.5 * dg, 0.5 * depth + 0.5 * dg},
+      {d->cylinder ? 0.5 * (L - chord) : 0.0, d->cylinder ? 0.5 * (L + chord) : 0.5 * dg},
+      {0.0, depth}};
   for (int k = 0; k < NSLABS; k++)
     d->grid[k] = (sf_cg3_grid){2, nx, ny, 0.0, 0.0, h, h, slab[k][0], slab[k][1]};
   d->nc = (size_t)nx * ny;
   d->ccap = sf_spheres_contact_capacity(d->world);
   const int bins = c->output.outlet_bins;
   const int nz = (int)fmax(1.0, round(W / dg));
-  d->prof = (sf_cg3_window){bins, 1, c->orifice.y0, c->orifice.D, 0.0, W};
-  d->map = (sf_cg3_window){bins, nz, c->orifice.y0, c->orifice.D, 0.0, W};
+  /* the window's second coordinate: z across the thin silo's thickness, or the arc length
+   * s = R phi on the cylinder's inner face from the window's centre line (s in [-W/2, W/2]) */
+  const double wz0 = d->cylinder ? -0.5 * W : 0.0;
+  d->prof = (sf_cg3_window){bins, 1, c->orifice.y0, c->orifice.D, wz0, W};
+  d->map = (sf_cg3_window){bins, nz, c->orifice.y0, c->orifice.D, wz0, W};
   d->out_width = (size_t)SF_CG3_OUT_WIDTH * bins * (1 + nz) + 1;
   const double s_int = c->output.surface_interval;
   const int64_t profiles =
@@ -273,9 +285,19 @@ void sf_sphere_diag_after_step(sf_sphere_diag *d, const sf_sphere_silo_step_info
   const double rate = 1.0 / (t1 - t0);
   for (int k = 0; k < si->spheres_out; k++) {
     const sf_sphere_silo_exit *e = &si->exits[k];
-    /* the centre on x = x_out: back along the velocity, by at most the step */
-    const double back = e->v[0] > 0.0 ? fmin((e->x[0] - d->x_out) / e->v[0], t1 - t0) : 0.0;
-    const double y = e->x[1] - back * e->v[1], z = e->x[2] - back * e->v[2];
+    double y, z;
+    if (d->cylinder) {
+      /* the cylinder: the height and the arc position s = R phi of the centre as it left
+       * (beyond the tube's outer face; the angle changes little over the last step) */
+      const double R = 0.5 * sf_sphere_silo_get_params(d->silo)->geometry.L;
+      y = e->x[1];
+      z = R * atan2(e->x[2] - R, e->x[0] - R);
+    } else {
+      /* the centre on x = x_out: back along the velocity, by at most the step */
+      const double back = e->v[0] > 0.0 ? fmin((e->x[0] - d->x_out) / e->v[0], t1 - t0) : 0.0;
+      y = e->x[1] - back * e->v[1];
+      z = e->x[2] - back * e->v[2];
+    }
     const double m = e->m * rate, v[3] = {e->v[0], e->v[1], e->v[2]};
     if (!sf_cg3_outlet_add(&d->prof, y, z, m, v, prof)) *outside += m;
     sf_cg3_outlet_add(&d->map, y, z, m, v, map);
@@ -433,7 +455,7 @@ static sf_status write_outlet(sf_sphere_diag *d, const double *om, double vmean[
       const size_t b = (size_t)l * ny + j;
       const double *fm = flux + ny, *vm = vel + 3 * (size_t)ny;
       const double row[6] = {-1.0 + (2.0 * j + 1.0) / ny,
-                             (l + 0.5) * dz,
+                             d->map.z0 + (l + 0.5) * dz,
                              fm[b],
                              vm[3 * b],
                              vm[3 * b + 1],
