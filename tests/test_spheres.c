@@ -269,7 +269,8 @@ static void one_contact_conserves_momenta(sf_test *t) {
     sf_contact3_tangents(frame, frame + 3, frame + 6);
     const int phase_start[2] = {0, 1}, group_start[2] = {0, 1}, bi = 0, bj = 1;
     const sf_real bias = 0.0, mus = mu;
-    sf_real imp[3] = {0, 0, 0}, inv_w[2];
+    sf_real imp[3] = {0, 0, 0}, work[SF_CONTACT3_CONTACT_WORK],
+            body_work[2 * SF_CONTACT3_BODY_WORK];
     double partial[1];
     sf_contact3_problem cp = {.nbodies = 2,
                               .v = v,
@@ -288,7 +289,8 @@ static void one_contact_conserves_momenta(sf_test *t) {
                               .bias = &bias,
                               .mu = &mus,
                               .imp = imp,
-                              .inv_w = inv_w,
+                              .work = work,
+                              .body_work = body_work,
                               .partial = partial,
                               .velocity_scale = 0.0};
     sf_contact3_options opt = sf_contact3_default_options();

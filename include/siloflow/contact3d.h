@@ -47,6 +47,13 @@
 
 /* The arrays of a 3D contact problem; owned by whoever filled the struct (the sphere world).
  * Vectors are interleaved: body b's velocity is v[3b .. 3b+2]. */
+/* The solver's scratch (sf_contact3_problem.work and .body_work): a record per contact (its
+ * frame, impulse, bias, mu, inverse Delassus entries and its bodies' coefficients) and the
+ * velocity and spin of each body side by side, so that a contact update reads contiguous
+ * memory. */
+#define SF_CONTACT3_CONTACT_WORK 24
+#define SF_CONTACT3_BODY_WORK 6
+
 typedef struct sf_contact3_problem {
   int nbodies;
   sf_real *v;           /* in: free velocities (m/s), 3 per body; out: end-of-step velocities */
@@ -64,7 +71,8 @@ typedef struct sf_contact3_problem {
   const sf_real *bias;    /* b of the Signorini condition, m/s */
   const sf_real *mu;      /* Coulomb coefficient of the contact */
   sf_real *imp;           /* 3 per contact (r_n, r_t1, r_t2), kg m/s: in warm start, out result */
-  sf_real *inv_w;         /* scratch: 2 per contact (1/W_nn, 1/W_tt), filled by the solver */
+  sf_real *work;          /* scratch: SF_CONTACT3_CONTACT_WORK per contact, filled by the solver */
+  sf_real *body_work;     /* scratch: SF_CONTACT3_BODY_WORK per body, filled by the solver */
   double *partial;        /* scratch: ngroups doubles */
   double velocity_scale;  /* V of the stopping rule, m/s (<= 0: the largest free speed, or 1 m/s
                            * when every body is at rest) */

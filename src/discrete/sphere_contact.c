@@ -47,21 +47,45 @@ void sf_contact3_tangents(const sf_real n[3], sf_real t1[3], sf_real t2[3]) {
 
 typedef struct kernel_ctx {
   sf_contact3_problem *p;
-  bool frictionless;
+  sf_real *c;  /* CONTACT_WORDS per contact, below */
+  sf_real *vw; /* 6 per body: v, omega */
 } kernel_ctx;
 
-/* The local relative velocity of contact k in its frame. */
-static inline void local_velocity(const sf_contact3_problem *p, int k, sf_real u[3]) {
-  const int i = p->body_i[k], j = p->body_j[k];
-  const sf_real *F = p->frame + 9 * k;
-  const sf_real *vi = p->v + 3 * i, *wi = p->w + 3 * i;
-  sf_real dv[3] = {vi[0], vi[1], vi[2]};
-  sf_real s[3] = {p->r[i] * wi[0], p->r[i] * wi[1], p->r[i] * wi[2]};
+/* The record of contact k in the solver's scratch, in the order the sweep reads it: the frame,
+ * the impulse, the bias, mu, the inverse Delassus entries and, per body, the radius, 1/m and
+ * the spin coefficient -r/I (0 for a wall). One contiguous record per contact and the
+ * velocities and spins of a body side by side: a contact update reads three cache-line runs
+ * instead of some twenty scattered arrays. */
+enum {
+  C_F = 0,     /* n, t1, t2 */
+  C_IMP = 9,   /* r_n, r_t1, r_t2 */
+  C_BIAS = 12, /* b */
+  C_MU,        /* mu (0: frictionless) */
+  C_INV_WNN,   /* 1/W_nn */
+  C_INV_WTT,   /* 1/W_tt */
+  C_RI,        /* r_i */
+  C_MI,        /* 1/m_i */
+  C_CI,        /* -r_i/I_i */
+  C_RJ,        /* r_j */
+  C_MJ,        /* 1/m_j */
+  C_CJ,        /* -r_j/I_j */
+  CONTACT_WORDS = SF_CONTACT3_CONTACT_WORK
+};
+_Static_assert(C_CJ < CONTACT_WORDS, "the contact record fits its scratch");
+_Static_assert(SF_CONTACT3_BODY_WORK == 6, "a body is v and omega");
+
+/* The local relative velocity of the contact record c in its frame. */
+static inline void local_velocity(const sf_real *restrict c, const sf_real *restrict vw, int i,
+                                  int j, sf_real u[3]) {
+  const sf_real *F = c + C_F, *bi = vw + 6 * i;
+  const sf_real ri = c[C_RI];
+  sf_real dv[3] = {bi[0], bi[1], bi[2]};
+  sf_real s[3] = {ri * bi[3], ri * bi[4], ri * bi[5]};
   if (j >= 0) {
-    const sf_real *vj = p->v + 3 * j, *wj = p->w + 3 * j;
+    const sf_real *bj = vw + 6 * j, rj = c[C_RJ];
     for (int a = 0; a < 3; a++) {
-      dv[a] -= vj[a];
-      s[a] += p->r[j] * wj[a];
+      dv[a] -= bj[a];
+      s[a] += rj * bj[3 + a];
     }
   }
   /* u = dv - s x n */
@@ -72,48 +96,50 @@ static inline void local_velocity(const sf_contact3_problem *p, int k, sf_real u
   u[2] = rel[0] * F[6] + rel[1] * F[7] + rel[2] * F[8];
 }
 
-/* Adds the impulse d (local frame) of contact k to its bodies. With the right-handed frame,
- * n x P = d_t1 t2 - d_t2 t1, and both bodies turn by -r_b/I_b (n x P). */
-static inline void apply_impulse(sf_contact3_problem *p, int k, const sf_real d[3]) {
-  const int i = p->body_i[k], j = p->body_j[k];
-  const sf_real *F = p->frame + 9 * k;
+/* Adds the impulse d (local frame) of the contact record c to its bodies. With the
+ * right-handed frame, n x P = d_t1 t2 - d_t2 t1, and both bodies turn by -r_b/I_b (n x P). */
+static inline void apply_impulse(const sf_real *restrict c, sf_real *restrict vw, int i, int j,
+                                 const sf_real d[3]) {
+  const sf_real *F = c + C_F;
   sf_real P[3], nxP[3];
   for (int a = 0; a < 3; a++) {
     P[a] = d[0] * F[a] + d[1] * F[3 + a] + d[2] * F[6 + a];
     nxP[a] = d[1] * F[6 + a] - d[2] * F[3 + a];
   }
-  sf_real *vi = p->v + 3 * i, *wi = p->w + 3 * i;
-  const sf_real mi = p->inv_m[i], ci = -p->r[i] * p->inv_I[i];
+  sf_real *bi = vw + 6 * i;
+  const sf_real mi = c[C_MI], ci = c[C_CI];
   for (int a = 0; a < 3; a++) {
-    vi[a] += mi * P[a];
-    wi[a] += ci * nxP[a];
+    bi[a] += mi * P[a];
+    bi[3 + a] += ci * nxP[a];
   }
   if (j >= 0) {
-    sf_real *vj = p->v + 3 * j, *wj = p->w + 3 * j;
-    const sf_real mj = p->inv_m[j], cj = -p->r[j] * p->inv_I[j];
+    sf_real *bj = vw + 6 * j;
+    const sf_real mj = c[C_MJ], cj = c[C_CJ];
     for (int a = 0; a < 3; a++) {
-      vj[a] -= mj * P[a];
-      wj[a] += cj * nxP[a];
+      bj[a] -= mj * P[a];
+      bj[3 + a] += cj * nxP[a];
     }
   }
 }
 
-static inline void resolve(const sf_contact3_problem *p, int k, bool frictionless, sf_real r1[3]) {
+static inline void resolve(const sf_real *restrict c, const sf_real *restrict vw, int i, int j,
+                           sf_real r1[3]) {
   sf_real u[3];
-  local_velocity(p, k, u);
-  sf_contact3_local(u, p->imp + 3 * k, p->bias[k], frictionless ? 0.0 : p->mu[k], p->inv_w[2 * k],
-                    p->inv_w[2 * k + 1], r1);
+  local_velocity(c, vw, i, j, u);
+  sf_contact3_local(u, c + C_IMP, c[C_BIAS], c[C_MU], c[C_INV_WNN], c[C_INV_WTT], r1);
 }
 
 static void sweep_kernel(void *ctx, int k0, int k1) {
-  const kernel_ctx *c = ctx;
-  sf_contact3_problem *p = c->p;
+  const kernel_ctx *x = ctx;
+  const int *bi = x->p->body_i, *bj = x->p->body_j;
+  sf_real *vw = x->vw;
   for (int k = k0; k < k1; k++) {
-    sf_real r1[3];
-    resolve(p, k, c->frictionless, r1);
-    sf_real *r0 = p->imp + 3 * k;
+    sf_real *c = x->c + CONTACT_WORDS * (size_t)k, r1[3];
+    const int i = bi[k], j = bj[k];
+    resolve(c, vw, i, j, r1);
+    sf_real *r0 = c + C_IMP;
     const sf_real d[3] = {r1[0] - r0[0], r1[1] - r0[1], r1[2] - r0[2]};
-    if (d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) apply_impulse(p, k, d);
+    if (d[0] != 0.0 || d[1] != 0.0 || d[2] != 0.0) apply_impulse(c, vw, i, j, d);
     r0[0] = r1[0];
     r0[1] = r1[1];
     r0[2] = r1[2];
@@ -121,20 +147,63 @@ static void sweep_kernel(void *ctx, int k0, int k1) {
 }
 
 static double residual_kernel(const void *ctx, int k0, int k1) {
-  const kernel_ctx *c = ctx;
-  const sf_contact3_problem *p = c->p;
+  const kernel_ctx *x = ctx;
+  const int *bi = x->p->body_i, *bj = x->p->body_j;
   double m = 0.0;
   for (int k = k0; k < k1; k++) {
+    const sf_real *c = x->c + CONTACT_WORDS * (size_t)k, *r0 = c + C_IMP;
     sf_real r1[3];
-    resolve(p, k, c->frictionless, r1);
-    const sf_real *r0 = p->imp + 3 * k;
-    const sf_real dn = (r1[0] - r0[0]) / p->inv_w[2 * k];
-    const sf_real d1 = (r1[1] - r0[1]) / p->inv_w[2 * k + 1];
-    const sf_real d2 = (r1[2] - r0[2]) / p->inv_w[2 * k + 1];
+    resolve(c, x->vw, bi[k], bj[k], r1);
+    const sf_real dn = (r1[0] - r0[0]) / c[C_INV_WNN];
+    const sf_real d1 = (r1[1] - r0[1]) / c[C_INV_WTT];
+    const sf_real d2 = (r1[2] - r0[2]) / c[C_INV_WTT];
     const double du = sqrt(dn * dn + d1 * d1 + d2 * d2);
     m = du > m ? du : m;
   }
   return m;
+}
+
+/* Fills the contact records and the bodies' velocity-spin pairs from the problem. */
+static void pack(const sf_contact3_problem *p, bool frictionless, sf_real *work, sf_real *vw) {
+  for (int b = 0; b < p->nbodies; b++)
+    for (int a = 0; a < 3; a++) {
+      vw[6 * b + a] = p->v[3 * b + a];
+      vw[6 * b + 3 + a] = p->w[3 * b + a];
+    }
+  for (int k = 0; k < p->ncontacts; k++) {
+    sf_real *c = work + CONTACT_WORDS * (size_t)k;
+    const int i = p->body_i[k], j = p->body_j[k];
+    for (int a = 0; a < 9; a++) c[C_F + a] = p->frame[9 * k + a];
+    for (int a = 0; a < 3; a++) c[C_IMP + a] = p->imp[3 * k + a];
+    c[C_BIAS] = p->bias[k];
+    c[C_MU] = frictionless ? 0.0 : p->mu[k];
+    sf_real wnn = p->inv_m[i], wtt = p->inv_m[i] + p->r[i] * p->r[i] * p->inv_I[i];
+    c[C_RI] = p->r[i];
+    c[C_MI] = p->inv_m[i];
+    c[C_CI] = -p->r[i] * p->inv_I[i];
+    c[C_RJ] = c[C_MJ] = c[C_CJ] = 0.0;
+    if (j >= 0) {
+      wnn += p->inv_m[j];
+      wtt += p->inv_m[j] + p->r[j] * p->r[j] * p->inv_I[j];
+      c[C_RJ] = p->r[j];
+      c[C_MJ] = p->inv_m[j];
+      c[C_CJ] = -p->r[j] * p->inv_I[j];
+    }
+    SF_ASSERT(wnn > 0.0 && wtt > 0.0);
+    c[C_INV_WNN] = 1.0 / wnn;
+    c[C_INV_WTT] = 1.0 / wtt;
+  }
+}
+
+/* Writes the velocities, spins and impulses back into the problem. */
+static void unpack(sf_contact3_problem *p, const sf_real *work, const sf_real *vw) {
+  for (int b = 0; b < p->nbodies; b++)
+    for (int a = 0; a < 3; a++) {
+      p->v[3 * b + a] = vw[6 * b + a];
+      p->w[3 * b + a] = vw[6 * b + 3 + a];
+    }
+  for (int k = 0; k < p->ncontacts; k++)
+    for (int a = 0; a < 3; a++) p->imp[3 * k + a] = work[CONTACT_WORDS * (size_t)k + C_IMP + a];
 }
 
 void sf_contact3_solve(sf_contact3_problem *p, const sf_contact3_options *opt,
@@ -151,23 +220,14 @@ void sf_contact3_solve(sf_contact3_problem *p, const sf_contact3_options *opt,
     V = v2 > 0.0 ? sqrt(v2) : 1.0;
   }
   stats->velocity_scale = V;
-  /* Delassus diagonal, then the warm start (serial, in contact order) */
+  /* the records, then the warm start (serial, in contact order) */
+  pack(p, opt->frictionless, p->work, p->body_work);
   for (int k = 0; k < nc; k++) {
-    const int i = p->body_i[k], j = p->body_j[k];
-    sf_real wnn = p->inv_m[i], wtt = p->inv_m[i] + p->r[i] * p->r[i] * p->inv_I[i];
-    if (j >= 0) {
-      wnn += p->inv_m[j];
-      wtt += p->inv_m[j] + p->r[j] * p->r[j] * p->inv_I[j];
-    }
-    SF_ASSERT(wnn > 0.0 && wtt > 0.0);
-    p->inv_w[2 * k] = 1.0 / wnn;
-    p->inv_w[2 * k + 1] = 1.0 / wtt;
+    const sf_real *c = p->work + CONTACT_WORDS * (size_t)k, *r0 = c + C_IMP;
+    if (r0[0] != 0.0 || r0[1] != 0.0 || r0[2] != 0.0)
+      apply_impulse(c, p->body_work, p->body_i[k], p->body_j[k], r0);
   }
-  for (int k = 0; k < nc; k++) {
-    const sf_real *r0 = p->imp + 3 * k;
-    if (r0[0] != 0.0 || r0[1] != 0.0 || r0[2] != 0.0) apply_impulse(p, k, r0);
-  }
-  kernel_ctx ctx = {.p = p, .frictionless = opt->frictionless};
+  kernel_ctx ctx = {.p = p, .c = p->work, .vw = p->body_work};
   const sf_gs_layout layout = {p->nphases, p->ngroups, p->phase_start, p->group_start};
   const sf_gs_kernel kernel = {&ctx, sweep_kernel, residual_kernel};
   const sf_gs_control control = {
@@ -179,6 +239,7 @@ void sf_contact3_solve(sf_contact3_problem *p, const sf_contact3_options *opt,
       .check_interval = opt->residual_interval >= 1 ? opt->residual_interval : 8};
   sf_gs_result res;
   sf_gs_run(&layout, &kernel, &control, p->partial, &res);
+  unpack(p, p->work, p->body_work);
   stats->iterations = res.iterations;
   stats->residual = res.residual;
   stats->converged = res.converged;

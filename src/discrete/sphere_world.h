@@ -46,7 +46,8 @@ struct sf_spheres {
   int *bin, *bin_count, *dest;
   double *key;
   int *ci, *cj;
-  sf_real *frame, *gap, *bias, *cmu, *imp, *inv_w;
+  sf_real *frame, *gap, *bias, *cmu, *imp;
+  sf_real *work, *body_work; /* the contact solver's scratch (contact3d.h) */
   double partial[16];
   /* warm-start list: last step's contacts indexed by first body */
   int nprev;

@@ -100,8 +100,8 @@ sf_status sf_spheres_create(const sf_spheres_params *p, sf_spheres **out, sf_err
    * pairs counted once, plus walls: 10 per sphere is ample and checked at every step. */
   w->ccap = 10 * p->capacity + 64;
   const size_t nb = (size_t)w->cap, nc = (size_t)w->ccap;
-  w->arena = sf_arena_create(nb * 30 * sizeof(sf_real) +
-                             nc * (40 + 8 * (size_t)w->threads) * sizeof(sf_real) +
+  w->arena = sf_arena_create(nb * 36 * sizeof(sf_real) +
+                             nc * (64 + 8 * (size_t)w->threads) * sizeof(sf_real) +
                              (size_t)cells * sizeof(int) + (1u << 20));
   if (!w->arena) goto nomem;
   ALLOC(w->x, 3 * nb);
@@ -131,7 +131,8 @@ sf_status sf_spheres_create(const sf_spheres_params *p, sf_spheres **out, sf_err
   ALLOC(w->bias, nc);
   ALLOC(w->cmu, nc);
   ALLOC(w->imp, 3 * nc);
-  ALLOC(w->inv_w, 2 * nc);
+  ALLOC(w->work, SF_CONTACT3_CONTACT_WORK * nc);
+  ALLOC(w->body_work, SF_CONTACT3_BODY_WORK * nb);
   ALLOC(w->pi, nc);
   ALLOC(w->pj, nc);
   ALLOC(w->prn, nc);
@@ -361,7 +362,8 @@ sf_status sf_spheres_step(sf_spheres *w, sf_spheres_step_stats *stats, sf_error 
                             .bias = w->bias,
                             .mu = w->cmu,
                             .imp = w->imp,
-                            .inv_w = w->inv_w,
+                            .work = w->work,
+                            .body_work = w->body_work,
                             .partial = w->partial,
                             .velocity_scale = V};
   sf_contact3_options opt = sf_contact3_default_options();
