@@ -1,8 +1,8 @@
 /* test_sphere_silo.c — the thin rectangular silo of spheres (sphere_silo.c): the deposit at
  * rest inside the walls, the outlet count and re-insertion (N constant, no overlap), no
  * outflow through a closed window or one lower than a sphere, and a short discharge with a
- * positive flow rate, bit-identical for the same seed. The silo is small (L = 12 mm,
- * W = 3.5 mm, 200 beads of d = 1.129 mm) so that each test runs in seconds. */
+ * positive flow rate, bit-identical for the same seed and for any thread count. The silo is small
+ * (L = 12 mm, W = 3.5 mm, 200 beads of d = 1.129 mm) so that each test runs in seconds. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -214,6 +214,35 @@ static void discharge_is_positive_and_deterministic(sf_test *t) {
   SF_CHECK(t, hash[0] != hash[2]);
 }
 
+/* (e) The same deposit and discharge, bit for bit, on 1 and 2 threads (3 threads: the world's
+ * test same_result_for_any_thread_count): the sweeps run in parallel even on this small silo
+ * (parallel_min_contacts = 0, two phases of bands), the detection on the threads' blocks; the
+ * state hash after the deposition and after 300 steps of discharge, and the mass out, are
+ * equal. */
+static void same_run_for_any_thread_count(sf_test *t) {
+  uint64_t deposit[2], end[2];
+  double mass[2];
+  for (int q = 0; q < 2; q++) {
+    sf_sphere_silo_params p = small_silo(7, 4e-3);
+    p.threads = q + 1;
+    p.parallel_min_contacts = 0;
+    sf_sphere_deposit_info info;
+    sf_sphere_silo *s = deposited(t, &p, &info);
+    deposit[q] = sf_spheres_state_hash(sf_sphere_silo_world(s));
+    sf_sphere_silo_open(s);
+    sf_sphere_silo_step_info si;
+    for (int k = 0; k < 300; k++) step_or_die(t, s, &si);
+    SF_CHECK(t, si.world.phases == 2 && si.world.contacts > 0);
+    end[q] = sf_spheres_state_hash(sf_sphere_silo_world(s));
+    mass[q] = sf_sphere_silo_get_counters(s)->mass_out;
+    sf_sphere_silo_destroy(&s);
+  }
+  SF_CHECK(t, mass[0] > 0.0);
+  SF_CHECK(t, deposit[1] == deposit[0]);
+  SF_CHECK(t, end[1] == end[0]);
+  SF_CHECK(t, mass[1] == mass[0]);
+}
+
 /* Bad input is refused with the parameter and its range. */
 static void bad_silo_is_refused(sf_test *t) {
   sf_sphere_silo_params p = small_silo(1, 4e-3);
@@ -224,6 +253,9 @@ static void bad_silo_is_refused(sf_test *t) {
   p = small_silo(1, 4e-3);
   p.geometry.dimension = SF_DIM_2D;
   SF_CHECK(t, sf_sphere_silo_create(&p, &s, &err) == SF_ERR_INPUT && s == NULL);
+  p = small_silo(1, 4e-3);
+  p.parallel_min_contacts = -1;
+  SF_CHECK(t, sf_sphere_silo_create(&p, &s, &err) == SF_ERR_INPUT && s == NULL);
 }
 
 int main(int argc, char **argv) {
@@ -231,6 +263,7 @@ int main(int argc, char **argv) {
                                         SF_TEST_ENTRY(reinsertion_conserves_the_spheres),
                                         SF_TEST_ENTRY(closed_or_small_windows_let_nothing_out),
                                         SF_TEST_ENTRY(discharge_is_positive_and_deterministic),
+                                        SF_TEST_ENTRY(same_run_for_any_thread_count),
                                         SF_TEST_ENTRY(bad_silo_is_refused)};
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -51,6 +51,8 @@ typedef struct sf_sphere_silo_params {
   double friction_particle, friction_wall;
   double dt, theta, tolerance; /* Moreau–Jean step (s), theta, true-residual tolerance */
   int max_iterations, threads;
+  int parallel_min_contacts; /* serial sweeps below this many contacts (default 4000); the
+                              * results are the same bits for any thread count either way */
   int particles;
   uint64_t seed;
   double settle_energy; /* settled when KE per sphere < settle_energy m g d (default 1e-4) */

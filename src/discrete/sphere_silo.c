@@ -43,6 +43,7 @@ sf_sphere_silo_params sf_sphere_silo_default_params(void) {
       .tolerance = 1e-3,
       .max_iterations = 200,
       .threads = 1,
+      .parallel_min_contacts = 4000,
       .particles = 600,
       .seed = 1,
       .settle_energy = 1e-4,
@@ -68,11 +69,13 @@ sf_status sf_sphere_silo_create(const sf_sphere_silo_params *p, sf_sphere_silo *
     return sf_error_set(err, SF_ERR_INPUT,
                         "sphere silo: d = %g m must be > 0 and dispersion = %g in [0, 1]", p->d,
                         p->dispersion);
-  if (p->particles < 0 || !(p->settle_energy > 0.0) || p->settle_max_steps < 1)
+  if (p->particles < 0 || !(p->settle_energy > 0.0) || p->settle_max_steps < 1 ||
+      p->parallel_min_contacts < 0)
     return sf_error_set(err, SF_ERR_INPUT,
-                        "sphere silo: particles = %d must be >= 0, settle_energy = %g > 0 and "
-                        "settle_max_steps = %d >= 1",
-                        p->particles, p->settle_energy, p->settle_max_steps);
+                        "sphere silo: particles = %d must be >= 0, settle_energy = %g > 0, "
+                        "settle_max_steps = %d >= 1 and parallel_min_contacts = %d >= 0",
+                        p->particles, p->settle_energy, p->settle_max_steps,
+                        p->parallel_min_contacts);
   sf_sphere_silo *s = calloc(1, sizeof *s);
   if (!s) return sf_error_set(err, SF_ERR_NOMEM, "sphere silo: out of memory");
   s->p = *p;
@@ -115,6 +118,7 @@ sf_status sf_sphere_silo_create(const sf_sphere_silo_params *p, sf_sphere_silo *
   wp.tolerance = p->tolerance;
   wp.max_iterations = p->max_iterations;
   wp.threads = p->threads > 0 ? p->threads : 1;
+  wp.parallel_min_contacts = p->parallel_min_contacts;
   wp.max_radius = s->rho;
   wp.capacity = p->particles > 0 ? p->particles : 1;
   wp.wall_capacity = SILO_WALLS + 1;
