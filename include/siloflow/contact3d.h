@@ -45,8 +45,6 @@
 
 #include "siloflow/types.h"
 
-/* The arrays of a 3D contact problem; owned by whoever filled the struct (the sphere world).
- * Vectors are interleaved: body b's velocity is v[3b .. 3b+2]. */
 /* The solver's scratch (sf_contact3_problem.work and .body_work): a record per contact (its
  * frame, impulse, bias, mu, inverse Delassus entries and its bodies' coefficients) and the
  * velocity and spin of each body side by side, so that a contact update reads contiguous
@@ -54,6 +52,8 @@
 #define SF_CONTACT3_CONTACT_WORK 24
 #define SF_CONTACT3_BODY_WORK 6
 
+/* The arrays of a 3D contact problem; owned by whoever filled the struct (the sphere world).
+ * Vectors are interleaved: body b's velocity is v[3b .. 3b+2]. */
 typedef struct sf_contact3_problem {
   int nbodies;
   sf_real *v;           /* in: free velocities (m/s), 3 per body; out: end-of-step velocities */

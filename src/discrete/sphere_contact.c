@@ -55,7 +55,7 @@ typedef struct kernel_ctx {
  * the impulse, the bias, mu, the inverse Delassus entries and, per body, the radius, 1/m and
  * the spin coefficient -r/I (0 for a wall). One contiguous record per contact and the
  * velocities and spins of a body side by side: a contact update reads three cache-line runs
- * instead of some twenty scattered arrays. */
+ * instead of seven contact arrays and five arrays per body. */
 enum {
   C_F = 0,     /* n, t1, t2 */
   C_IMP = 9,   /* r_n, r_t1, r_t2 */
