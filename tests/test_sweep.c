@@ -1069,7 +1069,7 @@ static void thin_silo_report_against_the_correlation(sf_test *t) {
 
 /* The cost model of the 3D spheres is not below their measured CPU cost (bench/RESULTS.md,
  * "The 3D run": 12.5 s for discrete-3d-thin-quick with its deposition; for discrete-3d-thin
- * 1500 - 1700 s per simulated second, so 3400 s for its 2 s before the deposition): a SLURM
+ * 1500 - 1700 s per simulated second, so 1020 s for its 0.6 s before the deposition): a SLURM
  * request below it would be killed. */
 static void sphere_estimate_covers_the_measured_cost(sf_test *t) {
   sf_case c;
@@ -1077,7 +1077,7 @@ static void sphere_estimate_covers_the_measured_cost(sf_test *t) {
   SF_CHECK_INT(t, sf_case_load(&c, "discrete-3d-thin-quick", &err), SF_OK);
   SF_CHECK(t, sf_sweep_estimate(&c).seconds >= 12.5);
   SF_CHECK_INT(t, sf_case_load(&c, "discrete-3d-thin", &err), SF_OK);
-  SF_CHECK(t, sf_sweep_estimate(&c).seconds >= 3400);
+  SF_CHECK(t, sf_sweep_estimate(&c).seconds >= 1020);
 }
 
 int main(int argc, char **argv) {
