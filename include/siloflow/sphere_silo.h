@@ -124,7 +124,7 @@ typedef struct sf_sphere_silo_exit {
 
 typedef struct sf_sphere_silo_step_info {
   sf_spheres_step_stats world;
-  int spheres_out;                  /* spheres beyond the outlet after the step (each re-inserted) */
+  int spheres_out; /* spheres beyond the outlet after the step (each re-inserted) */
   const sf_sphere_silo_exit *exits; /* spheres_out of them, owned by the silo (valid until the
                                      * next step) */
   double mass_out;                  /* their mass, kg */
