@@ -7,7 +7,8 @@
  * mean Q_i after `--skip` seconds with the standard error of the window means, and the wall
  * time and sphere x steps per second of the discharge.
  * Options: --n N (default 1500), --L, --W, --H, --y0, --D (m), --seed S (default 1),
- * --time T (default 1 s), --window T (default 0.1 s), --skip T (default 0.2 s). */
+ * --time T (default 1 s), --window T (default 0.1 s), --skip T (default 0.2 s), --csv PATH
+ * (the figures as rows of bench_csv.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -15,6 +16,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_csv.h"
 #include "bench_sphere_silo.h"
 #include "siloflow/init.h"
 #include "siloflow/sphere_silo.h"
@@ -44,6 +46,7 @@ int main(int argc, char **argv) {
   p.geometry.L = 0.030;
   p.particles = 1500;
   double T = 1.0, window = 0.1, skip = 0.2;
+  const char *csv_path = NULL;
   for (int a = 1; a + 1 < argc; a += 2) {
     const char *k = argv[a], *v = argv[a + 1];
     if (!strcmp(k, "--n"))
@@ -66,6 +69,8 @@ int main(int argc, char **argv) {
       window = atof(v);
     else if (!strcmp(k, "--skip"))
       skip = atof(v);
+    else if (!strcmp(k, "--csv"))
+      csv_path = v;
     else {
       fprintf(stderr, "unknown option %s\n", k);
       return 2;
@@ -114,6 +119,15 @@ int main(int argc, char **argv) {
       1e3 * mean, 1e3 * se, used, skip, (long long)c->spheres_out);
   printf("discharge: %d steps, %.1f s wall, %.0f sphere-steps/s\n", per_window * windows, wall,
          (double)p.particles * per_window * windows / wall);
+  bench_csv csv = bench_csv_open(csv_path, "sphere_silo_discharge");
+  bench_csv_row(&csv, "deposit", "steps", 1, p.particles, di.steps, "1");
+  bench_csv_row(&csv, "deposit", "phi_b", 1, p.particles, phi, "1");
+  bench_csv_row(&csv, "discharge", "Q", 1, p.particles, mean, "kg/s");
+  bench_csv_row(&csv, "discharge", "Q_stderr", 1, p.particles, se, "kg/s");
+  bench_csv_row(&csv, "discharge", "wall", 1, p.particles, wall, "s");
+  bench_csv_row(&csv, "discharge", "sphere_steps_per_s", 1, p.particles,
+                (double)p.particles * per_window * windows / wall, "1/s");
+  bench_csv_close(&csv);
   sf_sphere_silo_destroy(&s);
   return 0;
 }

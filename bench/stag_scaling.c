@@ -20,6 +20,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_csv.h"
 #include "siloflow/stag_step.h"
 
 enum { MAX_STEPS = 100 };
@@ -56,8 +57,8 @@ static double rss_bytes(void) {
 }
 
 int main(int argc, char **argv) {
-  int n = 100, steps = 4;
-  const char *petsc = NULL;
+  int n = 96, steps = 4;
+  const char *petsc = NULL, *csv_path = NULL;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--n") && i + 1 < argc)
       n = atoi(argv[++i]);
@@ -65,9 +66,13 @@ int main(int argc, char **argv) {
       steps = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--petsc") && i + 1 < argc)
       petsc = argv[++i];
+    else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
+      csv_path = argv[++i];
     else {
-      fprintf(stderr, "usage: stag_scaling [--n N (8..1000)] [--steps K (1..%d)] [--petsc OPTS]\n",
-              MAX_STEPS);
+      fprintf(
+          stderr,
+          "usage: stag_scaling [--n N (8..1000)] [--steps K (1..%d)] [--petsc OPTS] [--csv PATH]\n",
+          MAX_STEPS);
       return 2;
     }
   }
@@ -128,6 +133,15 @@ int main(int argc, char **argv) {
     printf("  cells x steps / s per rank: %.3g (wall min), %.3g (wall median), %.3g (CPU min)\n",
            cells / wall[0] / ranks, cells / wall[steps / 2] / ranks, cells / cpu[0] / ranks);
     printf("  memory: %.0f MB over the ranks, %.0f bytes per cell\n", mem / 1e6, mem / cells);
+    bench_csv csv = bench_csv_open(csv_path, "stag_scaling");
+    const long size = (long)cells;
+    bench_csv_row(&csv, "step", "wall_min", ranks, size, wall[0], "s");
+    bench_csv_row(&csv, "step", "wall_median", ranks, size, wall[steps / 2], "s");
+    bench_csv_row(&csv, "step", "cpu_min", ranks, size, cpu[0], "s");
+    bench_csv_row(&csv, "step", "cells_steps_per_s_per_rank_cpu", ranks, size,
+                  cells / cpu[0] / ranks, "1/s");
+    bench_csv_row(&csv, "step", "bytes_per_cell", ranks, size, mem / cells, "B");
+    bench_csv_close(&csv);
   }
   rc = 0;
 done:

@@ -21,6 +21,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_csv.h"
+
 enum { MAX_STEPS = 200 };
 
 static double now(void) {
@@ -40,13 +42,16 @@ static bool outlets(void *ctx, int dir, int side, const double x[3]) {
 int main(int argc, char **argv) {
   int steps = 20;
   bool vary = false;
+  const char *csv_path = NULL;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--steps") && i + 1 < argc)
       steps = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--vary"))
       vary = true;
+    else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
+      csv_path = argv[++i];
     else {
-      fprintf(stderr, "usage: stag_step [--steps K (1..%d)] [--vary]\n", MAX_STEPS);
+      fprintf(stderr, "usage: stag_step [--steps K (1..%d)] [--vary] [--csv PATH]\n", MAX_STEPS);
       return 2;
     }
   }
@@ -106,6 +111,15 @@ int main(int argc, char **argv) {
         wall[0], wall[steps / 2], steps, (double)its_v / steps, (double)its_p / steps);
     printf("  cells x steps / s: %.3g (min), %.3g (median)\n", cells / wall[0],
            cells / wall[steps / 2]);
+    bench_csv csv = bench_csv_open(csv_path, "stag_step");
+    const long size = (long)cells;
+    bench_csv_row(&csv, "step", "wall_min", 1, size, wall[0], "s");
+    bench_csv_row(&csv, "step", "wall_median", 1, size, wall[steps / 2], "s");
+    bench_csv_row(&csv, "step", "cells_steps_per_s_median", 1, size, cells / wall[steps / 2],
+                  "1/s");
+    bench_csv_row(&csv, "step", "viscous_iterations", 1, size, (double)its_v / steps, "1");
+    bench_csv_row(&csv, "step", "pressure_iterations", 1, size, (double)its_p / steps, "1");
+    bench_csv_close(&csv);
   }
   rc = 0;
 done:

@@ -73,7 +73,7 @@ typedef struct sf_sphere_silo_params {
 } sf_sphere_silo_params;
 
 /* Defaults: the experiment's beads in a small thin silo (d = 1.129 mm, dispersion 0.2,
- * rho_p 2500, mu = 0.4, mu_w = 0.5, dt = 0.2 ms, theta 1/2, tolerance 1e-3, cap 200,
+ * rho_p 2500, mu = 0.4, mu_w = 0.5, dt = 0.2 ms, theta 1, tolerance 1e-3, cap 200,
  * L = 40 mm, W = 3.5 mm, H = 60 mm, y0 = 5 mm, D = 6 mm, 600 spheres, seed 1). */
 sf_sphere_silo_params sf_sphere_silo_default_params(void);
 /* The same beads and solver in a small cylindrical silo: diameter L = 20 mm, window of arc
