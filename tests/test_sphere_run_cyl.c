@@ -93,6 +93,33 @@ static void cylinder_outputs_agree(sf_test *t) {
     SF_CHECK(t, sf_json_number(j, "particles") == 500);
     SF_CHECK(t, isgreater(phi_b, 0.45) && isless(phi_b, 0.64));
   }
+  /* The outlet bins over the window, height y and arc s = R phi in [-W/2, W/2] (without a
+   * steady window, over the whole run T): their fluxes times the bins' areas, with the
+   * crossings outside the bins, are the mass out over T; the map's bins sum to the profile's;
+   * and most spheres leave inside the window's bins (a sphere is counted where its centre is
+   * when it passes R + 2 d, after a fall of at most a few d: the bins' share is a bound that
+   * a wrong arc coordinate, e.g. the angle instead of R phi or the wrong side, fails). */
+  sf_table *op = NULL, *om = NULL;
+  SF_CHECK(t, sf_table_read("sphere_cyl_outputs/outlet_profile.csv", &op, &err) == SF_OK);
+  SF_CHECK(t, sf_table_read("sphere_cyl_outputs/outlet_map.csv", &om, &err) == SF_OK);
+  if (j && op && om && mo) {
+    const double D = c.orifice.D, W = c.geometry.W, T = 300 * c.numerics.dt;
+    const double *fl = sf_table_column_exact(op, "flux"), *fm = sf_table_column_exact(om, "flux");
+    const int nb = (int)op->nrows, nm = (int)om->nrows, nz = nb > 0 ? nm / nb : 0;
+    SF_CHECK(t, fl && fm && nb == c.output.outlet_bins && nz >= 1 && nm == nb * nz);
+    double sum = 0.0, sum_map = 0.0;
+    for (int k = 0; fl && k < nb; k++) sum += fl[k] * (D / nb) * W;
+    for (int k = 0; fm && nz > 0 && k < nm; k++) sum_map += fm[k] * (D / nb) * (W / nz);
+    const double outside = sf_json_number(j, "outlet_mass_flow_rate_outside_bins");
+    const double mass = mo[n - 1];
+    printf("  outlet bins %.6g kg/s + outside %.3g kg/s, mass out / T %.6g kg/s\n", sum, outside,
+           mass / T);
+    SF_CHECK(t, mass > 0 && fabs((sum + outside) * T - mass) <= 1e-12 * mass);
+    SF_CHECK(t, fabs(sum_map - sum) <= 1e-12 * sum);
+    SF_CHECK(t, sum >= 0.7 * (sum + outside));
+  }
+  sf_table_destroy(&op);
+  sf_table_destroy(&om);
   cJSON_Delete(j);
   sf_table_destroy(&tb);
   /* dumps at t = 0, 0.02, 0.04 and 0.06 s */
