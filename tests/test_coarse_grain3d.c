@@ -38,6 +38,16 @@ static double slice_area(double t, const double c[3], double R, const double lo[
   return rho > 0.0 ? sf_cg_disk_rect_area(c[0], c[1], rho, lo[0], hi[0], lo[1], hi[1]) : 0.0;
 }
 
+/* Sorts the n cut points of a quadrature in increasing order (insertion: n is small). */
+static void sort_cuts(double *cuts, int n) {
+  for (int i = 1; i < n; i++)
+    for (int j = i; j > 0 && cuts[j] < cuts[j - 1]; j--) {
+      const double tmp = cuts[j];
+      cuts[j] = cuts[j - 1];
+      cuts[j - 1] = tmp;
+    }
+}
+
 static double quadrature_volume(const double c[3], double R, const double lo[3], const double hi[3],
                                 int sub) {
   static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
@@ -66,12 +76,7 @@ static double quadrature_volume(const double c[3], double R, const double lo[3],
     if (th > t0 && th < t1) cuts[nc++] = th;
     if (-th > t0 && -th < t1) cuts[nc++] = -th;
   }
-  for (int a = 1; a < nc; a++)
-    for (int b = a; b > 0 && cuts[b] < cuts[b - 1]; b--) {
-      const double tmp = cuts[b];
-      cuts[b] = cuts[b - 1];
-      cuts[b - 1] = tmp;
-    }
+  sort_cuts(cuts, nc);
   double vol = 0.0;
   for (int s = 0; s + 1 < nc; s++) {
     const double ta = cuts[s], tb = cuts[s + 1];
@@ -154,6 +159,168 @@ static void sphere_box_volume_is_exact(sf_test *t) {
       "from 24 to 48 sub-intervals %.2g R^3)\n",
       worst / (R * R * R), quad_change / (R * R * R));
   SF_CHECK(t, worst <= 1e-13 * R * R * R);
+}
+
+/* The sphere inside a vertical cylinder, independently: over the sphere's horizontal disk in
+ * polar coordinates (s, phi) about its centre, the vertical chord clipped to [y0, y1] times s,
+ * over the s where the point lies in the cylinder's disk; phi cut where that set changes
+ * (tangent rays, the cylinder's circle crossing the sphere's), s cut where the chord's clip
+ * changes, with an end-clustering substitution on every piece and `n` Gauss points each. */
+static double chord(double s, double r, double yc, double y0, double y1) {
+  const double h = sqrt(fmax(r * r - s * s, 0.0));
+  return fmax(0.0, fmin(yc + h, y1) - fmax(yc - h, y0));
+}
+
+/* Gauss–Legendre of order n (<= 64) on [0, 1] by Newton on P_n (nodes x[k], weights w[k]). */
+static void gauss_legendre01(int n, double *x, double *w) {
+  for (int k = 0; k < n; k++) {
+    double z = cos(pi * (k + 0.75) / (n + 0.5)), dp = 1.0;
+    for (int it = 0; it < 100; it++) {
+      double p0 = 1.0, p1 = z;
+      for (int j = 2; j <= n; j++) {
+        const double p2 = ((2.0 * j - 1.0) * z * p1 - (j - 1.0) * p0) / j;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1.0);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (fabs(dz) < 1e-16) break;
+    }
+    x[k] = 0.5 * (1.0 - z);
+    w[k] = 1.0 / ((1.0 - z * z) * dp * dp);
+  }
+}
+
+static double gauss_clustered(double (*f)(double, const void *), const void *ctx, double a,
+                              double b, int n) {
+  /* x = a + (b - a)(1 - cos(pi u))/2 (a square-root end becomes smooth), Gauss in u */
+  double gx[64], gw[64], sum = 0.0;
+  gauss_legendre01(n, gx, gw);
+  for (int k = 0; k < n; k++) {
+    const double u = gx[k], x = a + (b - a) * 0.5 * (1.0 - cos(pi * u));
+    sum += gw[k] * f(x, ctx) * (b - a) * 0.5 * pi * sin(pi * u);
+  }
+  return sum;
+}
+
+typedef struct cyl_ref {
+  double r, yc, y0, y1, ex, ez, a;
+  int n;
+} cyl_ref;
+
+static double chord_s(double s, const void *ctx) {
+  const cyl_ref *q = ctx;
+  return chord(s, q->r, q->yc, q->y0, q->y1) * s;
+}
+
+static double ray(double phi, const void *ctx) {
+  const cyl_ref *q = ctx;
+  const double eu = q->ex * cos(phi) + q->ez * sin(phi);
+  const double disc = eu * eu - (q->ex * q->ex + q->ez * q->ez) + q->a * q->a;
+  if (!(disc > 0.0)) return 0.0;
+  const double lo = fmax(0.0, -eu - sqrt(disc)), hi = fmin(q->r, -eu + sqrt(disc));
+  if (!(hi > lo)) return 0.0;
+  double cuts[6] = {lo, hi};
+  int nc = 2;
+  const double ys[2] = {q->y0, q->y1};
+  for (int k = 0; k < 2; k++) {
+    const double dy = ys[k] - q->yc, s = sqrt(fmax(q->r * q->r - dy * dy, 0.0));
+    if (fabs(dy) < q->r && s > lo && s < hi) cuts[nc++] = s;
+  }
+  sort_cuts(cuts, nc);
+  double v = 0.0;
+  for (int i = 0; i + 1 < nc; i++) v += gauss_clustered(chord_s, q, cuts[i], cuts[i + 1], q->n);
+  return v;
+}
+
+static double cylinder_reference(const double c[3], double r, double a, double y0, double y1,
+                                 int n) {
+  /* the axis at the origin: e = the centre's horizontal offset */
+  const cyl_ref q = {r, c[1], y0, y1, c[0], c[2], a, n};
+  const double delta = hypot(c[0], c[2]), pe = atan2(c[2], c[0]);
+  double cuts[12];
+  int nc = 0;
+  cuts[nc++] = pe - pi;
+  cuts[nc++] = pe + pi;
+  /* tangent rays; the cylinder's circle crossing the circles s = r and s = s_k (the chord's
+   * clip changes: y0 or y1 at the sphere's surface) */
+  double cs[4] = {delta > a ? -sqrt(delta * delta - a * a) / delta : 2.0, 2.0, 2.0, 2.0};
+  const double rings[3] = {r, sqrt(fmax(r * r - (y0 - c[1]) * (y0 - c[1]), 0.0)),
+                           sqrt(fmax(r * r - (y1 - c[1]) * (y1 - c[1]), 0.0))};
+  for (int k = 0; k < 3; k++)
+    if (delta > 0.0 && rings[k] > 0.0)
+      cs[k + 1] = (a * a - delta * delta - rings[k] * rings[k]) / (2.0 * delta * rings[k]);
+  for (int k = 0; k < 4; k++)
+    if (fabs(cs[k]) < 1.0) {
+      cuts[nc++] = pe + acos(cs[k]);
+      cuts[nc++] = pe - acos(cs[k]);
+    }
+  sort_cuts(cuts, nc);
+  double v = 0.0;
+  for (int i = 0; i + 1 < nc; i++)
+    if (cuts[i + 1] > cuts[i]) v += gauss_clustered(ray, &q, cuts[i], cuts[i + 1], n);
+  return v;
+}
+
+static void sphere_cylinder_volume_is_exact(sf_test *t) {
+  const double R = 0.6e-3, a = 2e-3, inf = INFINITY;
+  /* wholly inside the disk: the sphere, and a slab of it (pi (R^2 t - t^3/3)) */
+  {
+    const double c[3] = {0.5e-3, 1e-3, -0.3e-3};
+    SF_CHECK_CLOSE(t, sf_cg3_sphere_cylinder_volume(c, R, 0.0, 0.0, a, -inf, inf), sphere_volume(R),
+                   VOL_TOL(R));
+    const double t0 = -0.2e-3, t1 = 0.5e-3;
+    SF_CHECK_CLOSE(t, sf_cg3_sphere_cylinder_volume(c, R, 0.0, 0.0, a, c[1] + t0, c[1] + t1),
+                   pi * (R * R * (t1 - t0) - (t1 * t1 * t1 - t0 * t0 * t0) / 3.0), VOL_TOL(R));
+  }
+  /* coaxial, the cylinder thinner than the sphere: 4 pi/3 (R^3 - (R^2 - a^2)^(3/2)), and its
+   * slab through the centre of half-height b below sqrt(R^2 - a^2): pi a^2 2 b */
+  for (int k = 1; k <= 5; k++) {
+    const double ac = k / 6.0 * R, c[3] = {1e-3, 2e-3, -1e-3};
+    const double ring = 4.0 * pi / 3.0 * (pow(R, 3) - pow(R * R - ac * ac, 1.5));
+    SF_CHECK_CLOSE(t, sf_cg3_sphere_cylinder_volume(c, R, c[0], c[2], ac, -inf, inf), ring,
+                   1e-13 * pow(R, 3));
+    const double b = 0.9 * sqrt(R * R - ac * ac);
+    SF_CHECK_CLOSE(t, sf_cg3_sphere_cylinder_volume(c, R, c[0], c[2], ac, c[1] - b, c[1] + b),
+                   2.0 * pi * ac * ac * b, 1e-13 * pow(R, 3));
+  }
+  /* apart, and an empty slab */
+  {
+    const double c[3] = {a + R + 1e-9, 0.0, 0.0};
+    SF_CHECK(t, sf_cg3_sphere_cylinder_volume(c, R, 0.0, 0.0, a, -inf, inf) == 0.0);
+    const double c2[3] = {0.0, 0.0, 0.0};
+    SF_CHECK(t, sf_cg3_sphere_cylinder_volume(c2, R, 0.0, 0.0, a, 1e-3, 1e-3) == 0.0);
+  }
+  /* random spheres across the cylinder's wall and slabs, against the polar quadrature at
+   * n = 48, whose own error is estimated by its change from n = 32: each volume within
+   * 1e-10 R^3 plus twice that change (near delta = a the reference converges slowly, the
+   * formula not), and most of the references resolved to 1e-11 R^3 */
+  sf_rng *rng = sf_rng_create(12);
+  double worst = 0.0;
+  int bad = 0, resolved = 0;
+  for (int k = 0; k < 24; k++) {
+    const double rad = sf_rng_uniform_range(rng, a - 1.3 * R, a + 1.1 * R);
+    const double ang = sf_rng_uniform_range(rng, -pi, pi);
+    const double c[3] = {rad * cos(ang), sf_rng_uniform_range(rng, -R, R), rad * sin(ang)};
+    const double y0 = sf_rng_uniform_range(rng, -1.5 * R, 0.5 * R);
+    const double y1 = y0 + sf_rng_uniform_range(rng, 0.1 * R, 2.5 * R);
+    const double v = sf_cg3_sphere_cylinder_volume(c, R, 0.0, 0.0, a, y0, y1);
+    const double ref = cylinder_reference(c, R, a, y0, y1, 48);
+    const double change = fabs(ref - cylinder_reference(c, R, a, y0, y1, 32));
+    if (change <= 1e-11 * pow(R, 3)) {
+      resolved++;
+      worst = fmax(worst, fabs(v - ref));
+    }
+    if (!(fabs(v - ref) <= 1e-10 * pow(R, 3) + 2.0 * change)) bad++;
+  }
+  sf_rng_destroy(&rng);
+  printf(
+      "  40 random spheres, %d with the reference resolved to 1e-11 R^3: largest |volume - "
+      "reference| there %.2g R^3\n",
+      resolved, worst / pow(R, 3));
+  SF_CHECK_INT(t, bad, 0);
+  SF_CHECK(t, resolved >= 18 && worst <= 1e-10 * pow(R, 3));
 }
 
 /* Random spheres (overlaps allowed: the volume identity does not care) in [0, L]^2 x [0, W]. */
@@ -698,6 +865,7 @@ static void stagnant_zone_of_a_linear_field(sf_test *t) {
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(sphere_box_volume_is_exact),
+      SF_TEST_ENTRY(sphere_cylinder_volume_is_exact),
       SF_TEST_ENTRY(volume_is_conserved_on_tilings),
       SF_TEST_ENTRY(uniform_translation_gives_the_velocity),
       SF_TEST_ENTRY(one_contact_gives_the_virial_stress),

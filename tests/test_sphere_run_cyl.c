@@ -13,6 +13,7 @@
 #include "run/run_spheres.h"
 #include "sf_test.h"
 #include "siloflow/checkpoint.h"
+#include "siloflow/coarse_grain3d.h"
 #include "siloflow/csv.h"
 #include "siloflow/table.h"
 #include "siloflow/vtk.h"
@@ -51,10 +52,11 @@ static sf_status run(const sf_case *c, const char *dir, bool resume, int64_t sto
  * of one sphere (to the round-off of that many additions); summary.json's counts are the last
  * row's, re-insertions equal the spheres out; every dump holds all 500 spheres, each centre
  * within the outlet radius L/2 + d of the axis and between the floor and H (a sphere is
- * re-inserted in the step it leaves); phi_b is the spheres' volume whose centre lies in the
- * coaxial cylinder of radius L/2 - 2 d over [h/4, 3h/4] (h the highest sphere top at the
- * opening, dump 0) over its volume: recounted here from that dump (to the dump's and the
- * sum's round-off, 1e-12), and a random packing's value, 0.45 – 0.64. */
+ * re-inserted in the step it leaves); phi_b is the spheres' volume inside the coaxial
+ * cylinder of radius L/2 - 2 d over [h/4, 3h/4] (h the highest sphere top at the opening,
+ * dump 0) over its volume: recounted here from that dump (to the dump's and the sum's
+ * round-off, 1e-12), near the count of the centres inside, and a random packing's value,
+ * 0.45 – 0.64. */
 static void cylinder_outputs_agree(sf_test *t) {
   setenv("SILOFLOW_CACHE", "sphere_cyl_cache_outputs", 1);
   sf_case c;
@@ -142,14 +144,20 @@ static void cylinder_outputs_agree(sf_test *t) {
     SF_CHECK_INT(t, outside, 0);
     if (k == 0 && r) {
       const double a = R - 2.0 * d, y0 = 0.25 * top, y1 = 0.75 * top;
+      double centres = 0.0;
       for (size_t i = 0; i < v->npoints; i++) {
         const double x = v->points[3 * i], y = v->points[3 * i + 1], z = v->points[3 * i + 2];
+        volume += sf_cg3_sphere_cylinder_volume(v->points + 3 * i, r->values[i], R, R, a, y0, y1);
         if (y >= y0 && y < y1 && hypot(x - R, z - R) < a)
-          volume += 4.0 / 3.0 * pi * pow(r->values[i], 3);
+          centres += 4.0 / 3.0 * pi * pow(r->values[i], 3);
       }
-      const double recount = volume / (pi * a * a * (y1 - y0));
-      printf("  phi_b recounted from the opening's dump: %.15g\n", recount);
+      const double V = pi * a * a * (y1 - y0), recount = volume / V;
+      printf("  phi_b recounted from the opening's dump: %.15g (by centres %.4g)\n", recount,
+             centres / V);
       SF_CHECK(t, fabs(recount - phi_b) <= 1e-12 * recount);
+      /* the centre count estimates the same fraction: within a few spheres of the region's
+       * volume V (about 25 spheres here) */
+      SF_CHECK(t, fabs(centres / V - recount) <= 0.1 * recount);
     }
     sf_vtk_dataset_destroy(&v);
   }

@@ -46,6 +46,14 @@
 double sf_cg3_sphere_box_volume(const double c[3], double r, const double lo[3],
                                 const double hi[3]);
 
+/* Volume (m^3) of the sphere of centre c and radius r inside the vertical cylinder of radius a
+ * about the axis x = ax, z = az, between the heights y0 <= y1: the integral over heights of
+ * the lens of the sphere's horizontal cut and the cylinder's disk, by Gauss–Legendre cut at
+ * the lens' kinks (about 1e-13 r^3; exact to round-off when the sphere's cut lies wholly in
+ * the disk); 0 for a <= 0 or an empty slab. For phi_b in the cylindrical silo. */
+double sf_cg3_sphere_cylinder_volume(const double c[3], double r, double ax, double az, double a,
+                                     double y0, double y1);
+
 /* n1 * n2 cells of the slab [slab_lo, slab_hi] along axis `normal`; the in-plane axes are
  * (x, y) for normal 2, (y, z) for normal 0, (x, z) for normal 1. Cell (i, j) covers
  * [lo1 + i h1, lo1 + (i + 1) h1] x [lo2 + j h2, lo2 + (j + 1) h2] on them, index

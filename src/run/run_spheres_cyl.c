@@ -3,6 +3,8 @@
 
 #include <math.h>
 
+#include "siloflow/coarse_grain3d.h"
+
 double sf_run_spheres_cyl_phi_b(sf_spheres *world, const sf_sphere_silo_params *p,
                                 double column_top) {
   const double pi = 3.14159265358979323846;
@@ -13,9 +15,7 @@ double sf_run_spheres_cyl_phi_b(sf_spheres *world, const sf_sphere_silo_params *
   sf_spheres_bodies b = sf_spheres_get_bodies(world);
   double volume = 0.0;
   for (int k = 0; k < b.n; k++) {
-    const double x = b.x[3 * k], y = b.x[3 * k + 1], z = b.x[3 * k + 2];
-    if (y >= y0 && y < y1 && hypot(x - R, z - R) < a)
-      volume += 4.0 / 3.0 * pi * b.r[k] * b.r[k] * b.r[k];
+    volume += sf_cg3_sphere_cylinder_volume(b.x + 3 * k, b.r[k], R, R, a, y0, y1);
   }
   return volume / (pi * a * a * (y1 - y0));
 }

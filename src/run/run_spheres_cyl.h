@@ -6,9 +6,10 @@
 
 #include "siloflow/sphere_silo.h"
 
-/* phi_b of the deposited column in the cylinder of diameter L: the volume of the spheres whose
- * centre lies in the coaxial cylinder of radius L/2 - 2 d_M (d_M = d (1 + dispersion/2)) and
- * heights [column_top/4, 3 column_top/4], over that cylinder's volume. NaN when the region is
+/* phi_b of the deposited column in the cylinder of diameter L: the spheres' volume inside the
+ * coaxial cylinder of radius L/2 - 2 d_M (d_M = d (1 + dispersion/2)) and heights
+ * [column_top/4, 3 column_top/4] (each sphere's part, sf_cg3_sphere_cylinder_volume), over
+ * that cylinder's volume. NaN when the region is
  * empty (L/2 <= 2 d_M or column_top <= 0). */
 double sf_run_spheres_cyl_phi_b(sf_spheres *world, const sf_sphere_silo_params *p,
                                 double column_top);
