@@ -5,7 +5,7 @@ foreach(t disk_dropped_on_floor_stops disk_on_incline_slides_or_rolls
           cell_list_equals_brute_force same_seed_same_hash restart_from_state_is_bit_identical
           contact_problem_replays relaxation_keeps_the_solution true_residual_is_the_distance_to_a_solution
           settled_column_stays_at_rest pile_has_a_repose_angle
-          leaving_the_domain_is_a_numerical_failure)
+          leaving_the_domain_is_a_numerical_failure gauss_seidel_loop_stops_by_its_rules)
   add_test(NAME discrete.${t} COMMAND test_discrete ${t})
   # passive waiting: spinning OpenMP threads crawl on a loaded 2-core machine (same results)
   set_tests_properties(discrete.${t} PROPERTIES LABELS "fast" ENVIRONMENT "OMP_WAIT_POLICY=passive")
@@ -33,6 +33,7 @@ foreach(t disk_dropped_on_floor_stops disk_on_incline_slides_or_rolls
   set_property(TEST discrete.${t} APPEND PROPERTY LABELS validation)
 endforeach()
 foreach(t cell_list_equals_brute_force same_seed_same_hash restart_from_state_is_bit_identical
-          contact_problem_replays leaving_the_domain_is_a_numerical_failure)
+          contact_problem_replays leaving_the_domain_is_a_numerical_failure
+          gauss_seidel_loop_stops_by_its_rules)
   set_property(TEST discrete.${t} APPEND PROPERTY LABELS unit)
 endforeach()

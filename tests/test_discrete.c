@@ -2,11 +2,14 @@
  * against exact answers: a disk dropped on the floor, a disk on an incline (sliding and
  * rolling), a head-on impact, the exact local solver, cell list against brute force,
  * determinism at 1 and 2 threads, restart from the state arrays, replay of a problem file,
- * a settled column at rest and the repose angle of a pile. */
+ * a settled column at rest and the repose angle of a pile; the stopping rules of the global
+ * Gauss–Seidel loop shared with the 3D spheres (gauss_seidel.c) on a problem of known
+ * iterates. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "discrete/gauss_seidel.h"
 #include "sf_test.h"
 #include "siloflow/discrete.h"
 #include "siloflow/rng.h"
@@ -763,6 +766,138 @@ static void leaving_the_domain_is_a_numerical_failure(sf_test *t) {
   sf_dem_destroy(&w);
 }
 
+/* The global loop (gauss_seidel.h) on a problem whose iterates are known exactly: contact c
+ * holds x_c = 1 + a_c 2^-k after sweep k (each sweep halves x_c - 1, from x_c = 1 + a_c), its
+ * local velocity change is dv_c = x_c - 1 and its scale s_c = 1. So, with A = sum_c a_c and n
+ * contacts, e_k = A 2^-k / (n + A 2^-k), quad = 2^-k sqrt(sum_c a_c^2 / n), max = 2^-k max_c
+ * a_c, and the MAX norm with V = 2 is 2^-(k+1): every value but e_k is a power of two, exact,
+ * so the sweep where each rule stops is known: with a_c = 1 and tolerance 1e-3, e_k = 1 /
+ * (2^k + 1) <= 1e-3 first at k = 10 (1/1025; 1/513 at 9); quad = 2^-k first at k = 10 too, so
+ * checks every 4 sweeps stop at 12; MAX first at k = 9. With a_0 = 1, the other 1023 zero, and
+ * tolerance 2^-12: quad = 2^-k / 32 meets it at k = 7, max = 2^-k <= 16 tol (QM16) at k = 8.
+ * The kernel also checks that it is told the number of sweeps done before. The same at 1 and 2
+ * threads (the phases in parallel). */
+typedef struct gs_toy {
+  int n;
+  double x[1024], a[1024];
+  int sweeps[1024], wrong_index;
+} gs_toy;
+
+static sf_gs_sweep_sums gs_toy_sweep(void *problem, int sweep, int k0, int k1) {
+  gs_toy *toy = problem;
+  sf_gs_sweep_sums s = {0.0, 0.0};
+  for (int c = k0; c < k1; c++) {
+    if (toy->sweeps[c]++ != sweep) toy->wrong_index++;
+    const double x = 1.0 + 0.5 * (toy->x[c] - 1.0);
+    s.change += fabs(x - toy->x[c]);
+    s.size += fabs(x);
+    toy->x[c] = x;
+  }
+  return s;
+}
+
+static sf_gs_residual_sums gs_toy_residual(const void *problem, int k0, int k1) {
+  const gs_toy *toy = problem;
+  sf_gs_residual_sums s = {0.0, 0.0, 0.0};
+  for (int c = k0; c < k1; c++) {
+    const double dv = toy->x[c] - 1.0;
+    s.change2 += dv * dv;
+    s.scale2 += 1.0;
+    s.max2 = dv * dv > s.max2 ? dv * dv : s.max2;
+  }
+  return s;
+}
+
+/* Runs the loop on n toy contacts (a_0 = 1, the others `a`) in 4 groups of 2 phases. */
+static sf_gs_result gs_toy_run(sf_test *t, int n, double a, sf_gs_control c) {
+  static gs_toy toy;
+  toy.n = n;
+  toy.wrong_index = 0;
+  for (int k = 0; k < n; k++) {
+    toy.a[k] = k == 0 ? 1.0 : a;
+    toy.x[k] = 1.0 + toy.a[k];
+    toy.sweeps[k] = 0;
+  }
+  const int group_start[5] = {0, n / 4, n / 2, 3 * n / 4, n}, phase_start[3] = {0, 2, 4};
+  const sf_gs_layout layout = {2, 4, phase_start, group_start};
+  const sf_gs_kernel kernel = {&toy, gs_toy_sweep, gs_toy_residual};
+  double partial[8];
+  sf_gs_result r;
+  sf_gs_run(&layout, &kernel, &c, partial, &r);
+  SF_CHECK_INT(t, toy.wrong_index, 0);
+  for (int k = 0; k < n; k++) SF_CHECK_INT(t, toy.sweeps[k], r.iterations);
+  return r;
+}
+
+/* The loop's result on the toy: sweeps, residual passes, the test met, e = 2^-log2e. */
+static void gs_toy_expect(sf_test *t, sf_gs_result r, int iterations, int checks, bool converged,
+                          int log2e) {
+  SF_CHECK_INT(t, r.iterations, iterations);
+  SF_CHECK_INT(t, r.checks, checks);
+  SF_CHECK(t, r.converged == converged && r.residual == ldexp(1.0, -log2e));
+}
+
+static void gauss_seidel_loop_stops_by_its_rules(sf_test *t) {
+  for (int threads = 1; threads <= 2; threads++) {
+    const sf_gs_control base = {.norm = SF_GS_NORM_QUAD,
+                                .tolerance = 1e-3,
+                                .max_iterations = 100,
+                                .threads = threads,
+                                .parallel = true,
+                                .velocity_scale = 1.0,
+                                .check_interval = 4};
+    /* the impulse change: stops at 10, one residual pass after it; at a cap of 5 */
+    sf_gs_control c = base;
+    c.rule = SF_GS_STOP_CHANGE;
+    sf_gs_result r = gs_toy_run(t, 16, 1.0, c);
+    gs_toy_expect(t, r, 10, 1, true, 10);
+    SF_CHECK_CLOSE(t, r.change, 1.0 / 1025.0, 1e-18);
+    SF_CHECK(t, r.max == ldexp(1.0, -10));
+    c.max_iterations = 5;
+    gs_toy_expect(t, gs_toy_run(t, 16, 1.0, c), 5, 1, false, 5);
+    /* the true residual (QUAD) every 4 sweeps: 4, 8, 12, with e_k reported; after sweep 1 as
+     * well: 1, 4, 8, 12; the cap checked: 4, 8, 9, not met */
+    c = base;
+    c.measure_change = true;
+    r = gs_toy_run(t, 16, 1.0, c);
+    gs_toy_expect(t, r, 12, 3, true, 12);
+    SF_CHECK_CLOSE(t, r.change, 1.0 / 4097.0, 1e-18);
+    c.check_first = true;
+    gs_toy_expect(t, gs_toy_run(t, 16, 1.0, c), 12, 4, true, 12);
+    c.check_first = false;
+    c.max_iterations = 9;
+    gs_toy_expect(t, gs_toy_run(t, 16, 1.0, c), 9, 3, false, 9);
+    /* MAX with V = 2 after every sweep: 2^-(k+1) <= 1e-3 at 9; e_k not measured */
+    c = base;
+    c.norm = SF_GS_NORM_MAX;
+    c.velocity_scale = 2.0;
+    c.check_interval = 1;
+    c.check_first = true;
+    r = gs_toy_run(t, 16, 1.0, c);
+    gs_toy_expect(t, r, 9, 9, true, 10);
+    SF_CHECK(t, r.change == 0.0);
+    /* QUAD against QM16 with one contact of 1024 moving */
+    c = base;
+    c.tolerance = ldexp(1.0, -12);
+    c.check_interval = 1;
+    r = gs_toy_run(t, 1024, 0.0, c);
+    gs_toy_expect(t, r, 7, 7, true, 12);
+    SF_CHECK(t, r.max == ldexp(1.0, -7));
+    c.norm = SF_GS_NORM_QM16;
+    r = gs_toy_run(t, 1024, 0.0, c);
+    gs_toy_expect(t, r, 8, 8, true, 13);
+    SF_CHECK(t, r.max == ldexp(1.0, -8));
+  }
+  /* no contact: no sweep */
+  const int none[2] = {0, 0}, one_phase[2] = {0, 1};
+  const sf_gs_layout empty = {1, 1, one_phase, none};
+  const sf_gs_kernel kernel = {NULL, gs_toy_sweep, gs_toy_residual};
+  const sf_gs_control c = {.tolerance = 1e-3, .max_iterations = 10, .velocity_scale = 1.0};
+  sf_gs_result r;
+  sf_gs_run(&empty, &kernel, &c, NULL, &r);
+  SF_CHECK(t, r.iterations == 0 && r.checks == 0 && r.converged && r.residual == 0.0);
+}
+
 int main(int argc, char **argv) {
   static const sf_test_entry tests[] = {
       SF_TEST_ENTRY(disk_dropped_on_floor_stops),
@@ -778,6 +913,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(settled_column_stays_at_rest),
       SF_TEST_ENTRY(pile_has_a_repose_angle),
       SF_TEST_ENTRY(leaving_the_domain_is_a_numerical_failure),
+      SF_TEST_ENTRY(gauss_seidel_loop_stops_by_its_rules),
   };
   return sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

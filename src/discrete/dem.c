@@ -36,6 +36,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "discrete/gauss_seidel.h"
 #include "siloflow/arena.h"
 #include "siloflow/assert.h"
 #include "siloflow/discrete.h"
@@ -564,64 +565,15 @@ static void index_previous(sf_dem *w) {
   for (int k = 0; k < w->nprev; k++) w->prev_order[cursor[w->pi[k]]++] = k;
 }
 
-/* Band layout (top of file): raw_dest[q] = sweep position of raw contact q. */
+/* Band layout (top of file; sf_gs_layout_bands, the one of the 3D spheres too): raw_dest[q] =
+ * sweep position of raw contact q. */
 static void layout_bands(sf_dem *w, int nraw, double h) {
   const int nbins = (int)floor((w->p.ymax - w->p.ymin) / h) + 1;
   SF_ASSERT(nbins <= w->cg_cells_cap);
-  int *count = w->cell_count; /* scratch: detection is done with it */
-  memset(count, 0, ((size_t)nbins + 1) * sizeof(int));
-  for (int q = 0; q < nraw; q++) {
-    int b = (int)((w->p.ymax - w->raw_key[q]) / h);
-    b = b < 0 ? 0 : (b >= nbins ? nbins - 1 : b);
-    w->raw_colour[q] = b;
-    count[b + 1]++;
-  }
-  /* bins -> bands of about nraw / SF_DEM_BANDS contacts, at least one bin each */
-  int band_of_bin_start[SF_DEM_BANDS + 1], nbands = 0, acc = 0, bins_in_band = 0;
-  band_of_bin_start[0] = 0;
-  for (int b = 0; b < nbins; b++) {
-    acc += count[b + 1];
-    bins_in_band++;
-    if (nbands < SF_DEM_BANDS - 1 && acc >= (long)(nbands + 1) * nraw / SF_DEM_BANDS &&
-        bins_in_band > 0 && b + 1 < nbins) {
-      band_of_bin_start[++nbands] = b + 1;
-      bins_in_band = 0;
-    }
-  }
-  band_of_bin_start[++nbands] = nbins;
-  /* contact counts per band, then group order: even bands then odd bands */
-  int band_count[SF_DEM_BANDS] = {0};
-  int bin_band_cursor = 0;
-  for (int b = 0; b < nbins; b++) {
-    while (b >= band_of_bin_start[bin_band_cursor + 1]) bin_band_cursor++;
-    band_count[bin_band_cursor] += count[b + 1];
-  }
-  int order[SF_DEM_BANDS], ng = 0;
-  for (int k = 0; k < nbands; k += 2) order[ng++] = k;
-  int neven = ng;
-  for (int k = 1; k < nbands; k += 2) order[ng++] = k;
-  int band_start[SF_DEM_BANDS];
-  w->group_start[0] = 0;
-  for (int g = 0; g < ng; g++) {
-    band_start[order[g]] = w->group_start[g];
-    w->group_start[g + 1] = w->group_start[g] + band_count[order[g]];
-  }
-  w->ngroups = ng;
-  w->nphases = neven < ng ? 2 : 1;
-  w->phase_start[0] = 0;
-  w->phase_start[1] = neven;
-  w->phase_start[w->nphases] = ng;
-  /* bin starts inside the sweep order: bins of a band are consecutive, top first */
-  int band = 0;
-  int cursor = 0;
-  for (int b = 0; b < nbins; b++) {
-    while (b >= band_of_bin_start[band + 1]) band++;
-    if (b == band_of_bin_start[band]) cursor = band_start[band];
-    int c = count[b + 1];
-    count[b + 1] = cursor; /* becomes the fill cursor of bin b */
-    cursor += c;
-  }
-  for (int q = 0; q < nraw; q++) w->raw_dest[q] = count[w->raw_colour[q] + 1]++;
+  /* scratch: raw_colour (the contacts' rows) and cell_count (detection is done with it) */
+  w->ngroups =
+      sf_gs_layout_bands(nraw, w->raw_key, w->p.ymax, h, nbins, SF_DEM_BANDS, w->raw_colour,
+                         w->cell_count, w->raw_dest, w->phase_start, &w->nphases, w->group_start);
 }
 
 /* Colour layout: phases = colours, groups = blocks of SF_DEM_BLOCK contacts of one colour.

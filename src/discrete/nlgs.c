@@ -11,17 +11,19 @@
  * which satisfies both laws exactly: if the clamp is inactive u_t = 0 (sticking), else
  * r_t = -mu r_n sign(u_t,free) and u_t has the sign of u_t,free (sliding).
  *
- * Sweep order: phase by phase; the groups of a phase in parallel (OpenMP loop), each group
+ * The global loop (sweep order, threads, stopping rules) is the one of the 3D spheres,
+ * sf_gs_run of gauss_seidel.c: phase by phase, the groups of a phase in parallel, each group
  * sequentially in its stored order. Groups of one phase share no disk (walls are fixed and
- * carry no velocity), so their updates commute: the result has the same bits for any
- * thread count. The convergence sums are accumulated per group and then added in group
- * order, again independent of the thread count.
+ * carry no velocity), so their updates commute: the result has the same bits for any thread
+ * count. This file gives it the kernel: the sweep of a group (returning the group's impulse
+ * sums of the change e_k) and the read-only true residual of a group (contact.h).
  *
  * Relaxation (projected SOR, LMGC90's RELAX): each local update uses omega / W instead of 1 / W
  * (contact.h); same fixed points for any omega > 0, omega = 1 is plain NLGS. */
 #include <math.h>
 #include <string.h>
 
+#include "discrete/gauss_seidel.h"
 #include "siloflow/assert.h"
 #include "siloflow/contact.h"
 
@@ -186,40 +188,75 @@ static void delassus_diagonal(sf_contact_problem *p) {
   }
 }
 
-/* The true residual (contact.h) of the current iterate, inside a parallel region (every thread
- * calls it): per-group sums in dsum/rsum, added in group order by one thread, so the value is
- * the same for every thread count (the maximum is exact in any order). */
-static void residual_in_region(sf_contact_problem *p, sf_contact_local_fn local, sf_real *dsum,
-                               sf_real *rsum, sf_real *max2, sf_contact_residual *out) {
-#pragma omp single
-  *max2 = 0.0;
-  sf_real m = 0.0;
-#pragma omp for schedule(static)
-  for (int g = 0; g < p->ngroups; g++) {
-    sf_real d = 0.0, s = 0.0;
-    for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++) {
-      sf_real s2;
-      const sf_real d2 = contact_residual(p, k, local, &s2);
-      d += d2;
-      s += s2;
-      if (d2 > m) m = d2;
-    }
-    dsum[g] = d;
-    rsum[g] = s;
+/* The kernel of the global loop (gauss_seidel.h). */
+typedef struct nlgs_kernel {
+  sf_contact_problem *p;
+  sf_contact_local_fn local;
+  sf_real omega;
+  unsigned char *zero_run; /* skip_zero: the run of zero impulses per contact, or NULL */
+} nlgs_kernel;
+
+/* The contacts [k0, k1) in order with the local solver `local` (a constant where inlined). */
+static inline __attribute__((always_inline)) sf_gs_sweep_sums sweep_group(
+    const nlgs_kernel *x, int k0, int k1, sf_contact_local_fn local) {
+  sf_real d = 0.0, r = 0.0;
+  for (int k = k0; k < k1; k++) d += update_contact(x->p, k, local, x->omega, &r);
+  return (sf_gs_sweep_sums){d, r};
+}
+
+static sf_gs_sweep_sums sweep_coulomb(void *ctx, int sweep, int k0, int k1) {
+  (void)sweep;
+  return sweep_group(ctx, k0, k1, local_coulomb);
+}
+
+static sf_gs_sweep_sums sweep_any(void *ctx, int sweep, int k0, int k1) {
+  (void)sweep;
+  const nlgs_kernel *x = ctx;
+  return sweep_group(x, k0, k1, x->local);
+}
+
+/* skip_zero: a contact whose impulse came out 0 in its last 4 updates is updated only every
+ * 8th sweep. */
+static sf_gs_sweep_sums sweep_skipping_zeros(void *ctx, int sweep, int k0, int k1) {
+  const nlgs_kernel *x = ctx;
+  sf_contact_problem *p = x->p;
+  unsigned char *zero_run = x->zero_run;
+  const bool coulomb = x->local == local_coulomb, all = sweep % 8 == 0;
+  sf_real d = 0.0, r = 0.0;
+  for (int k = k0; k < k1; k++) {
+    if (zero_run[k] >= 4 && !all) continue;
+    d += coulomb ? update_contact(p, k, local_coulomb, x->omega, &r)
+                 : update_contact(p, k, x->local, x->omega, &r);
+    zero_run[k] = p->rn[k] != 0.0 ? 0 : zero_run[k] < 255 ? zero_run[k] + 1 : 255;
   }
-#pragma omp critical(sf_nlgs_residual_max)
-  if (m > *max2) *max2 = m;
-#pragma omp barrier
-#pragma omp single
-  {
-    sf_real d = 0.0, s = 0.0;
-    for (int g = 0; g < p->ngroups; g++) {
-      d += dsum[g];
-      s += rsum[g];
-    }
-    out->quad = s > 0.0 ? sqrt(d / s) : 0.0;
-    out->max = s > 0.0 ? sqrt(*max2 / (s / p->ncontacts)) : 0.0;
+  return (sf_gs_sweep_sums){d, r};
+}
+
+/* The true residual's sums over the contacts [k0, k1), nothing written (contact.h). */
+static inline __attribute__((always_inline)) sf_gs_residual_sums residual_group(
+    const nlgs_kernel *x, int k0, int k1, sf_contact_local_fn local) {
+  sf_real d = 0.0, s = 0.0, m = 0.0;
+  for (int k = k0; k < k1; k++) {
+    sf_real s2;
+    const sf_real d2 = contact_residual(x->p, k, local, &s2);
+    d += d2;
+    s += s2;
+    if (d2 > m) m = d2;
   }
+  return (sf_gs_residual_sums){d, s, m};
+}
+
+static sf_gs_residual_sums residual_coulomb(const void *ctx, int k0, int k1) {
+  return residual_group(ctx, k0, k1, local_coulomb);
+}
+
+static sf_gs_residual_sums residual_any(const void *ctx, int k0, int k1) {
+  const nlgs_kernel *x = ctx;
+  return residual_group(x, k0, k1, x->local);
+}
+
+static sf_gs_layout problem_layout(const sf_contact_problem *p) {
+  return (sf_gs_layout){p->nphases, p->ngroups, p->phase_start, p->group_start};
 }
 
 bool sf_contact_residual_met(const sf_contact_residual *r, double tolerance,
@@ -234,10 +271,19 @@ void sf_contact_problem_residual(sf_contact_problem *p, sf_contact_law law, int 
   out->quad = out->max = 0.0;
   if (p->ncontacts == 0) return;
   delassus_diagonal(p);
-  sf_real max2 = 0.0;
-  threads = threads > 1 ? threads : 1;
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  residual_in_region(p, local, p->partial, p->partial + p->ngroups, &max2, out);
+  nlgs_kernel ctx = {.p = p, .local = local, .omega = 1.0, .zero_run = NULL};
+  const sf_gs_layout layout = problem_layout(p);
+  const sf_gs_kernel kernel = {&ctx, NULL,
+                               local == local_coulomb ? residual_coulomb : residual_any};
+  const sf_gs_control control = {.norm = SF_GS_NORM_QUAD,
+                                 .threads = threads,
+                                 .parallel = true,
+                                 .velocity_scale = 1.0,
+                                 .check_interval = 1};
+  sf_gs_result res;
+  sf_gs_residual(&layout, &kernel, &control, p->partial, &res);
+  out->quad = res.residual;
+  out->max = res.max;
 }
 
 void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs_stats *stats) {
@@ -248,7 +294,6 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
   SF_ASSERT(omega < 2.0);
   /* the true residual as the stopping rule (every `every` sweeps), or the impulse change */
   const bool by_residual = opt->residual_tolerance > 0.0;
-  const int every = opt->residual_interval > 0 ? opt->residual_interval : 1;
   stats->iterations = 0;
   stats->residual = 0.0;
   stats->converged = true;
@@ -261,75 +306,32 @@ void sf_contact_solve(sf_contact_problem *p, const sf_nlgs_options *opt, sf_nlgs
   for (int k = 0; k < nc; k++)
     if (p->rn[k] != 0.0 || p->rt[k] != 0.0) apply_impulse(p, k, p->rn[k], p->rt[k]);
 
-  const int ngroups = p->ngroups;
-  sf_real *dsum = p->partial, *rsum = p->partial + ngroups;
-  const int threads = opt->threads > 1 ? opt->threads : 1;
-  int iterations = 0, checks = 0;
-  sf_real residual = 0.0, max2 = 0.0;
-  sf_contact_residual truth = {0.0, 0.0};
-  bool done = false, met = false, check = false;
   /* skipping contacts whose impulse stays 0: only under the residual rule, which looks at all */
   unsigned char *zero_run = by_residual && opt->skip_zero ? p->zero_run : NULL;
   if (zero_run) memset(zero_run, 0, (size_t)nc);
-
-#pragma omp parallel num_threads(threads) if (threads > 1 && nc >= opt->parallel_min_contacts)
-  {
-    while (!done) {
-      for (int ph = 0; ph < p->nphases; ph++) {
-#pragma omp for schedule(static)
-        for (int g = p->phase_start[ph]; g < p->phase_start[ph + 1]; g++) {
-          sf_real d = 0.0, r = 0.0;
-          if (zero_run) {
-            const bool all = iterations % 8 == 0;
-            for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++) {
-              if (zero_run[k] >= 4 && !all) continue;
-              d += coulomb ? update_contact(p, k, local_coulomb, omega, &r)
-                           : update_contact(p, k, local, omega, &r);
-              zero_run[k] = p->rn[k] != 0.0 ? 0 : zero_run[k] < 255 ? zero_run[k] + 1 : 255;
-            }
-          } else if (coulomb)
-            for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++)
-              d += update_contact(p, k, local_coulomb, omega, &r);
-          else
-            for (int k = p->group_start[g]; k < p->group_start[g + 1]; k++)
-              d += update_contact(p, k, local, omega, &r);
-          dsum[g] = d;
-          rsum[g] = r;
-        }
-      }
-#pragma omp single
-      {
-        sf_real d = 0.0, r = 0.0;
-        for (int g = 0; g < ngroups; g++) {
-          d += dsum[g];
-          r += rsum[g];
-        }
-        iterations++;
-        residual = r > 0.0 ? d / r : 0.0;
-        const bool capped = iterations >= opt->max_iterations;
-        if (by_residual)
-          check = iterations % every == 0 || capped;
-        else if (residual <= opt->tolerance || capped)
-          done = true;
-      }
-      /* by_residual: every `every` sweeps; otherwise once, after the last sweep */
-      if (check || done) {
-        residual_in_region(p, local, dsum, rsum, &max2, &truth);
-#pragma omp single
-        {
-          checks++;
-          if (by_residual) {
-            met = sf_contact_residual_met(&truth, opt->residual_tolerance, opt->residual_norm);
-            if (met || iterations >= opt->max_iterations) done = true;
-            check = false;
-          }
-        }
-      }
-    }
-  }
-  stats->iterations = iterations;
-  stats->residual = residual;
-  stats->converged = by_residual ? met : residual <= opt->tolerance;
-  stats->true_residual = truth;
-  stats->residual_checks = checks;
+  nlgs_kernel ctx = {.p = p, .local = local, .omega = omega, .zero_run = zero_run};
+  const sf_gs_layout layout = problem_layout(p);
+  const sf_gs_kernel kernel = {&ctx,
+                               zero_run  ? sweep_skipping_zeros
+                               : coulomb ? sweep_coulomb
+                                         : sweep_any,
+                               coulomb ? residual_coulomb : residual_any};
+  const sf_gs_control control = {
+      .rule = by_residual ? SF_GS_STOP_RESIDUAL : SF_GS_STOP_CHANGE,
+      .norm = opt->residual_norm == SF_RESIDUAL_QM16 ? SF_GS_NORM_QM16 : SF_GS_NORM_QUAD,
+      .tolerance = by_residual ? opt->residual_tolerance : opt->tolerance,
+      .max_iterations = opt->max_iterations > 1 ? opt->max_iterations : 1,
+      .threads = opt->threads,
+      .parallel = nc >= opt->parallel_min_contacts,
+      .velocity_scale = 1.0, /* the quad norms carry their own scale */
+      .check_interval = opt->residual_interval > 0 ? opt->residual_interval : 1,
+      .check_first = false,
+      .measure_change = true};
+  sf_gs_result res;
+  sf_gs_run(&layout, &kernel, &control, p->partial, &res);
+  stats->iterations = res.iterations;
+  stats->residual = res.change;
+  stats->converged = res.converged;
+  stats->true_residual = (sf_contact_residual){res.residual, res.max};
+  stats->residual_checks = res.checks;
 }

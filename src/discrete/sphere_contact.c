@@ -129,7 +129,8 @@ static inline void resolve(const sf_real *restrict c, const sf_real *restrict vw
   sf_contact3_local(u, c + C_IMP, c[C_BIAS], c[C_MU], c[C_INV_WNN], c[C_INV_WTT], r1);
 }
 
-static void sweep_kernel(void *ctx, int k0, int k1) {
+static sf_gs_sweep_sums sweep_kernel(void *ctx, int sweep, int k0, int k1) {
+  (void)sweep;
   const kernel_ctx *x = ctx;
   const int *bi = x->p->body_i, *bj = x->p->body_j;
   sf_real *vw = x->vw;
@@ -144,9 +145,11 @@ static void sweep_kernel(void *ctx, int k0, int k1) {
     r0[1] = r1[1];
     r0[2] = r1[2];
   }
+  return (sf_gs_sweep_sums){0.0, 0.0}; /* the impulse change is not measured in 3D */
 }
 
-static double residual_kernel(const void *ctx, int k0, int k1) {
+/* The largest |W (r^loc - r)|^2 of the contacts [k0, k1) (the MAX norm of gauss_seidel.h). */
+static sf_gs_residual_sums residual_kernel(const void *ctx, int k0, int k1) {
   const kernel_ctx *x = ctx;
   const int *bi = x->p->body_i, *bj = x->p->body_j;
   double m = 0.0;
@@ -157,10 +160,10 @@ static double residual_kernel(const void *ctx, int k0, int k1) {
     const sf_real dn = (r1[0] - r0[0]) / c[C_INV_WNN];
     const sf_real d1 = (r1[1] - r0[1]) / c[C_INV_WTT];
     const sf_real d2 = (r1[2] - r0[2]) / c[C_INV_WTT];
-    const double du = sqrt(dn * dn + d1 * d1 + d2 * d2);
-    m = du > m ? du : m;
+    const double du2 = dn * dn + d1 * d1 + d2 * d2;
+    m = du2 > m ? du2 : m;
   }
-  return m;
+  return (sf_gs_residual_sums){0.0, 0.0, m};
 }
 
 /* Fills the contact records and the bodies' velocity-spin pairs from the problem. */
@@ -231,12 +234,15 @@ void sf_contact3_solve(sf_contact3_problem *p, const sf_contact3_options *opt,
   const sf_gs_layout layout = {p->nphases, p->ngroups, p->phase_start, p->group_start};
   const sf_gs_kernel kernel = {&ctx, sweep_kernel, residual_kernel};
   const sf_gs_control control = {
+      .rule = SF_GS_STOP_RESIDUAL,
+      .norm = SF_GS_NORM_MAX,
       .tolerance = opt->tolerance,
       .max_iterations = opt->max_iterations,
       .threads = opt->threads,
       .parallel = nc >= opt->parallel_min_contacts,
       .velocity_scale = V,
-      .check_interval = opt->residual_interval >= 1 ? opt->residual_interval : 8};
+      .check_interval = opt->residual_interval >= 1 ? opt->residual_interval : 8,
+      .check_first = true};
   sf_gs_result res;
   sf_gs_run(&layout, &kernel, &control, p->partial, &res);
   unpack(p, p->work, p->body_work);
