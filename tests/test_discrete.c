@@ -783,17 +783,18 @@ typedef struct gs_toy {
   int sweeps[1024], wrong_index;
 } gs_toy;
 
-static sf_gs_sweep_sums gs_toy_sweep(void *problem, int sweep, int k0, int k1) {
+static double gs_toy_sweep(void *problem, int sweep, int k0, int k1, double *size) {
   gs_toy *toy = problem;
-  sf_gs_sweep_sums s = {0.0, 0.0};
+  double change = 0.0;
+  *size = 0.0;
   for (int c = k0; c < k1; c++) {
     if (toy->sweeps[c]++ != sweep) toy->wrong_index++;
     const double x = 1.0 + 0.5 * (toy->x[c] - 1.0);
-    s.change += fabs(x - toy->x[c]);
-    s.size += fabs(x);
+    change += fabs(x - toy->x[c]);
+    *size += fabs(x);
     toy->x[c] = x;
   }
-  return s;
+  return change;
 }
 
 static sf_gs_residual_sums gs_toy_residual(const void *problem, int k0, int k1) {

@@ -25,6 +25,8 @@
  * depend on the thread count. Two layouts are used (sf_dem_params.order): per-contact
  * colouring (phase = colour, groups = blocks of contacts of that colour) and spatial bands
  * (groups = horizontal bands of contacts, top first; phase 0 = even bands, 1 = odd bands).
+ * The loop over sweeps and phases, with both stopping rules below, is the one the 3D sphere
+ * solver (contact3d.h) runs through too (docs/discrete-3d.md, "The global loop").
  *
  * Convergence is measured on the impulses: after sweep k,
  *     e_k = sum_c (|r_n^k - r_n^{k-1}| + |r_t^k - r_t^{k-1}|) / sum_c (|r_n^k| + |r_t^k|)

@@ -84,11 +84,12 @@ void sf_gs_run(const sf_gs_layout *L, const sf_gs_kernel *K, const sf_gs_control
       for (int ph = 0; ph < L->nphases; ph++) {
 #pragma omp for schedule(static)
         for (int g = L->phase_start[ph]; g < L->phase_start[ph + 1]; g++) {
-          const sf_gs_sweep_sums s =
-              K->sweep(K->problem, k, L->group_start[g], L->group_start[g + 1]);
+          double size = 0.0;
+          const double moved =
+              K->sweep(K->problem, k, L->group_start[g], L->group_start[g + 1], &size);
           if (measure) {
-            partial[2 * g] = s.change;
-            partial[2 * g + 1] = s.size;
+            partial[2 * g] = moved;
+            partial[2 * g + 1] = size;
           }
         }
       }

@@ -7,7 +7,7 @@
  * in parallel (an OpenMP loop, static schedule) and the result has the same bits for any
  * thread count. What depends on the dimension is given as a kernel: `sweep` updates the
  * contacts [k0, k1) of a group in order with the exact local solve and returns the group's
- * impulse sums below; `residual` re-solves the contacts [k0, k1) exactly with the current
+ * impulse sums of e_k below; `residual` re-solves the contacts [k0, k1) exactly with the current
  * velocities, without writing anything, and returns the group's sums of the local velocity
  * changes dv_c = W_c (r_c^loc - r_c) (W_c the Delassus block) and of their scales s_c.
  *
@@ -41,12 +41,6 @@ typedef struct sf_gs_layout {
   const int *group_start; /* ngroups + 1 contact indices */
 } sf_gs_layout;
 
-/* What a sweep of one group measured (read only by SF_GS_STOP_CHANGE and measure_change). */
-typedef struct sf_gs_sweep_sums {
-  double change; /* sum_c |r_c^k - r_c^(k-1)|_1 over the group, kg m/s */
-  double size;   /* sum_c |r_c^k|_1 */
-} sf_gs_sweep_sums;
-
 /* What the residual pass measured on one group. */
 typedef struct sf_gs_residual_sums {
   double change2; /* sum_c |dv_c|^2, (m/s)^2 (QUAD, QM16) */
@@ -56,8 +50,10 @@ typedef struct sf_gs_residual_sums {
 
 typedef struct sf_gs_kernel {
   void *problem;
-  /* `sweep` is the number of sweeps done before this one (0 for the first) */
-  sf_gs_sweep_sums (*sweep)(void *problem, int sweep, int k0, int k1);
+  /* `sweep` is the number of sweeps done before this one (0 for the first); returns the
+   * group's sum_c |r_c^k - r_c^(k-1)|_1 and writes its sum_c |r_c^k|_1 to *size (kg m/s; read
+   * only by SF_GS_STOP_CHANGE and measure_change) */
+  double (*sweep)(void *problem, int sweep, int k0, int k1, double *size);
   sf_gs_residual_sums (*residual)(const void *problem, int k0, int k1);
 } sf_gs_kernel;
 

@@ -197,39 +197,48 @@ typedef struct nlgs_kernel {
 } nlgs_kernel;
 
 /* The contacts [k0, k1) in order with the local solver `local` (a constant where inlined). */
-static inline __attribute__((always_inline)) sf_gs_sweep_sums sweep_group(
-    const nlgs_kernel *x, int k0, int k1, sf_contact_local_fn local) {
+static inline __attribute__((always_inline)) double sweep_group(const nlgs_kernel *x, int k0,
+                                                                int k1, sf_contact_local_fn local,
+                                                                double *size) {
+  /* copies: a store to the velocities could alias x->omega, which would be read again */
+  sf_contact_problem *p = x->p;
+  const sf_real omega = x->omega;
   sf_real d = 0.0, r = 0.0;
-  for (int k = k0; k < k1; k++) d += update_contact(x->p, k, local, x->omega, &r);
-  return (sf_gs_sweep_sums){d, r};
+  for (int k = k0; k < k1; k++) d += update_contact(p, k, local, omega, &r);
+  *size = r; /* not returned beside d as a pair: the two sums would be packed in one vector kept
+              * in memory across the loop (measured 1 % slower) */
+  return d;
 }
 
-static sf_gs_sweep_sums sweep_coulomb(void *ctx, int sweep, int k0, int k1) {
+static double sweep_coulomb(void *ctx, int sweep, int k0, int k1, double *size) {
   (void)sweep;
-  return sweep_group(ctx, k0, k1, local_coulomb);
+  return sweep_group(ctx, k0, k1, local_coulomb, size);
 }
 
-static sf_gs_sweep_sums sweep_any(void *ctx, int sweep, int k0, int k1) {
+static double sweep_any(void *ctx, int sweep, int k0, int k1, double *size) {
   (void)sweep;
   const nlgs_kernel *x = ctx;
-  return sweep_group(x, k0, k1, x->local);
+  return sweep_group(x, k0, k1, x->local, size);
 }
 
 /* skip_zero: a contact whose impulse came out 0 in its last 4 updates is updated only every
  * 8th sweep. */
-static sf_gs_sweep_sums sweep_skipping_zeros(void *ctx, int sweep, int k0, int k1) {
+static double sweep_skipping_zeros(void *ctx, int sweep, int k0, int k1, double *size) {
   const nlgs_kernel *x = ctx;
   sf_contact_problem *p = x->p;
   unsigned char *zero_run = x->zero_run;
-  const bool coulomb = x->local == local_coulomb, all = sweep % 8 == 0;
+  const sf_contact_local_fn local = x->local;
+  const sf_real omega = x->omega;
+  const bool coulomb = local == local_coulomb, all = sweep % 8 == 0;
   sf_real d = 0.0, r = 0.0;
   for (int k = k0; k < k1; k++) {
     if (zero_run[k] >= 4 && !all) continue;
-    d += coulomb ? update_contact(p, k, local_coulomb, x->omega, &r)
-                 : update_contact(p, k, x->local, x->omega, &r);
+    d += coulomb ? update_contact(p, k, local_coulomb, omega, &r)
+                 : update_contact(p, k, local, omega, &r);
     zero_run[k] = p->rn[k] != 0.0 ? 0 : zero_run[k] < 255 ? zero_run[k] + 1 : 255;
   }
-  return (sf_gs_sweep_sums){d, r};
+  *size = r;
+  return d;
 }
 
 /* The true residual's sums over the contacts [k0, k1), nothing written (contact.h). */

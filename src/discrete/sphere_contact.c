@@ -129,8 +129,9 @@ static inline void resolve(const sf_real *restrict c, const sf_real *restrict vw
   sf_contact3_local(u, c + C_IMP, c[C_BIAS], c[C_MU], c[C_INV_WNN], c[C_INV_WTT], r1);
 }
 
-static sf_gs_sweep_sums sweep_kernel(void *ctx, int sweep, int k0, int k1) {
+static double sweep_kernel(void *ctx, int sweep, int k0, int k1, double *size) {
   (void)sweep;
+  (void)size; /* the impulse change is not measured in 3D */
   const kernel_ctx *x = ctx;
   const int *bi = x->p->body_i, *bj = x->p->body_j;
   sf_real *vw = x->vw;
@@ -145,7 +146,7 @@ static sf_gs_sweep_sums sweep_kernel(void *ctx, int sweep, int k0, int k1) {
     r0[1] = r1[1];
     r0[2] = r1[2];
   }
-  return (sf_gs_sweep_sums){0.0, 0.0}; /* the impulse change is not measured in 3D */
+  return 0.0;
 }
 
 /* The largest |W (r^loc - r)|^2 of the contacts [k0, k1) (the MAX norm of gauss_seidel.h). */
