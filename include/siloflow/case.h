@@ -22,6 +22,9 @@ typedef enum { SF_DIM_2D, SF_DIM_PSEUDO3D, SF_DIM_3D } sf_dimension;
 /* The silo's cross-section (geometry.h): rectangular (width L, thickness W) or a cylinder
  * (diameter L, window of arc length W). */
 typedef enum { SF_SILO_RECT, SF_SILO_CYL } sf_silo_shape;
+/* The continuum's discretisation (docs/continuum.md: collocated, the production solver;
+ * docs/continuum-staggered.md: the staggered MAC grid on PETSc, on one or N MPI ranks). */
+typedef enum { SF_ENGINE_COLLOCATED, SF_ENGINE_STAGGERED } sf_continuum_engine;
 
 typedef struct sf_case_info {
   char name[64];         /* short name, used in the default run directory */
@@ -67,12 +70,13 @@ typedef struct sf_material_params {
 
 typedef struct sf_numerics_params {
   /* continuum */
-  int cells;           /* grid cells across L */
-  double t_end;        /* simulated end time, s (both models) */
-  double cfl;          /* advective CFL number */
-  double dt_max;       /* time-step cap, s */
-  double mg_tolerance; /* relative residual tolerance of the multigrid solves */
-  int mg_max_cycles;   /* cycle cap per solve */
+  int cells;                  /* grid cells across L */
+  double t_end;               /* simulated end time, s (both models) */
+  double cfl;                 /* advective CFL number */
+  double dt_max;              /* time-step cap, s */
+  double mg_tolerance;        /* relative residual tolerance of the multigrid solves */
+  int mg_max_cycles;          /* cycle cap per solve */
+  sf_continuum_engine engine; /* collocated | staggered */
   /* discrete */
   double dt;             /* contact-dynamics time step, s */
   double dt_star;        /* > 0: the time step in grain units dt / sqrt(d/g), replacing dt */

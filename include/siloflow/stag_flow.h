@@ -97,6 +97,18 @@ double sf_stag_flow_volume_out(const sf_stag_flow *F);
 double sf_stag_flow_boundary_out(const sf_stag_flow *F);
 double sf_stag_flow_dilation(const sf_stag_flow *F);
 
+/* The flow's clock and running totals, for a checkpoint: with the fields u, p, f and the
+ * last pressure increment (the projection's initial guess) they are the whole state, so a
+ * flow that is given them back (sf_stag_flow_set_clock, then sf_stag_flow_fields_changed)
+ * continues bit for bit. */
+typedef struct sf_stag_flow_clock {
+  long step;
+  double t, dt_prev;
+  double out[2], boundary[2], dilation[2]; /* compensated sums: the sum, its compensation */
+} sf_stag_flow_clock;
+sf_stag_flow_clock sf_stag_flow_get_clock(const sf_stag_flow *F);
+void sf_stag_flow_set_clock(sf_stag_flow *F, const sf_stag_flow_clock *clock);
+
 /* The grid and the state (owned by the flow; read them, or change them and call
  * sf_stag_flow_fields_changed). */
 sf_stag *sf_stag_flow_grid(sf_stag_flow *F);
@@ -104,6 +116,7 @@ sf_stag_field *sf_stag_flow_velocity(sf_stag_flow *F);  /* faces */
 sf_stag_field *sf_stag_flow_pressure(sf_stag_flow *F);  /* cells */
 sf_stag_field *sf_stag_flow_fraction(sf_stag_flow *F);  /* cells, f */
 sf_stag_field *sf_stag_flow_viscosity(sf_stag_flow *F); /* cells, eta of the last step */
+sf_stag_field *sf_stag_flow_increment(sf_stag_flow *F); /* cells, the last step's phi */
 /* After the caller changed f (or u): copies f into the VOF field and updates the properties. */
 void sf_stag_flow_fields_changed(sf_stag_flow *F);
 

@@ -54,9 +54,12 @@ static void install_handlers(void) {
   sigaction(SIGTERM, &sa, NULL);
 }
 
+/* The message once (rank 0's; every rank of an MPI run meets the same failure) and the exit
+ * status on every rank. */
 static int fail(const char *context, const sf_error *err) {
-  fprintf(stderr, "siloflow run: %s%s%s\n", context ? context : "", context ? ": " : "",
-          err->message[0] ? err->message : sf_status_message(err->status));
+  if (sf_parallel_rank() == 0)
+    fprintf(stderr, "siloflow run: %s%s%s\n", context ? context : "", context ? ": " : "",
+            err->message[0] ? err->message : sf_status_message(err->status));
   return sf_status_exit_code(err->status);
 }
 
@@ -124,6 +127,41 @@ static sf_status check_progress_file(const char *path, const char *run_dir, bool
   if (early && (sf_io_dirname(path, parent, sizeof parent, err) != SF_OK || stat(parent, &st) != 0))
     return SF_OK;
   return sf_io_check_own_file(path, "fraction ", "--progress-file", err);
+}
+
+/* Rank 0's part of the set-up: the run directory's name, the progress file's checks, the
+ * directory policy (never overwrite silently) and case.ini. */
+static sf_status prepare_dir(const sf_case *c, const char *dir_arg, const char *case_arg,
+                             const char *progress_file, bool force, bool resume, bool extended,
+                             char *dir, int *lock_fd, sf_error *err) {
+  sf_status s = SF_OK;
+  if (dir_arg)
+    snprintf(dir, SF_PATH_MAX, "%s", dir_arg);
+  else if ((s = sf_rundir_default_name(
+                c->info.name[0] ? c->info.name : (case_arg ? case_arg : "run"), dir, SF_PATH_MAX,
+                err)) != SF_OK)
+    return s;
+  /* the progress file: none of the run's own files, and a new file or one a run wrote (never
+   * a device, a FIFO, a link or another file) in a directory that exists; checked before
+   * --force empties the directory, and again once it exists (it may be the new run's) */
+  if (progress_file && (s = check_progress_file(progress_file, dir, true, err)) != SF_OK) return s;
+  if (!resume) {
+    s = sf_rundir_open(dir, force ? SF_RUNDIR_FORCE : SF_RUNDIR_NEW, lock_fd, err);
+    if (s != SF_OK) return s;
+  }
+  if (progress_file && (s = check_progress_file(progress_file, dir, false, err)) != SF_OK) return s;
+  if (!resume || extended) {
+    /* an extended run's case.ini gets the new t_end, and its summary.json goes until the
+     * longer run has finished (a run directory with summary.json is a finished run) */
+    char path[SF_PATH_MAX];
+    s = sf_path_join(path, sizeof path, dir, "case.ini", err);
+    if (s == SF_OK) s = sf_case_write(c, path, err);
+    if (s == SF_OK && extended) s = sf_path_join(path, sizeof path, dir, "summary.json", err);
+    if (s == SF_OK && extended && remove(path) != 0 && errno != ENOENT)
+      s = sf_error_set(err, SF_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
+    if (s != SF_OK) return s;
+  }
+  return SF_OK;
 }
 
 static int run_main(const sf_cli_command *self, int argc, char **argv) {
@@ -197,7 +235,9 @@ static int run_main(const sf_cli_command *self, int argc, char **argv) {
   bool extended = false;
   double t_end_before = 0.0;
   if (resume) {
-    s = sf_rundir_open(dir_arg, SF_RUNDIR_RESUME, &lock_fd, &err);
+    /* rank 0 holds the run directory (and its lock); every rank reads its case */
+    s = sf_parallel_rank() == 0 ? sf_rundir_open(dir_arg, SF_RUNDIR_RESUME, &lock_fd, &err) : SF_OK;
+    s = sf_parallel_share_status(s, &err);
     if (s == SF_OK)
       s = load_resumed_case(&c, dir_arg, case_arg, overrides, n_overrides, &extended, &t_end_before,
                             &err);
@@ -210,36 +250,27 @@ static int run_main(const sf_cli_command *self, int argc, char **argv) {
   s = sf_case_validate(&c, NULL, &err);
   /* a case too large for the memory is refused before its run directory is made */
   if (s == SF_OK) s = sf_run_check_memory(&c, &err);
+  /* Only the staggered continuum engine distributes its run; another model on N ranks would
+   * run the same case N times into one directory. */
+  const int ranks = sf_parallel_size();
+  const bool root = sf_parallel_rank() == 0;
+  if (s == SF_OK && ranks > 1 &&
+      !(c.model.kind == SF_MODEL_CONTINUUM && c.numerics.engine == SF_ENGINE_STAGGERED))
+    s = sf_error_set(&err, SF_ERR_INPUT,
+                     "started on %d MPI ranks, but only the staggered continuum engine runs on "
+                     "several (numerics.engine = staggered); the collocated continuum and the "
+                     "discrete solvers run in one process (threads: --threads); run it without "
+                     "mpirun",
+                     ranks);
   if (s != SF_OK) return fail(NULL, &err);
 
-  char dir[SF_PATH_MAX];
-  if (dir_arg)
-    snprintf(dir, sizeof dir, "%s", dir_arg);
-  else if (sf_rundir_default_name(c.info.name[0] ? c.info.name : (case_arg ? case_arg : "run"), dir,
-                                  sizeof dir, &err) != SF_OK)
-    return fail(NULL, &err);
-  /* the progress file: none of the run's own files, and a new file or one a run wrote (never
-   * a device, a FIFO, a link or another file) in a directory that exists; checked before
-   * --force empties the directory, and again once it exists (it may be the new run's) */
-  if (progress_file && (s = check_progress_file(progress_file, dir, true, &err)) != SF_OK)
-    return fail(NULL, &err);
-  if (!resume) {
-    s = sf_rundir_open(dir, force ? SF_RUNDIR_FORCE : SF_RUNDIR_NEW, &lock_fd, &err);
-    if (s != SF_OK) return fail(NULL, &err);
-  }
-  if (progress_file && (s = check_progress_file(progress_file, dir, false, &err)) != SF_OK)
-    return fail(NULL, &err);
-  if (!resume || extended) {
-    /* an extended run's case.ini gets the new t_end, and its summary.json goes until the
-     * longer run has finished (a run directory with summary.json is a finished run) */
-    char path[SF_PATH_MAX];
-    s = sf_path_join(path, sizeof path, dir, "case.ini", &err);
-    if (s == SF_OK) s = sf_case_write(&c, path, &err);
-    if (s == SF_OK && extended) s = sf_path_join(path, sizeof path, dir, "summary.json", &err);
-    if (s == SF_OK && extended && remove(path) != 0 && errno != ENOENT)
-      s = sf_error_set(&err, SF_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
-    if (s != SF_OK) return fail(NULL, &err);
-  }
+  char dir[SF_PATH_MAX] = "";
+  s = root ? prepare_dir(&c, dir_arg, case_arg, progress_file, force, resume, extended, dir,
+                         &lock_fd, &err)
+           : SF_OK;
+  s = sf_parallel_share_status(s, &err);
+  if (s != SF_OK) return fail(NULL, &err);
+  sf_parallel_broadcast(dir, sizeof dir); /* rank 0's name (a default one has a timestamp) */
 
   /* --threads N overrides numerics.threads, 0 included (the key's meaning: OMP_NUM_THREADS,
    * else all cores), so the case's own count is dropped too. */
@@ -249,18 +280,23 @@ static int run_main(const sf_cli_command *self, int argc, char **argv) {
     c.numerics.threads = threads;
   if (threads > 0) omp_set_num_threads(threads);
 
+  /* log.txt and the terminal are rank 0's; the other ranks log nothing but errors */
   sf_logger log;
-  sf_logger_init(&log, quiet);
+  sf_logger_init(&log, quiet || !root);
   char log_path[SF_PATH_MAX];
-  if (sf_path_join(log_path, sizeof log_path, dir, "log.txt", &err) != SF_OK ||
-      sf_logger_open_file(&log, log_path) != 0) {
-    fprintf(stderr, "siloflow run: cannot open the log %s/log.txt\n", dir);
+  int log_failed =
+      root && (sf_path_join(log_path, sizeof log_path, dir, "log.txt", &err) != SF_OK ||
+               sf_logger_open_file(&log, log_path) != 0);
+  sf_parallel_broadcast(&log_failed, sizeof log_failed);
+  if (log_failed) {
+    if (root) fprintf(stderr, "siloflow run: cannot open the log %s/log.txt\n", dir);
     return 4;
   }
   const char *wait_policy = getenv("OMP_WAIT_POLICY");
-  sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s), OpenMP wait policy %s",
+  sf_log_info(&log, "%s case %s (%s) into %s with %d thread(s), OpenMP wait policy %s%s",
               resume ? "resuming" : "running", c.info.name, c.source.origin, dir,
-              omp_get_max_threads(), wait_policy ? wait_policy : "(library default)");
+              omp_get_max_threads(), wait_policy ? wait_policy : "(library default)",
+              ranks > 1 ? ", on MPI ranks" : "");
   if (extended)
     sf_log_info(&log, "extending the run from numerics.t_end = %g s to %g s", t_end_before,
                 c.numerics.t_end);
@@ -279,7 +315,9 @@ static int run_main(const sf_cli_command *self, int argc, char **argv) {
   s = c.model.kind == SF_MODEL_DISCRETE ? sf_run_discrete(&c, &env, &err)
                                         : sf_run_continuum(&c, &env, &err);
   int code = 0;
-  if (s == SF_OK) {
+  if (!root) {
+    code = sf_status_exit_code(s); /* rank 0 reports the run's end */
+  } else if (s == SF_OK) {
     sf_log_info(&log, "done: results in %s", dir);
   } else {
     const char *message = err.message[0] ? err.message : sf_status_message(s);
@@ -341,19 +379,6 @@ static int cmd_main(const sf_cli_command *self, int argc, char **argv) {
   if (sf_parallel_init(petsc, &err) != SF_OK) {
     free(own);
     return fail("PETSc", &err);
-  }
-  /* No model of this version distributes its run yet (the staggered engine of stag.h is the
-   * grid they will run on): N ranks would run the same case N times into one directory. */
-  const int ranks = sf_parallel_size();
-  if (ranks > 1) {
-    if (sf_parallel_rank() == 0)
-      fprintf(stderr,
-              "siloflow run: started on %d MPI ranks, but the continuum and discrete solvers of "
-              "this version run in one process (threads: --threads); run it without mpirun\n",
-              ranks);
-    sf_parallel_finalize();
-    free(own);
-    return 2;
   }
   const int code = run_main(self, n, own);
   sf_parallel_finalize();

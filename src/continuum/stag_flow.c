@@ -276,6 +276,25 @@ sf_stag_field *sf_stag_flow_fraction(sf_stag_flow *F) {
 sf_stag_field *sf_stag_flow_viscosity(sf_stag_flow *F) {
   return F->eta;
 }
+sf_stag_field *sf_stag_flow_increment(sf_stag_flow *F) {
+  return F->phi;
+}
+sf_stag_flow_clock sf_stag_flow_get_clock(const sf_stag_flow *F) {
+  return (sf_stag_flow_clock){.step = F->step,
+                              .t = F->t,
+                              .dt_prev = F->dt_prev,
+                              .out = {F->out.sum, F->out.c},
+                              .boundary = {F->boundary.sum, F->boundary.c},
+                              .dilation = {F->dilation.sum, F->dilation.c}};
+}
+void sf_stag_flow_set_clock(sf_stag_flow *F, const sf_stag_flow_clock *clock) {
+  F->step = clock->step;
+  F->t = clock->t;
+  F->dt_prev = clock->dt_prev;
+  F->out = (sf_kahan){clock->out[0], clock->out[1]};
+  F->boundary = (sf_kahan){clock->boundary[0], clock->boundary[1]};
+  F->dilation = (sf_kahan){clock->dilation[0], clock->dilation[1]};
+}
 void sf_stag_flow_fields_changed(sf_stag_flow *F) {
   sf_stag_flow_vof_load(F);
   sf_stag_flow_properties(F);

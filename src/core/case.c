@@ -39,7 +39,8 @@
 /* Case files larger than this are not case files. */
 #define SF_CASE_MAX_FILE_BYTES (1 << 20)
 
-_Static_assert(sizeof(sf_model_kind) == sizeof(int) && sizeof(sf_dimension) == sizeof(int),
+_Static_assert(sizeof(sf_model_kind) == sizeof(int) && sizeof(sf_dimension) == sizeof(int) &&
+                   sizeof(sf_continuum_engine) == sizeof(int),
                "ENUM keys are stored as int");
 
 /* ---- Key access --------------------------------------------------------------------- */
@@ -1065,6 +1066,11 @@ sf_status sf_case_validate(const sf_case *c, const char *origin, sf_error *err) 
                        "the discrete model has no thickness-averaged form (disks in 2D, spheres "
                        "in 3D)",
                        "model.dimension = 2 or 3 with model.type = discrete");
+  if (!continuum && c->numerics.engine != SF_ENGINE_COLLOCATED)
+    return cross_error(&v, err, KEY(numerics, engine), ktype,
+                       "the engine chooses the continuum's discretisation; the discrete model "
+                       "has none",
+                       "numerics.engine = collocated (the default) with model.type = discrete");
   if (continuum && c->model.dimension == SF_DIM_3D) {
     /* The key names 3D, which the geometry describes, but no continuum solver runs it yet:
      * refuse it here, before a run directory is made, not when the solver starts. */

@@ -140,6 +140,10 @@ static const sf_key keys[] = {
      K(numerics, mg_tolerance)},
     {"numerics", "mg_max_cycles", SF_KEY_INT, SF_UNIT_NONE, "50", 1, 10000, NULL,
      "multigrid cycle cap per solve (continuum)", K(numerics, mg_max_cycles)},
+    {"numerics", "engine", SF_KEY_ENUM, SF_UNIT_NONE, "collocated", 0, 0, "collocated|staggered",
+     "continuum discretisation: collocated (docs/continuum.md) or staggered (MAC grid on PETSc, "
+     "runs on N MPI ranks under mpirun; docs/continuum-staggered.md) (continuum)",
+     K(numerics, engine)},
     {"numerics", "dt", SF_KEY_REAL, SF_UNIT_TIME, "0.0005", 1e-9, 1, NULL,
      "contact-dynamics time step (discrete)", K(numerics, dt)},
     {"numerics", "dt_star", SF_KEY_REAL, SF_UNIT_NONE, "0", 0, 1, NULL,

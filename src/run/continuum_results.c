@@ -33,6 +33,7 @@
 #include "run/continuum_run.h"
 #include "run/flow_field.h"
 #include "siloflow/figure.h"
+#include "siloflow/stag.h"
 #include "siloflow/steady.h"
 
 enum { SF_CR_STREAMLINES = 14, SF_CR_SURFACES_DRAWN = 12 };
@@ -283,7 +284,7 @@ static sf_status write_summary(const sf_cr *r, const results *res, double wall_s
     st = sf_summary_add_flow(j, c, c->material.phi_b, s->found, s->rate, s->rate_stderr, s->t_start,
                              s->t_end);
   double window[2] = {res->averaged ? res->used_start : NAN, res->averaged ? res->used_end : NAN};
-  double steps = (double)sf_continuum_steps(r->solver);
+  double steps = r->solver ? (double)sf_continuum_steps(r->solver) : (double)r->steps;
   double solves = r->mg_solves_steps > 0 ? r->mg_solves_steps : NAN;
   if (st == SF_OK) st = sf_json_set_number(j, "u_mean", res->u_mean);
   if (st == SF_OK) st = sf_json_set_number(j, "v_mean", res->v_mean);
@@ -315,7 +316,11 @@ static sf_status write_summary(const sf_cr *r, const results *res, double wall_s
   else
     snprintf(status, sizeof status, "no steady discharge: %s",
              s->reason[0] ? s->reason : "no window found");
-  if (st == SF_OK) st = sf_summary_add_state_hash(j, sf_continuum_state_hash(r->solver));
+  if (st == SF_OK)
+    st = sf_summary_add_state_hash(j,
+                                   r->solver ? sf_continuum_state_hash(r->solver) : r->state_hash);
+  if (st == SF_OK && r->engine) st = sf_json_set_string(j, "engine", r->engine);
+  if (st == SF_OK && r->engine) st = sf_json_set_int(j, "ranks", sf_parallel_size());
   if (st == SF_OK) st = sf_json_set_string(j, "status", status);
   if (st != SF_OK) {
     cJSON_Delete(j);

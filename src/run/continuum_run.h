@@ -11,6 +11,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "run/run_env.h"
 #include "siloflow/arena.h"
@@ -72,6 +73,11 @@ typedef struct sf_cr {
   double *step_values; /* max(SF_CR_OUT_COUNT * nof, SF_CR_MEAN_COUNT * nx * ny) */
   double *snap[8];     /* interior SI fields for a snapshot: u v p f eta I speed */
   double *heights;     /* nx */
+  /* the staggered engine's run (run_stag.c; solver is NULL): what summary.json reports of its
+   * flow, set before sf_cr_write_results */
+  long steps;
+  uint64_t state_hash; /* of the final u, p, f in the natural order of stag.h */
+  const char *engine;  /* "staggered" (summary.json engine, with ranks) */
 } sf_cr;
 
 /* Appends one row (s->width values); SF_ERR_NOMEM when it cannot grow. */
@@ -82,6 +88,35 @@ double sf_cr_field_integral_bytes(double ncells);
 
 sf_status sf_cr_series_push(sf_cr_series *s, const double *row, sf_error *err);
 void sf_cr_series_free(sf_cr_series *s);
+
+/* ---- shared by the drivers of both engines (continuum_checkpoint.c) ---- */
+#include "siloflow/checkpoint.h"
+
+/* r->sc and r->t_end from r->c. */
+void sf_cr_set_scales(sf_cr *r);
+/* SILOFLOW_STOP_AFTER_STEPS=N (N > 0): the driver acts as if SIGINT arrived right after step
+ * N (a reproducible interruption for the resume tests); -1 when unset or not a count. */
+long sf_cr_stop_after_steps(void);
+/* The driver's part of checkpoint.h5: format, nx, ny, the output schedule, wall_seconds,
+ * dt_last, t_end, the volume balance, the multigrid counts, the flow and surface series and
+ * the window accumulators. */
+sf_status sf_cr_checkpoint_put(sf_checkpoint_writer *w, const sf_cr *r, const char *format,
+                               double wall_seconds, sf_error *err);
+/* Reads it back into r, calling load_solver(cr, solver_ctx, err) for the solver's own part
+ * after the schedule; a format or grid that does not fit, or values out of range, are
+ * SF_ERR_IO naming path; a t_end of the case before the checkpoint's is SF_ERR_INPUT. A
+ * later t_end merges the accumulators' intervals (the run is extended). */
+typedef sf_status (*sf_cr_load_fn)(sf_checkpoint_reader *cr, void *ctx, sf_error *err);
+sf_status sf_cr_checkpoint_get(sf_checkpoint_reader *cr, sf_cr *r, const char *path,
+                               const char *format, sf_cr_load_fn load_solver, void *solver_ctx,
+                               sf_error *err);
+/* flow.csv, surface.csv (rewritten from the series on resume) and fields.pvd in the run
+ * directory. */
+sf_status sf_cr_open_writers(sf_cr *r, sf_error *err);
+
+/* The run of numerics.engine = staggered (run_stag.c), from sf_run_continuum: the same
+ * contract (run_env.h) on one or N MPI ranks, rank 0 writing the run directory. */
+sf_status sf_run_stag(const sf_case *c, const sf_run_env *env, sf_error *err);
 
 /* End of run: steady window, outlet.csv, mean fields, stagnant zone, figures and, last,
  * summary.json. wall_seconds is the total over all segments of the run. */

@@ -68,6 +68,7 @@ sf_status sf_stag_checkpoint_write(const char *path, const sf_stag_state *s, sf_
       st = sf_checkpoint_write_double(w, name, all,
                                       (size_t)sf_stag_count(g, sf_stag_field_location(f)), err);
   }
+  if (root && st == SF_OK && s->write_more) st = s->write_more(w, s->more_ctx, err);
   if (root && st == SF_OK)
     st = sf_checkpoint_commit(&w, err);
   else if (root)
@@ -114,6 +115,7 @@ sf_status sf_stag_checkpoint_read(const char *path, sf_stag_state *s, sf_error *
     st = sf_stag_field_scatter(f, all, err);
     if (st != SF_OK) break;
   }
+  if (root && st == SF_OK && s->read_more) st = s->read_more(r, s->more_ctx, err);
   sf_checkpoint_close(&r);
   free(all);
   st = sf_parallel_share_status(st, err);

@@ -17,6 +17,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "siloflow/checkpoint.h"
 #include "siloflow/stag.h"
 #include "siloflow/status.h"
 
@@ -28,6 +29,12 @@ typedef struct sf_stag_state {
   const char *const *names;
   double time;  /* of the state, time */
   int64_t step; /* steps taken */
+  /* More of a run's state in the same file, on rank 0 only (NULL: none): write_more after the
+   * fields, before the file is committed; read_more after the fields were read. Their status
+   * becomes every rank's. */
+  sf_status (*write_more)(sf_checkpoint_writer *w, void *ctx, sf_error *err);
+  sf_status (*read_more)(sf_checkpoint_reader *r, void *ctx, sf_error *err);
+  void *more_ctx;
 } sf_stag_state;
 
 /* Writes s to path atomically (checkpoint.h). SF_ERR_IO when the file cannot be written,
