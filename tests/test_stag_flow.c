@@ -274,24 +274,6 @@ static void bad_definitions_are_refused(sf_test *t) {
   }
 }
 
-/* On one rank the flow is made; on more it is refused with SF_ERR_UNSUPPORTED and a message
- * that says why (tests/stag_flow.cmake runs this on 2 ranks too). */
-static void ranks_other_than_one_are_refused(sf_test *t) {
-  sf_stag_flow_def def = small_silo(0.375, 2);
-  sf_error err = {0};
-  sf_stag_flow *F = NULL;
-  const sf_status st = sf_stag_flow_create(&def, &F, &err);
-  if (sf_parallel_size() == 1) {
-    SF_CHECK(t, st == SF_OK);
-  } else {
-    SF_CHECK(t, st == SF_ERR_UNSUPPORTED);
-    SF_CHECK(t, F == NULL);
-    SF_CHECK(t, strstr(err.message, "ranks") != NULL);
-    if (sf_parallel_rank() == 0) printf("  %s\n", err.message);
-  }
-  sf_stag_flow_destroy(&F);
-}
-
 int main(int argc, char **argv) {
   sf_error err = {0};
   if (sf_parallel_init(NULL, &err) != SF_OK) {
@@ -299,14 +281,10 @@ int main(int argc, char **argv) {
     return 1;
   }
   static const sf_test_entry tests[] = {
-      SF_TEST_ENTRY(closed_silo_stays_at_rest),
-      SF_TEST_ENTRY(discharge_volume_balance),
-      SF_TEST_ENTRY(pseudo3d_column_held_by_friction),
-      SF_TEST_ENTRY(silo_3d_matches_2d),
-      SF_TEST_ENTRY(discharge_independent_of_dt),
-      SF_TEST_ENTRY(bagnold_profile),
+      SF_TEST_ENTRY(closed_silo_stays_at_rest),        SF_TEST_ENTRY(discharge_volume_balance),
+      SF_TEST_ENTRY(pseudo3d_column_held_by_friction), SF_TEST_ENTRY(silo_3d_matches_2d),
+      SF_TEST_ENTRY(discharge_independent_of_dt),      SF_TEST_ENTRY(bagnold_profile),
       SF_TEST_ENTRY(bad_definitions_are_refused),
-      SF_TEST_ENTRY(ranks_other_than_one_are_refused),
   };
   const int code = sf_test_run(argc, argv, tests, sizeof tests / sizeof tests[0]);
   sf_parallel_finalize();

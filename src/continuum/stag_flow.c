@@ -68,10 +68,6 @@ static sf_status check_def(const sf_stag_flow_def *def, sf_error *err) {
     return sf_error_set(err, SF_ERR_INPUT,
                         "stag flow: orifice [%g, %g], accepted: in the wall x = L, within [0, %g]",
                         o->y0, o->y0 + o->D, p->H);
-  if (sf_parallel_size() != 1)
-    return sf_error_set(err, SF_ERR_UNSUPPORTED,
-                        "stag flow: %d ranks, accepted: 1 (the VOF needs two halo layers)",
-                        sf_parallel_size());
   return SF_OK;
 }
 
@@ -81,22 +77,29 @@ static sf_status check_def(const sf_stag_flow_def *def, sf_error *err) {
  * the top cell (p = 0 on the open top half a cell above). A pseudo-3D silo starts in the
  * Janssen state of the collocated solver (solver.c, hydrostatic), its trapezoidal rule
  * p_lo (1 + h k_lo / 2) = p_hi (1 - h k_hi / 2) + g h rho_f, k = f 2 mu_w / W. */
-static void hydrostatic(sf_stag_flow *F) {
+static sf_status hydrostatic(sf_stag_flow *F, sf_error *err) {
   const sf_stag *g = F->g;
   const double gy = -F->prm->gy, h = F->h;
   const bool janssen = F->friction && F->prm->setup == SF_SETUP_SILO;
   const double kw = janssen ? 2.0 * F->prm->mu_w / F->prm->W : 0.0;
-  const PetscScalar *ra = sf_stag_field_read(F->rho), *fa = sf_stag_field_read(F->f);
-  PetscScalar *pa = sf_stag_field_write(F->p);
-  const int ny = g->n[1];
-  for (int k = 0; k < (g->dim == 3 ? g->n[2] : 1); k++)
-    for (int i = 0; i < g->n[0]; i++) {
-      int b[3] = {i, ny - 1, k};
-      pa[sf_stag_cell_lidx(g, b)] = gy * ra[sf_stag_cell_lidx(g, b)] * 0.5 * h;
+  /* the columns cross the ranks: integrated on rank 0 over the gathered fields (natural order
+   * i + n0 (j + n1 k)) and scattered back */
+  const bool root = sf_parallel_rank() == 0;
+  const size_t nc = (size_t)sf_stag_count(g, SF_STAG_CELL);
+  double *ra = root ? malloc(3 * nc * sizeof *ra) : NULL;
+  sf_status st = root && !ra ? sf_error_set(err, SF_ERR_NOMEM, "stag flow: %zu cells", nc) : SF_OK;
+  st = sf_parallel_share_status(st, err);
+  if (st == SF_OK) st = sf_stag_field_gather(F->rho, ra, err);
+  if (st == SF_OK) st = sf_stag_field_gather(F->f, root ? ra + nc : NULL, err);
+  const int nx = g->n[0], ny = g->n[1];
+  for (int k = 0; root && st == SF_OK && k < (g->dim == 3 ? g->n[2] : 1); k++)
+    for (int i = 0; i < nx; i++) {
+      double *fa = ra + nc, *pa = ra + 2 * nc;
+      const size_t col = (size_t)i + (size_t)nx * (size_t)ny * (size_t)k;
+      const size_t top = col + (size_t)nx * (size_t)(ny - 1);
+      pa[top] = gy * ra[top] * 0.5 * h;
       for (int j = ny - 2; j >= 0; j--) {
-        const int a[3] = {i, j, k};
-        b[1] = j + 1;
-        const PetscInt ca = sf_stag_cell_lidx(g, a), cb = sf_stag_cell_lidx(g, b);
+        const size_t ca = col + (size_t)nx * (size_t)j, cb = ca + (size_t)nx;
         const double w = gy * h * 0.5 * (ra[ca] + ra[cb]);
         if (janssen) {
           const double ka = 0.5 * h * kw * fmin(fmax(fa[ca], 0.0), 1.0);
@@ -107,9 +110,9 @@ static void hydrostatic(sf_stag_flow *F) {
         }
       }
     }
-  sf_stag_field_write_end(F->p, &pa);
-  sf_stag_field_read_end(F->f, &fa);
-  sf_stag_field_read_end(F->rho, &ra);
+  if (st == SF_OK) st = sf_stag_field_scatter(F->p, root ? ra + 2 * nc : NULL, err);
+  free(ra);
+  return st;
 }
 
 static sf_status make_fields(sf_stag_flow *F, sf_error *err) {
@@ -158,11 +161,14 @@ sf_status sf_stag_flow_create(const sf_stag_flow_def *def, sf_stag_flow **out, s
     sf_stag_flow_destroy(out); /* what was made so far; *out = NULL */
     return st;
   }
-  const sf_real n[3] = {0.0, 1.0, 0.0};
-  sf_vof_init_plane(F->vof, F->vof_f, n, p->setup == SF_SETUP_SILO ? p->fill_height : p->H);
+  sf_stag_flow_vof_init(F, p->setup == SF_SETUP_SILO ? p->fill_height : p->H);
   sf_stag_flow_vof_store(F);
   sf_stag_flow_properties(F);
-  hydrostatic(F);
+  st = hydrostatic(F, err);
+  if (st != SF_OK) {
+    sf_stag_flow_destroy(out);
+    return st;
+  }
   sf_stag_flow_properties(F);
   return SF_OK;
 }
@@ -194,8 +200,7 @@ static double choose_dt(const sf_stag_flow *F) {
   double dt = p->dt_max;
   /* without momentum advection and VOF nothing is advected: no CFL limit (implicit steps) */
   if (rate > 0.0 && (p->advect_momentum || p->two_phase)) dt = fmin(dt, p->cfl / rate);
-  const sf_real *const vel[3] = {F->vof_vel[0], F->vof_vel[1], F->vof_vel[2]};
-  const double vof_dt = p->two_phase ? sf_vof_max_dt_nd(F->vof, vel) : INFINITY;
+  const double vof_dt = p->two_phase ? sf_stag_flow_vof_max_dt(F) : INFINITY;
   if (isfinite(vof_dt)) dt = fmin(dt, 0.999 * vof_dt);
   if (F->dt_prev > 0 && p->dt_growth > 0) dt = fmin(dt, p->dt_growth * F->dt_prev);
   if (F->t + dt > F->t_stop) dt = F->t_stop - F->t;
@@ -250,7 +255,7 @@ double sf_stag_flow_time(const sf_stag_flow *F) {
   return F->t;
 }
 double sf_stag_flow_volume(const sf_stag_flow *F) {
-  return sf_vof_volume(F->vof, F->vof_f);
+  return sf_stag_flow_vof_volume(F);
 }
 double sf_stag_flow_volume_out(const sf_stag_flow *F) {
   return F->out.sum;

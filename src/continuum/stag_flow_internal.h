@@ -34,6 +34,8 @@ struct sf_stag_flow {
   sf_vof *vof;
   sf_real *vof_f;
   sf_real *vof_vel[3];
+  bool vof_halo;  /* the box has SF_VOF_BC_HALO sides (the grid is split over ranks) */
+  bool vof_right; /* the box ends at the domain's right wall */
   long step;
   double t, dt_prev, t_stop;
   sf_kahan out, boundary, dilation;
@@ -67,5 +69,10 @@ void sf_stag_flow_vof_store(sf_stag_flow *F);
  * step's volume through the orifice, boundary through every boundary face. */
 sf_status sf_stag_flow_vof_advect(sf_stag_flow *F, double dt, sf_stag_flow_info *info,
                                   sf_error *err);
+/* Over every rank: the grain volume sum f h^dim, and the VOF's largest stable step. */
+double sf_stag_flow_vof_volume(const sf_stag_flow *F);
+double sf_stag_flow_vof_max_dt(const sf_stag_flow *F);
+/* The exact fraction below y = height (the box's cells; then sf_stag_flow_vof_store). */
+void sf_stag_flow_vof_init(sf_stag_flow *F, double height);
 
 #endif

@@ -125,6 +125,32 @@ static sf_status make_dms(sf_stag *g, sf_error *err) {
     if (cgs[d] != gs[d] || cgc[d] != gc[d])
       return sf_error_set(err, SF_ERR_NUMERIC, "stag grid: cell and face DMs differ in ghosts");
   g->ranks = sf_parallel_size();
+  if (g->ranks > 1) {
+    const PetscInt *l[3] = {NULL, NULL, NULL};
+    PetscInt m[3] = {1, 1, 1};
+    SF_PETSC(err, DMStagGetNumRanks(g->cell_dm, &m[0], &m[1], &m[2]));
+    SF_PETSC(err, DMStagGetOwnershipRanges(g->cell_dm, &l[0], &l[1], &l[2]));
+    feholdexcept(&env);
+    if (g->dim == 2)
+      ierr = DMStagCreate2d(PETSC_COMM_WORLD, bt[0], bt[1], g->n[0], g->n[1], m[0], m[1], 0, 0, 1,
+                            DMSTAG_STENCIL_BOX, 2, l[0], l[1], &g->wide_dm);
+    else
+      ierr = DMStagCreate3d(PETSC_COMM_WORLD, bt[0], bt[1], bt[2], g->n[0], g->n[1], g->n[2], m[0],
+                            m[1], m[2], 0, 0, 0, 1, DMSTAG_STENCIL_BOX, 2, l[0], l[1], l[2],
+                            &g->wide_dm);
+    if (!ierr) ierr = DMSetUp(g->wide_dm);
+    if (!ierr) ierr = DMCreateGlobalVector(g->wide_dm, &g->wide_global);
+    if (!ierr) ierr = DMCreateLocalVector(g->wide_dm, &g->wide_local);
+    fesetenv(&env);
+    if (ierr) return sf_stag_petsc_fail(err, ierr, "DMStagCreate (stencil width 2)");
+    PetscInt ws[3], wc[3];
+    SF_PETSC(err,
+             DMStagGetGhostCorners(g->wide_dm, &ws[0], &ws[1], &ws[2], &wc[0], &wc[1], &wc[2]));
+    for (int d = 0; d < 3; d++) {
+      g->wgstart[d] = d < g->dim ? (int)ws[d] : 0;
+      g->wgcount[d] = d < g->dim ? (int)wc[d] : 1;
+    }
+  }
   g->boxes = malloc((size_t)g->ranks * 6 * sizeof *g->boxes);
   int box[6] = {g->start[0], g->start[1], g->start[2], g->count[0], g->count[1], g->count[2]};
   int have = g->boxes != NULL, all_have = 0;
@@ -165,6 +191,9 @@ sf_status sf_stag_create(const sf_stag_def *def, sf_stag **out, sf_error *err) {
 void sf_stag_destroy(sf_stag **pg) {
   sf_stag *g = *pg;
   if (!g) return;
+  VecDestroy(&g->wide_global);
+  VecDestroy(&g->wide_local);
+  DMDestroy(&g->wide_dm);
   DMDestroy(&g->face_dm);
   DMDestroy(&g->cell_dm);
   for (int d = 0; d < 3; d++) {
@@ -529,5 +558,39 @@ sf_status sf_stag_ksp_solve(KSP ksp, Vec b, Vec x, const char *what, sf_stag_sol
                         "%s: the linear solve did not converge (%s after %d iterations, residual "
                         "%.3g); try more iterations or another preconditioner (-%sksp_*, -%spc_*)",
                         what, KSPConvergedReasons[reason], (int)its, rnorm, pre, pre);
+  return SF_OK;
+}
+
+sf_status sf_stag_cells_wide(const sf_stag_field *f, double *out, sf_error *err) {
+  const sf_stag *g = f->g;
+  int w[3] = {1, 1, 1}; /* the ghosted box of out */
+  for (int a = 0; a < g->dim; a++) w[a] = g->count[a] + 4;
+  const int lo[3] = {g->start[0] - 2, g->start[1] - 2, g->dim == 3 ? g->start[2] - 2 : 0};
+  Vec src = f->local;
+  int gs[3], gc[3];
+  if (g->wide_dm) {
+    SF_PETSC(err, VecCopy(f->global, g->wide_global)); /* the same layout (same decomposition) */
+    SF_PETSC(err, DMGlobalToLocal(g->wide_dm, g->wide_global, INSERT_VALUES, g->wide_local));
+    src = g->wide_local;
+    for (int a = 0; a < 3; a++) gs[a] = g->wgstart[a], gc[a] = g->wgcount[a];
+  } else {
+    SF_PETSC(err, DMGlobalToLocal(g->cell_dm, f->global, INSERT_VALUES, f->local));
+    for (int a = 0; a < 3; a++) gs[a] = g->gstart[a], gc[a] = g->gcount[a];
+  }
+  const PetscScalar *a = NULL;
+  SF_PETSC(err, VecGetArrayRead(src, &a));
+  /* every element of the ghosted region that out has a place for (one rank: its width-1 halo,
+   * which holds only the periodic wrap) */
+  for (int k = gs[2]; k < gs[2] + gc[2]; k++)
+    for (int j = gs[1]; j < gs[1] + gc[1]; j++)
+      for (int i = gs[0]; i < gs[0] + gc[0]; i++) {
+        const int q[3] = {i - lo[0], j - lo[1], k - lo[2]};
+        bool inside = true;
+        for (int d = 0; d < 3; d++) inside = inside && q[d] >= 0 && q[d] < w[d];
+        if (!inside) continue;
+        const PetscInt li = ((PetscInt)(k - gs[2]) * gc[1] + (j - gs[1])) * gc[0] + (i - gs[0]);
+        out[((size_t)q[2] * (size_t)w[1] + (size_t)q[1]) * (size_t)w[0] + (size_t)q[0]] = a[li];
+      }
+  SF_PETSC(err, VecRestoreArrayRead(src, &a));
   return SF_OK;
 }

@@ -29,7 +29,13 @@ struct sf_stag {
   unsigned char *bc[3][2]; /* per boundary face: SF_FACE_WALL or SF_FACE_OPEN, [d][side][t] */
   int bc_stride[3][2];     /* t = a + stride * b over the two other directions a < b */
   int ranks;               /* of the communicator */
-  int *boxes;              /* per rank r: start[3] at 6 r, count[3] at 6 r + 3 (owned cells) */
+  /* Two ghost layers of cell fields (the VOF's sweeps read them): a cell DM of stencil width 2
+   * with the decomposition of cell_dm (so the two have the same global vectors), made when the
+   * grid has more than one rank; NULL otherwise. */
+  DM wide_dm;
+  Vec wide_global, wide_local;
+  int wgstart[3], wgcount[3]; /* its ghosted region */
+  int *boxes;                 /* per rank r: start[3] at 6 r, count[3] at 6 r + 3 (owned cells) */
 };
 
 struct sf_stag_field {
@@ -87,6 +93,14 @@ void sf_stag_field_read_end(const sf_stag_field *f, const PetscScalar **a);
 /* Writable ghosted array of f; write_end copies its owned points to the global vector. */
 PetscScalar *sf_stag_field_write(sf_stag_field *f);
 void sf_stag_field_write_end(sf_stag_field *f, PetscScalar **a);
+
+/* The cell field f with two ghost layers: out is this rank's box of cells with two layers on
+ * every side of the directions a < dim ((count[a] + 4) per direction, i fastest: the layout of
+ * vof.h's ghosted fields), filled by PETSc's halo exchange (DMGlobalToLocal on wide_dm) from
+ * the owned cells, the neighbours' and, in a periodic direction, the wrapped ones; positions
+ * beyond a non-periodic boundary are left as they are. With one rank only the owned cells and
+ * a periodic direction's wrap are copied. Collective. */
+sf_status sf_stag_cells_wide(const sf_stag_field *f, double *out, sf_error *err);
 
 /* Turns a PETSc error code into SF_ERR_NUMERIC with the call's name. */
 sf_status sf_stag_petsc_fail(sf_error *err, PetscErrorCode ierr, const char *what);

@@ -378,8 +378,13 @@ static uint64_t state_hash(const stag_run *r) {
 static sf_status step_once(stag_run *r, sf_progress *progress, sf_error *err) {
   sf_cr *cr = &r->cr;
   const double ta = sf_stag_flow_time(r->flow);
+  /* Landing on a stop time: a remainder between one and two steps is split into two equal
+   * steps (as run_continuum.c). The second half of a split leaves a remainder equal to the
+   * last step up to round-off; the margin keeps that tie from being decided by the last bits
+   * (which differ between rank counts: the solves agree to their tolerance, not bit for bit). */
   double stop = next_stop(r), remain = stop - ta;
-  if (cr->dt_last > 0 && remain > cr->dt_last && remain < 2 * cr->dt_last) stop = ta + 0.5 * remain;
+  if (cr->dt_last > 0 && remain > (1.0 + 1e-6) * cr->dt_last && remain < 2 * cr->dt_last)
+    stop = ta + 0.5 * remain;
   sf_stag_flow_set_stop_time(r->flow, stop);
   sf_stag_flow_info info;
   sf_error step_err;
@@ -528,9 +533,9 @@ sf_status sf_run_stag(const sf_case *c, const sf_run_env *env, sf_error *err) {
                 r->cr.nx, r->cr.ny, r->cr.h * r->cr.sc.length, sf_parallel_size(), r->cr.nof,
                 c->numerics.t_end);
     if (!env->resume) {
+      const double inside = sf_stag_flow_volume(r->flow); /* collective */
       st = gather(r, err);
-      if (st == SF_OK && r->root)
-        st = record_flow_row(r, 0.0, sf_stag_flow_volume(r->flow), 0.0, err);
+      if (st == SF_OK && r->root) st = record_flow_row(r, 0.0, inside, 0.0, err);
       st = sf_parallel_share_status(st, err);
       if (st == SF_OK) st = snapshots(r, 0.0, err);
     }
