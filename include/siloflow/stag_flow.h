@@ -32,9 +32,11 @@
  * volume and never re-enters (only light fluid flows in through an open face), as in the
  * collocated solver, whose domain also ends at the orifice wall x = L.
  *
- * Runs on one MPI rank (the VOF sweeps need two ghost layers of f, the grid's halo holds one);
- * sf_stag_flow_create refuses more with SF_ERR_UNSUPPORTED. Results are reproducible bit for
- * bit. */
+ * Runs on any number of MPI ranks (every call is collective): the VOF sweeps read two ghost
+ * layers of f, which PETSc's halo exchange of a cell DM of stencil width 2 gives them before
+ * every sweep (the grid's own halo holds one). Volumes and outflows are sums over the ranks.
+ * Results are reproducible bit for bit at a given rank count; across rank counts they agree to
+ * the solvers' tolerance. */
 #ifndef SILOFLOW_STAG_FLOW_H
 #define SILOFLOW_STAG_FLOW_H
 
@@ -75,8 +77,8 @@ typedef struct sf_stag_flow sf_stag_flow;
 /* The flow at rest: f the exact fraction below fill_height (the silo; H in a channel), p the
  * discrete hydrostatic pressure of that column (zero pressure on the open top; in a pseudo-3D
  * silo the Janssen state of the collocated solver), u = 0. Errors: SF_ERR_INPUT (bad
- * parameters: the message names them and their range), SF_ERR_UNSUPPORTED (more than one
- * rank), SF_ERR_NOMEM, SF_ERR_NUMERIC (PETSc); *out is NULL then. Caller owns the flow. */
+ * parameters: the message names them and their range), SF_ERR_NOMEM, SF_ERR_NUMERIC (PETSc);
+ * *out is NULL then. Caller owns the flow. */
 sf_status sf_stag_flow_create(const sf_stag_flow_def *def, sf_stag_flow **out, sf_error *err);
 void sf_stag_flow_destroy(sf_stag_flow **F);
 
