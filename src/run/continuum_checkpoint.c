@@ -2,7 +2,8 @@
  * collocated grid, run_stag.c on the staggered one) share: the scales from solver units to SI,
  * the driver's part of checkpoint.h5 (the output schedule, the volume balance, the flow and
  * surface series, the window accumulators), the writers of flow.csv, surface.csv and
- * fields.pvd, and the testing hook SILOFLOW_STOP_AFTER_STEPS (continuum_run.h). */
+ * fields.pvd (opened and closed), and the testing hook SILOFLOW_STOP_AFTER_STEPS (continuum_run.h).
+ */
 #define _POSIX_C_SOURCE 200809L
 #include <limits.h>
 #include <math.h>
@@ -241,4 +242,13 @@ sf_status sf_cr_open_writers(sf_cr *r, sf_error *err) {
   if (st == SF_OK) st = sf_path_join(path, sizeof path, r->env->dir, "fields.pvd", err);
   if (st == SF_OK) st = sf_pvd_open(&r->pvd, path, r->env->resume, err);
   return st;
+}
+void sf_cr_close_outputs(sf_cr *r) {
+  sf_csv_close(&r->flow_csv, NULL);
+  sf_csv_close(&r->surface_csv, NULL);
+  sf_pvd_destroy(&r->pvd);
+  sf_window_acc_destroy(&r->outlet);
+  sf_window_acc_destroy(&r->fields);
+  sf_cr_series_free(&r->flow);
+  sf_cr_series_free(&r->surface);
 }

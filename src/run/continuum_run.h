@@ -113,6 +113,9 @@ sf_status sf_cr_checkpoint_get(sf_checkpoint_reader *cr, sf_cr *r, const char *p
 /* flow.csv, surface.csv (rewritten from the series on resume) and fields.pvd in the run
  * directory. */
 sf_status sf_cr_open_writers(sf_cr *r, sf_error *err);
+/* Closes the writers (errors ignored: a finished run closed them itself) and frees the series
+ * and accumulators. */
+void sf_cr_close_outputs(sf_cr *r);
 
 /* The run of numerics.engine = staggered (run_stag.c), from sf_run_continuum: the same
  * contract (run_env.h) on one or N MPI ranks, rank 0 writing the run directory. */

@@ -329,13 +329,7 @@ static sf_status read_checkpoint(sf_cr *r, sf_error *err) {
 /* ---- writers ----------------------------------------------------------------------- */
 
 static void close_all(sf_cr *r) {
-  sf_csv_close(&r->flow_csv, NULL);
-  sf_csv_close(&r->surface_csv, NULL);
-  sf_pvd_destroy(&r->pvd);
-  sf_window_acc_destroy(&r->outlet);
-  sf_window_acc_destroy(&r->fields);
-  sf_cr_series_free(&r->flow);
-  sf_cr_series_free(&r->surface);
+  sf_cr_close_outputs(r);
   sf_continuum_destroy(&r->solver);
   sf_arena_destroy(&r->arena);
 }

@@ -490,13 +490,7 @@ static sf_status finish(stag_run *r, double wall0, sf_error *err) {
 
 static void close_all(stag_run *r) {
   sf_cr *cr = &r->cr;
-  sf_csv_close(&cr->flow_csv, NULL);
-  sf_csv_close(&cr->surface_csv, NULL);
-  sf_pvd_destroy(&cr->pvd);
-  sf_window_acc_destroy(&cr->outlet);
-  sf_window_acc_destroy(&cr->fields);
-  sf_cr_series_free(&cr->flow);
-  sf_cr_series_free(&cr->surface);
+  sf_cr_close_outputs(cr);
   sf_stag_field_destroy(&r->u_si);
   sf_stag_field_destroy(&r->p_si);
   sf_stag_flow_destroy(&r->flow);
