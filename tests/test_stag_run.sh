@@ -3,7 +3,7 @@
 # to end (docs/continuum-staggered.md, "Running it").
 #
 #   test_stag_run.sh serial SILOFLOW WORK_DIR ANSWER_JSON
-#   test_stag_run.sh mpi    SILOFLOW WORK_DIR MPIRUN...
+#   test_stag_run.sh mpi|mpi-quick SILOFLOW WORK_DIR MPIRUN...
 #
 # serial: the built-in continuum-2d-quick-staggered (16 cells) runs to its result; its Q_hb
 #   against the collocated engine's stored answer for the same silo (continuum-2d-quick):
@@ -14,13 +14,15 @@
 #   round-off; the run directory's files; an interrupted run (SILOFLOW_STOP_AFTER_STEPS, exit
 #   130) resumed to the same bits, flow.csv and surface.csv; bad values of the key exit 2 with
 #   the key, the accepted values and the file's line.
-# mpi: the built-in case on 1 and on 2 ranks: Q_hb to 5 significant digits (the ranks differ
-#   only by the solves' tolerance, 1e-10 and 1e-8 relative, and the order of sums; before the
-#   driver's split of a step kept a margin, a tie decided by the last bits gave 1 and 2 ranks
-#   138 and 128 steps and Q_hb 2.7e-4 apart); the 2-rank volume balance to round-off; a 2-rank run interrupted and resumed
+# mpi: the same silo at 8 cells (1.4 s on 2 ranks) on 1 and on 2 ranks: Q_hb to 5 significant
+#   digits (the ranks differ only by the solves' tolerance, 1e-10 and 1e-8 relative, and the
+#   order of sums); the 2-rank volume balance to round-off; a 2-rank run interrupted and resumed
 #   on 2 ranks gives the uninterrupted run's bits (a rank count reproduces its bits, in another
-#   process too); the 2-rank checkpoint resumed on 1 rank gives the 1-rank Q_hb to 5 digits; the
-#   collocated engine on 2 ranks is refused (exit 2).
+#   process too); the 2-rank checkpoint resumed on 1 rank gives the 1-rank Q_hb to 5 digits.
+# mpi-quick (slow tier: 10 – 17 s on the loaded 2-core machine): the built-in 16-cell case on 1
+#   and 2 ranks to 5 digits, where the driver's split of a step needs its margin (without it a
+#   tie decided by the last bits gave 1 and 2 ranks 138 and 128 steps and Q_hb 2.7e-4 apart;
+#   at 8 cells no tie arises); the collocated engine on 2 ranks is refused (exit 2).
 set -u
 mode=$1
 exe=$2
@@ -90,28 +92,30 @@ if [ "$mode" = serial ]; then
   echo "$out"
   [ ! -e "$work/bad1" ] && [ ! -e "$work/bad2" ] && [ ! -e "$work/bad3" ] ||
     fail "a refused case made a run directory"
-else
+elif [ "$mode" = mpi ]; then
+  # 8 cells (1.4 s on 2 ranks): 1 rank, 2 ranks, the 2-rank checkpoint resumed on 2 and on 1
   mpirun="$*"
-  # the built-in case (16 cells) on 1 and 2 ranks
-  "$exe" run continuum-2d-quick-staggered -o "$work/q1" $quiet
+  small="--set numerics.cells=8"
+  "$exe" run continuum-2d-quick-staggered -o "$work/r1" $quiet $small
   expect_rc 0 $? "1 rank"
-  $mpirun "$exe" run continuum-2d-quick-staggered -o "$work/q2" $quiet
+  $mpirun "$exe" run continuum-2d-quick-staggered -o "$work/r2" $quiet $small
   expect_rc 0 $? "2 ranks"
-  q1=$(num "$work/q1/summary.json" Q_hb)
-  q2=$(num "$work/q2/summary.json" Q_hb)
-  echo "continuum-2d-quick-staggered: Q_hb 1 rank $q1, 2 ranks $q2"
+  q1=$(num "$work/r1/summary.json" Q_hb)
+  q2=$(num "$work/r2/summary.json" Q_hb)
+  echo "8 cells: Q_hb 1 rank $q1, 2 ranks $q2"
   rel_within "$q2" "$q1" 5e-6 || fail "Q_hb on 2 ranks $q2, on 1 $q1: not 5 significant digits"
-  [ "$(num "$work/q2/summary.json" ranks)" = 2 ] || fail "summary.json ranks is not 2"
-  below "$(num "$work/q2/summary.json" balance_drift)" 1e-12 ||
-    fail "2-rank balance_drift $(num "$work/q2/summary.json" balance_drift)"
-  [ -s "$work/q2/fields/fields_000000_p0001.vti" ] || fail "no piece of rank 1"
-  # interrupted on 2 ranks after step 60 of 127, resumed on 2 and (a copy) on 1
-  SILOFLOW_STOP_AFTER_STEPS=60 $mpirun "$exe" run continuum-2d-quick-staggered -o "$work/c2" $quiet
+  [ "$(num "$work/r2/summary.json" ranks)" = 2 ] || fail "summary.json ranks is not 2"
+  below "$(num "$work/r2/summary.json" balance_drift)" 1e-12 ||
+    fail "2-rank balance_drift $(num "$work/r2/summary.json" balance_drift)"
+  [ -s "$work/r2/fields/fields_000000_p0001.vti" ] || fail "no piece of rank 1"
+  # interrupted on 2 ranks after step 40 of 99, resumed on 2 and (a copy) on 1
+  SILOFLOW_STOP_AFTER_STEPS=40 $mpirun "$exe" run continuum-2d-quick-staggered -o "$work/c2" \
+    $quiet $small
   expect_rc 130 $? "interrupted 2-rank run"
   cp -r "$work/c2" "$work/c1"
   $mpirun "$exe" run --resume -o "$work/c2" --quiet
   expect_rc 0 $? "2-rank checkpoint resumed on 2 ranks"
-  h2=$(num "$work/q2/summary.json" state_hash)
+  h2=$(num "$work/r2/summary.json" state_hash)
   h22=$(num "$work/c2/summary.json" state_hash)
   echo "2 ranks: state_hash uninterrupted $h2, resumed on 2 $h22"
   [ -n "$h2" ] && [ "$h2" = "$h22" ] || fail "2-rank resumed state_hash $h22, uninterrupted $h2"
@@ -120,9 +124,21 @@ else
   q21=$(num "$work/c1/summary.json" Q_hb)
   echo "Q_hb 2-rank checkpoint resumed on 1 rank $q21"
   rel_within "$q21" "$q1" 5e-6 || fail "Q_hb resumed on 1 rank $q21, 1 rank $q1"
+else
+  # mpi-quick: the built-in case (16 cells) on 1 and 2 ranks, and the collocated engine refused
+  mpirun="$*"
+  "$exe" run continuum-2d-quick-staggered -o "$work/q1" $quiet
+  expect_rc 0 $? "1 rank"
+  $mpirun "$exe" run continuum-2d-quick-staggered -o "$work/q2" $quiet
+  expect_rc 0 $? "2 ranks"
+  q1=$(num "$work/q1/summary.json" Q_hb)
+  q2=$(num "$work/q2/summary.json" Q_hb)
+  echo "continuum-2d-quick-staggered: Q_hb 1 rank $q1, 2 ranks $q2"
+  rel_within "$q2" "$q1" 5e-6 || fail "Q_hb on 2 ranks $q2, on 1 $q1: not 5 significant digits"
   out=$($mpirun "$exe" run continuum-2d-quick -o "$work/col" $quiet 2>&1)
   expect_rc 2 $? "the collocated engine on 2 ranks"
   case "$out" in *"numerics.engine = staggered"*) ;; *) fail "message: $out" ;; esac
+  [ ! -e "$work/col" ] || fail "the refused 2-rank run made a run directory"
 fi
 [ "$fails" -eq 0 ] || exit 1
 echo "all checks passed"
