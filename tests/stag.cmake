@@ -57,8 +57,9 @@ add_test(NAME stag.run_log_view_prints_the_summary
 set_tests_properties(stag.run_log_view_prints_the_summary PROPERTIES LABELS "fast;e2e"
                      PASS_REGULAR_EXPRESSION "PETSc Performance Summary"
                      FAIL_REGULAR_EXPRESSION "PETSC ERROR")
-# No model distributes its run yet: N ranks are refused with exit 2 and one message (rank 0's)
-# instead of N runs writing one directory.
+# Only the staggered engine distributes its run (tests/stag_run.cmake): the collocated engine on
+# N ranks is refused with exit 2 and one message (rank 0's) instead of N runs writing one
+# directory.
 string(REPLACE ";" " " sf_mpirun2_line "${SF_MPIRUN2}")
 add_test(NAME stag.run_refuses_several_ranks
          COMMAND sh -c "rm -rf \"$2\"; out=$(${sf_mpirun2_line} \"$1\" run continuum-2d-quick -o \"$2\" --quiet 2>&1); rc=$?; echo \"$out\"; echo \"exit $rc\"; test $rc -eq 2 && test $(echo \"$out\" | grep -c 'started on 2 MPI ranks') -eq 1 && test ! -e \"$2\""

@@ -2,8 +2,8 @@
 # continuum-2d-quick-staggered against the collocated engine's stored answer, resume to the same
 # bits, bad values of the key; on 2 MPI ranks against 1 (Q_hb to 5 significant digits), the
 # bits of a rank count and a 2-rank checkpoint resumed on 1 (tests/test_stag_run.sh); in the
-# slow tier the built-in 16-cell case on 1 and 2 ranks (the driver's split margin) and the
-# refusal of the collocated engine on 2 ranks (10 – 17 s on the loaded 2-core machine).
+# slow tier the built-in 16-cell case on 1 and 2 ranks (the driver's split margin; 5 – 17 s on
+# the loaded 2-core machine).
 find_program(SF_MPIRUN NAMES mpirun mpiexec REQUIRED)
 add_test(NAME stag_run.serial
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_stag_run.sh serial ${SF_CLI}

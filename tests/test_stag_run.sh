@@ -19,10 +19,11 @@
 #   order of sums); the 2-rank volume balance to round-off; a 2-rank run interrupted and resumed
 #   on 2 ranks gives the uninterrupted run's bits (a rank count reproduces its bits, in another
 #   process too); the 2-rank checkpoint resumed on 1 rank gives the 1-rank Q_hb to 5 digits.
-# mpi-quick (slow tier: 10 – 17 s on the loaded 2-core machine): the built-in 16-cell case on 1
+# mpi-quick (slow tier: 5 – 17 s on the loaded 2-core machine): the built-in 16-cell case on 1
 #   and 2 ranks to 5 digits, where the driver's split of a step needs its margin (without it a
 #   tie decided by the last bits gave 1 and 2 ranks 138 and 128 steps and Q_hb 2.7e-4 apart;
-#   at 8 cells no tie arises); the collocated engine on 2 ranks is refused (exit 2).
+#   at 8 cells no tie arises). The collocated engine on 2 ranks is refused: stag.cmake,
+#   stag.run_refuses_several_ranks.
 set -u
 mode=$1
 exe=$2
@@ -125,7 +126,7 @@ elif [ "$mode" = mpi ]; then
   echo "Q_hb 2-rank checkpoint resumed on 1 rank $q21"
   rel_within "$q21" "$q1" 5e-6 || fail "Q_hb resumed on 1 rank $q21, 1 rank $q1"
 else
-  # mpi-quick: the built-in case (16 cells) on 1 and 2 ranks, and the collocated engine refused
+  # mpi-quick: the built-in case (16 cells) on 1 and 2 ranks
   mpirun="$*"
   "$exe" run continuum-2d-quick-staggered -o "$work/q1" $quiet
   expect_rc 0 $? "1 rank"
@@ -135,10 +136,6 @@ else
   q2=$(num "$work/q2/summary.json" Q_hb)
   echo "continuum-2d-quick-staggered: Q_hb 1 rank $q1, 2 ranks $q2"
   rel_within "$q2" "$q1" 5e-6 || fail "Q_hb on 2 ranks $q2, on 1 $q1: not 5 significant digits"
-  out=$($mpirun "$exe" run continuum-2d-quick -o "$work/col" $quiet 2>&1)
-  expect_rc 2 $? "the collocated engine on 2 ranks"
-  case "$out" in *"numerics.engine = staggered"*) ;; *) fail "message: $out" ;; esac
-  [ ! -e "$work/col" ] || fail "the refused 2-rank run made a run directory"
 fi
 [ "$fails" -eq 0 ] || exit 1
 echo "all checks passed"
