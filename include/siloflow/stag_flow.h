@@ -35,8 +35,9 @@
  * Runs on any number of MPI ranks (every call is collective): the VOF sweeps read two ghost
  * layers of f, which PETSc's halo exchange of a cell DM of stencil width 2 gives them before
  * every sweep (the grid's own halo holds one). Volumes and outflows are sums over the ranks.
- * Results are reproducible bit for bit at a given rank count; across rank counts they agree to
- * the solvers' tolerance. */
+ * Results are reproducible bit for bit at a given rank count, except on several ranks for a
+ * step whose viscous solve falls back to the parallel LU of stag.h (MUMPS; see
+ * docs/continuum-staggered.md §11); across rank counts they agree to the solvers' tolerance. */
 #ifndef SILOFLOW_STAG_FLOW_H
 #define SILOFLOW_STAG_FLOW_H
 
