@@ -65,3 +65,10 @@ add_test(NAME stag.run_refuses_several_ranks
          COMMAND sh -c "rm -rf \"$2\"; out=$(${sf_mpirun2_line} \"$1\" run continuum-2d-quick -o \"$2\" --quiet 2>&1); rc=$?; echo \"$out\"; echo \"exit $rc\"; test $rc -eq 2 && test $(echo \"$out\" | grep -c 'started on 2 MPI ranks') -eq 1 && test ! -e \"$2\""
                  sh ${SF_CLI} ${CMAKE_CURRENT_BINARY_DIR}/stag_two_ranks_run)
 set_tests_properties(stag.run_refuses_several_ranks PROPERTIES LABELS "fast;e2e;mpi")
+# The viscous solve's LU fallback reproduces its bits on 2 ranks (MUMPS's parallel
+# factorisation does not: the fallback factorises on every rank, stag_viscous.c).
+add_test(NAME stag.mpi2.viscous_fallback_same_bits
+         COMMAND ${SF_MPIRUN2} $<TARGET_FILE:test_stag> viscous_fallback_same_bits)
+set_tests_properties(stag.mpi2.viscous_fallback_same_bits PROPERTIES
+                     LABELS "fast;unit;mpi" ENVIRONMENT "OMP_NUM_THREADS=1"
+                     FAIL_REGULAR_EXPRESSION "FAILED" PROCESSORS 2)

@@ -459,6 +459,38 @@ static void viscous_contrast_1e7(sf_test *t) {
   }
 }
 
+/* The LU fallback of the viscous solve gives the same bits every time, on any number of
+ * ranks: the contrast 1e7 with rho/dt = 1e3 (the first case above, where 300 iterations do not
+ * converge) on 128^2 cells, solved 3 times with operators made afresh; the hashes of u must be
+ * equal. MUMPS's parallel factorisation is not reproducible (on 2 ranks 3 and 4 of 4 solves
+ * gave different bits in two runs; at 32^2 it happened not to show), so on several ranks the
+ * fallback factorises the whole matrix on every rank (PCREDUNDANT). */
+static void viscous_fallback_same_bits(sf_test *t) {
+  unsigned long long hash[3];
+  bool direct = true;
+  for (int q = 0; q < 3; q++) {
+    const sf_stag_def def = unit_box(2, 128);
+    const sf_stag_solver_def sd = {.rtol = 1e-10, .atol = 1e-50, .max_iterations = 300};
+    viscous_case c = {0};
+    viscous_open(t, &c, &def, &sd);
+    double contrast = 1e7;
+    sf_stag_field_set(c.eta, inclusion, &contrast);
+    sf_stag_field_set(c.rho, one, NULL);
+    sf_stag_field_set(c.rhs, swirl, NULL);
+    sf_error err = {0};
+    sf_stag_solve_info info = {0};
+    SF_CHECK(t, sf_stag_viscous_set(c.V, c.eta, c.rho, NULL, 1e-3, &err) == SF_OK);
+    SF_CHECK(t, sf_stag_viscous_solve(c.V, c.rhs, c.u, &info, &err) == SF_OK);
+    direct = direct && info.direct;
+    hash[q] = sf_stag_field_hash(c.u);
+    if (sf_parallel_rank() == 0)
+      printf("  solve %d: %s, hash %016llx\n", q, info.direct ? "LU" : "iterative", hash[q]);
+    viscous_close(&c);
+  }
+  SF_CHECK(t, direct);
+  for (int q = 1; q < 3; q++) SF_CHECK(t, hash[q] == hash[0]);
+}
+
 /* ---- bad input and reproducibility ------------------------------------------------------ */
 
 static void bad_definitions_are_refused(sf_test *t) {
@@ -699,6 +731,7 @@ int main(int argc, char **argv) {
       SF_TEST_ENTRY(projection_3d_is_exact_at_the_orifice),
       SF_TEST_ENTRY(poisson_density_contrast_1e4),
       SF_TEST_ENTRY(viscous_contrast_1e7),
+      SF_TEST_ENTRY(viscous_fallback_same_bits),
       SF_TEST_ENTRY(bad_definitions_are_refused),
       SF_TEST_ENTRY(same_ranks_same_bits),
       SF_TEST_ENTRY(ranks_agree),

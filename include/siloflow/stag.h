@@ -212,8 +212,9 @@ sf_status sf_stag_project(sf_stag_poisson *P, sf_stag_field *u, double dt, doubl
  * such a term, docs/model.md). Default solver: GMRES preconditioned by geometric multigrid
  * (PCMG on the grid's coarsenings, Galerkin coarse operators; BoomerAMG when the decomposition
  * allows fewer than 3 levels); when it does not converge (viscosity contrasts of 1e7 with a weak
- * mass term), the solve is repeated with an LU factorisation by MUMPS (prefix "sf_viscous_direct_")
- * and info.direct says so. */
+ * mass term), the solve is repeated with an LU factorisation by MUMPS (prefix "sf_viscous_direct_";
+ * on several ranks every rank factorises the whole matrix with the sequential MUMPS, PCREDUNDANT,
+ * because the parallel factorisation does not reproduce its bits) and info.direct says so. */
 typedef struct sf_stag_viscous sf_stag_viscous;
 
 sf_status sf_stag_viscous_create(sf_stag *g, const sf_stag_solver_def *def, sf_stag_viscous **out,

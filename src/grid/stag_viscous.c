@@ -185,7 +185,11 @@ sf_status sf_stag_viscous_set(sf_stag_viscous *V, const sf_stag_field *eta,
   return SF_OK;
 }
 
-/* The direct solver of the fallback: LU by MUMPS (options prefix sf_viscous_direct_). */
+/* The direct solver of the fallback: LU by MUMPS (options prefix sf_viscous_direct_). On
+ * several ranks MUMPS's parallel factorisation is not reproducible bit for bit (its dynamic
+ * scheduling: on 2 ranks a 128^2 factorisation gave a different u nearly every time), so there
+ * every rank factorises the whole matrix with the sequential MUMPS (PCREDUNDANT; inner prefix
+ * sf_viscous_direct_redundant_): the same bits every time, for a fallback of 2D grids. */
 static sf_status make_direct(sf_stag_viscous *V, sf_error *err) {
   PC pc;
   SF_PETSC(err, KSPCreate(PETSC_COMM_WORLD, &V->direct));
@@ -193,6 +197,12 @@ static sf_status make_direct(sf_stag_viscous *V, sf_error *err) {
   SF_PETSC(err, KSPSetOperators(V->direct, V->A, V->A));
   SF_PETSC(err, KSPSetType(V->direct, KSPPREONLY));
   SF_PETSC(err, KSPGetPC(V->direct, &pc));
+  if (sf_parallel_size() > 1) {
+    KSP inner;
+    SF_PETSC(err, PCSetType(pc, PCREDUNDANT));
+    SF_PETSC(err, PCRedundantGetKSP(pc, &inner));
+    SF_PETSC(err, KSPGetPC(inner, &pc));
+  }
   SF_PETSC(err, PCSetType(pc, PCLU));
   SF_PETSC(err, PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
   SF_PETSC(err, KSPSetFromOptions(V->direct));
