@@ -417,6 +417,24 @@ static void poisson_density_contrast_1e4(sf_test *t) {
   SF_CHECK(t, its[1] <= 40);
 }
 
+/* The contrast case below on n^2 cells: eta 1 and 1e7, rho 1, the swirl force, solved once at
+ * dt with max_it iterations at most (c is open on return: viscous_close it). */
+static sf_stag_solve_info contrast_solve(sf_test *t, viscous_case *c, int n, double dt,
+                                         int max_it) {
+  const sf_stag_def def = unit_box(2, n);
+  const sf_stag_solver_def sd = {.rtol = 1e-10, .atol = 1e-50, .max_iterations = max_it};
+  viscous_open(t, c, &def, &sd);
+  double contrast = 1e7;
+  sf_stag_field_set(c->eta, inclusion, &contrast);
+  sf_stag_field_set(c->rho, one, NULL);
+  sf_stag_field_set(c->rhs, swirl, NULL);
+  sf_error err = {0};
+  sf_stag_solve_info info = {0};
+  SF_CHECK(t, sf_stag_viscous_set(c->V, c->eta, c->rho, NULL, dt, &err) == SF_OK);
+  SF_CHECK(t, sf_stag_viscous_solve(c->V, c->rhs, c->u, &info, &err) == SF_OK);
+  return info;
+}
+
 /* eta 1 and 1e7 (an inclusion and a top layer), rho / dt = 1e3: the iterative solve of the
  * default cannot finish (docs/continuum-staggered.md, "Solvers") and the LU fallback gives the
  * answer, whose residual is checked here; with a mass term that dominates where eta = 1
@@ -427,18 +445,9 @@ static void viscous_contrast_1e7(sf_test *t) {
   for (int k = 0; k < 2; k++) {
     int its[2];
     for (int i = 0; i < 2; i++) {
-      const sf_stag_def def = unit_box(2, n[i]);
-      const sf_stag_solver_def sd = {.rtol = 1e-10, .atol = 1e-50, .max_iterations = 300};
       viscous_case c = {0};
-      viscous_open(t, &c, &def, &sd);
-      double contrast = 1e7;
-      sf_stag_field_set(c.eta, inclusion, &contrast);
-      sf_stag_field_set(c.rho, one, NULL);
-      sf_stag_field_set(c.rhs, swirl, NULL);
-      sf_error err = {0};
-      sf_stag_solve_info info = {0};
-      SF_CHECK(t, sf_stag_viscous_set(c.V, c.eta, c.rho, NULL, dts[k], &err) == SF_OK);
-      SF_CHECK(t, sf_stag_viscous_solve(c.V, c.rhs, c.u, &info, &err) == SF_OK);
+      const sf_stag_solve_info info = contrast_solve(t, &c, n[i], dts[k], 300);
+      const double contrast = 1e7;
       sf_stag_viscous_residual(c.V, c.rhs, c.u, c.drag);
       /* the size of the terms of a row: rhs, and the largest coefficient times |u| (the LU
        * of a matrix of condition ~1e11 is backward stable, not exact) */
@@ -461,26 +470,18 @@ static void viscous_contrast_1e7(sf_test *t) {
 
 /* The LU fallback of the viscous solve gives the same bits every time, on any number of
  * ranks: the contrast 1e7 with rho/dt = 1e3 (the first case above, where 300 iterations do not
- * converge) on 128^2 cells, solved 3 times with operators made afresh; the hashes of u must be
- * equal. MUMPS's parallel factorisation is not reproducible (on 2 ranks 3 and 4 of 4 solves
- * gave different bits in two runs; at 32^2 it happened not to show), so on several ranks the
- * fallback factorises the whole matrix on every rank (PCREDUNDANT). */
+ * converge; here 20, to reach the LU sooner) on 128^2 cells, solved 5 times with operators
+ * made afresh; the hashes of u must be equal. MUMPS's parallel factorisation is not
+ * reproducible: on 2 ranks 3 and 4 of 4 solves gave other bits than the first in two runs, 1
+ * and 0 of 3 in two more (so 5 solves: a check that catches it most of the time, not always);
+ * at 32^2 it happened not to show. On several ranks the fallback therefore factorises the
+ * whole matrix on every rank (PCREDUNDANT). */
 static void viscous_fallback_same_bits(sf_test *t) {
-  unsigned long long hash[3];
+  unsigned long long hash[5];
   bool direct = true;
-  for (int q = 0; q < 3; q++) {
-    const sf_stag_def def = unit_box(2, 128);
-    const sf_stag_solver_def sd = {.rtol = 1e-10, .atol = 1e-50, .max_iterations = 300};
+  for (int q = 0; q < 5; q++) {
     viscous_case c = {0};
-    viscous_open(t, &c, &def, &sd);
-    double contrast = 1e7;
-    sf_stag_field_set(c.eta, inclusion, &contrast);
-    sf_stag_field_set(c.rho, one, NULL);
-    sf_stag_field_set(c.rhs, swirl, NULL);
-    sf_error err = {0};
-    sf_stag_solve_info info = {0};
-    SF_CHECK(t, sf_stag_viscous_set(c.V, c.eta, c.rho, NULL, 1e-3, &err) == SF_OK);
-    SF_CHECK(t, sf_stag_viscous_solve(c.V, c.rhs, c.u, &info, &err) == SF_OK);
+    const sf_stag_solve_info info = contrast_solve(t, &c, 128, 1e-3, 20); /* LU after 20 */
     direct = direct && info.direct;
     hash[q] = sf_stag_field_hash(c.u);
     if (sf_parallel_rank() == 0)
@@ -488,7 +489,7 @@ static void viscous_fallback_same_bits(sf_test *t) {
     viscous_close(&c);
   }
   SF_CHECK(t, direct);
-  for (int q = 1; q < 3; q++) SF_CHECK(t, hash[q] == hash[0]);
+  for (int q = 1; q < 5; q++) SF_CHECK(t, hash[q] == hash[0]);
 }
 
 /* ---- bad input and reproducibility ------------------------------------------------------ */
