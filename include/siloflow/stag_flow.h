@@ -32,9 +32,12 @@
  * volume and never re-enters (only light fluid flows in through an open face), as in the
  * collocated solver, whose domain also ends at the orifice wall x = L.
  *
- * Runs on one MPI rank (the VOF sweeps need two ghost layers of f, the grid's halo holds one);
- * sf_stag_flow_create refuses more with SF_ERR_UNSUPPORTED. Results are reproducible bit for
- * bit. */
+ * Runs on any number of MPI ranks (every call is collective): the VOF sweeps read two ghost
+ * layers of f, which PETSc's halo exchange of a cell DM of stencil width 2 gives them before
+ * every sweep (the grid's own halo holds one). Volumes and outflows are sums over the ranks.
+ * Results are reproducible bit for bit at a given rank count, except on several ranks for a
+ * step whose viscous solve falls back to the parallel LU of stag.h (MUMPS; see
+ * docs/continuum-staggered.md §11); across rank counts they agree to the solvers' tolerance. */
 #ifndef SILOFLOW_STAG_FLOW_H
 #define SILOFLOW_STAG_FLOW_H
 
@@ -75,8 +78,8 @@ typedef struct sf_stag_flow sf_stag_flow;
 /* The flow at rest: f the exact fraction below fill_height (the silo; H in a channel), p the
  * discrete hydrostatic pressure of that column (zero pressure on the open top; in a pseudo-3D
  * silo the Janssen state of the collocated solver), u = 0. Errors: SF_ERR_INPUT (bad
- * parameters: the message names them and their range), SF_ERR_UNSUPPORTED (more than one
- * rank), SF_ERR_NOMEM, SF_ERR_NUMERIC (PETSc); *out is NULL then. Caller owns the flow. */
+ * parameters: the message names them and their range), SF_ERR_NOMEM, SF_ERR_NUMERIC (PETSc);
+ * *out is NULL then. Caller owns the flow. */
 sf_status sf_stag_flow_create(const sf_stag_flow_def *def, sf_stag_flow **out, sf_error *err);
 void sf_stag_flow_destroy(sf_stag_flow **F);
 
@@ -97,6 +100,18 @@ double sf_stag_flow_volume_out(const sf_stag_flow *F);
 double sf_stag_flow_boundary_out(const sf_stag_flow *F);
 double sf_stag_flow_dilation(const sf_stag_flow *F);
 
+/* The flow's clock and running totals, for a checkpoint: with the fields u, p, f and the
+ * last pressure increment (the projection's initial guess) they are the whole state, so a
+ * flow that is given them back (sf_stag_flow_set_clock, then sf_stag_flow_fields_changed)
+ * continues bit for bit. */
+typedef struct sf_stag_flow_clock {
+  long step;
+  double t, dt_prev;
+  double out[2], boundary[2], dilation[2]; /* compensated sums: the sum, its compensation */
+} sf_stag_flow_clock;
+sf_stag_flow_clock sf_stag_flow_get_clock(const sf_stag_flow *F);
+void sf_stag_flow_set_clock(sf_stag_flow *F, const sf_stag_flow_clock *clock);
+
 /* The grid and the state (owned by the flow; read them, or change them and call
  * sf_stag_flow_fields_changed). */
 sf_stag *sf_stag_flow_grid(sf_stag_flow *F);
@@ -104,6 +119,7 @@ sf_stag_field *sf_stag_flow_velocity(sf_stag_flow *F);  /* faces */
 sf_stag_field *sf_stag_flow_pressure(sf_stag_flow *F);  /* cells */
 sf_stag_field *sf_stag_flow_fraction(sf_stag_flow *F);  /* cells, f */
 sf_stag_field *sf_stag_flow_viscosity(sf_stag_flow *F); /* cells, eta of the last step */
+sf_stag_field *sf_stag_flow_increment(sf_stag_flow *F); /* cells, the last step's phi */
 /* After the caller changed f (or u): copies f into the VOF field and updates the properties. */
 void sf_stag_flow_fields_changed(sf_stag_flow *F);
 
