@@ -13,6 +13,13 @@ static inline double bench_now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* CPU seconds of this process, all its threads. */
+static inline double bench_cpu_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 static inline int bench_compare_doubles(const void *a, const void *b) {
   const double x = *(const double *)a, y = *(const double *)b;
   return (x > y) - (x < y);

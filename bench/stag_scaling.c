@@ -21,29 +21,20 @@
 #include <time.h>
 
 #include "bench_csv.h"
+#include "bench_time.h"
 #include "siloflow/stag_step.h"
 
 enum { MAX_STEPS = 100 };
 
+/* the wall clock after a barrier: the slowest rank's time */
 static double now(void) {
   MPI_Barrier(MPI_COMM_WORLD);
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-static double cpu_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+  return bench_now();
 }
 static double reduce(double v, MPI_Op op) {
   double all = v;
   MPI_Allreduce(&v, &all, 1, MPI_DOUBLE, op, MPI_COMM_WORLD);
   return all;
-}
-static int cmp(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
 }
 /* resident set of this process, bytes (0 if /proc is not there) */
 static double rss_bytes(void) {
@@ -108,16 +99,16 @@ int main(int argc, char **argv) {
   for (int s = 0; s < steps; s++) {
     sf_stag_step_info info = {0};
     t0 = now();
-    const double c0 = cpu_now();
+    const double c0 = bench_cpu_now();
     if (sf_stag_step_advance(S, u, p, dt, &info, &err) != SF_OK) goto done;
-    cpu[s] = reduce(cpu_now() - c0, MPI_MAX);
+    cpu[s] = reduce(bench_cpu_now() - c0, MPI_MAX);
     wall[s] = now() - t0;
     its_v += info.viscous.iterations;
     its_p += info.projection.iterations;
   }
   const double mem = reduce(rss_bytes() - rss0, MPI_SUM);
-  qsort(wall, (size_t)steps, sizeof wall[0], cmp);
-  qsort(cpu, (size_t)steps, sizeof cpu[0], cmp);
+  qsort(wall, (size_t)steps, sizeof wall[0], bench_compare_doubles);
+  qsort(cpu, (size_t)steps, sizeof cpu[0], bench_compare_doubles);
   const double cells = (double)sf_stag_count(g, SF_STAG_CELL);
   const int ranks = sf_parallel_size();
   if (sf_parallel_rank() == 0) {

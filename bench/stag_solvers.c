@@ -19,32 +19,21 @@
 #include <time.h>
 
 #include "bench_csv.h"
+#include "bench_time.h"
 #include "siloflow/stag.h"
 
 enum { MAX_SOLVES = 64 };
 
+/* the wall clock after a barrier: the slowest rank's time */
 static double now(void) {
   MPI_Barrier(MPI_COMM_WORLD);
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+  return bench_now();
 }
 
-/* CPU seconds of this process (all its threads), the largest over the ranks */
-static double cpu_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 static double max_over_ranks(double v) {
   double all = v;
   MPI_Allreduce(&v, &all, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
   return all;
-}
-
-static int cmp(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
 }
 
 static bool orifice(void *ctx, int dir, int side, const double x[3]) {
@@ -74,7 +63,7 @@ typedef struct {
 
 static void report(bench_csv *csv, const problem *pb, const char *what, double *t, int k,
                    double setup, double its, double cpu) {
-  qsort(t, (size_t)k, sizeof *t, cmp);
+  qsort(t, (size_t)k, sizeof *t, bench_compare_doubles);
   const int ranks = sf_parallel_size();
   const double med = t[k / 2];
   const double rate = (double)pb->cells / t[0] / ranks;
@@ -129,7 +118,7 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
   sf_stag_field_set(p, zero, NULL);
   if (s == SF_OK) s = sf_stag_project(P, u, 1e-3, 0.0, p, &info, &err);
   const double setup_p = now() - t0;
-  double c0 = cpu_now();
+  double c0 = bench_cpu_now();
   for (int k = 0; k < solves && s == SF_OK; k++) {
     sf_stag_field_set(u, swirl, NULL);
     sf_stag_field_set(p, zero, NULL);
@@ -142,7 +131,7 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
     fprintf(stderr, "stag_solvers: %s\n", err.message);
     return 3;
   }
-  const double cpu_p = max_over_ranks(cpu_now() - c0) / solves;
+  const double cpu_p = max_over_ranks(bench_cpu_now() - c0) / solves;
   report(csv, pb, "projection", t, solves, setup_p, its / solves, cpu_p);
   /* viscous: dt = 0.1 h (a CFL step at speed ~10), rho = 1 */
   const double dt = 0.1 * sf_stag_h(g, 0);
@@ -154,7 +143,7 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
   sf_stag_field_set(u, zero, NULL);
   if (s == SF_OK) s = sf_stag_viscous_solve(V, rhs, u, &info, &err);
   const double setup_v = now() - t0;
-  c0 = cpu_now();
+  c0 = bench_cpu_now();
   for (int k = 0; k < solves && s == SF_OK; k++) {
     sf_stag_field_set(u, zero, NULL);
     t0 = now();
@@ -167,7 +156,7 @@ static int run(bench_csv *csv, const problem *pb, int solves) {
     fprintf(stderr, "stag_solvers: %s\n", err.message);
     return 3;
   }
-  const double cpu_v = max_over_ranks(cpu_now() - c0) / solves;
+  const double cpu_v = max_over_ranks(bench_cpu_now() - c0) / solves;
   report(csv, pb, "viscous", t, solves, setup_v, its / solves, cpu_v);
   sf_stag_poisson_destroy(&P);
   sf_stag_viscous_destroy(&V);

@@ -22,18 +22,14 @@
 #include <time.h>
 
 #include "bench_csv.h"
+#include "bench_time.h"
 
 enum { MAX_STEPS = 200 };
 
+/* the wall clock after a barrier: the slowest rank's time */
 static double now(void) {
   MPI_Barrier(MPI_COMM_WORLD);
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-static int cmp(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
+  return bench_now();
 }
 static bool outlets(void *ctx, int dir, int side, const double x[3]) {
   return (dir == 0 && side == 1 && x[1] > 0.1 && x[1] < 0.6) || (dir == 1 && side == 1);
@@ -99,7 +95,7 @@ int main(int argc, char **argv) {
     its_v += info.viscous.iterations;
     its_p += info.projection.iterations;
   }
-  qsort(wall, (size_t)steps, sizeof wall[0], cmp);
+  qsort(wall, (size_t)steps, sizeof wall[0], bench_compare_doubles);
   const double cells = (double)sf_stag_count(g, SF_STAG_CELL);
   if (sf_parallel_rank() == 0) {
     printf("stag_step 2D 64 x 256 (%.0f cells), %d rank(s), dt %.3e s %s\n", cells,
